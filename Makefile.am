@@ -1,0 +1,111 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+ACLOCAL_AMFLAGS = -I m4
+
+AM_CPPFLAGS = -I$(top_srcdir)/src -I$(top_srcdir)/vdb -D_FILE_OFFSET_BITS=64 -D_POSIX_C_SOURCE=200809L
+AM_CFLAGS = -std=c11 $(WARN_FLAGS) $(SANITIZE_FLAGS) $(OPENMP_CFLAGS)
+AM_CXXFLAGS = -std=c++17 $(WARN_FLAGS) $(SANITIZE_FLAGS) $(OPENMP_CXXFLAGS)
+AM_LDFLAGS = $(SANITIZE_FLAGS)
+
+# ---- libdrape ----------------------------------------------------------------
+lib_LTLIBRARIES = libdrape.la
+include_HEADERS = src/drape.h
+pkgconfigdir = $(libdir)/pkgconfig
+pkgconfig_DATA = drape.pc
+
+libdrape_la_SOURCES = \
+	src/drape.h src/error_internal.h src/hash.h \
+	src/error.c src/version.c \
+	src/atomic_file.h src/atomic_file.c \
+	src/mesh.h src/mesh_read.c src/mesh_obj.c src/mesh_off.c \
+	src/mesh_ply.c src/mesh_stl.c src/mesh_topology.c \
+	src/grid.h src/grid.c \
+	src/point_hash.h src/point_hash.c \
+	src/sample.h src/sample.c \
+	src/bake_internal.h src/bake.c \
+	src/edit_internal.h src/edit.c src/edit_parse.c src/edit_write.c \
+	src/knn.h src/knn.c src/rotation.h \
+	src/solver_internal.h src/solver_build.c \
+	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_report.c \
+	src/solution.c
+libdrape_la_LIBADD = libdrapevdb.la
+libdrape_la_LDFLAGS = -version-info 0:0:0 $(OPENMP_CFLAGS) $(SANITIZE_FLAGS)
+
+# The only code that sees OpenVDB or CGAL; heavy headers, so few files.
+noinst_LTLIBRARIES = libdrapevdb.la
+libdrapevdb_la_SOURCES = vdb/drape_vdb.h vdb/closest_grid.cpp vdb/vdb_file.cpp
+libdrapevdb_la_LIBADD = $(OPENVDB_LIBS) $(CGAL_LIBS)
+
+# ---- the drape command -------------------------------------------------------
+bin_PROGRAMS = drape
+drape_SOURCES = src/cli/cli.h src/cli/main.c src/cli/commands.c \
+	src/cli/util.c src/cli/progress_bar.c \
+	src/cli/cmd_bake.c src/cli/cmd_info.c src/cli/cmd_solve.c
+drape_LDADD = libdrape.la -lm
+
+dist_man_MANS = doc/drape.1
+
+# ---- tests -------------------------------------------------------------------
+LOG_DRIVER = env AM_TAP_AWK='$(AWK)' $(SHELL) $(top_srcdir)/build-aux/tap-driver.sh
+TEST_LOG_DRIVER = $(LOG_DRIVER)
+SH_LOG_DRIVER = $(LOG_DRIVER)
+TEST_EXTENSIONS = .sh
+SH_LOG_COMPILER = $(SHELL)
+AM_TESTS_ENVIRONMENT = \
+	DRAPE='$(abs_top_builddir)/drape'; export DRAPE; \
+	MKMESH='$(abs_top_builddir)/tests/mkmesh'; export MKMESH; \
+	srcdir='$(srcdir)'; export srcdir; \
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1; export ASAN_OPTIONS; \
+	LSAN_OPTIONS=suppressions='$(abs_top_srcdir)/tests/lsan.supp'; export LSAN_OPTIONS; \
+	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1; export UBSAN_OPTIONS;
+
+check_PROGRAMS = tests/mkmesh \
+	tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
+	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve
+tests_mkmesh_SOURCES = tests/mkmesh.c
+tests_mkmesh_LDADD = -lm
+UNIT_LDADD = libdrape.la -lm
+tests_unit_test_error_SOURCES = tests/unit/harness.h tests/unit/test_error.c
+tests_unit_test_error_LDADD = $(UNIT_LDADD)
+tests_unit_test_mesh_SOURCES = tests/unit/harness.h tests/unit/test_mesh.c
+tests_unit_test_mesh_LDADD = $(UNIT_LDADD)
+tests_unit_test_grid_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/test_grid.c
+tests_unit_test_grid_LDADD = $(UNIT_LDADD)
+tests_unit_test_bake_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/test_bake.c
+tests_unit_test_bake_LDADD = $(UNIT_LDADD)
+tests_unit_test_edit_SOURCES = tests/unit/harness.h tests/unit/test_edit.c
+tests_unit_test_edit_LDADD = $(UNIT_LDADD)
+tests_unit_test_solve_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/test_solve.c
+tests_unit_test_solve_LDADD = $(UNIT_LDADD)
+
+TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
+	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
+	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh
+
+EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
+	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
+	doc/ARCHITECTURE.md doc/bake.md .clang-format \
+	scripts/setup scripts/build scripts/test scripts/demo .ci/run \
+	examples/shadow-wall/README.md examples/shadow-wall/room.obj examples/shadow-wall/box.obj \
+	bench/bake bench/bake_bench.c
+
+# ---- benchmarks (built on demand: make bench) --------------------------------
+EXTRA_PROGRAMS = bench/bake_bench
+bench_bake_bench_SOURCES = bench/bake_bench.c
+bench_bake_bench_CPPFLAGS = $(AM_CPPFLAGS)
+bench_bake_bench_LDADD = libdrape.la -lm
+bench: bench/bake_bench$(EXEEXT)
+.PHONY: bench
+
+# ---- the suite again under AddressSanitizer + UBSan --------------------------
+ASAN_BUILDDIR = $(abs_top_builddir)/asan
+check-asan:
+	@mkdir -p '$(ASAN_BUILDDIR)'
+	@cd '$(ASAN_BUILDDIR)' && { test -f Makefile || \
+	  '$(abs_top_srcdir)/configure' --enable-sanitizers $(ASAN_CONFIGURE_FLAGS) \
+	    --disable-preview CFLAGS='-O1 -g' CXXFLAGS='-O1 -g1' >configure.log || \
+	  { cat configure.log; exit 1; }; }
+	@$(MAKE) -C '$(ASAN_BUILDDIR)' check
+.PHONY: check-asan
+
+clean-local:
+	rm -rf '$(ASAN_BUILDDIR)'

@@ -1,0 +1,16 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+#include "cli.h"
+
+#include <stddef.h>
+
+int cli_bake(int argc, char **argv);
+int cli_info(int argc, char **argv);
+int cli_solve(int argc, char **argv);
+
+const cli_command cli_commands[] = {
+    {"bake", "bake meshes into an offset grid and deformation points",
+     cli_bake},
+    {"info", "describe a bake (.vdb)", cli_info},
+    {"solve", "solve drape { } edits on a bake's deformation points",
+     cli_solve},
+    {NULL, NULL, NULL}};

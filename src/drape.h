@@ -1,0 +1,412 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/*
+ * drape.h - public C API of libdrape.
+ *
+ * Drape moves signals (shadows, textures, caustics, ...) over the surfaces of
+ * a scene by an on-surface deformation (Ritschel et al. 2010).  Conventions:
+ *
+ *  - every fallible call returns a drape_status and fills a caller-owned
+ *    drape_error (which may be NULL when the caller does not care);
+ *  - types are opaque and created/destroyed in pairs (drape_X_free accepts
+ *    NULL);
+ *  - the library never prints, exits or aborts on user input and keeps no
+ *    global mutable state, so independent objects may be used from any
+ *    number of threads.
+ */
+#ifndef DRAPE_H
+#define DRAPE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(__GNUC__)
+#define DRAPE_API __attribute__((visibility("default")))
+#else
+#define DRAPE_API
+#endif
+
+/* ---- version ------------------------------------------------------------ */
+
+#define DRAPE_VERSION_MAJOR 0
+#define DRAPE_VERSION_MINOR 1
+#define DRAPE_VERSION_PATCH 0
+
+/* "MAJOR.MINOR.PATCH" of the library actually linked. */
+DRAPE_API const char *drape_version(void);
+
+/* ---- errors ------------------------------------------------------------- */
+
+typedef enum drape_status {
+	DRAPE_OK = 0,
+	DRAPE_E_INVALID,   /* bad argument from the calling program */
+	DRAPE_E_INPUT,     /* bad user input: a file's content or an edit */
+	DRAPE_E_IO,        /* a file could not be opened, read or written */
+	DRAPE_E_NOMEM,     /* out of memory */
+	DRAPE_E_CANCELLED, /* a progress callback asked to stop */
+	DRAPE_E_INTERNAL   /* a bug in Drape or a library it uses */
+} drape_status;
+
+#define DRAPE_ERROR_TEXT 512
+
+/*
+ * Where and why a call failed.  Fixed-size buffers so that filling it never
+ * allocates (and so works when memory has run out).  line/column are 1-based;
+ * 0 means unknown.  file is empty when the error is not about a file.
+ */
+typedef struct drape_error {
+	drape_status code;
+	int line;
+	int column;
+	char file[DRAPE_ERROR_TEXT];
+	char message[DRAPE_ERROR_TEXT];
+} drape_error;
+
+/* Resets err to DRAPE_OK with empty texts.  NULL is accepted. */
+DRAPE_API void drape_error_clear(drape_error *err);
+
+/* A short English name of a status, e.g. "bad input". Never NULL. */
+DRAPE_API const char *drape_status_name(drape_status code);
+
+/*
+ * Writes "FILE:LINE:COL: message" (the parts that are known) into buf,
+ * always NUL-terminated; returns the length the full text would have.
+ */
+DRAPE_API size_t drape_error_format(const drape_error *err, char *buf,
+                                    size_t size);
+
+/* ---- progress ----------------------------------------------------------- */
+
+/*
+ * Long operations report through this callback: phase is a short name
+ * ("read", "grid", ...), done/total count that phase's work units (total is
+ * 0 when unknown).  Return nonzero to cancel: the operation then fails with
+ * DRAPE_E_CANCELLED and leaves no partial output.  Called from the thread
+ * that called the operation, never concurrently.
+ */
+typedef int (*drape_progress_fn)(void *user, const char *phase,
+                                 uint64_t done, uint64_t total);
+
+typedef struct drape_progress {
+	drape_progress_fn fn; /* may be NULL: no reports */
+	void *user;
+} drape_progress;
+
+/* ---- bake: the scene's offset grid and deformation points --------------- */
+
+typedef struct drape_bake drape_bake;
+
+typedef struct drape_bake_options {
+	int resolution;     /* voxels across the longest scene axis (256) */
+	double band;        /* narrow band half-width in voxels (3) */
+	double r0;          /* coarsest spacing; 0: 5 % of the bbox diagonal */
+	int levels;         /* hierarchy levels; 0: 5, or from points */
+	uint64_t points;    /* 0, or the wanted finest-level count */
+	uint64_t seed;      /* random seed (1) */
+	int threads;        /* 0: all cores */
+} drape_bake_options;
+
+DRAPE_API void drape_bake_options_init(drape_bake_options *opt);
+
+/*
+ * Bakes the meshes (OBJ, PLY, OFF, STL; object id = position in paths) into
+ * a bake: the closest-point grid and the deformation point hierarchy.
+ * Progress phases: "read", "topology", "grid", "sampling".
+ */
+DRAPE_API drape_status drape_bake_meshes(const char *const *paths,
+                                         size_t count,
+                                         const drape_bake_options *opt,
+                                         const drape_progress *progress,
+                                         drape_bake **out, drape_error *err);
+
+/* Writes the bake as an OpenVDB file, atomically (temporary file in the
+ * same folder, then rename).  Same bake, same bytes. */
+DRAPE_API drape_status drape_bake_write(const drape_bake *bake,
+                                        const char *path, drape_error *err);
+
+DRAPE_API drape_status drape_bake_read(const char *path, drape_bake **out,
+                                       drape_error *err);
+
+DRAPE_API void drape_bake_free(drape_bake *bake);
+
+/* A summary of a bake, for `drape info` and for programs. */
+typedef struct drape_bake_summary {
+	int resolution;
+	double voxel_size, band;
+	double r0, rM;
+	int levels;
+	uint64_t seed;
+	double bounds_min[3], bounds_max[3];
+	uint64_t points;          /* finest level */
+	uint64_t level_points[16]; /* |H_j|, cumulative */
+	double level_radius[16];
+	uint64_t bricks, active_voxels;
+	uint64_t memory_bytes;    /* in-memory size of grid and points */
+	size_t mesh_count;
+} drape_bake_summary;
+
+DRAPE_API void drape_bake_summarize(const drape_bake *bake,
+                                    drape_bake_summary *out);
+
+/* Name, checksum and triangle count of input mesh i (< mesh_count). */
+DRAPE_API drape_status drape_bake_mesh(const drape_bake *bake, size_t i,
+                                       const char **name,
+                                       uint64_t *checksum,
+                                       uint64_t *triangles,
+                                       uint64_t *degenerate,
+                                       drape_error *err);
+
+/* The smallest distance between two points of level j (measured). */
+DRAPE_API drape_status drape_bake_min_distance(const drape_bake *bake,
+                                               int level, double *out,
+                                               drape_error *err);
+
+/* Read-only views of the deformation points, level-major: the points of
+ * level j are [0, level_points[j]).  Arrays of length `points`. */
+typedef struct drape_bake_points {
+	size_t count;
+	const float *x, *y, *z;
+	const float *nx, *ny, *nz;
+	const int32_t *object;
+} drape_bake_points;
+
+DRAPE_API void drape_bake_get_points(const drape_bake *bake,
+                                     drape_bake_points *out);
+
+/* Closest surface point to p from the offset grid (trilinear); returns 0
+ * when p is outside the narrow band. */
+DRAPE_API int drape_bake_closest(const drape_bake *bake, const float p[3],
+                                 float out[3]);
+
+/* ---- edits: the drape { } blocks ---------------------------------------- */
+
+/* The shading components an edit can move (a bit set). */
+typedef enum drape_component {
+	DRAPE_SHADOW = 1 << 0,
+	DRAPE_REFLECTION = 1 << 1,
+	DRAPE_REFRACTION = 1 << 2,
+	DRAPE_TEXTURE = 1 << 3,
+	DRAPE_CAUSTIC = 1 << 4,
+	DRAPE_INDIRECT = 1 << 5
+} drape_component;
+
+/* Keyword of a single component bit ("shadow", ...), NULL otherwise. */
+DRAPE_API const char *drape_component_name(unsigned component);
+
+typedef enum drape_constraint_kind {
+	DRAPE_DRAG, /* x_c moves to y_c */
+	DRAPE_PIN   /* x_c stays: y_c == x_c */
+} drape_constraint_kind;
+
+/* Where in its source an element was written (line/column 0: unknown). */
+typedef struct drape_source_pos {
+	int line, column;
+} drape_source_pos;
+
+typedef struct drape_constraint {
+	drape_constraint_kind kind;
+	double from[3], to[3];
+	drape_source_pos pos;
+} drape_constraint;
+
+typedef struct drape_sketch {
+	size_t from_count, to_count;
+	const double *from, *to; /* 3 per control point */
+	int samples;
+	drape_source_pos pos;
+} drape_sketch;
+
+typedef struct drape_region {
+	int present;
+	double center[3];
+	double radius;
+	int geodesic;
+	drape_source_pos pos;
+} drape_region;
+
+/* One drape { } block. */
+typedef struct drape_edit drape_edit;
+
+DRAPE_API drape_edit *drape_edit_new(void);
+DRAPE_API void drape_edit_free(drape_edit *edit);
+
+/* Builders, for programs (the POV-Ray plug-in, the preview).  pos may be
+ * NULL.  Fail only on bad arguments or memory. */
+DRAPE_API drape_status drape_edit_set_bake(drape_edit *e, const char *path,
+                                           drape_error *err);
+/* light: 1-based light number for shadows, 0 = every light. */
+DRAPE_API drape_status drape_edit_add_component(drape_edit *e,
+                                                unsigned component,
+                                                int light,
+                                                drape_error *err);
+DRAPE_API drape_status drape_edit_add_drag(drape_edit *e,
+                                           const double from[3],
+                                           const double to[3],
+                                           const drape_source_pos *pos,
+                                           drape_error *err);
+DRAPE_API drape_status drape_edit_add_pin(drape_edit *e, const double at[3],
+                                          const drape_source_pos *pos,
+                                          drape_error *err);
+DRAPE_API drape_status drape_edit_set_region(drape_edit *e,
+                                             const double center[3],
+                                             double radius, int geodesic,
+                                             const drape_source_pos *pos,
+                                             drape_error *err);
+DRAPE_API drape_status drape_edit_add_sketch(
+    drape_edit *e, const double *from, size_t from_count, const double *to,
+    size_t to_count, int samples, const drape_source_pos *pos,
+    drape_error *err);
+DRAPE_API drape_status drape_edit_set_weights(drape_edit *e, double distance,
+                                              double surface,
+                                              drape_error *err);
+DRAPE_API drape_status drape_edit_set_vcycles(drape_edit *e, int vcycles,
+                                              drape_error *err);
+
+/* Accessors. */
+DRAPE_API const char *drape_edit_bake(const drape_edit *e); /* NULL: none */
+DRAPE_API unsigned drape_edit_components(const drape_edit *e);
+/* Lights whose shadow the edit moves; count 0 with DRAPE_SHADOW set means
+ * every light. */
+DRAPE_API size_t drape_edit_shadow_lights(const drape_edit *e,
+                                          const int **lights);
+DRAPE_API size_t drape_edit_constraint_count(const drape_edit *e);
+DRAPE_API const drape_constraint *drape_edit_constraint(const drape_edit *e,
+                                                        size_t i);
+DRAPE_API size_t drape_edit_sketch_count(const drape_edit *e);
+DRAPE_API const drape_sketch *drape_edit_sketch(const drape_edit *e,
+                                                size_t i);
+DRAPE_API const drape_region *drape_edit_region(const drape_edit *e);
+DRAPE_API void drape_edit_weights(const drape_edit *e, double *distance,
+                                  double *surface);
+DRAPE_API int drape_edit_vcycles(const drape_edit *e);
+DRAPE_API drape_source_pos drape_edit_pos(const drape_edit *e);
+
+/* Equal content (positions in the source are not compared). */
+DRAPE_API int drape_edit_equal(const drape_edit *a, const drape_edit *b);
+
+/* A parsed file: zero or more blocks. */
+typedef struct drape_edit_list drape_edit_list;
+
+/*
+ * Parses the literal form of drape { } blocks from text (size bytes, need
+ * not be NUL-terminated).  name is used in error positions.  Never reads
+ * past size.
+ */
+DRAPE_API drape_status drape_edits_parse(const char *text, size_t size,
+                                         const char *name,
+                                         drape_edit_list **out,
+                                         drape_error *err);
+DRAPE_API drape_status drape_edits_read(const char *path,
+                                        drape_edit_list **out,
+                                        drape_error *err);
+DRAPE_API size_t drape_edit_list_count(const drape_edit_list *l);
+DRAPE_API drape_edit *drape_edit_list_get(const drape_edit_list *l,
+                                          size_t i);
+DRAPE_API drape_edit_list *drape_edit_list_new(void);
+/* Takes ownership of e. */
+DRAPE_API drape_status drape_edit_list_add(drape_edit_list *l, drape_edit *e,
+                                           drape_error *err);
+DRAPE_API void drape_edit_list_free(drape_edit_list *l);
+
+/* The canonical literal form (valid POV-Ray SDL for povray-drape);
+ * *text is malloc'ed and NUL-terminated.  Parsing it gives an equal edit. */
+DRAPE_API drape_status drape_edits_format(const drape_edit_list *l,
+                                          char **text, drape_error *err);
+/* Writes the canonical form atomically. */
+DRAPE_API drape_status drape_edits_write(const drape_edit_list *l,
+                                         const char *path, drape_error *err);
+
+/* ---- solving: constraints -> deformed deformation points ---------------- */
+
+/*
+ * What a solve needs from a bake that does not depend on the edit: the
+ * 18-nearest-neighbour springs of every level, the coarse-to-fine transfer
+ * weights (paper Eq. 6).  Build once per bake, reuse for every solve; the
+ * bake must outlive it.  A solver serves one solve at a time.
+ */
+typedef struct drape_solver drape_solver;
+
+/* The deformed points of one edit: position and rotation per point. */
+typedef struct drape_solution drape_solution;
+
+DRAPE_API drape_status drape_solver_new(const drape_bake *bake, int threads,
+                                        drape_solver **out,
+                                        drape_error *err);
+DRAPE_API void drape_solver_free(drape_solver *solver);
+
+typedef struct drape_solve_options {
+	int threads;      /* 0: all cores */
+	int vcycles;      /* 0: the edit's (default 10) */
+	double tolerance; /* stop early when no point moves more than this
+	                     fraction of r_M in a V-cycle; 0: 1e-4 */
+	int single_level; /* benchmark only: relax the finest level alone */
+} drape_solve_options;
+
+DRAPE_API void drape_solve_options_init(drape_solve_options *opt);
+
+#define DRAPE_MAX_HISTORY 64
+
+typedef struct drape_solve_report {
+	size_t points, constraints;
+	double constraint_error_max, constraint_error_mean; /* scene units */
+	double surface_p50, surface_p99, surface_max;       /* in voxels */
+	size_t off_band;     /* deformed points outside the narrow band */
+	double strain_mean, strain_max; /* | |d| / rest - 1 |, finest springs */
+	size_t foldovers;
+	int vcycles;         /* V-cycles run */
+	uint64_t point_updates; /* relaxation updates of single points */
+	double seconds;
+	/* max constraint error after each V-cycle (convergence curve) */
+	int history_count;
+	double history[DRAPE_MAX_HISTORY];
+} drape_solve_report;
+
+/*
+ * Solves one edit.  warm: a previous solution of the same bake and solver
+ * to start from (dragging), or NULL.  report may be NULL.  Errors name the
+ * edit's source position: a constraint too far from any surface, the same
+ * point dragged to two places, a pin on a dragged point, a region with no
+ * deformation point, a constraint outside its region.
+ */
+DRAPE_API drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
+                                   const char *edit_name,
+                                   const drape_solution *warm,
+                                   const drape_solve_options *opt,
+                                   drape_solution **out,
+                                   drape_solve_report *report,
+                                   drape_error *err);
+
+DRAPE_API void drape_solution_free(drape_solution *solution);
+
+/* Read-only views: rest and deformed positions, rotation quaternions
+ * (x, y, z, w), level (-1 for the points the constraints add), count. */
+typedef struct drape_solution_points {
+	size_t count;
+	const float *rest_x, *rest_y, *rest_z;
+	const float *x, *y, *z;
+	const float *q; /* 4 per point */
+	const int32_t *level;
+	unsigned components;
+	double r_M;
+} drape_solution_points;
+
+DRAPE_API void drape_solution_get_points(const drape_solution *s,
+                                         drape_solution_points *out);
+
+/* Writes solutions (one PointDataGrid "solution_I" each) atomically. */
+DRAPE_API drape_status drape_solutions_write(
+    const drape_solution *const *solutions, size_t count, const char *path,
+    drape_error *err);
+/* Reads all solutions of a file; *out is a malloc'ed array of count. */
+DRAPE_API drape_status drape_solutions_read(const char *path,
+                                            drape_solution ***out,
+                                            size_t *count, drape_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* DRAPE_H */

@@ -1,0 +1,70 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/*
+ * A tiny unit-test harness that speaks TAP, so that automake's tap-driver
+ * counts every case.  Usage:
+ *
+ *   TEST(name) { CHECK(x == 1); CHECK_NEAR(a, b, 1e-6); }
+ *   int main(void) { RUN(name); return harness_done(); }
+ */
+#ifndef DRAPE_TEST_HARNESS_H
+#define DRAPE_TEST_HARNESS_H
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static int harness_cases, harness_failed_cases, harness_case_failed;
+
+#define TEST(name) static void name(void)
+
+#define CHECK(cond)                                                          \
+	do {                                                                 \
+		if (!(cond)) {                                               \
+			printf("# %s:%d: CHECK(%s) failed\n", __FILE__,      \
+			       __LINE__, #cond);                             \
+			harness_case_failed = 1;                             \
+		}                                                            \
+	} while (0)
+
+#define CHECK_NEAR(a, b, tol)                                                \
+	do {                                                                 \
+		double ha_ = (double)(a), hb_ = (double)(b);                 \
+		if (!(fabs(ha_ - hb_) <= (tol))) {                           \
+			printf("# %s:%d: %s = %.9g, %s = %.9g, "             \
+			       "|diff| > %g\n",                              \
+			       __FILE__, __LINE__, #a, ha_, #b, hb_,         \
+			       (double)(tol));                               \
+			harness_case_failed = 1;                             \
+		}                                                            \
+	} while (0)
+
+#define CHECK_STR_CONTAINS(hay, needle)                                      \
+	do {                                                                 \
+		const char *hh_ = (hay), *hn_ = (needle);                    \
+		if (!hh_ || !strstr(hh_, hn_)) {                             \
+			printf("# %s:%d: \"%s\" does not contain \"%s\"\n",  \
+			       __FILE__, __LINE__, hh_ ? hh_ : "(null)",     \
+			       hn_);                                         \
+			harness_case_failed = 1;                             \
+		}                                                            \
+	} while (0)
+
+#define RUN(name)                                                            \
+	do {                                                                 \
+		harness_case_failed = 0;                                     \
+		name();                                                      \
+		harness_cases++;                                             \
+		if (harness_case_failed)                                     \
+			harness_failed_cases++;                              \
+		printf("%s %d - %s\n", harness_case_failed ? "not ok" : "ok", \
+		       harness_cases, #name);                                \
+		fflush(stdout);                                              \
+	} while (0)
+
+static inline int harness_done(void)
+{
+	printf("1..%d\n", harness_cases);
+	return harness_failed_cases ? 1 : 0;
+}
+
+#endif
