@@ -1,0 +1,56 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/* The contents of a bake, shared by the C core and the vdb/ adapter. */
+#ifndef DRAPE_BAKE_INTERNAL_H
+#define DRAPE_BAKE_INTERNAL_H
+
+#include "drape.h"
+#include "grid.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define DRAPE_FORMAT_VERSION 1
+#define DRAPE_MAX_LEVELS 16
+
+typedef struct bake_mesh_info {
+	char *name;     /* as given on the command line */
+	uint64_t checksum;
+	uint64_t triangles;
+	uint64_t degenerate;
+} bake_mesh_info;
+
+struct drape_bake {
+	/* settings */
+	int32_t resolution;
+	double band;
+	uint64_t seed;
+	double r0, rM;
+	int32_t levels;
+	double bounds_min[3], bounds_max[3];
+
+	size_t mesh_count;
+	bake_mesh_info *meshes;
+
+	/* deformation points, level-major: level j is [0, level_end[j]) */
+	size_t point_count;
+	size_t level_end[DRAPE_MAX_LEVELS];
+	float *px, *py, *pz;
+	float *nx, *ny, *nz;
+	int32_t *object;
+
+	offset_grid grid;
+};
+
+/* Allocates the point arrays for n points. */
+drape_status bake_alloc_points(struct drape_bake *b, size_t n,
+                               drape_error *err);
+
+/* The radius of level j: r0 / 2^j, and rM on the finest level. */
+double bake_level_radius(const struct drape_bake *b, int level);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,177 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+#define _GNU_SOURCE
+#include "cli.h"
+
+#include <getopt.h>
+#include <stdint.h>
+#include <string.h>
+
+static void usage(FILE *out)
+{
+	fprintf(out,
+	        "usage: drape bake [options] MESH... -o SCENE.vdb\n"
+	        "\n"
+	        "Bakes the scene's meshes (OBJ, PLY, OFF, STL; each file one\n"
+	        "object, numbered from 0 in command-line order) into one\n"
+	        "OpenVDB file: the closest-point grid 'closest_point' and the\n"
+	        "deformation point hierarchy 'deformation_points'.\n"
+	        "\n"
+	        "options:\n"
+	        "  -o, --output FILE     the .vdb to write (required)\n"
+	        "  -r, --resolution N    voxels across the longest axis "
+	        "(256)\n"
+	        "      --band V          narrow band half-width in voxels "
+	        "(3)\n"
+	        "      --r0 R            coarsest point spacing, scene units\n"
+	        "                        (5%% of the bounding-box diagonal)\n"
+	        "      --levels L        hierarchy levels (5); finest spacing\n"
+	        "                        rM = r0 / 2^(L-1)\n"
+	        "      --points N        about N finest-level points: sets rM;\n"
+	        "                        r0 becomes rM * 2^(L-1)\n"
+	        "      --seed S          random seed (1); same inputs and seed\n"
+	        "                        give the same file\n"
+	        "  -j, --threads N       worker threads (all cores)\n"
+	        "  -q, --quiet           no progress bar\n"
+	        "  -h, --help            this text\n");
+}
+
+int cli_bake(int argc, char **argv)
+{
+	static const struct option longopts[] = {
+	    {"output", required_argument, NULL, 'o'},
+	    {"resolution", required_argument, NULL, 'r'},
+	    {"band", required_argument, NULL, 'b'},
+	    {"r0", required_argument, NULL, '0'},
+	    {"levels", required_argument, NULL, 'l'},
+	    {"points", required_argument, NULL, 'p'},
+	    {"seed", required_argument, NULL, 's'},
+	    {"threads", required_argument, NULL, 'j'},
+	    {"quiet", no_argument, NULL, 'q'},
+	    {"help", no_argument, NULL, 'h'},
+	    {NULL, 0, NULL, 0}};
+	drape_bake_options opt;
+	drape_bake_options_init(&opt);
+	const char *output = NULL;
+	int quiet = 0, c;
+	long v;
+	optind = 1;
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":o:r:j:qh", longopts, NULL)) !=
+	       -1) {
+		switch (c) {
+		case 'o': output = optarg; break;
+		case 'r':
+			if (cli_parse_long(optarg, 8, 16384, &v))
+				return cli_usage("bake",
+				                 "--resolution wants an integer "
+				                 "in 8..16384, not '%s'",
+				                 optarg);
+			opt.resolution = (int)v;
+			break;
+		case 'b':
+			if (cli_parse_double(optarg, 1, 64, &opt.band))
+				return cli_usage("bake",
+				                 "--band wants a number of voxels "
+				                 "in 1..64, not '%s'",
+				                 optarg);
+			break;
+		case '0':
+			if (cli_parse_double(optarg, 1e-300, 1e300, &opt.r0))
+				return cli_usage("bake",
+				                 "--r0 wants a positive length, "
+				                 "not '%s'",
+				                 optarg);
+			break;
+		case 'l':
+			if (cli_parse_long(optarg, 1, 16, &v))
+				return cli_usage("bake",
+				                 "--levels wants an integer in "
+				                 "1..16, not '%s'",
+				                 optarg);
+			opt.levels = (int)v;
+			break;
+		case 'p':
+			if (cli_parse_long(optarg, 1, 100000000, &v))
+				return cli_usage("bake",
+				                 "--points wants a count in "
+				                 "1..100000000, not '%s'",
+				                 optarg);
+			opt.points = (uint64_t)v;
+			break;
+		case 's':
+			if (cli_parse_long(optarg, 0, INT64_MAX, &v))
+				return cli_usage("bake",
+				                 "--seed wants a non-negative "
+				                 "integer, not '%s'",
+				                 optarg);
+			opt.seed = (uint64_t)v;
+			break;
+		case 'j':
+			if (cli_parse_long(optarg, 1, 1024, &v))
+				return cli_usage("bake",
+				                 "--threads wants a count in "
+				                 "1..1024, not '%s'",
+				                 optarg);
+			opt.threads = (int)v;
+			break;
+		case 'q': quiet = 1; break;
+		case 'h': usage(stdout); return CLI_EXIT_OK;
+		case ':':
+			return cli_usage("bake", "option '%s' needs a value",
+			                 argv[optind - 1]);
+		default:
+			return cli_usage("bake", "unknown option '%s'",
+			                 argv[optind - 1]);
+		}
+	}
+	if (!output)
+		return cli_usage("bake", "no output file: give -o SCENE.vdb");
+	if (optind >= argc)
+		return cli_usage("bake", "no meshes to bake");
+	if (opt.points && opt.r0 > 0 && opt.levels > 0)
+		return cli_usage("bake",
+		                 "give at most two of --r0, --levels, --points");
+
+	cli_progress bar;
+	cli_progress_init(&bar, quiet);
+	drape_progress hook = cli_progress_hook(&bar);
+	drape_error err;
+	drape_bake *bake = NULL;
+	drape_status st =
+	    drape_bake_meshes((const char *const *)argv + optind,
+	                      (size_t)(argc - optind), &opt, &hook, &bake, &err);
+	if (!st) {
+		if (hook.fn)
+			hook.fn(hook.user, "write", 0, 1);
+		st = drape_bake_write(bake, output, &err);
+		if (!st && hook.fn)
+			hook.fn(hook.user, "write", 1, 1);
+	}
+	cli_progress_end(&bar);
+	if (st) {
+		drape_bake_free(bake);
+		return cli_fail(&err);
+	}
+	if (!quiet) {
+		drape_bake_summary s;
+		drape_bake_summarize(bake, &s);
+		uint64_t degenerate = 0;
+		for (size_t i = 0; i < s.mesh_count; i++) {
+			uint64_t d = 0;
+			drape_bake_mesh(bake, i, NULL, NULL, NULL, &d, NULL);
+			degenerate += d;
+		}
+		fprintf(stderr,
+		        "drape: wrote %s: %llu active voxels (voxel %.6g), "
+		        "%llu points in %d levels (r0 %.6g, rM %.6g)",
+		        output, (unsigned long long)s.active_voxels,
+		        s.voxel_size, (unsigned long long)s.points, s.levels,
+		        s.r0, s.rM);
+		if (degenerate)
+			fprintf(stderr, ", %llu degenerate faces skipped",
+			        (unsigned long long)degenerate);
+		fputc('\n', stderr);
+	}
+	drape_bake_free(bake);
+	return CLI_EXIT_OK;
+}

@@ -1,0 +1,165 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+#include "grid.h"
+
+#include "error_internal.h"
+#include "hash.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void grid_init(offset_grid *g)
+{
+	memset(g, 0, sizeof *g);
+}
+
+void grid_free(offset_grid *g)
+{
+	free(g->origin);
+	free(g->mask);
+	free(g->value);
+	free(g->table);
+	grid_init(g);
+}
+
+drape_status grid_alloc(offset_grid *g, size_t n, drape_error *err)
+{
+	grid_free(g);
+	if (n >= UINT32_MAX / 2)
+		return drape_fail(err, DRAPE_E_INPUT,
+		                  "offset grid too large (%zu bricks)", n);
+	size_t m = n ? n : 1;
+	g->origin = malloc(3 * m * sizeof *g->origin);
+	g->mask = calloc(8 * m, sizeof *g->mask);
+	g->value = calloc(3 * GRID_BRICK_VOXELS * m, sizeof *g->value);
+	if (!g->origin || !g->mask || !g->value) {
+		grid_free(g);
+		return drape_fail(err, DRAPE_E_NOMEM,
+		                  "out of memory for %zu grid bricks", n);
+	}
+	g->brick_count = n;
+	return DRAPE_OK;
+}
+
+static size_t slot_of(int32_t i, int32_t j, int32_t k, size_t size)
+{
+	uint64_t key = (uint64_t)(uint32_t)i * 0x9e3779b97f4a7c15ull ^
+	               (uint64_t)(uint32_t)j * 0xc2b2ae3d27d4eb4full ^
+	               (uint64_t)(uint32_t)k * 0x165667b19e3779f9ull;
+	return (size_t)(drape_mix64(key) & (size - 1));
+}
+
+drape_status grid_index(offset_grid *g, drape_error *err)
+{
+	size_t size = 16;
+	while (size < 2 * g->brick_count)
+		size *= 2;
+	free(g->table);
+	g->table = malloc(size * sizeof *g->table);
+	if (!g->table)
+		return drape_fail(err, DRAPE_E_NOMEM,
+		                  "out of memory indexing the grid");
+	memset(g->table, 0xff, size * sizeof *g->table);
+	g->table_size = size;
+	for (size_t b = 0; b < g->brick_count; b++) {
+		const int32_t *o = g->origin + 3 * b;
+		if ((o[0] | o[1] | o[2]) & (GRID_BRICK_DIM - 1))
+			return drape_fail(err, DRAPE_E_INPUT,
+			                  "grid brick origin (%d, %d, %d) is not "
+			                  "a multiple of %d",
+			                  o[0], o[1], o[2], GRID_BRICK_DIM);
+		size_t s = slot_of(o[0], o[1], o[2], size);
+		while (g->table[s] != UINT32_MAX) {
+			const int32_t *q = g->origin + 3 * g->table[s];
+			if (q[0] == o[0] && q[1] == o[1] && q[2] == o[2])
+				return drape_fail(err, DRAPE_E_INPUT,
+				                  "duplicate grid brick");
+			s = (s + 1) & (size - 1);
+		}
+		g->table[s] = (uint32_t)b;
+	}
+	return DRAPE_OK;
+}
+
+long grid_find_brick(const offset_grid *g, int32_t i, int32_t j, int32_t k)
+{
+	if (!g->table_size)
+		return -1;
+	int32_t oi = i & ~(GRID_BRICK_DIM - 1), oj = j & ~(GRID_BRICK_DIM - 1),
+	        ok = k & ~(GRID_BRICK_DIM - 1);
+	size_t s = slot_of(oi, oj, ok, g->table_size);
+	for (;;) {
+		uint32_t b = g->table[s];
+		if (b == UINT32_MAX)
+			return -1;
+		const int32_t *q = g->origin + 3 * (size_t)b;
+		if (q[0] == oi && q[1] == oj && q[2] == ok)
+			return (long)b;
+		s = (s + 1) & (g->table_size - 1);
+	}
+}
+
+size_t grid_active_voxels(const offset_grid *g)
+{
+	size_t n = 0;
+	for (size_t w = 0; w < 8 * g->brick_count; w++)
+		n += (size_t)__builtin_popcountll(g->mask[w]);
+	return n;
+}
+
+int grid_closest(const offset_grid *g, const float p[3], float out[3])
+{
+	const double inv = 1.0 / g->voxel_size;
+	double u[3] = {p[0] * inv, p[1] * inv, p[2] * inv};
+	int32_t base[3];
+	double f[3];
+	for (int a = 0; a < 3; a++) {
+		double fl = floor(u[a]);
+		if (!(fl > -2e9 && fl < 2e9))
+			return 0;
+		base[a] = (int32_t)fl;
+		f[a] = u[a] - fl;
+	}
+	/* Usually all eight corners share one brick: look it up once. */
+	long brick = -1;
+	int32_t bi = INT32_MIN, bj = 0, bk = 0;
+	double acc[3] = {0, 0, 0}, wsum = 0;
+	for (int c = 0; c < 8; c++) {
+		int32_t i = base[0] + (c >> 2 & 1), j = base[1] + (c >> 1 & 1),
+		        k = base[2] + (c & 1);
+		int32_t oi = i & ~(GRID_BRICK_DIM - 1),
+		        oj = j & ~(GRID_BRICK_DIM - 1),
+		        ok = k & ~(GRID_BRICK_DIM - 1);
+		if (oi != bi || oj != bj || ok != bk) {
+			brick = grid_find_brick(g, i, j, k);
+			bi = oi;
+			bj = oj;
+			bk = ok;
+		}
+		if (brick < 0)
+			continue;
+		unsigned off = (unsigned)((i & 7) << 6 | (j & 7) << 3 | (k & 7));
+		const uint64_t *mask = g->mask + 8 * (size_t)brick;
+		if (!grid_voxel_active(mask, off))
+			continue;
+		double w = ((c >> 2 & 1) ? f[0] : 1 - f[0]) *
+		           ((c >> 1 & 1) ? f[1] : 1 - f[1]) *
+		           ((c & 1) ? f[2] : 1 - f[2]);
+		/* Interpolate the offset from the voxel centre to its closest
+		 * point, not the point itself: with all eight corners the two
+		 * agree, but at the edge of the band, where corners are
+		 * missing, the point would be pulled back towards the last
+		 * active voxels along the surface. */
+		const float *v =
+		    g->value + 3 * (GRID_BRICK_VOXELS * (size_t)brick + off);
+		acc[0] += w * (v[0] - (double)i * g->voxel_size);
+		acc[1] += w * (v[1] - (double)j * g->voxel_size);
+		acc[2] += w * (v[2] - (double)k * g->voxel_size);
+		wsum += w;
+	}
+	if (!(wsum > 0))
+		return 0;
+	for (int a = 0; a < 3; a++)
+		out[a] = (float)(p[a] + acc[a] / wsum);
+	return 1;
+}

@@ -1,0 +1,299 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/* Stanford PLY: ascii, binary_little_endian and binary_big_endian.  Reads
+ * the x, y, z properties of `vertex` and the index list of `face`; other
+ * elements and properties are skipped. */
+#include "mesh.h"
+
+#include "error_internal.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+enum { MAX_PROPS = 64, MAX_ELEMENTS = 16, MAX_POLYGON = 4096 };
+
+typedef enum { T_NONE, T_I8, T_U8, T_I16, T_U16, T_I32, T_U32, T_F32, T_F64 } ply_type;
+
+typedef struct ply_property {
+	char name[32];
+	ply_type type;       /* value type, or the list's item type */
+	ply_type count_type; /* T_NONE unless a list */
+} ply_property;
+
+typedef struct ply_element {
+	char name[32];
+	unsigned long count;
+	int nprops;
+	ply_property props[MAX_PROPS];
+} ply_element;
+
+typedef enum { F_ASCII, F_LE, F_BE } ply_format;
+
+static ply_type type_of(const char *s)
+{
+	static const struct { const char *name; ply_type t; } names[] = {
+	    {"char", T_I8},    {"int8", T_I8},     {"uchar", T_U8},
+	    {"uint8", T_U8},   {"short", T_I16},   {"int16", T_I16},
+	    {"ushort", T_U16}, {"uint16", T_U16},  {"int", T_I32},
+	    {"int32", T_I32},  {"uint", T_U32},    {"uint32", T_U32},
+	    {"float", T_F32},  {"float32", T_F32}, {"double", T_F64},
+	    {"float64", T_F64}};
+	for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+		if (strcmp(s, names[i].name) == 0)
+			return names[i].t;
+	return T_NONE;
+}
+
+static size_t type_size(ply_type t)
+{
+	switch (t) {
+	case T_I8: case T_U8: return 1;
+	case T_I16: case T_U16: return 2;
+	case T_I32: case T_U32: case T_F32: return 4;
+	case T_F64: return 8;
+	case T_NONE: break;
+	}
+	return 0;
+}
+
+typedef struct ply_reader {
+	mesh_source *src;
+	ply_format format;
+	text_cursor text;          /* ascii body */
+	const unsigned char *p, *end; /* binary body */
+	drape_error *err;
+} ply_reader;
+
+static drape_status truncated(ply_reader *r)
+{
+	if (r->format == F_ASCII)
+		return drape_fail_at(r->err, DRAPE_E_INPUT, r->src->path,
+		                     r->text.line, text_column(&r->text),
+		                     "expected a number");
+	return drape_fail_at(r->err, DRAPE_E_INPUT, r->src->path, 0, 0,
+	                     "binary body ends early (byte %zu)",
+	                     (size_t)(r->p - (const unsigned char *)r->src->data));
+}
+
+/* Reads one scalar of type t as a double. */
+static drape_status read_value(ply_reader *r, ply_type t, double *out)
+{
+	if (r->format == F_ASCII) {
+		text_skip_space(&r->text);
+		if (!text_double(&r->text, out))
+			return truncated(r);
+		return DRAPE_OK;
+	}
+	size_t n = type_size(t);
+	if ((size_t)(r->end - r->p) < n)
+		return truncated(r);
+	unsigned char b[8];
+	for (size_t i = 0; i < n; i++)
+		b[i] = r->p[r->format == F_LE ? i : n - 1 - i];
+	r->p += n;
+	/* b now holds the value little-endian first */
+	uint64_t u = 0;
+	for (size_t i = 0; i < n; i++)
+		u |= (uint64_t)b[i] << (8 * i);
+	switch (t) {
+	case T_I8: *out = (int8_t)u; break;
+	case T_U8: *out = (uint8_t)u; break;
+	case T_I16: *out = (int16_t)u; break;
+	case T_U16: *out = (uint16_t)u; break;
+	case T_I32: *out = (int32_t)u; break;
+	case T_U32: *out = (uint32_t)u; break;
+	case T_F32: { uint32_t w = (uint32_t)u; float f; memcpy(&f, &w, 4); *out = f; break; }
+	case T_F64: { double d; memcpy(&d, &u, 8); *out = d; break; }
+	case T_NONE: return truncated(r);
+	}
+	return DRAPE_OK;
+}
+
+static drape_status header_error(mesh_source *src, text_cursor *c,
+                                 const char *msg, drape_error *err)
+{
+	return drape_fail_at(err, DRAPE_E_INPUT, src->path, c->line, 0,
+	                     "PLY header: %s", msg);
+}
+
+drape_status mesh_read_ply(mesh_source *src, drape_error *err)
+{
+	text_cursor c;
+	text_init(&c, src->data, src->size);
+	char w[64];
+	text_word(&c, w, sizeof w);
+	if (strcmp(w, "ply") != 0)
+		return header_error(src, &c, "the file must start with 'ply'",
+		                    err);
+	ply_element el[MAX_ELEMENTS];
+	int nel = 0, have_format = 0;
+	ply_format format = F_ASCII;
+	for (;;) {
+		text_next_line(&c);
+		if (c.p >= c.end)
+			return header_error(src, &c, "no 'end_header'", err);
+		text_word(&c, w, sizeof w);
+		if (strcmp(w, "format") == 0) {
+			text_word(&c, w, sizeof w);
+			if (strcmp(w, "ascii") == 0)
+				format = F_ASCII;
+			else if (strcmp(w, "binary_little_endian") == 0)
+				format = F_LE;
+			else if (strcmp(w, "binary_big_endian") == 0)
+				format = F_BE;
+			else
+				return header_error(src, &c, "unknown format",
+				                    err);
+			have_format = 1;
+		} else if (strcmp(w, "element") == 0) {
+			if (nel == MAX_ELEMENTS)
+				return header_error(src, &c, "too many elements",
+				                    err);
+			ply_element *e = &el[nel++];
+			memset(e, 0, sizeof *e);
+			text_word(&c, e->name, sizeof e->name);
+			if (!text_ulong(&c, &e->count))
+				return header_error(src, &c,
+				                    "expected an element count", err);
+		} else if (strcmp(w, "property") == 0) {
+			if (nel == 0)
+				return header_error(
+				    src, &c, "property before any element", err);
+			ply_element *e = &el[nel - 1];
+			if (e->nprops == MAX_PROPS)
+				return header_error(src, &c, "too many properties",
+				                    err);
+			ply_property *pr = &e->props[e->nprops++];
+			memset(pr, 0, sizeof *pr);
+			text_word(&c, w, sizeof w);
+			if (strcmp(w, "list") == 0) {
+				text_word(&c, w, sizeof w);
+				pr->count_type = type_of(w);
+				text_word(&c, w, sizeof w);
+				pr->type = type_of(w);
+				if (!pr->count_type || !pr->type ||
+				    pr->count_type == T_F32 ||
+				    pr->count_type == T_F64)
+					return header_error(
+					    src, &c, "bad list property type", err);
+			} else {
+				pr->type = type_of(w);
+				if (!pr->type)
+					return header_error(
+					    src, &c, "unknown property type", err);
+			}
+			text_word(&c, pr->name, sizeof pr->name);
+		} else if (strcmp(w, "end_header") == 0) {
+			text_next_line(&c);
+			break;
+		} else if (strcmp(w, "comment") && strcmp(w, "obj_info") &&
+		           w[0]) {
+			return header_error(src, &c, "unknown header line", err);
+		}
+	}
+	if (!have_format)
+		return header_error(src, &c, "no 'format' line", err);
+
+	ply_reader r = {.src = src, .format = format, .text = c, .err = err,
+	                .p = (const unsigned char *)c.p,
+	                .end = (const unsigned char *)src->data + src->size};
+	uint32_t *idx = malloc(MAX_POLYGON * sizeof *idx);
+	if (!idx)
+		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+	drape_status st = DRAPE_OK;
+	int seen_vertex = 0;
+	for (int ei = 0; ei < nel && !st; ei++) {
+		ply_element *e = &el[ei];
+		int is_vertex = strcmp(e->name, "vertex") == 0;
+		int is_face = strcmp(e->name, "face") == 0;
+		int ix = -1, iy = -1, iz = -1, ilist = -1;
+		for (int k = 0; k < e->nprops; k++) {
+			const ply_property *pr = &e->props[k];
+			if (is_vertex && !pr->count_type) {
+				if (!strcmp(pr->name, "x")) ix = k;
+				if (!strcmp(pr->name, "y")) iy = k;
+				if (!strcmp(pr->name, "z")) iz = k;
+			}
+			if (is_face && pr->count_type &&
+			    (!strcmp(pr->name, "vertex_indices") ||
+			     !strcmp(pr->name, "vertex_index")))
+				ilist = k;
+		}
+		if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) {
+			st = header_error(src, &c,
+			                  "vertex element lacks x, y or z", err);
+			break;
+		}
+		if (is_face && ilist < 0) {
+			st = header_error(src, &c,
+			                  "face element lacks vertex_indices", err);
+			break;
+		}
+		if (is_face && !seen_vertex) {
+			st = header_error(src, &c,
+			                  "face element before vertex element",
+			                  err);
+			break;
+		}
+		seen_vertex |= is_vertex;
+		for (unsigned long i = 0; i < e->count && !st; i++) {
+			double xyz[3] = {0, 0, 0};
+			size_t n = 0;
+			if (format == F_ASCII)
+				text_skip_space(&r.text);
+			int line = r.text.line;
+			for (int k = 0; k < e->nprops && !st; k++) {
+				const ply_property *pr = &e->props[k];
+				double v;
+				if (!pr->count_type) {
+					st = read_value(&r, pr->type, &v);
+					if (k == ix) xyz[0] = v;
+					if (k == iy) xyz[1] = v;
+					if (k == iz) xyz[2] = v;
+					continue;
+				}
+				st = read_value(&r, pr->count_type, &v);
+				if (st)
+					break;
+				if (v < 0 || v > MAX_POLYGON) {
+					st = drape_fail_at(
+					    err, DRAPE_E_INPUT, src->path,
+					    format == F_ASCII ? line : 0, 0,
+					    "bad list length %g in %s %lu", v,
+					    e->name, i);
+					break;
+				}
+				size_t len = (size_t)v;
+				for (size_t j = 0; j < len && !st; j++) {
+					st = read_value(&r, pr->type, &v);
+					if (st || k != ilist)
+						continue;
+					if (v < 0 || v != (double)(uint32_t)v) {
+						st = drape_fail_at(
+						    err, DRAPE_E_INPUT, src->path,
+						    format == F_ASCII ? line : 0,
+						    0,
+						    "face %lu has a bad vertex "
+						    "index %g",
+						    i, v);
+						break;
+					}
+					idx[j] = (uint32_t)v;
+				}
+				if (k == ilist)
+					n = len;
+			}
+			if (st)
+				break;
+			if (is_vertex)
+				st = mesh_add_vertex(src, xyz[0], xyz[1], xyz[2],
+				                     format == F_ASCII ? line : 0,
+				                     err);
+			else if (is_face)
+				st = mesh_add_polygon(src, idx, n,
+				                      format == F_ASCII ? line : 0,
+				                      err);
+		}
+	}
+	free(idx);
+	return st;
+}

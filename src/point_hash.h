@@ -1,0 +1,34 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/* A uniform hash grid over points, for "is any point within r?" queries
+ * while points are being added (Poisson-disk selection, spacing checks). */
+#ifndef DRAPE_POINT_HASH_H
+#define DRAPE_POINT_HASH_H
+
+#include "drape.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct point_hash {
+	double inv_cell;
+	size_t size;      /* slots, a power of two */
+	int64_t *cell_i;  /* 3 per slot; cell coordinates */
+	uint32_t *head;   /* first point of the slot's cell, UINT32_MAX: none */
+	uint32_t *next;   /* per point: next point in the same cell */
+	const float *x, *y, *z; /* positions, indexed by point id */
+} point_hash;
+
+/* Room for max_points points of ids < max_points; cells of size `cell`. */
+drape_status point_hash_init(point_hash *h, double cell, size_t max_points,
+                             const float *x, const float *y, const float *z,
+                             drape_error *err);
+void point_hash_free(point_hash *h);
+void point_hash_insert(point_hash *h, uint32_t id);
+/* Is a point other than `self` strictly closer than r (r <= cell) to p? */
+int point_hash_any_within(const point_hash *h, const double p[3], double r,
+                          uint32_t self);
+/* Squared distance from point id to its nearest inserted neighbour within
+ * one cell size; INFINITY if none. */
+double point_hash_nearest2(const point_hash *h, uint32_t id);
+
+#endif

@@ -1,0 +1,306 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+#include "sample.h"
+
+#include "error_internal.h"
+#include "hash.h"
+#include "point_hash.h"
+
+#include <math.h>
+#include <omp.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Candidates per r_M^2 of area: dense enough that greedy elimination gets
+ * close to a maximal Poisson-disk set. */
+#define CANDIDATES_PER_AREA 10.0
+#define MAX_CANDIDATES ((size_t)200 * 1000 * 1000)
+
+static double triangle_area(const mesh *m, size_t t, double n[3])
+{
+	const double *a = m->xyz + 3 * m->tri[3 * t];
+	const double *b = m->xyz + 3 * m->tri[3 * t + 1];
+	const double *c = m->xyz + 3 * m->tri[3 * t + 2];
+	double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+	double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+	double x[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+	               u[0] * v[1] - u[1] * v[0]};
+	double len = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+	if (n) {
+		for (int k = 0; k < 3; k++)
+			n[k] = len > 0 ? x[k] / len : 0;
+	}
+	return 0.5 * len;
+}
+
+double sample_surface_area(const mesh *m)
+{
+	double sum = 0;
+	for (size_t t = 0; t < m->triangle_count; t++)
+		sum += triangle_area(m, t, NULL);
+	return sum;
+}
+
+typedef struct candidates {
+	size_t count;
+	float *x, *y, *z;
+	uint32_t *tri;
+	uint32_t *order; /* random permutation */
+} candidates;
+
+static void candidates_free(candidates *c)
+{
+	free(c->x);
+	free(c->y);
+	free(c->z);
+	free(c->tri);
+	free(c->order);
+	memset(c, 0, sizeof *c);
+}
+
+/* LSD radix sort of (key, index) pairs by 32-bit key. */
+static int radix_order(const uint32_t *key, size_t n, uint32_t *order)
+{
+	uint32_t *tmp = malloc((n ? n : 1) * sizeof *tmp);
+	uint32_t *kbuf = malloc((n ? n : 1) * sizeof *kbuf);
+	uint32_t *ktmp = malloc((n ? n : 1) * sizeof *ktmp);
+	if (!tmp || !kbuf || !ktmp) {
+		free(tmp);
+		free(kbuf);
+		free(ktmp);
+		return -1;
+	}
+	for (size_t i = 0; i < n; i++) {
+		order[i] = (uint32_t)i;
+		kbuf[i] = key[i];
+	}
+	for (int shift = 0; shift < 32; shift += 8) {
+		size_t count[257] = {0};
+		for (size_t i = 0; i < n; i++)
+			count[(kbuf[i] >> shift & 0xff) + 1]++;
+		for (int b = 0; b < 256; b++)
+			count[b + 1] += count[b];
+		for (size_t i = 0; i < n; i++) {
+			size_t d = count[kbuf[i] >> shift & 0xff]++;
+			tmp[d] = order[i];
+			ktmp[d] = kbuf[i];
+		}
+		memcpy(order, tmp, n * sizeof *order);
+		memcpy(kbuf, ktmp, n * sizeof *kbuf);
+	}
+	free(tmp);
+	free(kbuf);
+	free(ktmp);
+	return 0;
+}
+
+static drape_status make_candidates(const mesh *m, double density,
+                                    uint64_t seed, int threads,
+                                    candidates *c, drape_error *err)
+{
+	size_t nt = m->triangle_count;
+	size_t *first = malloc((nt + 1) * sizeof *first);
+	if (!first)
+		return drape_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+	/* stochastic rounding of each triangle's expected count */
+	first[0] = 0;
+	for (size_t t = 0; t < nt; t++) {
+		double e = triangle_area(m, t, NULL) * density;
+		double whole = floor(e);
+		size_t n = (size_t)whole +
+		           (drape_unit(seed ^ drape_mix64(2 * t)) < e - whole);
+		first[t + 1] = first[t] + n;
+		if (first[t + 1] > MAX_CANDIDATES) {
+			free(first);
+			return drape_fail(err, DRAPE_E_INPUT,
+			                  "too many deformation points for this "
+			                  "surface area: increase --r0 or lower "
+			                  "--points");
+		}
+	}
+	size_t n = first[nt];
+	c->count = n;
+	size_t alloc = n ? n : 1;
+	c->x = malloc(alloc * sizeof *c->x);
+	c->y = malloc(alloc * sizeof *c->y);
+	c->z = malloc(alloc * sizeof *c->z);
+	c->tri = malloc(alloc * sizeof *c->tri);
+	c->order = malloc(alloc * sizeof *c->order);
+	uint32_t *key = malloc(alloc * sizeof *key);
+	if (!c->x || !c->y || !c->z || !c->tri || !c->order || !key) {
+		free(first);
+		free(key);
+		candidates_free(c);
+		return drape_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+	}
+	/* Counter-based randomness: the same points for any thread count. */
+#pragma omp parallel for schedule(static) num_threads(threads)
+	for (size_t t = 0; t < nt; t++) {
+		const double *a = m->xyz + 3 * m->tri[3 * t];
+		const double *b = m->xyz + 3 * m->tri[3 * t + 1];
+		const double *cc = m->xyz + 3 * m->tri[3 * t + 2];
+		for (size_t i = first[t]; i < first[t + 1]; i++) {
+			uint64_t h = drape_mix64(seed ^ drape_mix64(2 * i + 1));
+			double r1 = sqrt(drape_unit(h)),
+			       r2 = drape_unit(h ^ 0x5851f42d4c957f2dull);
+			double wa = 1 - r1, wb = r1 * (1 - r2), wc = r1 * r2;
+			c->x[i] = (float)(wa * a[0] + wb * b[0] + wc * cc[0]);
+			c->y[i] = (float)(wa * a[1] + wb * b[1] + wc * cc[1]);
+			c->z[i] = (float)(wa * a[2] + wb * b[2] + wc * cc[2]);
+			c->tri[i] = (uint32_t)t;
+			key[i] = (uint32_t)(drape_mix64(h) >> 32);
+		}
+	}
+	free(first);
+	int failed = radix_order(key, n, c->order);
+	free(key);
+	if (failed) {
+		candidates_free(c);
+		return drape_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+	}
+	return DRAPE_OK;
+}
+
+/*
+ * Greedy selection: visits `order` (ids into x/y/z), accepting an id when
+ * no accepted point is closer than r.  The ids in `keep` (n_keep of them)
+ * are accepted first unconditionally.  Writes accepted ids to out, in
+ * acceptance order, and returns their number.
+ */
+static drape_status greedy(const float *x, const float *y, const float *z,
+                           size_t n, const uint32_t *keep, size_t n_keep,
+                           const uint32_t *order, size_t n_order, double r,
+                           uint32_t *out, size_t *n_out, drape_error *err)
+{
+	point_hash h;
+	drape_status st = point_hash_init(&h, r, n, x, y, z, err);
+	if (st)
+		return st;
+	size_t k = 0;
+	for (size_t i = 0; i < n_keep; i++) {
+		point_hash_insert(&h, keep[i]);
+		out[k++] = keep[i];
+	}
+	for (size_t i = 0; i < n_order; i++) {
+		uint32_t id = order[i];
+		double p[3] = {x[id], y[id], z[id]};
+		if (point_hash_any_within(&h, p, r, UINT32_MAX))
+			continue;
+		point_hash_insert(&h, id);
+		out[k++] = id;
+	}
+	point_hash_free(&h);
+	*n_out = k;
+	return DRAPE_OK;
+}
+
+drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
+                              int threads, const drape_progress *progress,
+                              drape_error *err)
+{
+	const int L = b->levels;
+	if (L < 1 || L > DRAPE_MAX_LEVELS || !(b->rM > 0))
+		return drape_fail(err, DRAPE_E_INVALID, "bad sampling settings");
+	if (threads <= 0)
+		threads = omp_get_max_threads();
+	double density = CANDIDATES_PER_AREA / (b->rM * b->rM);
+	candidates c;
+	memset(&c, 0, sizeof c);
+	if (drape_report(progress, "sampling", 0, (uint64_t)L + 1))
+		return drape_fail(err, DRAPE_E_CANCELLED, "cancelled");
+	drape_status st = make_candidates(m, density, b->seed, threads, &c, err);
+	if (st)
+		return st;
+
+	/* G: the finest level, a Poisson-disk set of radius rM. */
+	uint32_t *g = malloc((c.count ? c.count : 1) * sizeof *g);
+	uint32_t *level_ids = malloc((c.count ? c.count : 1) * sizeof *level_ids);
+	uint32_t *prev = malloc((c.count ? c.count : 1) * sizeof *prev);
+	int8_t *level_of = malloc(c.count ? c.count : 1);
+	size_t ng = 0, nprev = 0;
+	if (!g || !level_ids || !prev || !level_of) {
+		st = drape_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+		goto done;
+	}
+	st = greedy(c.x, c.y, c.z, c.count, NULL, 0, c.order, c.count, b->rM,
+	            g, &ng, err);
+	if (st)
+		goto done;
+	if (drape_report(progress, "sampling", 1, (uint64_t)L + 1)) {
+		st = drape_fail(err, DRAPE_E_CANCELLED, "cancelled");
+		goto done;
+	}
+	memset(level_of, -1, c.count);
+
+	/* H_0 ... H_{L-2} chosen from G, each containing the coarser one. */
+	for (int j = 0; j < L; j++) {
+		size_t n;
+		if (j == L - 1) {
+			memcpy(level_ids, prev, nprev * sizeof *prev);
+			n = nprev;
+			for (size_t i = 0; i < ng; i++)
+				if (level_of[g[i]] < 0)
+					level_ids[n++] = g[i];
+		} else {
+			st = greedy(c.x, c.y, c.z, c.count, prev, nprev, g, ng,
+			            bake_level_radius(b, j), level_ids, &n, err);
+			if (st)
+				goto done;
+		}
+		for (size_t i = nprev; i < n; i++)
+			level_of[level_ids[i]] = (int8_t)j;
+		b->level_end[j] = n;
+		memcpy(prev, level_ids, n * sizeof *prev);
+		nprev = n;
+		if (drape_report(progress, "sampling", (uint64_t)j + 2,
+		                 (uint64_t)L + 1)) {
+			st = drape_fail(err, DRAPE_E_CANCELLED, "cancelled");
+			goto done;
+		}
+	}
+
+	/* prev now lists G level-major: coarsest points first. */
+	st = bake_alloc_points(b, nprev, err);
+	if (st)
+		goto done;
+	for (size_t i = 0; i < nprev; i++) {
+		uint32_t id = prev[i];
+		double n[3];
+		triangle_area(m, c.tri[id], n);
+		b->px[i] = c.x[id];
+		b->py[i] = c.y[id];
+		b->pz[i] = c.z[id];
+		b->nx[i] = (float)n[0];
+		b->ny[i] = (float)n[1];
+		b->nz[i] = (float)n[2];
+		b->object[i] = (int32_t)m->object[c.tri[id]];
+	}
+done:
+	free(g);
+	free(level_ids);
+	free(prev);
+	free(level_of);
+	candidates_free(&c);
+	return st;
+}
+
+double sample_min_distance(const struct drape_bake *b, int level,
+                           drape_error *err)
+{
+	if (level < 0 || level >= b->levels)
+		return NAN;
+	size_t n = b->level_end[level];
+	double r = bake_level_radius(b, level);
+	point_hash h;
+	if (point_hash_init(&h, 2 * r, n, b->px, b->py, b->pz, err))
+		return NAN;
+	for (size_t i = 0; i < n; i++)
+		point_hash_insert(&h, (uint32_t)i);
+	double best = INFINITY;
+	for (size_t i = 0; i < n; i++) {
+		double d2 = point_hash_nearest2(&h, (uint32_t)i);
+		if (d2 < best)
+			best = d2;
+	}
+	point_hash_free(&h);
+	return sqrt(best);
+}

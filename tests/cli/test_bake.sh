@@ -1,0 +1,78 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# drape bake and drape info end to end: real files in, errors out.
+set -eu
+. "${srcdir:-.}/tests/tap.sh"
+
+"$MKMESH" corner 6 "$tmp/corner.obj"
+"$MKMESH" sphere 10 "$tmp/sphere.stl"
+"$MKMESH" box 2 "$tmp/box.ply"
+"$MKMESH" plane 2 "$tmp/plane.off"
+
+run "$DRAPE" bake -q -r 48 --points 2000 "$tmp/corner.obj" "$tmp/sphere.stl" \
+	"$tmp/box.ply" "$tmp/plane.off" -o "$tmp/scene.vdb"
+check "bake of four formats exits 0 and writes the file" \
+	sh -c "[ $rc -eq 0 ] && [ -s '$tmp/scene.vdb' ]"
+check "no temporary file is left beside it" \
+	sh -c "! ls '$tmp' | grep -q 'tmp'"
+
+run "$DRAPE" info "$tmp/scene.vdb"
+check "info shows levels, voxels and all four meshes" \
+	sh -c "[ $rc -eq 0 ] && grep -q 'active voxels' '$tmp/out' && grep -q '^  level ' '$tmp/out' && grep -q '  3  .*plane.off' '$tmp/out' && grep -q 'checksum' '$tmp/out'"
+
+run "$DRAPE" info --json "$tmp/scene.vdb"
+check "info --json is one object with the level table" \
+	sh -c "[ $rc -eq 0 ] && [ \$(wc -l < '$tmp/out') -eq 1 ] && grep -q '^{\"file\":' '$tmp/out' && grep -q '\"levels\":\[{\"level\":0' '$tmp/out' && grep -q '\"min_distance\":' '$tmp/out'"
+
+if command -v vdb_print >/dev/null 2>&1; then
+	run vdb_print -l "$tmp/scene.vdb"
+	check "vdb_print opens it and shows both grids and the attributes" \
+		sh -c "[ $rc -eq 0 ] && grep -q 'Name: closest_point' '$tmp/out' && grep -q 'Name: deformation_points' '$tmp/out' && grep -q 'drape_format: 1' '$tmp/out'"
+fi
+
+# Same inputs, same seed: same bytes, whatever the thread count.
+"$DRAPE" bake -q -r 40 --points 1500 -j 1 "$tmp/corner.obj" -o "$tmp/j1.vdb"
+"$DRAPE" bake -q -r 40 --points 1500 -j 2 "$tmp/corner.obj" -o "$tmp/j2.vdb"
+check "1 and 2 threads give identical files" cmp "$tmp/j1.vdb" "$tmp/j2.vdb"
+
+# Bad input: exit 2, a message naming the file (and line), no output file.
+bad() { # NAME FILE EXPECTED-TEXT
+	rm -f "$tmp/bad.vdb"
+	run "$DRAPE" bake -q -r 16 "$2" -o "$tmp/bad.vdb"
+	check "$1" sh -c "[ $rc -eq 2 ] && grep -qF -- \"$3\" '$tmp/err' && [ ! -e '$tmp/bad.vdb' ] && ! ls '$tmp' | grep -q 'bad.vdb.tmp'"
+}
+bad "missing file" "$tmp/none.obj" "drape: $tmp/none.obj: cannot open"
+: >"$tmp/empty.obj"
+bad "empty file" "$tmp/empty.obj" "$tmp/empty.obj: the file is empty"
+echo "v 0 0 0" >"$tmp/mesh.xyz"
+bad "unknown format" "$tmp/mesh.xyz" "unknown mesh format '.xyz'"
+printf 'v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n' >"$tmp/inf.obj"
+bad "infinite coordinate" "$tmp/inf.obj" "$tmp/inf.obj:3: vertex 3 has a NaN or infinite coordinate"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n' >"$tmp/range.obj"
+bad "index out of range" "$tmp/range.obj" "$tmp/range.obj:4: face 1 refers to a vertex beyond"
+printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n' >"$tmp/range.off"
+bad "OFF index out of range" "$tmp/range.off" "$tmp/range.off:6:"
+bad "a directory" "$tmp" "unknown mesh format"
+
+# An existing output survives a failed bake.
+cp "$tmp/j1.vdb" "$tmp/keep.vdb"
+run "$DRAPE" bake -q -r 16 "$tmp/range.obj" -o "$tmp/keep.vdb"
+check "a failed bake leaves the old output untouched" cmp "$tmp/j1.vdb" "$tmp/keep.vdb"
+
+run "$DRAPE" info "$tmp/range.obj"
+check "info on a non-vdb file exits 2 naming it" \
+	sh -c "[ $rc -eq 2 ] && grep -q \"drape: $tmp/range.obj: \" '$tmp/err'"
+
+# A real mesh from Debian's libcgal-demo, when installed.
+data=/usr/share/doc/libcgal-dev/data.tar.gz
+if [ -f "$data" ] && tar -xzf "$data" -C "$tmp" data/meshes/elephant.off 2>/dev/null; then
+	run "$DRAPE" bake -q -r 64 --points 3000 "$tmp/data/meshes/elephant.off" -o "$tmp/elephant.vdb"
+	check "the CGAL elephant bakes" sh -c "[ $rc -eq 0 ] && [ -s '$tmp/elephant.vdb' ]"
+	run "$DRAPE" info --json "$tmp/elephant.vdb"
+	check "the elephant's finest level holds about 3000 points" \
+		sh -c "n=\$(sed 's/.*\"points\":\([0-9]*\),\"bounds_min.*/\1/' '$tmp/out'); [ \$n -gt 1500 ] && [ \$n -lt 6000 ]"
+else
+	echo "ok $((tap_n + 1)) # SKIP libcgal-demo not installed"
+	tap_n=$((tap_n + 1))
+fi
+
+done_testing

@@ -1,0 +1,226 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/* The deformation point hierarchy and the bake file. */
+#include "harness.h"
+#include "mesh_fixture.h"
+
+#include "bake_internal.h"
+#include "hash.h"
+
+#include <string.h>
+#include <sys/stat.h>
+
+static drape_bake *bake_corner(int threads, uint64_t points, drape_error *e)
+{
+	const char *paths[1] = {fixture("corner", 6, ".obj")};
+	drape_bake_options o;
+	drape_bake_options_init(&o);
+	o.resolution = 48;
+	o.points = points;
+	o.threads = threads;
+	drape_bake *b = NULL;
+	if (drape_bake_meshes(paths, 1, &o, NULL, &b, e))
+		printf("# bake failed: %s\n", e->message);
+	return b;
+}
+
+static double dist2(const drape_bake *b, size_t i, double x, double y,
+                    double z)
+{
+	double dx = b->px[i] - x, dy = b->py[i] - y, dz = b->pz[i] - z;
+	return dx * dx + dy * dy + dz * dz;
+}
+
+TEST(levels_are_poisson_disk_nested_and_cover)
+{
+	drape_error e;
+	drape_bake *b = bake_corner(0, 3000, &e);
+	CHECK(b != NULL);
+	if (!b)
+		return;
+	CHECK(b->levels >= 3);
+	CHECK(b->point_count > 1500 && b->point_count < 6000);
+	for (int j = 0; j < b->levels; j++) {
+		size_t n = b->level_end[j];
+		double r = bake_level_radius(b, j), min2 = 1e300;
+		CHECK(j == 0 || n > b->level_end[j - 1]);
+		for (size_t i = 0; i < n; i++)
+			for (size_t k = i + 1; k < n; k++) {
+				double d = dist2(b, i, b->px[k], b->py[k], b->pz[k]);
+				min2 = d < min2 ? d : min2;
+			}
+		printf("# level %d: %zu points, r %.4g, min distance %.4g\n", j,
+		       n, r, sqrt(min2));
+		CHECK(sqrt(min2) >= r);
+		/* coverage: random surface points are within 2 r_j */
+		double worst = 0;
+		for (uint64_t s = 0; s < 400; s++) {
+			double u = drape_unit(2 * s), v = drape_unit(2 * s + 1);
+			double x = s & 1 ? 0 : u, y = v, z = s & 1 ? u : 0;
+			double best = 1e300;
+			for (size_t i = 0; i < n; i++) {
+				double d = dist2(b, i, x, y, z);
+				best = d < best ? d : best;
+			}
+			worst = sqrt(best) > worst ? sqrt(best) : worst;
+		}
+		CHECK(worst <= 2 * r);
+	}
+	/* every point on the floor (z = 0) or the wall (x = 0), with the
+	 * normal of its face */
+	for (size_t i = 0; i < b->point_count; i++) {
+		int floor = fabsf(b->pz[i]) < 1e-6f, wall = fabsf(b->px[i]) < 1e-6f;
+		CHECK(floor || wall);
+		CHECK(fabsf(fabsf(floor ? b->nz[i] : b->nx[i]) - 1) < 1e-6f);
+		CHECK(b->object[i] == 0);
+	}
+	drape_bake_free(b);
+}
+
+static char *slurp(const char *path, size_t *size)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return NULL;
+	fseek(f, 0, SEEK_END);
+	long n = ftell(f);
+	fseek(f, 0, SEEK_SET);
+	char *p = malloc((size_t)n + 1);
+	*size = fread(p, 1, (size_t)n, f);
+	fclose(f);
+	return p;
+}
+
+TEST(same_bytes_for_one_and_two_threads)
+{
+	drape_error e;
+	drape_bake *a = bake_corner(1, 2000, &e), *b = bake_corner(2, 2000, &e);
+	CHECK(a && b);
+	if (!a || !b)
+		return;
+	char pa[400], pb[400];
+	snprintf(pa, sizeof pa, "%s/a.vdb", fixture_dir);
+	snprintf(pb, sizeof pb, "%s/b.vdb", fixture_dir);
+	CHECK(drape_bake_write(a, pa, &e) == DRAPE_OK);
+	CHECK(drape_bake_write(b, pb, &e) == DRAPE_OK);
+	size_t na, nb;
+	char *da = slurp(pa, &na), *db = slurp(pb, &nb);
+	CHECK(da && db && na == nb && na > 1000 && memcmp(da, db, na) == 0);
+	free(da);
+	free(db);
+	drape_bake_free(a);
+	drape_bake_free(b);
+}
+
+TEST(file_round_trip_is_exact)
+{
+	drape_error e;
+	drape_bake *a = bake_corner(0, 1500, &e);
+	CHECK(a != NULL);
+	if (!a)
+		return;
+	char path[400];
+	snprintf(path, sizeof path, "%s/rt.vdb", fixture_dir);
+	CHECK(drape_bake_write(a, path, &e) == DRAPE_OK);
+	drape_bake *b = NULL;
+	CHECK(drape_bake_read(path, &b, &e) == DRAPE_OK);
+	if (!b) {
+		printf("# %s\n", e.message);
+		drape_bake_free(a);
+		return;
+	}
+	CHECK(a->point_count == b->point_count && a->levels == b->levels);
+	CHECK(memcmp(a->level_end, b->level_end, sizeof a->level_end) == 0);
+	size_t n = a->point_count;
+	CHECK(memcmp(a->px, b->px, n * 4) == 0 && memcmp(a->py, b->py, n * 4) == 0 &&
+	      memcmp(a->pz, b->pz, n * 4) == 0 && memcmp(a->nz, b->nz, n * 4) == 0 &&
+	      memcmp(a->object, b->object, n * 4) == 0);
+	CHECK(a->r0 == b->r0 && a->rM == b->rM && a->seed == b->seed);
+	CHECK(a->grid.brick_count == b->grid.brick_count);
+	CHECK(a->grid.voxel_size == b->grid.voxel_size);
+	size_t nb = a->grid.brick_count;
+	CHECK(memcmp(a->grid.origin, b->grid.origin, nb * 12) == 0);
+	CHECK(memcmp(a->grid.mask, b->grid.mask, nb * 64) == 0);
+	CHECK(memcmp(a->grid.value, b->grid.value, nb * 512 * 12) == 0);
+	CHECK(b->mesh_count == 1 && a->meshes[0].checksum == b->meshes[0].checksum);
+	drape_bake_free(a);
+	drape_bake_free(b);
+}
+
+TEST(seed_changes_the_points)
+{
+	const char *paths[1] = {fixture("plane", 3, ".obj")};
+	drape_bake_options o;
+	drape_bake_options_init(&o);
+	o.resolution = 32;
+	o.points = 300;
+	drape_bake *a = NULL, *b = NULL;
+	drape_error e;
+	CHECK(drape_bake_meshes(paths, 1, &o, NULL, &a, &e) == DRAPE_OK);
+	o.seed = 2;
+	CHECK(drape_bake_meshes(paths, 1, &o, NULL, &b, &e) == DRAPE_OK);
+	CHECK(a && b && (a->point_count != b->point_count ||
+	                 memcmp(a->px, b->px, a->point_count * 4) != 0));
+	drape_bake_free(a);
+	drape_bake_free(b);
+}
+
+static int cancel_in_grid(void *user, const char *phase, uint64_t d,
+                          uint64_t t)
+{
+	(void)user;
+	(void)d;
+	(void)t;
+	return strcmp(phase, "grid") == 0;
+}
+
+TEST(options_are_checked_and_cancel_works)
+{
+	const char *paths[1] = {fixture("plane", 2, ".obj")};
+	drape_bake_options o;
+	drape_bake_options_init(&o);
+	drape_bake *b = (drape_bake *)1;
+	drape_error e;
+	o.resolution = 2;
+	CHECK(drape_bake_meshes(paths, 1, &o, NULL, &b, &e) == DRAPE_E_INVALID);
+	CHECK(b == NULL);
+	CHECK_STR_CONTAINS(e.message, "resolution");
+	drape_bake_options_init(&o);
+	o.points = 100;
+	o.r0 = 0.1;
+	o.levels = 3;
+	CHECK(drape_bake_meshes(paths, 1, &o, NULL, &b, &e) == DRAPE_E_INVALID);
+	drape_bake_options_init(&o);
+	o.resolution = 16;
+	drape_progress p = {cancel_in_grid, NULL};
+	CHECK(drape_bake_meshes(paths, 1, &o, &p, &b, &e) == DRAPE_E_CANCELLED);
+	CHECK(b == NULL);
+}
+
+TEST(reading_bad_files_fails_cleanly)
+{
+	drape_bake *b = (drape_bake *)1;
+	drape_error e;
+	char path[400];
+	snprintf(path, sizeof path, "%s/none.vdb", fixture_dir);
+	CHECK(drape_bake_read(path, &b, &e) == DRAPE_E_IO);
+	CHECK(b == NULL);
+	snprintf(path, sizeof path, "%s/junk.vdb", fixture_dir);
+	FILE *f = fopen(path, "w");
+	fputs("this is not a vdb file\n", f);
+	fclose(f);
+	CHECK(drape_bake_read(path, &b, &e) == DRAPE_E_INPUT);
+	CHECK(strcmp(e.file, path) == 0);
+	printf("# %s\n", e.message);
+}
+
+int main(void)
+{
+	RUN(levels_are_poisson_disk_nested_and_cover);
+	RUN(same_bytes_for_one_and_two_threads);
+	RUN(file_round_trip_is_exact);
+	RUN(seed_changes_the_points);
+	RUN(options_are_checked_and_cancel_works);
+	RUN(reading_bad_files_fails_cleanly);
+	fixture_cleanup();
+	return harness_done();
+}

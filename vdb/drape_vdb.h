@@ -1,0 +1,62 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/*
+ * The C face of the only code that includes OpenVDB and CGAL.  Everything
+ * crosses this boundary as plain C arrays; no C++ exception escapes.
+ */
+#ifndef DRAPE_VDB_H
+#define DRAPE_VDB_H
+
+#include "../src/bake_internal.h"
+#include "../src/mesh.h"
+#include "../src/solver_internal.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/*
+ * Builds the narrow-band closest-point grid of all triangles of m into g:
+ * voxels within `band` voxels of a surface are active and hold the exact
+ * closest surface point (CGAL AABB tree, seeded with the triangle OpenVDB's
+ * mesh-to-volume found closest); where that point lies on an open edge, the
+ * closest point on the triangle's plane instead.  m->open_edges must be set.
+ * threads: 0 for all cores.
+ */
+drape_status dvdb_build_closest_grid(const mesh *m, double voxel_size,
+                                     double band, int threads, offset_grid *g,
+                                     drape_error *err);
+
+/*
+ * The same band as OpenVDB's own tools::meshToVolume (unsigned distance)
+ * with a polygon-index grid, for the benchmark.  Returns the active voxel
+ * count, or -1 on failure.
+ */
+long long dvdb_reference_mesh_to_volume(const mesh *m, double voxel_size,
+                                        double band, int threads);
+
+/*
+ * Encodes a bake as the bytes of a .vdb file (grids `closest_point` and
+ * `deformation_points`, file metadata), deterministically: OpenVDB's random
+ * file UUID is replaced by one derived from the contents.  *bytes is
+ * malloc'ed.
+ */
+drape_status dvdb_encode_bake(const struct drape_bake *b, void **bytes,
+                              size_t *size, drape_error *err);
+
+/* Reads a .vdb written by dvdb_encode_bake into b (zero-initialised). */
+drape_status dvdb_decode_bake(const char *path, struct drape_bake *b,
+                              drape_error *err);
+
+/* Solutions (drape solve) as one PointDataGrid "solution_I" each: P is the
+ * deformed position, `rest` the undeformed one, `orient` the rotation. */
+drape_status dvdb_encode_solutions(const drape_solution *const *solutions,
+                                   size_t count, void **bytes, size_t *size,
+                                   drape_error *err);
+drape_status dvdb_decode_solutions(const char *path, drape_solution ***out,
+                                   size_t *count, drape_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,600 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+//
+// The bake as an OpenVDB file: the closest-point grid as a Vec3SGrid, the
+// deformation points as a PointDataGrid, the settings as file metadata.
+// Reading flattens both into the C arrays the core samples directly.
+#include "drape_vdb.h"
+
+#include "../src/error_internal.h"
+#include "../src/hash.h"
+
+#include <openvdb/io/Stream.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/points/PointConversion.h>
+#include <openvdb/points/PointDataGrid.h>
+#include <openvdb/tools/PointIndexGrid.h>
+
+#include <cinttypes>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <new>
+#include <string>
+#include <vector>
+
+namespace {
+
+using openvdb::Int32Metadata;
+using openvdb::Int64Metadata;
+using openvdb::StringMetadata;
+using openvdb::Vec3f;
+
+const char *const kGridName = "closest_point";
+const char *const kPointsName = "deformation_points";
+
+std::string key(const char *prefix, size_t i, const char *suffix)
+{
+	return std::string(prefix) + std::to_string(i) + suffix;
+}
+
+openvdb::Vec3SGrid::Ptr grid_to_vdb(const offset_grid &g)
+{
+	auto out = openvdb::Vec3SGrid::create(Vec3f(0.0f));
+	out->setName(kGridName);
+	out->setTransform(
+	    openvdb::math::Transform::createLinearTransform(g.voxel_size));
+	out->setVectorType(openvdb::VEC_CONTRAVARIANT_ABSOLUTE);
+	out->setSaveFloatAsHalf(false);
+	auto &tree = out->tree();
+	for (size_t b = 0; b < g.brick_count; b++) {
+		const int32_t *o = g.origin + 3 * b;
+		auto *leaf = tree.touchLeaf(openvdb::Coord(o[0], o[1], o[2]));
+		const float *v = g.value + 3 * GRID_BRICK_VOXELS * b;
+		for (unsigned i = 0; i < GRID_BRICK_VOXELS; i++)
+			if (grid_voxel_active(g.mask + 8 * b, i))
+				leaf->setValueOn(i, Vec3f(v[3 * i], v[3 * i + 1],
+				                          v[3 * i + 2]));
+	}
+	return out;
+}
+
+// A PointDataGrid over world positions, to which attributes are added in
+// the order of the positions.
+struct PointsBuilder {
+	std::vector<Vec3f> pos;
+	openvdb::tools::PointIndexGrid::Ptr index;
+	openvdb::points::PointDataGrid::Ptr grid;
+
+	PointsBuilder(std::vector<Vec3f> positions, double voxel_size,
+	              const std::string &name)
+	    : pos(std::move(positions))
+	{
+		namespace pts = openvdb::points;
+		auto xform =
+		    openvdb::math::Transform::createLinearTransform(voxel_size);
+		pts::PointAttributeVector<Vec3f> wrap(pos);
+		index = openvdb::tools::createPointIndexGrid<
+		    openvdb::tools::PointIndexGrid>(wrap, *xform);
+		grid = pts::createPointDataGrid<pts::NullCodec,
+		                                pts::PointDataGrid>(*index, wrap,
+		                                                    *xform);
+		grid->setName(name);
+	}
+
+	template <typename T>
+	void add(const char *name, const std::vector<T> &values)
+	{
+		namespace pts = openvdb::points;
+		pts::appendAttribute<T>(grid->tree(), name);
+		pts::populateAttribute(grid->tree(), index->tree(), name,
+		                       pts::PointAttributeVector<T>(values));
+	}
+};
+
+openvdb::points::PointDataGrid::Ptr points_to_vdb(const drape_bake &b)
+{
+	const size_t n = b.point_count;
+	std::vector<Vec3f> pos(n), nrm(n);
+	std::vector<int32_t> level(n), object(n), id(n);
+	int lv = 0;
+	for (size_t i = 0; i < n; i++) {
+		while (i >= b.level_end[lv])
+			lv++;
+		pos[i] = Vec3f(b.px[i], b.py[i], b.pz[i]);
+		nrm[i] = Vec3f(b.nx[i], b.ny[i], b.nz[i]);
+		level[i] = lv;
+		object[i] = b.object[i];
+		id[i] = int32_t(i);
+	}
+	// about a dozen points per voxel
+	PointsBuilder pb(pos, 2.0 * b.rM, kPointsName);
+	pb.add("rest", pb.pos);
+	pb.add("N", nrm);
+	pb.add("level", level);
+	pb.add("object", object);
+	pb.add("id", id);
+	return pb.grid;
+}
+
+openvdb::MetaMap bake_metadata(const drape_bake &b)
+{
+	openvdb::MetaMap m;
+	m.insertMeta("drape_format", Int32Metadata(DRAPE_FORMAT_VERSION));
+	m.insertMeta("creator", StringMetadata(std::string("drape ") +
+	                                       drape_version()));
+	m.insertMeta("resolution", Int32Metadata(b.resolution));
+	m.insertMeta("voxel_size", openvdb::DoubleMetadata(b.grid.voxel_size));
+	m.insertMeta("band", openvdb::DoubleMetadata(b.band));
+	m.insertMeta("seed", Int64Metadata(int64_t(b.seed)));
+	m.insertMeta("r0", openvdb::DoubleMetadata(b.r0));
+	m.insertMeta("rM", openvdb::DoubleMetadata(b.rM));
+	m.insertMeta("levels", Int32Metadata(b.levels));
+	m.insertMeta("bounds_min",
+	             openvdb::Vec3DMetadata(openvdb::Vec3d(b.bounds_min)));
+	m.insertMeta("bounds_max",
+	             openvdb::Vec3DMetadata(openvdb::Vec3d(b.bounds_max)));
+	for (int j = 0; j < b.levels; j++)
+		m.insertMeta(key("level_", size_t(j), "_points"),
+		             Int64Metadata(int64_t(b.level_end[j])));
+	m.insertMeta("mesh_count", Int32Metadata(int32_t(b.mesh_count)));
+	for (size_t i = 0; i < b.mesh_count; i++) {
+		char hex[17];
+		snprintf(hex, sizeof hex, "%016" PRIx64, b.meshes[i].checksum);
+		m.insertMeta(key("mesh_", i, "_name"),
+		             StringMetadata(b.meshes[i].name));
+		m.insertMeta(key("mesh_", i, "_checksum"), StringMetadata(hex));
+		m.insertMeta(key("mesh_", i, "_triangles"),
+		             Int64Metadata(int64_t(b.meshes[i].triangles)));
+		m.insertMeta(key("mesh_", i, "_degenerate"),
+		             Int64Metadata(int64_t(b.meshes[i].degenerate)));
+	}
+	return m;
+}
+
+// OpenVDB stamps each file with a random UUID; replace it with one derived
+// from the bytes so that the same bake gives the same file.
+void make_uuid_deterministic(std::string &bytes)
+{
+	const size_t at = 8 + 4 + 4 + 4 + 1; // magic, versions, offsets flag
+	if (bytes.size() < at + 36 || bytes[at + 8] != '-')
+		return;
+	const uint64_t h1 = drape_fnv1a64(bytes.data() + at + 36,
+	                                  bytes.size() - at - 36);
+	const uint64_t h2 = h1 * 0x9e3779b97f4a7c15ull ^ (h1 >> 29);
+	char uuid[37];
+	snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx",
+	         unsigned(h1 >> 32), unsigned(h1 >> 16 & 0xffff),
+	         unsigned(h1 & 0xfff), unsigned(h2 >> 52 & 0xfff),
+	         (unsigned long long)(h2 & 0xffffffffffffull));
+	bytes.replace(at, 36, uuid, 36);
+}
+
+template <typename F>
+drape_status guarded(drape_error *err, const char *path, F &&f)
+{
+	try {
+		return f();
+	} catch (const std::bad_alloc &) {
+		return drape_fail_at(err, DRAPE_E_NOMEM, path, 0, 0,
+		                     "out of memory");
+	} catch (const openvdb::IoError &e) {
+		return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		                     "not a readable OpenVDB file (%s)",
+		                     e.what());
+	} catch (const std::exception &e) {
+		return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0, "%s",
+		                     e.what());
+	}
+}
+
+template <typename T>
+bool get_meta(const openvdb::MetaMap &m, const std::string &name, T &out)
+{
+	auto p = m.getMetadata<openvdb::TypedMetadata<T>>(name);
+	if (!p)
+		return false;
+	out = p->value();
+	return true;
+}
+
+} // namespace
+
+extern "C" drape_status dvdb_encode_bake(const struct drape_bake *b,
+                                         void **bytes, size_t *size,
+                                         drape_error *err)
+{
+	return guarded(err, nullptr, [&]() -> drape_status {
+		openvdb::initialize();
+		openvdb::GridPtrVec grids;
+		grids.push_back(grid_to_vdb(b->grid));
+		grids.push_back(points_to_vdb(*b));
+		std::ostringstream os(std::ios_base::binary);
+		openvdb::io::Stream(os).write(grids, bake_metadata(*b));
+		std::string s = os.str();
+		make_uuid_deterministic(s);
+		void *p = malloc(s.size());
+		if (!p)
+			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		memcpy(p, s.data(), s.size());
+		*bytes = p;
+		*size = s.size();
+		return DRAPE_OK;
+	});
+}
+
+static drape_status read_points(const openvdb::points::PointDataGrid &pg,
+                                drape_bake *b, const char *path,
+                                drape_error *err)
+{
+	namespace pts = openvdb::points;
+	const size_t n = size_t(pts::pointCount(pg.tree()));
+	if (n != b->level_end[b->levels - 1])
+		return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		                     "'%s' holds %zu points, the metadata says "
+		                     "%zu",
+		                     kPointsName, n, b->level_end[b->levels - 1]);
+	drape_status st = bake_alloc_points(b, n, err);
+	if (st)
+		return st;
+	std::vector<char> seen(n, 0);
+	for (auto leaf = pg.tree().cbeginLeaf(); leaf; ++leaf) {
+		for (const char *name : {"rest", "N", "level", "object", "id"})
+			if (leaf->attributeSet().find(name) ==
+			    pts::AttributeSet::INVALID_POS)
+				return drape_fail_at(
+				    err, DRAPE_E_INPUT, path, 0, 0,
+				    "'%s' lacks the attribute '%s'", kPointsName,
+				    name);
+		pts::AttributeHandle<Vec3f> rest(
+		    leaf->constAttributeArray("rest"));
+		pts::AttributeHandle<Vec3f> nrm(leaf->constAttributeArray("N"));
+		pts::AttributeHandle<int32_t> level(
+		    leaf->constAttributeArray("level"));
+		pts::AttributeHandle<int32_t> object(
+		    leaf->constAttributeArray("object"));
+		pts::AttributeHandle<int32_t> id(
+		    leaf->constAttributeArray("id"));
+		for (auto it = leaf->beginIndexOn(); it; ++it) {
+			const int32_t i = id.get(*it);
+			if (i < 0 || size_t(i) >= n || seen[size_t(i)])
+				return drape_fail_at(err, DRAPE_E_INPUT, path, 0,
+				                     0, "bad point id %d", int(i));
+			seen[size_t(i)] = 1;
+			const int32_t lv = level.get(*it);
+			const bool level_ok =
+			    lv >= 0 && lv < b->levels &&
+			    size_t(i) < b->level_end[lv] &&
+			    (lv == 0 || size_t(i) >= b->level_end[lv - 1]);
+			if (!level_ok)
+				return drape_fail_at(
+				    err, DRAPE_E_INPUT, path, 0, 0,
+				    "point %d has level %d, inconsistent with the "
+				    "level sizes",
+				    int(i), int(lv));
+			const Vec3f p = rest.get(*it), nv = nrm.get(*it);
+			b->px[i] = p.x();
+			b->py[i] = p.y();
+			b->pz[i] = p.z();
+			b->nx[i] = nv.x();
+			b->ny[i] = nv.y();
+			b->nz[i] = nv.z();
+			b->object[i] = object.get(*it);
+		}
+	}
+	return DRAPE_OK;
+}
+
+static drape_status read_grid(const openvdb::Vec3SGrid &vg, drape_bake *b,
+                              const char *path, drape_error *err)
+{
+	const openvdb::Vec3d vs = vg.voxelSize();
+	if (!vg.transform().isLinear() || vs.x() != vs.y() ||
+	    vs.x() != vs.z() || !(vs.x() > 0))
+		return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		                     "'%s' must have a uniform linear transform",
+		                     kGridName);
+	drape_status st = grid_alloc(&b->grid, vg.tree().leafCount(), err);
+	if (st)
+		return st;
+	b->grid.voxel_size = vs.x();
+	size_t l = 0;
+	for (auto leaf = vg.tree().cbeginLeaf(); leaf; ++leaf, ++l) {
+		const openvdb::Coord o = leaf->origin();
+		b->grid.origin[3 * l + 0] = o.x();
+		b->grid.origin[3 * l + 1] = o.y();
+		b->grid.origin[3 * l + 2] = o.z();
+		for (openvdb::Index w = 0; w < 8; w++)
+			b->grid.mask[8 * l + w] =
+			    leaf->getValueMask().getWord<uint64_t>(w);
+		float *out = b->grid.value + 3 * GRID_BRICK_VOXELS * l;
+		for (auto it = leaf->cbeginValueOn(); it; ++it) {
+			const Vec3f v = *it;
+			out[3 * it.pos() + 0] = v.x();
+			out[3 * it.pos() + 1] = v.y();
+			out[3 * it.pos() + 2] = v.z();
+		}
+	}
+	return grid_index(&b->grid, err);
+}
+
+extern "C" drape_status dvdb_decode_bake(const char *path,
+                                         struct drape_bake *b,
+                                         drape_error *err)
+{
+	return guarded(err, path, [&]() -> drape_status {
+		openvdb::initialize();
+		std::ifstream in(path, std::ios_base::binary);
+		if (!in)
+			return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
+			                     "cannot open: %s", strerror(errno));
+		openvdb::io::Stream stream(in, false);
+		auto meta = stream.getMetadata();
+		int32_t format = 0;
+		if (!meta || !get_meta(*meta, "drape_format", format))
+			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			                     "not a Drape bake (no drape_format "
+			                     "metadata)");
+		if (format != DRAPE_FORMAT_VERSION)
+			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			                     "bake format %d, this drape reads %d; "
+			                     "bake again",
+			                     int(format), DRAPE_FORMAT_VERSION);
+		int64_t seed = 0;
+		int32_t meshes = 0;
+		bool ok = get_meta(*meta, "resolution", b->resolution) &&
+		          get_meta(*meta, "band", b->band) &&
+		          get_meta(*meta, "seed", seed) &&
+		          get_meta(*meta, "r0", b->r0) &&
+		          get_meta(*meta, "rM", b->rM) &&
+		          get_meta(*meta, "levels", b->levels) &&
+		          get_meta(*meta, "mesh_count", meshes);
+		openvdb::Vec3d lo, hi;
+		ok = ok && get_meta(*meta, "bounds_min", lo) &&
+		     get_meta(*meta, "bounds_max", hi);
+		if (!ok || b->levels < 1 || b->levels > DRAPE_MAX_LEVELS ||
+		    meshes < 0 || meshes > 1 << 20)
+			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			                     "incomplete or bad Drape metadata");
+		b->seed = uint64_t(seed);
+		for (int k = 0; k < 3; k++) {
+			b->bounds_min[k] = lo[k];
+			b->bounds_max[k] = hi[k];
+		}
+		size_t prev = 0;
+		for (int j = 0; j < b->levels; j++) {
+			int64_t c = 0;
+			if (!get_meta(*meta, key("level_", size_t(j), "_points"),
+			              c) ||
+			    c < int64_t(prev) || c > (int64_t(1) << 31))
+				return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+				                     "bad level sizes in the "
+				                     "metadata");
+			b->level_end[j] = size_t(c);
+			prev = size_t(c);
+		}
+		b->meshes = static_cast<bake_mesh_info *>(
+		    calloc(size_t(meshes) + 1, sizeof *b->meshes));
+		if (!b->meshes)
+			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		b->mesh_count = size_t(meshes);
+		for (size_t i = 0; i < b->mesh_count; i++) {
+			std::string name, sum;
+			int64_t tris = 0, degen = 0;
+			get_meta(*meta, key("mesh_", i, "_name"), name);
+			get_meta(*meta, key("mesh_", i, "_checksum"), sum);
+			get_meta(*meta, key("mesh_", i, "_triangles"), tris);
+			get_meta(*meta, key("mesh_", i, "_degenerate"), degen);
+			b->meshes[i].name = strdup(name.c_str());
+			if (!b->meshes[i].name)
+				return drape_fail(err, DRAPE_E_NOMEM,
+				                  "out of memory");
+			b->meshes[i].checksum =
+			    strtoull(sum.c_str(), nullptr, 16);
+			b->meshes[i].triangles = uint64_t(tris);
+			b->meshes[i].degenerate = uint64_t(degen);
+		}
+
+		openvdb::Vec3SGrid::Ptr vg;
+		openvdb::points::PointDataGrid::Ptr pg;
+		auto grids = stream.getGrids();
+		for (auto &g : *grids) {
+			if (g->getName() == kGridName)
+				vg = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g);
+			else if (g->getName() == kPointsName)
+				pg = openvdb::gridPtrCast<
+				    openvdb::points::PointDataGrid>(g);
+		}
+		if (!vg)
+			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			                     "no Vec3SGrid named '%s'", kGridName);
+		if (!pg)
+			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			                     "no PointDataGrid named '%s'",
+			                     kPointsName);
+		drape_status st = read_grid(*vg, b, path, err);
+		if (!st)
+			st = read_points(*pg, b, path, err);
+		return st;
+	});
+}
+
+// ---- solutions -------------------------------------------------------------
+
+extern "C" drape_status dvdb_encode_solutions(const drape_solution *const *sols,
+                                              size_t count, void **bytes,
+                                              size_t *size, drape_error *err)
+{
+	return guarded(err, nullptr, [&]() -> drape_status {
+		openvdb::initialize();
+		openvdb::GridPtrVec grids;
+		for (size_t k = 0; k < count; k++) {
+			const drape_solution &s = *sols[k];
+			std::vector<Vec3f> pos(s.count), rest(s.count);
+			std::vector<openvdb::math::Quats> orient(s.count);
+			std::vector<int32_t> level(s.count), id(s.count);
+			for (size_t i = 0; i < s.count; i++) {
+				pos[i] = Vec3f(s.x[i], s.y[i], s.z[i]);
+				rest[i] = Vec3f(s.rx[i], s.ry[i], s.rz[i]);
+				orient[i] = openvdb::math::Quats(
+				    s.q[4 * i], s.q[4 * i + 1], s.q[4 * i + 2],
+				    s.q[4 * i + 3]);
+				level[i] = s.level[i];
+				id[i] = int32_t(i);
+			}
+			PointsBuilder pb(pos, 2.0 * s.r_M, key("solution_", k, ""));
+			pb.add("rest", rest);
+			pb.add("orient", orient);
+			pb.add("level", level);
+			pb.add("id", id);
+			auto &g = *pb.grid;
+			g.insertMeta("components", Int32Metadata(int32_t(s.components)));
+			g.insertMeta("rM", openvdb::DoubleMetadata(s.r_M));
+			g.insertMeta("bake_seed", Int64Metadata(int64_t(s.bake_seed)));
+			g.insertMeta("bake_points", Int64Metadata(int64_t(s.n)));
+			grids.push_back(pb.grid);
+		}
+		openvdb::MetaMap meta;
+		meta.insertMeta("drape_format", Int32Metadata(DRAPE_FORMAT_VERSION));
+		meta.insertMeta("drape_kind", StringMetadata("solution"));
+		meta.insertMeta("creator", StringMetadata(std::string("drape ") +
+		                                          drape_version()));
+		meta.insertMeta("solutions", Int32Metadata(int32_t(count)));
+		std::ostringstream os(std::ios_base::binary);
+		openvdb::io::Stream(os).write(grids, meta);
+		std::string s = os.str();
+		make_uuid_deterministic(s);
+		void *p = malloc(s.size());
+		if (!p)
+			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		memcpy(p, s.data(), s.size());
+		*bytes = p;
+		*size = s.size();
+		return DRAPE_OK;
+	});
+}
+
+static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
+                                  drape_solution **out, const char *path,
+                                  drape_error *err)
+{
+	namespace pts = openvdb::points;
+	const size_t n = size_t(pts::pointCount(pg.tree()));
+	int32_t components = 0;
+	int64_t seed = 0, bake_points = 0;
+	double rM = 0;
+	auto meta = [&](const char *name, auto &v) {
+		return get_meta(static_cast<const openvdb::MetaMap &>(pg), name, v);
+	};
+	if (!meta("components", components) || !meta("rM", rM) ||
+	    !meta("bake_seed", seed) || !meta("bake_points", bake_points) ||
+	    bake_points < 0 || size_t(bake_points) > n)
+		return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		                     "'%s' lacks the solution metadata",
+		                     pg.getName().c_str());
+	drape_solution *s = solution_alloc(n);
+	if (!s)
+		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+	s->n = size_t(bake_points);
+	s->components = unsigned(components);
+	s->r_M = rM;
+	s->bake_seed = uint64_t(seed);
+	s->bake_points = size_t(bake_points);
+	std::vector<char> seen(n, 0);
+	for (auto leaf = pg.tree().cbeginLeaf(); leaf; ++leaf) {
+		for (const char *name : {"rest", "orient", "level", "id"})
+			if (leaf->attributeSet().find(name) ==
+			    pts::AttributeSet::INVALID_POS) {
+				drape_solution_free(s);
+				return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+				                     "'%s' lacks the attribute '%s'",
+				                     pg.getName().c_str(), name);
+			}
+		pts::AttributeHandle<Vec3f> P(leaf->constAttributeArray("P"));
+		pts::AttributeHandle<Vec3f> rest(leaf->constAttributeArray("rest"));
+		pts::AttributeHandle<openvdb::math::Quats> orient(
+		    leaf->constAttributeArray("orient"));
+		pts::AttributeHandle<int32_t> level(
+		    leaf->constAttributeArray("level"));
+		pts::AttributeHandle<int32_t> id(leaf->constAttributeArray("id"));
+		for (auto it = leaf->beginIndexOn(); it; ++it) {
+			const int32_t i = id.get(*it);
+			if (i < 0 || size_t(i) >= n || seen[size_t(i)]) {
+				drape_solution_free(s);
+				return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+				                     "bad point id %d", int(i));
+			}
+			seen[size_t(i)] = 1;
+			// positions: voxel-relative P back to world space
+			const openvdb::Vec3d w = pg.transform().indexToWorld(
+			    P.get(*it) + it.getCoord().asVec3d());
+			const Vec3f r = rest.get(*it);
+			const openvdb::math::Quats q = orient.get(*it);
+			s->x[i] = float(w.x());
+			s->y[i] = float(w.y());
+			s->z[i] = float(w.z());
+			s->rx[i] = r.x();
+			s->ry[i] = r.y();
+			s->rz[i] = r.z();
+			s->q[4 * i] = q.x();
+			s->q[4 * i + 1] = q.y();
+			s->q[4 * i + 2] = q.z();
+			s->q[4 * i + 3] = q.w();
+			s->level[i] = level.get(*it);
+		}
+	}
+	*out = s;
+	return DRAPE_OK;
+}
+
+extern "C" drape_status dvdb_decode_solutions(const char *path,
+                                              drape_solution ***out,
+                                              size_t *count,
+                                              drape_error *err)
+{
+	*out = nullptr;
+	*count = 0;
+	return guarded(err, path, [&]() -> drape_status {
+		openvdb::initialize();
+		std::ifstream in(path, std::ios_base::binary);
+		if (!in)
+			return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
+			                     "cannot open: %s", strerror(errno));
+		openvdb::io::Stream stream(in, false);
+		auto meta = stream.getMetadata();
+		std::string kind;
+		int32_t n = 0;
+		if (!meta || !get_meta(*meta, "drape_kind", kind) ||
+		    kind != "solution" || !get_meta(*meta, "solutions", n) ||
+		    n < 0 || n > 1 << 16)
+			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			                     "not a Drape solution (from 'drape "
+			                     "solve')");
+		auto grids = stream.getGrids();
+		auto **list = static_cast<drape_solution **>(
+		    calloc(size_t(n) + 1, sizeof(drape_solution *)));
+		if (!list)
+			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		for (int32_t k = 0; k < n; k++) {
+			openvdb::points::PointDataGrid::Ptr pg;
+			for (auto &g : *grids)
+				if (g->getName() == key("solution_", size_t(k), ""))
+					pg = openvdb::gridPtrCast<
+					    openvdb::points::PointDataGrid>(g);
+			drape_status st =
+			    pg ? read_solution(*pg, &list[k], path, err)
+			       : drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			                       "no PointDataGrid 'solution_%d'",
+			                       int(k));
+			if (st) {
+				for (int32_t j = 0; j < k; j++)
+					drape_solution_free(list[j]);
+				free(list);
+				return st;
+			}
+		}
+		*out = list;
+		*count = size_t(n);
+		return DRAPE_OK;
+	});
+}
