@@ -86,7 +86,9 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
 	doc/ARCHITECTURE.md doc/bake.md .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo .ci/run \
 	examples/shadow-wall/README.md examples/shadow-wall/room.obj examples/shadow-wall/box.obj \
-	bench/bake bench/bake_bench.c
+	bench/bake bench/bake_bench.c \
+	tests/fuzz/run tests/fuzz/fuzz_edits.c tests/fuzz/fuzz_mesh.c \
+	tests/fuzz/corpus
 
 # ---- benchmarks (built on demand: make bench) --------------------------------
 EXTRA_PROGRAMS = bench/bake_bench

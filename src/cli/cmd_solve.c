@@ -1,0 +1,188 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+#define _GNU_SOURCE
+#include "cli.h"
+
+#include <getopt.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void usage(FILE *out)
+{
+	fprintf(out,
+	        "usage: drape solve [options] SCENE.vdb EDITS.drape -o "
+	        "SOLUTION.vdb\n"
+	        "\n"
+	        "Solves every drape { } block of EDITS.drape on the bake's\n"
+	        "deformation points and writes the deformed points (position\n"
+	        "and rotation per point, one PointDataGrid 'solution_I' per\n"
+	        "block).  Prints the quality figures of each solve.\n"
+	        "\n"
+	        "options:\n"
+	        "  -o, --output FILE   the solution .vdb to write (required)\n"
+	        "      --block I       solve only block I (from 0)\n"
+	        "      --vcycles N     V-cycles (default: the block's, 10)\n"
+	        "      --json          the figures as one JSON object per "
+	        "line\n"
+	        "  -j, --threads N     worker threads (all cores)\n"
+	        "  -q, --quiet         no figures\n"
+	        "  -h, --help          this text\n");
+}
+
+static void print_report(int json, size_t block, const drape_edit *e,
+                         const drape_solve_report *r, double voxel)
+{
+	if (json) {
+		printf("{\"block\":%zu,\"line\":%d,\"points\":%zu,"
+		       "\"constraints\":%zu,\"constraint_error_max\":%.6g,"
+		       "\"constraint_error_mean\":%.6g,\"surface_p50\":%.6g,"
+		       "\"surface_p99\":%.6g,\"surface_max\":%.6g,"
+		       "\"off_band\":%zu,\"strain_mean\":%.6g,"
+		       "\"strain_max\":%.6g,\"foldovers\":%zu,\"vcycles\":%d,"
+		       "\"point_updates\":%llu,\"seconds\":%.6f,\"history\":[",
+		       block, drape_edit_pos(e).line, r->points, r->constraints,
+		       r->constraint_error_max, r->constraint_error_mean,
+		       r->surface_p50, r->surface_p99, r->surface_max,
+		       r->off_band, r->strain_mean, r->strain_max, r->foldovers,
+		       r->vcycles, (unsigned long long)r->point_updates,
+		       r->seconds);
+		for (int i = 0; i < r->history_count; i++)
+			printf("%s%.6g", i ? "," : "", r->history[i]);
+		printf("]}\n");
+		return;
+	}
+	printf("block %zu (line %d): %zu points, %zu constraints\n", block,
+	       drape_edit_pos(e).line, r->points, r->constraints);
+	printf("  constraint error   max %.3g  mean %.3g (scene units; max "
+	       "%.3g voxels)\n",
+	       r->constraint_error_max, r->constraint_error_mean,
+	       r->constraint_error_max / voxel);
+	printf("  surface distance   p50 %.3g  p99 %.3g  max %.3g voxels",
+	       r->surface_p50, r->surface_p99, r->surface_max);
+	if (r->off_band)
+		printf("  (%zu points off the band)", r->off_band);
+	printf("\n  spring strain      mean %.3g%%  max %.3g%%\n",
+	       100 * r->strain_mean, 100 * r->strain_max);
+	printf("  foldovers          %zu\n", r->foldovers);
+	printf("  solve              %d V-cycles, %llu point updates, %.1f ms\n",
+	       r->vcycles, (unsigned long long)r->point_updates,
+	       1e3 * r->seconds);
+}
+
+int cli_solve(int argc, char **argv)
+{
+	static const struct option longopts[] = {
+	    {"output", required_argument, NULL, 'o'},
+	    {"block", required_argument, NULL, 'b'},
+	    {"vcycles", required_argument, NULL, 'v'},
+	    {"json", no_argument, NULL, 'J'},
+	    {"threads", required_argument, NULL, 'j'},
+	    {"quiet", no_argument, NULL, 'q'},
+	    {"help", no_argument, NULL, 'h'},
+	    {NULL, 0, NULL, 0}};
+	const char *output = NULL;
+	long block = -1, v;
+	int quiet = 0, json = 0, c;
+	drape_solve_options opt;
+	drape_solve_options_init(&opt);
+	optind = 1;
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, ":o:j:qh", longopts, NULL)) != -1) {
+		switch (c) {
+		case 'o': output = optarg; break;
+		case 'b':
+			if (cli_parse_long(optarg, 0, 1 << 20, &block))
+				return cli_usage("solve",
+				                 "--block wants a block number, "
+				                 "not '%s'",
+				                 optarg);
+			break;
+		case 'v':
+			if (cli_parse_long(optarg, 1, 1000, &v))
+				return cli_usage("solve",
+				                 "--vcycles wants a count in "
+				                 "1..1000, not '%s'",
+				                 optarg);
+			opt.vcycles = (int)v;
+			break;
+		case 'J': json = 1; break;
+		case 'j':
+			if (cli_parse_long(optarg, 1, 1024, &v))
+				return cli_usage("solve",
+				                 "--threads wants a count in "
+				                 "1..1024, not '%s'",
+				                 optarg);
+			opt.threads = (int)v;
+			break;
+		case 'q': quiet = 1; break;
+		case 'h': usage(stdout); return CLI_EXIT_OK;
+		case ':':
+			return cli_usage("solve", "option '%s' needs a value",
+			                 argv[optind - 1]);
+		default:
+			return cli_usage("solve", "unknown option '%s'",
+			                 argv[optind - 1]);
+		}
+	}
+	if (!output)
+		return cli_usage("solve", "no output file: give -o SOLUTION.vdb");
+	if (optind + 2 != argc)
+		return cli_usage("solve", "give a bake and an edits file");
+	const char *bake_path = argv[optind], *edits_path = argv[optind + 1];
+
+	drape_error err;
+	drape_edit_list *edits = NULL;
+	drape_bake *bake = NULL;
+	drape_solver *solver = NULL;
+	drape_solution **sols = NULL;
+	size_t nsol = 0;
+	int rc = CLI_EXIT_OK;
+	if (drape_edits_read(edits_path, &edits, &err) ||
+	    drape_bake_read(bake_path, &bake, &err) ||
+	    drape_solver_new(bake, opt.threads, &solver, &err)) {
+		rc = cli_fail(&err);
+		goto done;
+	}
+	size_t count = drape_edit_list_count(edits);
+	if (count == 0) {
+		fprintf(stderr, "drape: %s: no drape { } block\n", edits_path);
+		rc = CLI_EXIT_INPUT;
+		goto done;
+	}
+	if (block >= (long)count) {
+		rc = cli_usage("solve", "--block %ld, but %s has %zu blocks",
+		               block, edits_path, count);
+		goto done;
+	}
+	sols = calloc(count, sizeof *sols);
+	if (!sols) {
+		rc = CLI_EXIT_INTERNAL;
+		goto done;
+	}
+	drape_bake_summary sum;
+	drape_bake_summarize(bake, &sum);
+	for (size_t i = 0; i < count; i++) {
+		if (block >= 0 && (size_t)block != i)
+			continue;
+		const drape_edit *e = drape_edit_list_get(edits, i);
+		drape_solve_report rep;
+		if (drape_solve(solver, e, edits_path, NULL, &opt, &sols[nsol],
+		                &rep, &err)) {
+			rc = cli_fail(&err);
+			goto done;
+		}
+		nsol++;
+		if (!quiet)
+			print_report(json, i, e, &rep, sum.voxel_size);
+	}
+	if (drape_solutions_write((const drape_solution *const *)sols, nsol,
+	                          output, &err))
+		rc = cli_fail(&err);
+done:
+	for (size_t i = 0; i < nsol; i++)
+		drape_solution_free(sols[i]);
+	free(sols);
+	drape_solver_free(solver);
+	drape_bake_free(bake);
+	drape_edit_list_free(edits);
+	return rc;
+}

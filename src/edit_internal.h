@@ -1,0 +1,35 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+#ifndef DRAPE_EDIT_INTERNAL_H
+#define DRAPE_EDIT_INTERNAL_H
+
+#include "drape.h"
+
+#define EDIT_DEFAULT_DISTANCE_WEIGHT 0.3
+#define EDIT_DEFAULT_SURFACE_WEIGHT 1.0
+#define EDIT_DEFAULT_VCYCLES 10
+#define EDIT_DEFAULT_SKETCH_SAMPLES 16
+#define EDIT_MAX_SKETCH_SAMPLES 4096
+
+struct drape_edit {
+	char *bake;
+	unsigned components;
+	size_t light_count;
+	int *lights;
+	size_t constraint_count, constraint_capacity;
+	drape_constraint *constraints;
+	size_t sketch_count;
+	drape_sketch *sketches; /* from/to arrays owned */
+	drape_region region;
+	double w_distance, w_surface;
+	int vcycles;
+	drape_source_pos pos;
+};
+
+struct drape_edit_list {
+	size_t count, capacity;
+	drape_edit **edits;
+};
+
+void edit_set_pos(drape_edit *e, int line, int column);
+
+#endif

@@ -1,0 +1,577 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/*
+ * The hierarchical on-surface relaxation (paper 4.2-4.4).  Every update of
+ * the finer levels is Jacobi style: a pass reads the positions of the
+ * previous pass and writes a second buffer, and each point's sums run in a
+ * fixed order, so the result is bitwise the same for any number of threads.
+ */
+#include "solve_internal.h"
+
+#include "error_internal.h"
+#include "grid.h"
+#include "rotation.h"
+
+#include <math.h>
+#include <omp.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* Relaxation passes per level in one V-cycle. */
+#define DOWN_PASSES 1
+#define UP_PASSES 2
+#define COARSE_SWEEPS 1000
+#define COARSE_OMEGA 1.5f
+#define ROTATION_STEPS 4
+#define FINAL_ROTATION_STEPS 24
+
+void drape_solve_options_init(drape_solve_options *o)
+{
+	memset(o, 0, sizeof *o);
+}
+
+/* The distance step's pull on point i: the mean over its springs of the
+ * correction that would restore each spring's rest length. */
+static inline void spring_pull(const solver_level *l, const float *x,
+                               const float *y, const float *z, size_t i,
+                               float a[3])
+{
+	const uint32_t *nb = l->nbr + i * SOLVER_K;
+	const float *rest = l->rest + i * SOLVER_K;
+	float px = x[i], py = y[i], pz = z[i];
+	float ax = 0, ay = 0, az = 0;
+	for (int k = 0; k < SOLVER_K; k++) {
+		uint32_t m = nb[k];
+		float dx = x[m] - px, dy = y[m] - py, dz = z[m] - pz;
+		float len = sqrtf(dx * dx + dy * dy + dz * dz);
+		float f = (len - rest[k]) / fmaxf(len, 1e-30f);
+		ax += f * dx;
+		ay += f * dy;
+		az += f * dz;
+	}
+	a[0] = ax * l->inv_count[i];
+	a[1] = ay * l->inv_count[i];
+	a[2] = az * l->inv_count[i];
+}
+
+/*
+ * The surface step for a point moving from p to q (paper Eq. 3 relaxed by
+ * projection): q onto the surface, blended by weight ws.  A large step can
+ * leave the narrow band, where the grid knows no closest point; then the
+ * largest fraction of the step that stays in the band gives the local
+ * tangent plane, and q goes onto that plane.  So points slide along the
+ * surface instead of flying off it, while beyond an open edge they keep
+ * floating in the edge's plane (paper 4.5).
+ */
+static void surface_step(const offset_grid *g, const float p[3], float q[3],
+                         float ws)
+{
+	float c[3];
+	if (grid_closest(g, q, c)) {
+		q[0] += ws * (c[0] - q[0]);
+		q[1] += ws * (c[1] - q[1]);
+		q[2] += ws * (c[2] - q[2]);
+		return;
+	}
+	float d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+	float f = 0.5f;
+	for (int k = 0; k < 6; k++, f *= 0.5f) {
+		float m[3] = {p[0] + f * d[0], p[1] + f * d[1], p[2] + f * d[2]};
+		if (!grid_closest(g, m, c))
+			continue;
+		float n[3] = {m[0] - c[0], m[1] - c[1], m[2] - c[2]};
+		float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+		if (!(len > 1e-3f * (float)g->voxel_size))
+			return; /* the step runs along the surface: q floats on in
+			           its plane, as past an open edge */
+		float h = ((q[0] - c[0]) * n[0] + (q[1] - c[1]) * n[1] +
+		           (q[2] - c[2]) * n[2]) /
+		          (len * len);
+		q[0] -= ws * h * n[0];
+		q[1] -= ws * h * n[1];
+		q[2] -= ws * h * n[2];
+		return;
+	}
+	/* p itself is off the band (floating): move freely */
+}
+
+/* One Jacobi pass over points [a, b) of level j: distance step, then the
+ * surface step. */
+static void relax(solve_state *s, int j, size_t a, size_t b)
+{
+	const solver_level *l = &s->solver->level[j];
+	const offset_grid *g = &s->bake->grid;
+	const float wd = s->w_distance, ws = s->w_surface;
+	const float *x = s->x, *y = s->y, *z = s->z;
+	float *nx = s->nx, *ny = s->ny, *nz = s->nz;
+	const uint8_t *fixed = s->fixed;
+#pragma omp parallel for schedule(static) num_threads(s->threads)
+	for (size_t i = a; i < b; i++) {
+		if (fixed[i]) {
+			nx[i] = x[i];
+			ny[i] = y[i];
+			nz[i] = z[i];
+			continue;
+		}
+		float f[3];
+		spring_pull(l, x, y, z, i, f);
+		float p[3] = {x[i], y[i], z[i]};
+		float q[3] = {p[0] + wd * f[0], p[1] + wd * f[1],
+		              p[2] + wd * f[2]};
+		surface_step(g, p, q, ws);
+		nx[i] = q[0];
+		ny[i] = q[1];
+		nz[i] = q[2];
+	}
+	memcpy(s->x + a, nx + a, (b - a) * sizeof *nx);
+	memcpy(s->y + a, ny + a, (b - a) * sizeof *ny);
+	memcpy(s->z + a, nz + a, (b - a) * sizeof *nz);
+	s->updates += b - a;
+}
+
+/*
+ * The coarsest level is solved to convergence: it is small (a few hundred
+ * points), and every finer level inherits its large-scale motion through
+ * Eq. 6.  Gauss-Seidel sweeps visit the points in breadth-first order from
+ * the held points, so a drag reaches the far side of the cloth in one sweep
+ * instead of one spring per sweep; forward and backward sweeps alternate.
+ * Sequential on one thread, hence deterministic.  Returns the sweeps run.
+ */
+static int solve_coarsest(solve_state *s, int max_sweeps, float tol)
+{
+	const solver_level *l = &s->solver->level[0];
+	const offset_grid *g = &s->bake->grid;
+	float *x = s->x, *y = s->y, *z = s->z;
+	const uint32_t *order = s->coarse_order;
+	size_t n = s->coarse_order_count;
+	int sweep;
+	for (sweep = 0; sweep < max_sweeps; sweep++) {
+		float moved = 0;
+		for (size_t o = 0; o < n; o++) {
+			size_t i = order[sweep & 1 ? n - 1 - o : o];
+			float f[3];
+			spring_pull(l, x, y, z, i, f);
+			float p[3] = {x[i], y[i], z[i]};
+			float q[3] = {p[0] + COARSE_OMEGA * f[0],
+			              p[1] + COARSE_OMEGA * f[1],
+			              p[2] + COARSE_OMEGA * f[2]};
+			surface_step(g, p, q, s->w_surface);
+			float dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
+			float d2 = dx * dx + dy * dy + dz * dz;
+			moved = d2 > moved ? d2 : moved;
+			x[i] = q[0];
+			y[i] = q[1];
+			z[i] = q[2];
+		}
+		s->updates += n;
+		if (sqrtf(moved) < tol)
+			break;
+	}
+	return sweep;
+}
+
+/* The free points of the coarsest level in breadth-first order from the
+ * fixed ones (unreached points last, in index order). */
+static drape_status coarse_order(solve_state *s, drape_error *err)
+{
+	const solver_level *l = &s->solver->level[0];
+	size_t n = l->count;
+	uint32_t *queue = malloc((n ? n : 1) * sizeof *queue);
+	uint8_t *seen = calloc(n ? n : 1, 1);
+	s->coarse_order = malloc((n ? n : 1) * sizeof *s->coarse_order);
+	if (!queue || !seen || !s->coarse_order) {
+		free(queue);
+		free(seen);
+		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+	}
+	size_t head = 0, tail = 0, out = 0;
+	for (size_t i = 0; i < n; i++)
+		if (s->fixed[i]) {
+			seen[i] = 1;
+			queue[tail++] = (uint32_t)i;
+		}
+	for (;;) {
+		while (head < tail) {
+			uint32_t i = queue[head++];
+			if (!s->fixed[i])
+				s->coarse_order[out++] = i;
+			for (int k = 0; k < SOLVER_K; k++) {
+				uint32_t m = l->nbr[(size_t)i * SOLVER_K + k];
+				if (!seen[m]) {
+					seen[m] = 1;
+					queue[tail++] = m;
+				}
+			}
+		}
+		/* parts of the cloth no spring path reaches from a held point */
+		size_t i = 0;
+		while (i < n && seen[i])
+			i++;
+		if (i == n)
+			break;
+		seen[i] = 1;
+		queue[tail++] = (uint32_t)i;
+	}
+	s->coarse_order_count = out;
+	free(queue);
+	free(seen);
+	return DRAPE_OK;
+}
+
+/* The rotation of point i from its springs of level j (shape matching). */
+static void rotation_of(solve_state *s, const solver_level *l, size_t i,
+                        int steps)
+{
+	const float *x = s->x, *y = s->y, *z = s->z;
+	const float *rx = s->rx, *ry = s->ry, *rz = s->rz;
+	float *q = s->q + 4 * i;
+	if (s->outside[i]) {
+		q[0] = q[1] = q[2] = 0;
+		q[3] = 1;
+		return;
+	}
+	float m[9] = {0};
+	const uint32_t *nb = l->nbr + i * SOLVER_K;
+	for (int k = 0; k < SOLVER_K; k++) {
+		uint32_t n = nb[k];
+		float d[3] = {x[n] - x[i], y[n] - y[i], z[n] - z[i]};
+		float r[3] = {rx[n] - rx[i], ry[n] - ry[i], rz[n] - rz[i]};
+		for (int u = 0; u < 3; u++)
+			for (int v = 0; v < 3; v++)
+				m[3 * u + v] += d[u] * r[v];
+	}
+	quat_extract_rotation(m, q, steps);
+}
+
+void solve_rotations(solve_state *s, int j, size_t a, size_t b, int steps)
+{
+	const solver_level *l = &s->solver->level[j];
+#pragma omp parallel for schedule(static) num_threads(s->threads)
+	for (size_t i = a; i < b; i++)
+		rotation_of(s, l, i, steps);
+}
+
+/* The constraint step: each held point goes where the constraint's rigid
+ * motion takes it, y_c + R_c (x_i - x_c), onto the surface; a point that
+ * several constraints hold takes their average. */
+static void apply_constraints(solve_state *s)
+{
+	size_t per = (size_t)s->solver->levels * SOLVE_BOUND;
+	for (size_t k = 0; k < s->c * per; k++) {
+		double *t = s->target + 4 * (size_t)s->bound[k];
+		t[0] = t[1] = t[2] = t[3] = 0;
+	}
+	for (size_t c = 0; c < s->c; c++) {
+		const solve_constraint *sc = &s->constraints[c];
+		for (size_t k = 0; k < per; k++) {
+			uint32_t i = s->bound[c * per + k];
+			double *t = s->target + 4 * (size_t)i;
+			if (s->outside[i] || t[3] < 0)
+				continue;
+			float d[3] = {(float)(s->rx[i] - sc->from[0]),
+			              (float)(s->ry[i] - sc->from[1]),
+			              (float)(s->rz[i] - sc->from[2])},
+			      r[3];
+			quat_rotate(sc->q, d, r);
+			t[0] += sc->to[0] + r[0];
+			t[1] += sc->to[1] + r[1];
+			t[2] += sc->to[2] + r[2];
+			t[3] += 1;
+		}
+		/* a point held twice by one constraint counts once */
+		for (size_t k = 0; k < per; k++) {
+			double *t = s->target + 4 * (size_t)s->bound[c * per + k];
+			if (t[3] > 0)
+				t[3] = -t[3];
+		}
+		for (size_t k = 0; k < per; k++) {
+			double *t = s->target + 4 * (size_t)s->bound[c * per + k];
+			if (t[3] < 0)
+				t[3] = -t[3];
+		}
+	}
+	const offset_grid *g = &s->bake->grid;
+	for (size_t k = 0; k < s->c * per; k++) {
+		uint32_t i = s->bound[k];
+		double *t = s->target + 4 * (size_t)i;
+		if (s->outside[i] || !(t[3] > 0))
+			continue;
+		float p[3] = {(float)(t[0] / t[3]), (float)(t[1] / t[3]),
+		              (float)(t[2] / t[3])},
+		      q[3];
+		t[3] = 0; /* each point once */
+		int is_rest = p[0] == s->rx[i] && p[1] == s->ry[i] &&
+		              p[2] == s->rz[i];
+		if (!is_rest && grid_closest(g, p, q))
+			memcpy(p, q, sizeof p);
+		s->x[i] = p[0];
+		s->y[i] = p[1];
+		s->z[i] = p[2];
+		s->fixed[i] = 1;
+	}
+}
+
+/* Eq. 6: the new points of level j follow their coarse parents, whose
+ * rotation turns the rest offsets; then onto the surface. */
+static void transfer(solve_state *s, int j)
+{
+	const solver_level *l = &s->solver->level[j];
+	const offset_grid *g = &s->bake->grid;
+	size_t first = l->first_new;
+#pragma omp parallel for schedule(static) num_threads(s->threads)
+	for (size_t i = first; i < l->count; i++) {
+		if (s->fixed[i])
+			continue;
+		size_t t = i - first;
+		float p[3] = {0, 0, 0};
+		for (int k = 0; k < SOLVER_PARENTS; k++) {
+			size_t o = t * SOLVER_PARENTS + (size_t)k;
+			uint32_t m = l->parent[o];
+			float w = l->weight[o], d[3];
+			quat_rotate(s->q + 4 * (size_t)m, l->diff + 3 * o, d);
+			p[0] += w * (s->x[m] + d[0]);
+			p[1] += w * (s->y[m] + d[1]);
+			p[2] += w * (s->z[m] + d[2]);
+		}
+		float c[3];
+		if (grid_closest(g, p, c))
+			memcpy(p, c, sizeof p);
+		s->x[i] = p[0];
+		s->y[i] = p[1];
+		s->z[i] = p[2];
+	}
+}
+
+static void vcycle(solve_state *s, int single_level)
+{
+	int top = s->solver->levels - 1;
+	if (single_level) {
+		for (int it = 0; it < DOWN_PASSES + UP_PASSES; it++)
+			relax(s, top, 0, s->solver->level[top].count);
+		return;
+	}
+	for (int j = top; j >= 1; j--)
+		for (int it = 0; it < DOWN_PASSES; it++)
+			relax(s, j, 0, s->solver->level[j].count);
+	solve_coarsest(s, COARSE_SWEEPS, s->coarse_tolerance);
+	for (int j = 1; j <= top; j++) {
+		const solver_level *coarse = &s->solver->level[j - 1];
+		solve_rotations(s, j - 1, 0, coarse->count, ROTATION_STEPS);
+		transfer(s, j);
+		for (int it = 0; it < UP_PASSES; it++)
+			relax(s, j, s->solver->level[j].first_new,
+			      s->solver->level[j].count);
+	}
+}
+
+static double max_constraint_error(const solve_state *s)
+{
+	double worst = 0;
+	for (size_t c = 0; c < s->c; c++) {
+		double g[3];
+		solve_constraint_image(s, c, g);
+		const double *t = s->constraints[c].to;
+		double e = sqrt((g[0] - t[0]) * (g[0] - t[0]) +
+		                (g[1] - t[1]) * (g[1] - t[1]) +
+		                (g[2] - t[2]) * (g[2] - t[2]));
+		worst = e > worst ? e : worst;
+	}
+	return worst;
+}
+
+void solve_state_free(solve_state *s)
+{
+	free(s->constraints);
+	free(s->constraint_nbr);
+	free(s->bound);
+	free(s->target);
+	free(s->outside);
+	free(s->fixed);
+	free(s->coarse_order);
+	free(s->nx);
+	free(s->ny);
+	free(s->nz);
+	/* rx.., x.., q belong to the solution being built */
+}
+
+static double seconds_now(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* Rest, start positions and rotations of all points into the solution. */
+static void init_points(solve_state *s, drape_solution *sol,
+                        const drape_solution *warm)
+{
+	const struct drape_bake *b = s->bake;
+	s->rx = sol->rx;
+	s->ry = sol->ry;
+	s->rz = sol->rz;
+	s->x = sol->x;
+	s->y = sol->y;
+	s->z = sol->z;
+	s->q = sol->q;
+	memcpy(s->rx, b->px, s->n * sizeof(float));
+	memcpy(s->ry, b->py, s->n * sizeof(float));
+	memcpy(s->rz, b->pz, s->n * sizeof(float));
+	int lv = 0;
+	for (size_t i = 0; i < s->n; i++) {
+		while (i >= b->level_end[lv])
+			lv++;
+		sol->level[i] = lv;
+	}
+	for (size_t c = 0; c < s->c; c++) {
+		const solve_constraint *sc = &s->constraints[c];
+		size_t i = s->n + c;
+		s->rx[i] = (float)sc->from[0];
+		s->ry[i] = (float)sc->from[1];
+		s->rz[i] = (float)sc->from[2];
+		s->x[i] = (float)sc->to[0];
+		s->y[i] = (float)sc->to[1];
+		s->z[i] = (float)sc->to[2];
+		memcpy(s->q + 4 * i, sc->q, 4 * sizeof(float));
+		sol->level[i] = -1;
+	}
+	const float *sx = warm ? warm->x : s->rx, *sy = warm ? warm->y : s->ry,
+	            *sz = warm ? warm->z : s->rz;
+	memcpy(s->x, sx, s->n * sizeof(float));
+	memcpy(s->y, sy, s->n * sizeof(float));
+	memcpy(s->z, sz, s->n * sizeof(float));
+	if (warm) {
+		memcpy(s->q, warm->q, 4 * s->n * sizeof(float));
+	} else {
+		for (size_t i = 0; i < s->n; i++) {
+			s->q[4 * i] = s->q[4 * i + 1] = s->q[4 * i + 2] = 0;
+			s->q[4 * i + 3] = 1;
+		}
+	}
+}
+
+drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
+                         const char *edit_name, const drape_solution *warm,
+                         const drape_solve_options *opt, drape_solution **out,
+                         drape_solve_report *report, drape_error *err)
+{
+	drape_error_clear(err);
+	if (!solver || !edit || !out)
+		return drape_fail(err, DRAPE_E_INVALID, "no solver or edit");
+	*out = NULL;
+	double t0 = seconds_now();
+	drape_solve_options defaults;
+	if (!opt) {
+		drape_solve_options_init(&defaults);
+		opt = &defaults;
+	}
+	const struct drape_bake *b = solver->bake;
+	if (warm && (warm->n != b->point_count || warm->bake_seed != b->seed))
+		return drape_fail(err, DRAPE_E_INVALID,
+		                  "the warm start comes from another bake");
+	solve_state s;
+	memset(&s, 0, sizeof s);
+	s.solver = solver;
+	s.bake = b;
+	s.edit = edit;
+	s.edit_name = edit_name ? edit_name : "";
+	s.threads = opt->threads > 0 ? opt->threads : omp_get_max_threads();
+	double wd, wsurf;
+	drape_edit_weights(edit, &wd, &wsurf);
+	s.w_distance = (float)wd;
+	s.w_surface = (float)wsurf;
+	s.n = b->point_count;
+	double tol = (opt->tolerance > 0 ? opt->tolerance : 1e-4) * b->rM;
+	s.coarse_tolerance = (float)(0.1 * tol);
+
+	drape_solution *sol = NULL;
+	float *prev = NULL;
+	drape_status st = solve_setup_constraints(&s, err);
+	if (!st)
+		st = solve_setup_binding(&s, err);
+	if (st)
+		goto done;
+	s.total = s.n + s.c;
+	sol = solution_alloc(s.total);
+	s.fixed = calloc(s.total, 1);
+	s.outside = calloc(s.total, 1);
+	s.nx = malloc(s.total * sizeof(float));
+	s.ny = malloc(s.total * sizeof(float));
+	s.nz = malloc(s.total * sizeof(float));
+	prev = malloc(3 * s.n * sizeof *prev);
+	if (!sol || !s.fixed || !s.outside || !s.nx || !s.ny || !s.nz || !prev) {
+		st = drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		goto done;
+	}
+	sol->n = s.n;
+	sol->components = drape_edit_components(edit);
+	sol->r_M = b->rM;
+	sol->bake_seed = b->seed;
+	sol->bake_points = b->point_count;
+	init_points(&s, sol, warm);
+	st = solve_setup_region(&s, err);
+	if (st)
+		goto done;
+	/* outside the region nothing moves, whatever the warm start says */
+	for (size_t i = 0; i < s.n; i++) {
+		s.fixed[i] = s.outside[i];
+		if (s.outside[i]) {
+			s.x[i] = s.rx[i];
+			s.y[i] = s.ry[i];
+			s.z[i] = s.rz[i];
+			s.q[4 * i] = s.q[4 * i + 1] = s.q[4 * i + 2] = 0;
+			s.q[4 * i + 3] = 1;
+		}
+	}
+
+	int vcycles = opt->vcycles > 0 ? opt->vcycles : drape_edit_vcycles(edit);
+	int ran = 0;
+	drape_solve_report rep;
+	memset(&rep, 0, sizeof rep);
+	if (s.c > 0 && s.free_count > 0) {
+		apply_constraints(&s);
+		st = coarse_order(&s, err);
+		if (st)
+			goto done;
+		const solver_level *fine = &solver->level[solver->levels - 1];
+		while (ran < vcycles) {
+			memcpy(prev, s.x, s.n * sizeof *prev);
+			memcpy(prev + s.n, s.y, s.n * sizeof *prev);
+			memcpy(prev + 2 * s.n, s.z, s.n * sizeof *prev);
+			vcycle(&s, opt->single_level);
+			ran++;
+			if (report && ran <= DRAPE_MAX_HISTORY) {
+				for (size_t k = 0; k < s.c * SOLVER_K; k++)
+					rotation_of(&s, fine, s.constraint_nbr[k],
+					            ROTATION_STEPS);
+				rep.history[rep.history_count++] =
+				    max_constraint_error(&s);
+			}
+			float moved = 0;
+			for (size_t i = 0; i < s.n; i++) {
+				float dx = s.x[i] - prev[i],
+				      dy = s.y[i] - prev[s.n + i],
+				      dz = s.z[i] - prev[2 * s.n + i];
+				float d = dx * dx + dy * dy + dz * dz;
+				moved = d > moved ? d : moved;
+			}
+			if (sqrtf(moved) < tol)
+				break;
+		}
+	}
+	solve_rotations(&s, solver->levels - 1, 0, s.n, FINAL_ROTATION_STEPS);
+	if (report) {
+		solve_report_fill(&s, &rep);
+		rep.vcycles = ran;
+		rep.seconds = seconds_now() - t0;
+		*report = rep;
+	}
+done:
+	free(prev);
+	solve_state_free(&s);
+	if (st) {
+		drape_solution_free(sol);
+		return st;
+	}
+	*out = sol;
+	return DRAPE_OK;
+}

@@ -1,0 +1,69 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# drape solve end to end, and the errors bad edits get.
+set -eu
+. "${srcdir:-.}/tests/tap.sh"
+
+"$MKMESH" plane 4 "$tmp/plane.obj"
+"$DRAPE" bake -q -r 64 --points 3000 "$tmp/plane.obj" -o "$tmp/plane.vdb"
+
+cat >"$tmp/ok.drape" <<'E'
+drape {
+  texture
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+}
+drape { shadow light 2 pin <0.2, 0.2, 0> drag <0.7, 0.7, 0>, <0.7, 0.8, 0> }
+E
+run "$DRAPE" solve "$tmp/plane.vdb" "$tmp/ok.drape" -o "$tmp/sol.vdb"
+check "solve exits 0 and reports both blocks" \
+	sh -c "[ $rc -eq 0 ] && grep -q '^block 0 (line 1)' '$tmp/out' && grep -q '^block 1 (line 5)' '$tmp/out' && grep -q 'constraint error' '$tmp/out' && grep -q 'foldovers' '$tmp/out' && [ -s '$tmp/sol.vdb' ]"
+
+if command -v vdb_print >/dev/null 2>&1; then
+	run vdb_print -l "$tmp/sol.vdb"
+	check "the solution opens in vdb_print with P, rest and orient" \
+		sh -c "[ $rc -eq 0 ] && grep -q 'Name: solution_0' '$tmp/out' && grep -q 'Name: solution_1' '$tmp/out'"
+fi
+
+run "$DRAPE" solve --json --block 1 "$tmp/plane.vdb" "$tmp/ok.drape" -o "$tmp/sol1.vdb"
+check "--json --block 1 prints one object for block 1" \
+	sh -c "[ $rc -eq 0 ] && [ \$(wc -l < '$tmp/out') -eq 1 ] && grep -q '^{\"block\":1,' '$tmp/out' && grep -q '\"history\":\[' '$tmp/out'"
+
+"$DRAPE" solve -q -j 1 "$tmp/plane.vdb" "$tmp/ok.drape" -o "$tmp/t1.vdb"
+"$DRAPE" solve -q -j 2 "$tmp/plane.vdb" "$tmp/ok.drape" -o "$tmp/t2.vdb"
+check "1 and 2 threads write identical solutions" cmp "$tmp/t1.vdb" "$tmp/t2.vdb"
+
+bad() { # NAME TEXT EXPECTED
+	printf '%s\n' "$2" >"$tmp/bad.drape"
+	rm -f "$tmp/bad.vdb"
+	run "$DRAPE" solve -q "$tmp/plane.vdb" "$tmp/bad.drape" -o "$tmp/bad.vdb"
+	check "$1" sh -c "[ $rc -eq 2 ] && grep -qF -- \"$3\" '$tmp/err' && [ ! -e '$tmp/bad.vdb' ]"
+}
+bad "a parse error names file, line and column" \
+	"drape {
+  texture
+  drag <0.5, 0.5>, <0.6, 0.5, 0>
+}" "$tmp/bad.drape:3:17: expected ',' between vector components"
+bad "a constraint off every surface names its line" \
+	"drape { texture
+  drag <0.5, 0.5, 0.7>, <0.6, 0.5, 0> }" "$tmp/bad.drape:2:3: the drag's source <0.5, 0.5, 0.7> is farther than 3 voxels from any surface"
+bad "one point dragged to two places" \
+	"drape { texture
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+  drag <0.5, 0.5, 0>, <0.4, 0.5, 0> }" "$tmp/bad.drape:3:3: the same point is dragged to two places (also at line 2)"
+bad "a pin and a drag on one point" \
+	"drape { texture
+  pin <0.5, 0.5, 0>
+  drag <0.5, 0.5, 0>, <0.4, 0.5, 0> }" "$tmp/bad.drape:3:3: this drag moves a point that the pin at line 2 holds in place"
+bad "a region with no point" \
+	"drape { texture drag <0.5, 0.5, 0>, <0.52, 0.5, 0>
+  region { <0.5, 0.5, 0>, 0.000001 } }" "$tmp/bad.drape:2:3: the region contains no deformation point"
+bad "a drag that starts outside its region" \
+	"drape { texture drag <0.9, 0.9, 0>, <0.8, 0.9, 0>
+  region { <0.2, 0.2, 0>, 0.2 } }" "$tmp/bad.drape:1:17: this drag starts outside the region given at line 2"
+
+run "$DRAPE" solve "$tmp/plane.vdb" "$tmp/none.drape" -o "$tmp/x.vdb"
+check "a missing edits file exits 2 naming it" \
+	sh -c "[ $rc -eq 2 ] && grep -q \"drape: $tmp/none.drape: cannot open\" '$tmp/err'"
+run "$DRAPE" solve "$tmp/ok.drape" "$tmp/ok.drape" -o "$tmp/x.vdb"
+check "an edits file given as the bake exits 2" sh -c "[ $rc -eq 2 ]"
+
+done_testing

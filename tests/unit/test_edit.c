@@ -1,0 +1,206 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/* The drape { } language: parsing, errors with positions, round trips. */
+#include "harness.h"
+
+#include "drape.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static drape_edit_list *parse(const char *text, drape_error *e)
+{
+	drape_edit_list *l = NULL;
+	if (drape_edits_parse(text, strlen(text), "e.drape", &l, e))
+		return NULL;
+	return l;
+}
+
+static const char *full =
+    "// a comment\n"
+    "drape {\n"
+    "  bake \"room \\\"A\\\".vdb\"\n"
+    "  shadow light 1 /* block\n comment */ texture\n"
+    "  drag <0.4, 0, 1.0>, <0.4, 1.2, 2.0>\n"
+    "  pin  <2, 0, -.5>\n"
+    "  region { <0.4, 0, 1.0>, 1.5 geodesic }\n"
+    "  sketch { from <0,0,0>, <1,0,0>, <2,0,0> to <0,1,0>, <1,1,0>, <2,1e0,0> "
+    "samples 8 }\n"
+    "  weights { distance 0.25 surface 0.9 } vcycles 12\n"
+    "}\n"
+    "drape { caustic drag <1,2,3>, <4,5,6> }\n";
+
+TEST(parses_every_element)
+{
+	drape_error e;
+	drape_edit_list *l = parse(full, &e);
+	CHECK(l != NULL);
+	if (!l) {
+		printf("# %d:%d %s\n", e.line, e.column, e.message);
+		return;
+	}
+	CHECK(drape_edit_list_count(l) == 2);
+	const drape_edit *a = drape_edit_list_get(l, 0);
+	CHECK(strcmp(drape_edit_bake(a), "room \"A\".vdb") == 0);
+	CHECK(drape_edit_components(a) == (DRAPE_SHADOW | DRAPE_TEXTURE));
+	const int *lights;
+	CHECK(drape_edit_shadow_lights(a, &lights) == 1 && lights[0] == 1);
+	CHECK(drape_edit_constraint_count(a) == 2);
+	const drape_constraint *c = drape_edit_constraint(a, 0);
+	CHECK(c->kind == DRAPE_DRAG && c->from[0] == 0.4 && c->to[2] == 2.0);
+	CHECK(c->pos.line == 6 && c->pos.column == 3);
+	c = drape_edit_constraint(a, 1);
+	CHECK(c->kind == DRAPE_PIN && c->from[2] == -0.5);
+	const drape_region *r = drape_edit_region(a);
+	CHECK(r && r->radius == 1.5 && r->geodesic);
+	CHECK(drape_edit_sketch_count(a) == 1);
+	const drape_sketch *s = drape_edit_sketch(a, 0);
+	CHECK(s->from_count == 3 && s->to_count == 3 && s->samples == 8);
+	double wd, ws;
+	drape_edit_weights(a, &wd, &ws);
+	CHECK(wd == 0.25 && ws == 0.9);
+	CHECK(drape_edit_vcycles(a) == 12);
+	const drape_edit *b = drape_edit_list_get(l, 1);
+	CHECK(drape_edit_components(b) == DRAPE_CAUSTIC);
+	CHECK(drape_edit_bake(b) == NULL);
+	CHECK(drape_edit_vcycles(b) == 10);
+	drape_edit_list_free(l);
+}
+
+TEST(write_then_parse_gives_the_same_edits)
+{
+	drape_error e;
+	drape_edit_list *l = parse(full, &e);
+	char *text = NULL;
+	CHECK(l && drape_edits_format(l, &text, &e) == DRAPE_OK);
+	if (!text)
+		return;
+	drape_edit_list *m = parse(text, &e);
+	CHECK(m != NULL);
+	if (m) {
+		CHECK(drape_edit_list_count(m) == drape_edit_list_count(l));
+		for (size_t i = 0; i < drape_edit_list_count(l); i++)
+			CHECK(drape_edit_equal(drape_edit_list_get(l, i),
+			                       drape_edit_list_get(m, i)));
+		/* and the canonical form is a fixed point */
+		char *again = NULL;
+		CHECK(drape_edits_format(m, &again, &e) == DRAPE_OK);
+		CHECK(again && strcmp(text, again) == 0);
+		free(again);
+	}
+	printf("# canonical form:\n# %s\n", strstr(text, "drape {"));
+	free(text);
+	drape_edit_list_free(l);
+	drape_edit_list_free(m);
+}
+
+TEST(numbers_round_trip_exactly)
+{
+	drape_edit *ed = drape_edit_new();
+	double a[3] = {0.1, 1.0 / 3.0, -2.5e-300}, b[3] = {1e300, -0.0, 123456789.125};
+	CHECK(drape_edit_add_component(ed, DRAPE_TEXTURE, 0, NULL) == DRAPE_OK);
+	CHECK(drape_edit_add_drag(ed, a, b, NULL, NULL) == DRAPE_OK);
+	drape_edit_list *l = drape_edit_list_new();
+	drape_edit_list_add(l, ed, NULL);
+	char *text = NULL;
+	drape_error e;
+	CHECK(drape_edits_format(l, &text, &e) == DRAPE_OK);
+	drape_edit_list *m = parse(text, &e);
+	CHECK(m && drape_edit_equal(ed, drape_edit_list_get(m, 0)));
+	CHECK(text && strstr(text, "<0.1, 0.3333333333333333, -2.5e-300>"));
+	free(text);
+	drape_edit_list_free(l);
+	drape_edit_list_free(m);
+}
+
+/* Each bad input: the message and where it points. */
+static void expect_error(const char *text, int line, int col,
+                         const char *message)
+{
+	drape_error e;
+	drape_edit_list *l = parse(text, &e);
+	CHECK(l == NULL);
+	drape_edit_list_free(l);
+	CHECK(e.code == DRAPE_E_INPUT);
+	if (e.line != line || e.column != col || !strstr(e.message, message))
+		printf("# got %s:%d:%d: %s\n", e.file, e.line, e.column,
+		       e.message);
+	CHECK(e.line == line);
+	CHECK(e.column == col);
+	CHECK_STR_CONTAINS(e.message, message);
+	CHECK(strcmp(e.file, "e.drape") == 0);
+}
+
+TEST(errors_name_line_and_column)
+{
+	expect_error("drape {\n  texture\n  drag 1, 2\n}", 3, 8,
+	             "expected a vector <x, y, z> after 'drag'");
+	expect_error("drape { texture drag <1,2,3> <4,5,6> }", 1, 30,
+	             "expected ',' between the drag's two points");
+	expect_error("drape { texture pin <1,2> }", 1, 25,
+	             "expected ',' between vector components");
+	expect_error("drape { texture pin <1,2,x> }", 1, 26,
+	             "expected a number in the vector");
+	expect_error("drape {\n drag <1,2,3>, <4,5,6>\n}", 1, 1,
+	             "names no component");
+	expect_error("drape { texture ", 1, 1, "not closed");
+	expect_error("drape texture }", 1, 7, "expected '{' after 'drape'");
+	expect_error("drap { }", 1, 1, "expected 'drape {'");
+	expect_error("drape { texture frobnicate }", 1, 17,
+	             "unexpected 'frobnicate' in a drape block");
+	expect_error("drape { bake \"x.vdb }", 1, 14, "unterminated string");
+	expect_error("drape { texture /* open", 1, 17, "unterminated comment");
+	expect_error("drape { shadow light 1.5 }", 1, 22,
+	             "a light number must be a whole number");
+	expect_error("drape { texture light 2 }", 1, 17,
+	             "'light N' goes right after 'shadow'");
+	expect_error("drape { texture region { <0,0,0>, -1 } }", 1, 35,
+	             "radius must be positive");
+	expect_error("drape { texture region { <0,0,0>, 1 } region { <0,0,0>, 1 } }",
+	             1, 39, "only one region");
+	expect_error("drape { texture sketch { from <0,0,0> to <1,0,0>, <2,0,0> } }",
+	             1, 17, "at least two control points");
+	expect_error("drape { texture weights { distance 2 } }", 1, 27,
+	             "weights must be in [0, 1]");
+	expect_error("drape { texture vcycles 0 }", 1, 25, "V-cycle count");
+	expect_error("drape { texture pin <1e999, 0, 0> }", 1, 22, "out of range");
+	expect_error("drape { texture @ }", 1, 17, "unexpected character '@'");
+	expect_error("drape { bake \"a\" bake \"b\" texture }", 1, 18,
+	             "'bake' given twice");
+}
+
+TEST(never_reads_past_the_end)
+{
+	/* every prefix of a valid file either parses or fails cleanly; the
+	 * copies are exactly sized so ASan catches any overread */
+	size_t n = strlen(full);
+	for (size_t k = 0; k <= n; k++) {
+		char *buf = malloc(k ? k : 1);
+		memcpy(buf, full, k);
+		drape_edit_list *l = NULL;
+		drape_error e;
+		drape_status st = drape_edits_parse(buf, k, "p", &l, &e);
+		CHECK(st == DRAPE_OK || st == DRAPE_E_INPUT);
+		CHECK((st == DRAPE_OK) == (l != NULL));
+		drape_edit_list_free(l);
+		free(buf);
+	}
+}
+
+TEST(empty_input_is_an_empty_list)
+{
+	drape_error e;
+	drape_edit_list *l = parse("  // nothing\n", &e);
+	CHECK(l && drape_edit_list_count(l) == 0);
+	drape_edit_list_free(l);
+}
+
+int main(void)
+{
+	RUN(parses_every_element);
+	RUN(write_then_parse_gives_the_same_edits);
+	RUN(numbers_round_trip_exactly);
+	RUN(errors_name_line_and_column);
+	RUN(never_reads_past_the_end);
+	RUN(empty_input_is_an_empty_list);
+	return harness_done();
+}
