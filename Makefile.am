@@ -25,7 +25,8 @@ libdrape_la_SOURCES = \
 	src/edit_internal.h src/edit.c src/edit_parse.c src/edit_write.c \
 	src/knn.h src/knn.c src/rotation.h \
 	src/solver_internal.h src/solver_build.c \
-	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_report.c \
+	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_coarse.c \
+	src/solve_report.c \
 	src/solution.c
 libdrape_la_LIBADD = libdrapevdb.la
 libdrape_la_LDFLAGS = -version-info 0:0:0 $(OPENMP_CFLAGS) $(SANITIZE_FLAGS)

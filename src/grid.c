@@ -120,6 +120,37 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 		base[a] = (int32_t)fl;
 		f[a] = u[a] - fl;
 	}
+	/* Fast path, by far the most common inside the band: the eight
+	 * corners lie in one brick and are all active.  Then the offsets'
+	 * interpolation plus p is just the interpolation of the points. */
+	if ((base[0] & 7) != 7 && (base[1] & 7) != 7 && (base[2] & 7) != 7) {
+		long brick = grid_find_brick(g, base[0], base[1], base[2]);
+		if (brick < 0)
+			return 0;
+		unsigned o = (unsigned)((base[0] & 7) << 6 | (base[1] & 7) << 3 |
+		                        (base[2] & 7));
+		const uint64_t *mask = g->mask + 8 * (size_t)brick;
+		static const unsigned corner[8] = {0, 1, 8, 9, 64, 65, 72, 73};
+		int all = 1;
+		for (int c = 0; c < 8; c++)
+			all &= grid_voxel_active(mask, o + corner[c]);
+		if (all) {
+			const float *v = g->value +
+			                 3 * (GRID_BRICK_VOXELS * (size_t)brick + o);
+			float fx = (float)f[0], fy = (float)f[1], fz = (float)f[2];
+			for (int a = 0; a < 3; a++) {
+				/* corner c = (dx, dy, dz) at offset 64dx + 8dy + dz */
+				float c00 = v[a] + fz * (v[3 + a] - v[a]);
+				float c01 = v[24 + a] + fz * (v[27 + a] - v[24 + a]);
+				float c10 = v[192 + a] + fz * (v[195 + a] - v[192 + a]);
+				float c11 = v[216 + a] + fz * (v[219 + a] - v[216 + a]);
+				float c0 = c00 + fy * (c01 - c00);
+				float c1 = c10 + fy * (c11 - c10);
+				out[a] = c0 + fx * (c1 - c0);
+			}
+			return 1;
+		}
+	}
 	/* Usually all eight corners share one brick: look it up once. */
 	long brick = -1;
 	int32_t bi = INT32_MIN, bj = 0, bk = 0;

@@ -53,7 +53,7 @@ static inline int quat_extract_rotation(const float a[9], float q[4],
 		oy *= s;
 		oz *= s;
 		float angle = sqrtf(ox * ox + oy * oy + oz * oz);
-		if (angle < 1e-7f)
+		if (angle < 1e-6f)
 			break;
 		float h = 0.5f * angle, sh = sinf(h) / angle;
 		float dx = ox * sh, dy = oy * sh, dz = oz * sh, dw = cosf(h);

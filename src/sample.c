@@ -193,6 +193,73 @@ static drape_status greedy(const float *x, const float *y, const float *z,
 	return DRAPE_OK;
 }
 
+/* Spreads the low 21 bits of v to every third bit. */
+static uint64_t spread3(uint64_t v)
+{
+	v &= 0x1fffff;
+	v = (v | v << 32) & 0x1f00000000ffffull;
+	v = (v | v << 16) & 0x1f0000ff0000ffull;
+	v = (v | v << 8) & 0x100f00f00f00f00full;
+	v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+	v = (v | v << 2) & 0x1249249249249249ull;
+	return v;
+}
+
+typedef struct keyed {
+	uint64_t key;
+	uint32_t id;
+} keyed;
+
+static int by_key(const void *a, const void *b)
+{
+	const keyed *p = a, *q = b;
+	if (p->key != q->key)
+		return p->key < q->key ? -1 : 1;
+	return p->id < q->id ? -1 : p->id > q->id;
+}
+
+static drape_status morton_sort_levels(const mesh *m, const float *x,
+                                       const float *y, const float *z,
+                                       uint32_t *ids, const size_t *level_end,
+                                       int levels, drape_error *err)
+{
+	double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY,
+	                                                        -INFINITY,
+	                                                        -INFINITY};
+	for (size_t v = 0; v < m->vertex_count; v++)
+		for (int a = 0; a < 3; a++) {
+			double t = m->xyz[3 * v + a];
+			lo[a] = t < lo[a] ? t : lo[a];
+			hi[a] = t > hi[a] ? t : hi[a];
+		}
+	double ext = 0;
+	for (int a = 0; a < 3; a++)
+		ext = hi[a] - lo[a] > ext ? hi[a] - lo[a] : ext;
+	double scale = ext > 0 ? 2097151.0 / ext : 0;
+	size_t n = level_end[levels - 1];
+	keyed *k = malloc((n ? n : 1) * sizeof *k);
+	if (!k)
+		return drape_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+	size_t start = 0;
+	for (int j = 0; j < levels; j++) {
+		size_t end = level_end[j];
+		for (size_t i = start; i < end; i++) {
+			uint32_t id = ids[i];
+			uint64_t qx = (uint64_t)((x[id] - lo[0]) * scale),
+			         qy = (uint64_t)((y[id] - lo[1]) * scale),
+			         qz = (uint64_t)((z[id] - lo[2]) * scale);
+			k[i].key = spread3(qx) | spread3(qy) << 1 | spread3(qz) << 2;
+			k[i].id = id;
+		}
+		qsort(k + start, end - start, sizeof *k, by_key);
+		for (size_t i = start; i < end; i++)
+			ids[i] = k[i].id;
+		start = end;
+	}
+	free(k);
+	return DRAPE_OK;
+}
+
 drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
                               int threads, const drape_progress *progress,
                               drape_error *err)
@@ -258,7 +325,12 @@ drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
 		}
 	}
 
-	/* prev now lists G level-major: coarsest points first. */
+	/* prev now lists G level-major: coarsest points first.  Within each
+	 * level, order the points along a Morton curve, so that neighbours in
+	 * space are near in memory for the solver's and the map's loops. */
+	st = morton_sort_levels(m, c.x, c.y, c.z, prev, b->level_end, L, err);
+	if (st)
+		goto done;
 	st = bake_alloc_points(b, nprev, err);
 	if (st)
 		goto done;

@@ -18,10 +18,8 @@
 #include <time.h>
 
 /* Relaxation passes per level in one V-cycle. */
-#define DOWN_PASSES 1
+#define DOWN_PASSES 0
 #define UP_PASSES 2
-#define COARSE_SWEEPS 1000
-#define COARSE_OMEGA 1.5f
 #define ROTATION_STEPS 4
 #define FINAL_ROTATION_STEPS 24
 
@@ -63,8 +61,8 @@ static inline void spring_pull(const solver_level *l, const float *x,
  * surface instead of flying off it, while beyond an open edge they keep
  * floating in the edge's plane (paper 4.5).
  */
-static void surface_step(const offset_grid *g, const float p[3], float q[3],
-                         float ws)
+void solve_surface_step(const offset_grid *g, const float p[3], float q[3],
+                        float ws)
 {
 	float c[3];
 	if (grid_closest(g, q, c)) {
@@ -118,7 +116,7 @@ static void relax(solve_state *s, int j, size_t a, size_t b)
 		float p[3] = {x[i], y[i], z[i]};
 		float q[3] = {p[0] + wd * f[0], p[1] + wd * f[1],
 		              p[2] + wd * f[2]};
-		surface_step(g, p, q, ws);
+		solve_surface_step(g, p, q, ws);
 		nx[i] = q[0];
 		ny[i] = q[1];
 		nz[i] = q[2];
@@ -127,95 +125,6 @@ static void relax(solve_state *s, int j, size_t a, size_t b)
 	memcpy(s->y + a, ny + a, (b - a) * sizeof *ny);
 	memcpy(s->z + a, nz + a, (b - a) * sizeof *nz);
 	s->updates += b - a;
-}
-
-/*
- * The coarsest level is solved to convergence: it is small (a few hundred
- * points), and every finer level inherits its large-scale motion through
- * Eq. 6.  Gauss-Seidel sweeps visit the points in breadth-first order from
- * the held points, so a drag reaches the far side of the cloth in one sweep
- * instead of one spring per sweep; forward and backward sweeps alternate.
- * Sequential on one thread, hence deterministic.  Returns the sweeps run.
- */
-static int solve_coarsest(solve_state *s, int max_sweeps, float tol)
-{
-	const solver_level *l = &s->solver->level[0];
-	const offset_grid *g = &s->bake->grid;
-	float *x = s->x, *y = s->y, *z = s->z;
-	const uint32_t *order = s->coarse_order;
-	size_t n = s->coarse_order_count;
-	int sweep;
-	for (sweep = 0; sweep < max_sweeps; sweep++) {
-		float moved = 0;
-		for (size_t o = 0; o < n; o++) {
-			size_t i = order[sweep & 1 ? n - 1 - o : o];
-			float f[3];
-			spring_pull(l, x, y, z, i, f);
-			float p[3] = {x[i], y[i], z[i]};
-			float q[3] = {p[0] + COARSE_OMEGA * f[0],
-			              p[1] + COARSE_OMEGA * f[1],
-			              p[2] + COARSE_OMEGA * f[2]};
-			surface_step(g, p, q, s->w_surface);
-			float dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
-			float d2 = dx * dx + dy * dy + dz * dz;
-			moved = d2 > moved ? d2 : moved;
-			x[i] = q[0];
-			y[i] = q[1];
-			z[i] = q[2];
-		}
-		s->updates += n;
-		if (sqrtf(moved) < tol)
-			break;
-	}
-	return sweep;
-}
-
-/* The free points of the coarsest level in breadth-first order from the
- * fixed ones (unreached points last, in index order). */
-static drape_status coarse_order(solve_state *s, drape_error *err)
-{
-	const solver_level *l = &s->solver->level[0];
-	size_t n = l->count;
-	uint32_t *queue = malloc((n ? n : 1) * sizeof *queue);
-	uint8_t *seen = calloc(n ? n : 1, 1);
-	s->coarse_order = malloc((n ? n : 1) * sizeof *s->coarse_order);
-	if (!queue || !seen || !s->coarse_order) {
-		free(queue);
-		free(seen);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
-	}
-	size_t head = 0, tail = 0, out = 0;
-	for (size_t i = 0; i < n; i++)
-		if (s->fixed[i]) {
-			seen[i] = 1;
-			queue[tail++] = (uint32_t)i;
-		}
-	for (;;) {
-		while (head < tail) {
-			uint32_t i = queue[head++];
-			if (!s->fixed[i])
-				s->coarse_order[out++] = i;
-			for (int k = 0; k < SOLVER_K; k++) {
-				uint32_t m = l->nbr[(size_t)i * SOLVER_K + k];
-				if (!seen[m]) {
-					seen[m] = 1;
-					queue[tail++] = m;
-				}
-			}
-		}
-		/* parts of the cloth no spring path reaches from a held point */
-		size_t i = 0;
-		while (i < n && seen[i])
-			i++;
-		if (i == n)
-			break;
-		seen[i] = 1;
-		queue[tail++] = (uint32_t)i;
-	}
-	s->coarse_order_count = out;
-	free(queue);
-	free(seen);
-	return DRAPE_OK;
 }
 
 /* The rotation of point i from its springs of level j (shape matching). */
@@ -353,7 +262,7 @@ static void vcycle(solve_state *s, int single_level)
 	for (int j = top; j >= 1; j--)
 		for (int it = 0; it < DOWN_PASSES; it++)
 			relax(s, j, 0, s->solver->level[j].count);
-	solve_coarsest(s, COARSE_SWEEPS, s->coarse_tolerance);
+	coarse_solve(s, &s->coarse, s->coarse_tolerance);
 	for (int j = 1; j <= top; j++) {
 		const solver_level *coarse = &s->solver->level[j - 1];
 		solve_rotations(s, j - 1, 0, coarse->count, ROTATION_STEPS);
@@ -387,7 +296,7 @@ void solve_state_free(solve_state *s)
 	free(s->target);
 	free(s->outside);
 	free(s->fixed);
-	free(s->coarse_order);
+	coarse_free(&s->coarse);
 	free(s->nx);
 	free(s->ny);
 	free(s->nz);
@@ -481,7 +390,7 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 	s.w_surface = (float)wsurf;
 	s.n = b->point_count;
 	double tol = (opt->tolerance > 0 ? opt->tolerance : 1e-4) * b->rM;
-	s.coarse_tolerance = (float)(0.1 * tol);
+	s.coarse_tolerance = (float)tol;
 
 	drape_solution *sol = NULL;
 	float *prev = NULL;
@@ -529,7 +438,7 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 	memset(&rep, 0, sizeof rep);
 	if (s.c > 0 && s.free_count > 0) {
 		apply_constraints(&s);
-		st = coarse_order(&s, err);
+		st = coarse_setup(&s, &s.coarse, err);
 		if (st)
 			goto done;
 		const solver_level *fine = &solver->level[solver->levels - 1];

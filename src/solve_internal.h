@@ -3,6 +3,7 @@
 #ifndef DRAPE_SOLVE_INTERNAL_H
 #define DRAPE_SOLVE_INTERNAL_H
 
+#include "grid.h"
 #include "solver_internal.h"
 
 /* Points of each level a constraint holds: more than one, so that the
@@ -18,6 +19,14 @@ typedef struct solve_constraint {
 	int32_t object;
 	float q[4]; /* rotation R_c that carries the cloth from x_c to y_c */
 } solve_constraint;
+
+/* The coarsest level's as-rigid-as-possible system (solve_coarse.c). */
+typedef struct coarse_system {
+	size_t n;
+	uint32_t *row, *col; /* symmetric spring graph, CSR */
+	uint8_t *active;     /* solved: free and linked to a held point */
+	double *work;        /* 7 x 3n scratch */
+} coarse_system;
 
 typedef struct solve_state {
 	const drape_solver *solver;
@@ -43,8 +52,7 @@ typedef struct solve_state {
 	float *q;              /* rotation per point */
 	uint64_t updates;
 	float coarse_tolerance;
-	uint32_t *coarse_order; /* Gauss-Seidel order of the coarsest level */
-	size_t coarse_order_count;
+	coarse_system coarse;
 } solve_state;
 
 drape_status solve_setup_constraints(solve_state *s, drape_error *err);
@@ -58,5 +66,12 @@ void solve_rotations(solve_state *s, int level, size_t a, size_t b,
 /* Forward-map estimate at constraint c: where the cloth carried x_c. */
 void solve_constraint_image(const solve_state *s, size_t c, double out[3]);
 void solve_report_fill(solve_state *s, drape_solve_report *r);
+
+/* The surface step from p to q (solve.c). */
+void solve_surface_step(const offset_grid *g, const float p[3], float q[3],
+                        float ws);
+drape_status coarse_setup(solve_state *s, coarse_system *c, drape_error *err);
+int coarse_solve(solve_state *s, coarse_system *c, float tol);
+void coarse_free(coarse_system *c);
 
 #endif
