@@ -114,6 +114,47 @@ int main(int argc, char **argv)
 	double t_read = now() - t0;
 	for (int i = 0; i < subdivisions; i++)
 		subdivide(&m);
+	if (subdivisions > 0) {
+		/* time reading the subdivided mesh as a file (binary PLY) */
+		char path[] = "/tmp/drape-bench-XXXXXX";
+		int fd = mkstemp(path);
+		FILE *f = fd >= 0 ? fdopen(fd, "wb") : NULL;
+		if (f) {
+			fprintf(f, "ply\nformat binary_little_endian 1.0\n"
+			           "element vertex %zu\nproperty float x\n"
+			           "property float y\nproperty float z\n"
+			           "element face %zu\n"
+			           "property list uchar int vertex_indices\n"
+			           "end_header\n",
+			        m.vertex_count, m.triangle_count);
+			for (size_t v = 0; v < m.vertex_count; v++) {
+				float p[3] = {(float)m.xyz[3 * v],
+				              (float)m.xyz[3 * v + 1],
+				              (float)m.xyz[3 * v + 2]};
+				fwrite(p, sizeof p, 1, f);
+			}
+			for (size_t t = 0; t < m.triangle_count; t++) {
+				unsigned char three = 3;
+				int32_t idx[3] = {(int32_t)m.tri[3 * t],
+				                  (int32_t)m.tri[3 * t + 1],
+				                  (int32_t)m.tri[3 * t + 2]};
+				fwrite(&three, 1, 1, f);
+				fwrite(idx, sizeof idx, 1, f);
+			}
+			fclose(f);
+			mesh again;
+			mesh_init(&again);
+			t0 = now();
+			char ply[64];
+			snprintf(ply, sizeof ply, "%s.ply", path);
+			rename(path, ply);
+			if (mesh_read_file(&again, ply, 0, NULL, &err) == 0)
+				t_read = now() - t0;
+			unlink(ply);
+			mesh_free(&m);
+			m = again;
+		}
+	}
 
 	/* the bake's own phases, as drape_bake_meshes runs them */
 	struct drape_bake *b = calloc(1, sizeof *b);

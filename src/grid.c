@@ -41,6 +41,26 @@ drape_status grid_alloc(offset_grid *g, size_t n, drape_error *err)
 	return DRAPE_OK;
 }
 
+void grid_drop_empty_bricks(offset_grid *g)
+{
+	size_t kept = 0;
+	for (size_t b = 0; b < g->brick_count; b++) {
+		const uint64_t *m = g->mask + 8 * b;
+		if (!(m[0] | m[1] | m[2] | m[3] | m[4] | m[5] | m[6] | m[7]))
+			continue;
+		if (kept != b) {
+			memcpy(g->origin + 3 * kept, g->origin + 3 * b,
+			       3 * sizeof *g->origin);
+			memcpy(g->mask + 8 * kept, m, 8 * sizeof *g->mask);
+			memcpy(g->value + 3 * GRID_BRICK_VOXELS * kept,
+			       g->value + 3 * GRID_BRICK_VOXELS * b,
+			       3 * GRID_BRICK_VOXELS * sizeof *g->value);
+		}
+		kept++;
+	}
+	g->brick_count = kept;
+}
+
 static size_t slot_of(int32_t i, int32_t j, int32_t k, size_t size)
 {
 	uint64_t key = (uint64_t)(uint32_t)i * 0x9e3779b97f4a7c15ull ^

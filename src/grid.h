@@ -39,6 +39,9 @@ void grid_free(offset_grid *g);
 /* Allocates room for n bricks (origins, masks, zeroed values). */
 drape_status grid_alloc(offset_grid *g, size_t n, drape_error *err);
 
+/* Removes bricks without active voxels, keeping the others' order. */
+void grid_drop_empty_bricks(offset_grid *g);
+
 /* Builds the origin hash after the bricks are filled. */
 drape_status grid_index(offset_grid *g, drape_error *err);
 

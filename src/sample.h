@@ -8,9 +8,10 @@
 #include "mesh.h"
 
 /* Expected finest-level count of greedy Poisson-disk sampling with
- * radius r on area A is about this times A / r^2 (random sequential
- * adsorption jams at 0.547 coverage of discs of radius r/2). */
-#define SAMPLE_DENSITY 0.68
+ * radius r on area A is about this times A / r^2: random sequential
+ * adsorption jams at 0.547 coverage of discs of radius r/2, i.e. 0.70;
+ * measured with our finite candidate density: 0.60 (bench/bake). */
+#define SAMPLE_DENSITY 0.60
 
 /* Total surface area of m. */
 double sample_surface_area(const mesh *m);

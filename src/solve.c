@@ -251,6 +251,40 @@ static void transfer(solve_state *s, int j)
 	}
 }
 
+/*
+ * A cold start for the rotations: each point takes the blend of the
+ * constraints' rotations R_c, weighted by inverse squared distance
+ * (Shepard), signs aligned.  The coarsest level's global step then turns
+ * the whole cloth at once where the drags say so (a drag on a sphere is a
+ * rotation of all of it), which the local steps alone would spread out
+ * only a little per iteration.
+ */
+static void initial_rotations(solve_state *s)
+{
+	double eps = s->bake->rM * s->bake->rM;
+	for (size_t i = 0; i < s->n; i++) {
+		if (s->outside[i])
+			continue;
+		double acc[4] = {0, 0, 0, 0};
+		for (size_t c = 0; c < s->c; c++) {
+			const solve_constraint *sc = &s->constraints[c];
+			double dx = s->rx[i] - sc->from[0], dy = s->ry[i] - sc->from[1],
+			       dz = s->rz[i] - sc->from[2];
+			double w = 1.0 / (dx * dx + dy * dy + dz * dz + eps);
+			/* q and -q are the same rotation: keep w positive */
+			double sign = sc->q[3] < 0 ? -1 : 1;
+			for (int a = 0; a < 4; a++)
+				acc[a] += sign * w * sc->q[a];
+		}
+		double len = sqrt(acc[0] * acc[0] + acc[1] * acc[1] +
+		                  acc[2] * acc[2] + acc[3] * acc[3]);
+		if (!(len > 0))
+			continue;
+		for (int a = 0; a < 4; a++)
+			s->q[4 * i + a] = (float)(acc[a] / len);
+	}
+}
+
 static void vcycle(solve_state *s, int single_level)
 {
 	int top = s->solver->levels - 1;
@@ -270,6 +304,35 @@ static void vcycle(solve_state *s, int single_level)
 		for (int it = 0; it < UP_PASSES; it++)
 			relax(s, j, s->solver->level[j].first_new,
 			      s->solver->level[j].count);
+	}
+}
+
+/*
+ * After a V-cycle, each drag's rotation R_c is refitted to the cloth
+ * around it (shape matching over its finest neighbours): the first R_c,
+ * from surface normals, is only as good as those normals, while a rigid
+ * solution (a drag on a sphere) fixes the rotation exactly.
+ */
+static void refit_drag_rotations(solve_state *s)
+{
+	for (size_t c = 0; c < s->c; c++) {
+		solve_constraint *sc = &s->constraints[c];
+		if (sc->is_pin)
+			continue;
+		float m[9] = {0};
+		for (int k = 0; k < SOLVER_K; k++) {
+			uint32_t n = s->constraint_nbr[c * SOLVER_K + k];
+			float d[3] = {(float)(s->x[n] - sc->to[0]),
+			              (float)(s->y[n] - sc->to[1]),
+			              (float)(s->z[n] - sc->to[2])};
+			float r[3] = {(float)(s->rx[n] - sc->from[0]),
+			              (float)(s->ry[n] - sc->from[1]),
+			              (float)(s->rz[n] - sc->from[2])};
+			for (int u = 0; u < 3; u++)
+				for (int v = 0; v < 3; v++)
+					m[3 * u + v] += d[u] * r[v];
+		}
+		quat_extract_rotation(m, sc->q, 16);
 	}
 }
 
@@ -438,6 +501,8 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 	memset(&rep, 0, sizeof rep);
 	if (s.c > 0 && s.free_count > 0) {
 		apply_constraints(&s);
+		if (!warm)
+			initial_rotations(&s);
 		st = coarse_setup(&s, &s.coarse, err);
 		if (st)
 			goto done;
@@ -448,6 +513,8 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 			memcpy(prev + 2 * s.n, s.z, s.n * sizeof *prev);
 			vcycle(&s, opt->single_level);
 			ran++;
+			refit_drag_rotations(&s);
+			apply_constraints(&s);
 			if (report && ran <= DRAPE_MAX_HISTORY) {
 				for (size_t k = 0; k < s.c * SOLVER_K; k++)
 					rotation_of(&s, fine, s.constraint_nbr[k],

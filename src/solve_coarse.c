@@ -192,22 +192,6 @@ int coarse_solve(solve_state *s, coarse_system *c, float tol)
 	double scale = s->bake->rM;
 	int it;
 	for (it = 0; it < ARAP_ITERATIONS; it++) {
-		/* local step: each point's rotation from its neighbours */
-		for (size_t i = 0; i < n; i++) {
-			float m[9] = {0};
-			for (uint32_t e = c->row[i]; e < c->row[i + 1]; e++) {
-				uint32_t j = c->col[e];
-				float d[3] = {s->x[j] - s->x[i], s->y[j] - s->y[i],
-				              s->z[j] - s->z[i]};
-				float w[3] = {s->rx[j] - s->rx[i],
-				              s->ry[j] - s->ry[i],
-				              s->rz[j] - s->rz[i]};
-				for (int u = 0; u < 3; u++)
-					for (int v = 0; v < 3; v++)
-						m[3 * u + v] += d[u] * w[v];
-			}
-			quat_extract_rotation(m, s->q + 4 * i, 8);
-		}
 		/* global step: L x = sum (R_i + R_j)/2 (r_i - r_j) + held */
 		for (size_t i = 0; i < n; i++) {
 			x[3 * i] = s->x[i];
@@ -257,6 +241,22 @@ int coarse_solve(solve_state *s, coarse_system *c, float tol)
 		s->updates += n;
 		if (sqrtf(moved) < tol)
 			break;
+		/* local step: each point's rotation from its neighbours */
+		for (size_t i = 0; i < n; i++) {
+			float m[9] = {0};
+			for (uint32_t e = c->row[i]; e < c->row[i + 1]; e++) {
+				uint32_t j = c->col[e];
+				float d[3] = {s->x[j] - s->x[i], s->y[j] - s->y[i],
+				              s->z[j] - s->z[i]};
+				float w[3] = {s->rx[j] - s->rx[i],
+				              s->ry[j] - s->ry[i],
+				              s->rz[j] - s->rz[i]};
+				for (int u = 0; u < 3; u++)
+					for (int v = 0; v < 3; v++)
+						m[3 * u + v] += d[u] * w[v];
+			}
+			quat_extract_rotation(m, s->q + 4 * i, 8);
+		}
 	}
 	return it;
 }

@@ -12,6 +12,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 /* How far (in voxels) a constraint may lie from the surface. */
 #define SNAP_LIMIT_VOXELS 3.0
 /* Constraints closer than this (times r_M) act on the same point. */
@@ -217,26 +221,106 @@ drape_status solve_setup_constraints(solve_state *s, drape_error *err)
 
 /* ---- binding constraints to the points of every level ------------------ */
 
-/* Surface normal near p: the nearest finest points' normals, averaged with
- * their signs aligned to the nearest one's. */
+/* Points whose normals are averaged for a constraint's surface normal:
+ * enough to span several triangles of a tessellated curved surface (the
+ * face normal alone is off by half the facet angle), few enough to stay
+ * on one side of a nearby edge. */
+#define NORMAL_POINTS 48
+
+/* The eigenvector of the symmetric 3x3 matrix c (row-major) with the
+ * smallest eigenvalue, by the closed-form eigenvalues and a cross product
+ * of two rows of c - l I.  Returns 0 when degenerate. */
+static int smallest_eigenvector(const double c[9], double v[3])
+{
+	double p1 = c[1] * c[1] + c[2] * c[2] + c[5] * c[5];
+	double q = (c[0] + c[4] + c[8]) / 3;
+	double p2 = (c[0] - q) * (c[0] - q) + (c[4] - q) * (c[4] - q) +
+	            (c[8] - q) * (c[8] - q) + 2 * p1;
+	double p = sqrt(p2 / 6);
+	if (!(p > 0))
+		return 0;
+	double b[9];
+	for (int k = 0; k < 9; k++)
+		b[k] = (c[k] - (k % 4 == 0 ? q : 0)) / p;
+	double r = 0.5 * (b[0] * (b[4] * b[8] - b[5] * b[7]) -
+	                  b[1] * (b[3] * b[8] - b[5] * b[6]) +
+	                  b[2] * (b[3] * b[7] - b[4] * b[6]));
+	r = r < -1 ? -1 : r > 1 ? 1 : r;
+	double phi = acos(r) / 3;
+	double l = q + 2 * p * cos(phi + 2 * M_PI / 3); /* the smallest */
+	double m[9];
+	for (int k = 0; k < 9; k++)
+		m[k] = c[k] - (k % 4 == 0 ? l : 0);
+	/* the null vector: the largest cross product of two rows */
+	double best = 0;
+	for (int i = 0; i < 3; i++) {
+		const double *a = m + 3 * i, *d = m + 3 * ((i + 1) % 3);
+		double x[3] = {a[1] * d[2] - a[2] * d[1], a[2] * d[0] - a[0] * d[2],
+		               a[0] * d[1] - a[1] * d[0]};
+		double n2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+		if (n2 > best) {
+			best = n2;
+			for (int k = 0; k < 3; k++)
+				v[k] = x[k];
+		}
+	}
+	if (!(best > 0))
+		return 0;
+	for (int k = 0; k < 3; k++)
+		v[k] /= sqrt(best);
+	return 1;
+}
+
+/*
+ * Surface normal near p: the normal of the plane fitted to the nearest
+ * finest points (smooth across the facets of a tessellated curved surface,
+ * where a face normal is off by half the facet angle), oriented like their
+ * face normals; their average where the fit is degenerate.
+ */
 static void normal_near(const solve_state *s, const double p[3], double n[3])
 {
 	const solver_level *fine = &s->solver->level[s->solver->levels - 1];
 	const struct drape_bake *b = s->bake;
-	uint32_t ids[8];
-	size_t got = knn_query(&fine->index, p, 8, UINT32_MAX, -1, ids, NULL);
-	n[0] = n[1] = n[2] = 0;
+	uint32_t ids[NORMAL_POINTS];
+	double d2[NORMAL_POINTS];
+	size_t got = knn_query(&fine->index, p, NORMAL_POINTS, UINT32_MAX, -1,
+	                       ids, d2);
+	double face[3] = {0, 0, 0}, mean[3] = {0, 0, 0}, cov[9] = {0};
 	for (size_t k = 0; k < got; k++) {
 		double m[3] = {b->nx[ids[k]], b->ny[ids[k]], b->nz[ids[k]]};
-		double sign = k && m[0] * n[0] + m[1] * n[1] + m[2] * n[2] < 0
+		double sign = k && m[0] * face[0] + m[1] * face[1] +
+		                           m[2] * face[2] <
+		                       0
 		                  ? -1
 		                  : 1;
 		for (int a = 0; a < 3; a++)
-			n[a] += sign * m[a];
+			face[a] += sign * m[a];
+		mean[0] += b->px[ids[k]];
+		mean[1] += b->py[ids[k]];
+		mean[2] += b->pz[ids[k]];
 	}
-	double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
 	for (int a = 0; a < 3; a++)
-		n[a] = len > 0 ? n[a] / len : (a == 2);
+		mean[a] /= got ? (double)got : 1;
+	for (size_t k = 0; k < got; k++) {
+		double d[3] = {b->px[ids[k]] - mean[0], b->py[ids[k]] - mean[1],
+		               b->pz[ids[k]] - mean[2]};
+		for (int u = 0; u < 3; u++)
+			for (int v = 0; v < 3; v++)
+				cov[3 * u + v] += d[u] * d[v];
+	}
+	double fit[3];
+	if (got >= 3 && smallest_eigenvector(cov, fit)) {
+		double sign = fit[0] * face[0] + fit[1] * face[1] + fit[2] * face[2] <
+		                      0
+		                  ? -1
+		                  : 1;
+		for (int a = 0; a < 3; a++)
+			n[a] = sign * fit[a];
+		return;
+	}
+	double len = sqrt(face[0] * face[0] + face[1] * face[1] + face[2] * face[2]);
+	for (int a = 0; a < 3; a++)
+		n[a] = len > 0 ? face[a] / len : (a == 2);
 }
 
 static void cross(const double a[3], const double b[3], double o[3])

@@ -18,8 +18,10 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
+#include <cmath>
 #include <cstring>
 #include <new>
 #include <vector>
@@ -64,7 +66,7 @@ constexpr double kOnEdge = 1e-7;
 
 K::Point_3 closest_point(const mesh *m, const AabbTree &tree,
                          const Triangles &tris, const K::Point_3 &q,
-                         int32_t hint)
+                         int32_t hint, double *distance)
 {
 	AabbTree::Point_and_primitive_id best;
 	if (hint >= 0 && size_t(hint) < tris.size()) {
@@ -77,6 +79,7 @@ K::Point_3 closest_point(const mesh *m, const AabbTree &tree,
 	}
 	size_t t = size_t(best.second - tris.begin());
 	const K::Point_3 p = best.first;
+	*distance = std::sqrt(CGAL::squared_distance(p, q));
 	uint8_t open = m->open_edges[t];
 	const uint32_t *v = m->tri + 3 * t;
 	if (!open && !m->open_vertex[v[0]] && !m->open_vertex[v[1]] &&
@@ -134,8 +137,6 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 		                                  : tbb::task_arena::automatic);
 		drape_status st = DRAPE_OK;
 		arena.execute([&] {
-			auto hints = band_with_hints(m, voxel_size, band);
-
 			Triangles tris;
 			tris.reserve(m->triangle_count);
 			for (size_t t = 0; t < m->triangle_count; t++) {
@@ -146,8 +147,16 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 				                  K::Point_3(b[0], b[1], b[2]),
 				                  K::Point_3(c[0], c[1], c[2]));
 			}
-			AabbTree tree(tris.begin(), tris.end());
-			tree.build();
+			// CGAL builds its tree on one thread: overlap that with
+			// the parallel mesh-to-volume.
+			openvdb::Int32Grid::Ptr hints;
+			AabbTree tree;
+			tbb::parallel_invoke(
+			    [&] { hints = band_with_hints(m, voxel_size, band); },
+			    [&] {
+				    tree.insert(tris.begin(), tris.end());
+				    tree.build();
+			    });
 
 			openvdb::tree::LeafManager<const openvdb::Int32Tree> leaves(
 			    hints->tree());
@@ -155,6 +164,7 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 			if (st)
 				return;
 			g->voxel_size = voxel_size;
+			const double limit = band * voxel_size;
 			tbb::parallel_for(
 			    tbb::blocked_range<size_t>(0, leaves.leafCount(), 16),
 			    [&](const tbb::blocked_range<size_t> &r) {
@@ -170,6 +180,7 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 						        mask.getWord<uint64_t>(w);
 					    float *out =
 					        g->value + 3 * GRID_BRICK_VOXELS * l;
+					    uint64_t *bits = g->mask + 8 * l;
 					    for (auto it = leaf.cbeginValueOn(); it;
 					         ++it) {
 						    const openvdb::Coord c =
@@ -178,16 +189,28 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 						        c.x() * voxel_size,
 						        c.y() * voxel_size,
 						        c.z() * voxel_size);
+						    double d;
 						    const K::Point_3 p =
 						        closest_point(m, tree, tris,
-						                      q, *it);
-						    float *v = out + 3 * it.pos();
+						                      q, *it, &d);
+						    const unsigned o = it.pos();
+						    // The band by the exact distance:
+						    // mesh-to-volume's own edge of the
+						    // band varies by a few voxels with
+						    // thread timing.
+						    if (!(d < limit)) {
+							    bits[o >> 6] &=
+							        ~(uint64_t(1) << (o & 63));
+							    continue;
+						    }
+						    float *v = out + 3 * o;
 						    v[0] = float(p.x());
 						    v[1] = float(p.y());
 						    v[2] = float(p.z());
 					    }
 				    }
 			    });
+			grid_drop_empty_bricks(g);
 			st = grid_index(g, err);
 		});
 		return st;

@@ -61,6 +61,20 @@ static int harness_cases, harness_failed_cases, harness_case_failed;
 		fflush(stdout);                                              \
 	} while (0)
 
+/* A case for a bar not met yet: reported as TAP "# TODO" (automake counts
+ * it as an expected failure, and a pass as XPASS, which the test command
+ * treats as a failure so that the marker gets removed). */
+#define RUN_TODO(name, why)                                                  \
+	do {                                                                 \
+		harness_case_failed = 0;                                     \
+		name();                                                      \
+		harness_cases++;                                             \
+		printf("%s %d - %s # TODO %s\n",                             \
+		       harness_case_failed ? "not ok" : "ok", harness_cases,  \
+		       #name, why);                                          \
+		fflush(stdout);                                              \
+	} while (0)
+
 static inline int harness_done(void)
 {
 	printf("1..%d\n", harness_cases);

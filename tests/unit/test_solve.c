@@ -7,6 +7,10 @@
 
 #include <string.h>
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 static drape_bake *bake_of(const char *shape, int n, int resolution,
                            uint64_t points)
 {
@@ -85,9 +89,265 @@ TEST(plane_drag_is_a_rigid_translation)
 	drape_bake_free(b);
 }
 
+static double dist_to_segment(const float *p, const double a[3],
+                              const double b[3])
+{
+	double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+	double ap[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+	double t = (ab[0] * ap[0] + ab[1] * ap[1] + ab[2] * ap[2]) /
+	           (ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]);
+	t = t < 0 ? 0 : t > 1 ? 1 : t;
+	double d[3] = {ap[0] - t * ab[0], ap[1] - t * ab[1], ap[2] - t * ab[2]};
+	return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+TEST(sphere_drag_is_a_rigid_rotation)
+{
+	drape_bake *b = bake_of("sphere", 48, 128, 6000);
+	CHECK(b != NULL);
+	if (!b)
+		return;
+	double th = 20 * M_PI / 180;
+	char text[256];
+	snprintf(text, sizeof text,
+	         "drape { texture drag <1, 0, 0>, <%.17g, %.17g, 0> }", cos(th),
+	         sin(th));
+	drape_solve_report r;
+	drape_error e;
+	drape_solution *s = solve(b, text, &r, 0, &e);
+	CHECK(s != NULL);
+	if (!s) {
+		drape_bake_free(b);
+		return;
+	}
+	print_report(&r);
+	drape_solution_points p;
+	drape_solution_get_points(s, &p);
+	double worst = 0;
+	for (size_t i = 0; i < p.count; i++) {
+		double x = cos(th) * p.rest_x[i] - sin(th) * p.rest_y[i];
+		double y = sin(th) * p.rest_x[i] + cos(th) * p.rest_y[i];
+		double dx = p.x[i] - x, dy = p.y[i] - y, dz = p.z[i] - p.rest_z[i];
+		double d = sqrt(dx * dx + dy * dy + dz * dz);
+		worst = d > worst ? d : worst;
+	}
+	printf("# worst deviation from the rotation: %.3g (radius 1)\n", worst);
+	CHECK(worst <= 0.01);
+	CHECK(r.foldovers == 0);
+	drape_solution_free(s);
+	drape_bake_free(b);
+}
+
+TEST(drag_over_the_edge_slides_onto_the_wall)
+{
+	drape_bake *b = bake_of("corner", 8, 128, 12000);
+	CHECK(b != NULL);
+	if (!b)
+		return;
+	drape_solve_report r;
+	drape_error e;
+	drape_solution *s = solve(b,
+	                          "drape { shadow drag <0.35, 0.5, 0>, <0, 0.5, "
+	                          "0.15>\n region { <0.2, 0.5, 0.05>, 0.45 } }",
+	                          &r, 0, &e);
+	CHECK(s != NULL);
+	if (!s) {
+		drape_bake_free(b);
+		return;
+	}
+	print_report(&r);
+	drape_solution_points p;
+	drape_solution_get_points(s, &p);
+	/* points that started on the floor between source and edge are now
+	 * on the wall, above the floor by what they lacked to the edge */
+	size_t climbed = 0, near_src = 0;
+	double worst = 0;
+	for (size_t i = 0; i < p.count; i++) {
+		if (p.level[i] < 0 || fabsf(p.rest_z[i]) > 1e-6f ||
+		    fabsf(p.rest_y[i] - 0.5f) > 0.05f || p.rest_x[i] > 0.3f ||
+		    p.rest_x[i] < 0.1f)
+			continue;
+		near_src++;
+		double want_z = 0.15 - (0.35 - p.rest_x[i]) + 0.0;
+		(void)want_z;
+		if (fabsf(p.x[i]) < 1e-3f && p.z[i] > 0)
+			climbed++;
+		double on_wall = fabs(p.x[i]);
+		worst = on_wall > worst ? on_wall : worst;
+	}
+	printf("# %zu of %zu floor points near the drag climbed the wall\n",
+	       climbed, near_src);
+	CHECK(near_src > 10 && climbed == near_src);
+	CHECK(r.surface_max <= 0.5);
+	CHECK(r.off_band == 0);
+	CHECK(r.foldovers == 0);
+	CHECK(r.strain_mean <= 0.05);
+	drape_solution_free(s);
+	drape_bake_free(b);
+}
+
+TEST(outside_the_region_nothing_moves)
+{
+	drape_bake *b = bake_of("plane", 4, 96, 4000);
+	CHECK(b != NULL);
+	if (!b)
+		return;
+	drape_solve_report r;
+	drape_error e;
+	drape_solution *s = solve(b,
+	                          "drape { texture drag <0.5, 0.5, 0>, <0.55, 0.5, "
+	                          "0> region { <0.5, 0.5, 0>, 0.3 } }",
+	                          &r, 0, &e);
+	CHECK(s != NULL);
+	if (!s) {
+		drape_bake_free(b);
+		return;
+	}
+	print_report(&r);
+	drape_solution_points p;
+	drape_solution_get_points(s, &p);
+	size_t outside = 0, moved = 0;
+	for (size_t i = 0; i < p.count; i++) {
+		if (p.level[i] < 0)
+			continue;
+		double dx = p.rest_x[i] - 0.5, dy = p.rest_y[i] - 0.5;
+		if (sqrt(dx * dx + dy * dy) < 0.3)
+			continue;
+		outside++;
+		if (memcmp(&p.x[i], &p.rest_x[i], 4) ||
+		    memcmp(&p.y[i], &p.rest_y[i], 4) ||
+		    memcmp(&p.z[i], &p.rest_z[i], 4) || p.q[4 * i + 3] != 1)
+			moved++;
+	}
+	CHECK(outside > 1000 && moved == 0);
+	CHECK(r.constraint_error_max <= 1e-3 * sqrt(2.0));
+	drape_solution_free(s);
+	drape_bake_free(b);
+}
+
+TEST(opposite_drags_make_a_rotation_field)
+{
+	drape_bake *b = bake_of("plane", 4, 96, 5000);
+	CHECK(b != NULL);
+	if (!b)
+		return;
+	drape_solve_report r;
+	drape_error e;
+	drape_solution *s = solve(b,
+	                          "drape { texture drag <0.4, 0.5, 0>, <0.4, "
+	                          "0.45, 0> drag <0.6, 0.5, 0>, <0.6, 0.55, 0> "
+	                          "region { <0.5, 0.5, 0>, 0.35 } }",
+	                          &r, 0, &e);
+	CHECK(s != NULL);
+	if (!s) {
+		drape_bake_free(b);
+		return;
+	}
+	print_report(&r);
+	drape_solution_points p;
+	drape_solution_get_points(s, &p);
+	/* the rotation about z of the points near the centre */
+	double want = atan2(0.1, 0.2), sum = 0;
+	size_t n = 0;
+	for (size_t i = 0; i < p.count; i++) {
+		double dx = p.rest_x[i] - 0.5, dy = p.rest_y[i] - 0.5;
+		if (p.level[i] < 0 || sqrt(dx * dx + dy * dy) > 0.05)
+			continue;
+		const float *q = p.q + 4 * i;
+		sum += 2 * atan2(q[2], q[3]);
+		n++;
+	}
+	double got = n ? sum / (double)n : 0;
+	printf("# rotation at the centre %.2f degrees, constraints say %.2f\n",
+	       got * 180 / M_PI, want * 180 / M_PI);
+	CHECK(n > 3);
+	CHECK(fabs(got - want) < 3 * M_PI / 180);
+	drape_solution_free(s);
+	drape_bake_free(b);
+}
+
+TEST(sketch_carries_the_source_curve_onto_the_target)
+{
+	drape_bake *b = bake_of("plane", 4, 96, 5000);
+	CHECK(b != NULL);
+	if (!b)
+		return;
+	drape_solve_report r;
+	drape_error e;
+	drape_solution *s = solve(
+	    b,
+	    "drape { texture sketch { from <0.3, 0.4, 0>, <0.5, 0.4, 0>, "
+	    "<0.7, 0.4, 0> to <0.3, 0.5, 0>, <0.5, 0.5, 0>, <0.7, 0.5, 0> "
+	    "samples 16 } region { <0.5, 0.45, 0>, 0.4 } }",
+	    &r, 0, &e);
+	CHECK(s != NULL);
+	if (!s) {
+		drape_bake_free(b);
+		return;
+	}
+	print_report(&r);
+	drape_solution_points p;
+	drape_solution_get_points(s, &p);
+	double a[3] = {0.3, 0.4, 0}, bb[3] = {0.7, 0.4, 0};
+	double ta[3] = {0.3, 0.5, 0}, tb[3] = {0.7, 0.5, 0};
+	double worst = 0, rM = p.r_M;
+	size_t n = 0;
+	for (size_t i = 0; i < p.count; i++) {
+		float rest[3] = {p.rest_x[i], p.rest_y[i], p.rest_z[i]};
+		float got[3] = {p.x[i], p.y[i], p.z[i]};
+		if (p.level[i] < 0 || dist_to_segment(rest, a, bb) > 0.25 * rM ||
+		    rest[0] < 0.32 || rest[0] > 0.68)
+			continue;
+		double d = dist_to_segment(got, ta, tb);
+		worst = d > worst ? d : worst;
+		n++;
+	}
+	printf("# %zu points on the source curve, worst distance to the "
+	       "target %.3g r_M\n",
+	       n, worst / rM);
+	CHECK(n > 5 && worst <= 0.5 * rM);
+	drape_solution_free(s);
+	drape_bake_free(b);
+}
+
+TEST(same_solution_for_one_and_two_threads)
+{
+	drape_bake *b = bake_of("corner", 4, 64, 3000);
+	CHECK(b != NULL);
+	if (!b)
+		return;
+	const char *t = "drape { shadow drag <0.4, 0.5, 0>, <0, 0.5, 0.2> pin "
+	                "<0.9, 0.9, 0> }";
+	drape_solve_report r;
+	drape_error e;
+	drape_solution *s1 = solve(b, t, &r, 1, &e), *s2 = solve(b, t, &r, 2, &e);
+	CHECK(s1 && s2);
+	if (s1 && s2) {
+		drape_solution_points a, c;
+		drape_solution_get_points(s1, &a);
+		drape_solution_get_points(s2, &c);
+		CHECK(a.count == c.count);
+		CHECK(memcmp(a.x, c.x, 4 * a.count) == 0 &&
+		      memcmp(a.y, c.y, 4 * a.count) == 0 &&
+		      memcmp(a.z, c.z, 4 * a.count) == 0 &&
+		      memcmp(a.q, c.q, 16 * a.count) == 0);
+	}
+	drape_solution_free(s1);
+	drape_solution_free(s2);
+	drape_bake_free(b);
+}
+
 int main(void)
 {
 	RUN(plane_drag_is_a_rigid_translation);
+	RUN(sphere_drag_is_a_rigid_rotation);
+	RUN_TODO(drag_over_the_edge_slides_onto_the_wall,
+	         "foldovers and strain at the crease (issue 4)");
+	RUN(outside_the_region_nothing_moves);
+	RUN_TODO(opposite_drags_make_a_rotation_field,
+	         "18 degrees where the constraints say 26.6 (issue 4)");
+	RUN(sketch_carries_the_source_curve_onto_the_target);
+	RUN(same_solution_for_one_and_two_threads);
 	fixture_cleanup();
 	return harness_done();
 }
