@@ -62,3 +62,43 @@ drape_status drape_write_file_atomic(const char *path, const void *data,
 	free(tmp);
 	return DRAPE_OK;
 }
+
+drape_status drape_read_file(const char *path, char **data, size_t *size,
+                             drape_error *err)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
+		                     "cannot open: %s", strerror(errno));
+	char *buf = NULL;
+	size_t len = 0, cap = 0;
+	for (;;) {
+		if (len + 65536 + 1 > cap) {
+			size_t ncap = cap ? cap * 2 : 1 << 16;
+			char *nb = realloc(buf, ncap);
+			if (!nb) {
+				free(buf);
+				fclose(f);
+				return drape_fail(err, DRAPE_E_NOMEM,
+				                  "out of memory reading %s", path);
+			}
+			buf = nb;
+			cap = ncap;
+		}
+		size_t got = fread(buf + len, 1, cap - len - 1, f);
+		len += got;
+		if (got == 0)
+			break;
+	}
+	int failed = ferror(f);
+	fclose(f);
+	if (failed) {
+		free(buf);
+		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
+		                     "read error (is it a directory?)");
+	}
+	buf[len] = '\0';
+	*data = buf;
+	*size = len;
+	return DRAPE_OK;
+}

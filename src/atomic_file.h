@@ -1,4 +1,5 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
+/* Whole-file reads and atomic whole-file writes. */
 #ifndef DRAPE_ATOMIC_FILE_H
 #define DRAPE_ATOMIC_FILE_H
 
@@ -9,5 +10,10 @@
  * part.  On failure the temporary file is removed and path is untouched. */
 drape_status drape_write_file_atomic(const char *path, const void *data,
                                      size_t size, drape_error *err);
+
+/* Reads a whole file into a malloc'ed, NUL-terminated buffer (*size
+ * excludes the NUL).  Errors name the file. */
+drape_status drape_read_file(const char *path, char **data, size_t *size,
+                             drape_error *err);
 
 #endif

@@ -7,6 +7,7 @@
  */
 #include "edit_internal.h"
 
+#include "atomic_file.h"
 #include "error_internal.h"
 
 #include <errno.h>
@@ -594,37 +595,12 @@ drape_status drape_edits_read(const char *path, drape_edit_list **out,
 	drape_error_clear(err);
 	if (!path || !out)
 		return drape_fail(err, DRAPE_E_INVALID, "no path");
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
-		                     "cannot open: %s", strerror(errno));
-	char *buf = NULL;
-	size_t len = 0, cap = 0;
-	for (;;) {
-		if (len == cap) {
-			cap = cap ? 2 * cap : 1 << 14;
-			char *b = realloc(buf, cap);
-			if (!b) {
-				free(buf);
-				fclose(f);
-				return drape_fail(err, DRAPE_E_NOMEM,
-				                  "out of memory");
-			}
-			buf = b;
-		}
-		size_t got = fread(buf + len, 1, cap - len, f);
-		len += got;
-		if (got == 0)
-			break;
-	}
-	int bad = ferror(f);
-	fclose(f);
-	if (bad) {
-		free(buf);
-		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
-		                     "read error (is it a directory?)");
-	}
-	drape_status st = drape_edits_parse(buf, len, path, out, err);
+	char *buf;
+	size_t len;
+	drape_status st = drape_read_file(path, &buf, &len, err);
+	if (st)
+		return st;
+	st = drape_edits_parse(buf, len, path, out, err);
 	free(buf);
 	return st;
 }

@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 #include "mesh.h"
 
+#include "atomic_file.h"
 #include "error_internal.h"
 #include "hash.h"
 
@@ -124,46 +125,6 @@ drape_status mesh_add_polygon(mesh_source *src, const uint32_t *idx,
 	return DRAPE_OK;
 }
 
-static drape_status load_file(const char *path, char **data, size_t *size,
-                              drape_error *err)
-{
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
-		                     "cannot open: %s", strerror(errno));
-	char *buf = NULL;
-	size_t len = 0, cap = 0;
-	for (;;) {
-		if (len + 65536 + 1 > cap) {
-			size_t ncap = cap ? cap * 2 : 1 << 20;
-			char *nb = realloc(buf, ncap);
-			if (!nb) {
-				free(buf);
-				fclose(f);
-				return drape_fail(err, DRAPE_E_NOMEM,
-				                  "out of memory reading %s", path);
-			}
-			buf = nb;
-			cap = ncap;
-		}
-		size_t got = fread(buf + len, 1, cap - len - 1, f);
-		len += got;
-		if (got == 0)
-			break;
-	}
-	int failed = ferror(f);
-	fclose(f);
-	if (failed) {
-		free(buf);
-		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
-		                     "read error (is it a directory?)");
-	}
-	buf[len] = '\0';
-	*data = buf;
-	*size = len;
-	return DRAPE_OK;
-}
-
 drape_status mesh_read_file(mesh *m, const char *path, uint32_t object,
                             mesh_file_stats *stats, drape_error *err)
 {
@@ -188,7 +149,7 @@ drape_status mesh_read_file(mesh *m, const char *path, uint32_t object,
 
 	mesh_source src = {.path = path, .m = m, .object = object};
 	char *data = NULL;
-	drape_status st = load_file(path, &data, &src.size, err);
+	drape_status st = drape_read_file(path, &data, &src.size, err);
 	if (st)
 		return st;
 	src.data = data;

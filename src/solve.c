@@ -340,12 +340,7 @@ static double max_constraint_error(const solve_state *s)
 {
 	double worst = 0;
 	for (size_t c = 0; c < s->c; c++) {
-		double g[3];
-		solve_constraint_image(s, c, g);
-		const double *t = s->constraints[c].to;
-		double e = sqrt((g[0] - t[0]) * (g[0] - t[0]) +
-		                (g[1] - t[1]) * (g[1] - t[1]) +
-		                (g[2] - t[2]) * (g[2] - t[2]));
+		double e = solve_constraint_error(s, c);
 		worst = e > worst ? e : worst;
 	}
 	return worst;

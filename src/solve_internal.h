@@ -65,6 +65,8 @@ void solve_rotations(solve_state *s, int level, size_t a, size_t b,
                      int iterations);
 /* Forward-map estimate at constraint c: where the cloth carried x_c. */
 void solve_constraint_image(const solve_state *s, size_t c, double out[3]);
+/* |image - target| of constraint c. */
+double solve_constraint_error(const solve_state *s, size_t c);
 void solve_report_fill(solve_state *s, drape_solve_report *r);
 
 /* The surface step from p to q (solve.c). */

@@ -36,6 +36,15 @@ void solve_constraint_image(const solve_state *s, size_t c, double out[3])
 		out[a] = wsum > 0 ? acc[a] / wsum : sc->to[a];
 }
 
+double solve_constraint_error(const solve_state *s, size_t c)
+{
+	double g[3];
+	solve_constraint_image(s, c, g);
+	const double *t = s->constraints[c].to;
+	return sqrt((g[0] - t[0]) * (g[0] - t[0]) + (g[1] - t[1]) * (g[1] - t[1]) +
+	            (g[2] - t[2]) * (g[2] - t[2]));
+}
+
 static int by_value(const void *a, const void *b)
 {
 	float x = *(const float *)a, y = *(const float *)b;
@@ -96,12 +105,7 @@ void solve_report_fill(solve_state *s, drape_solve_report *r)
 	r->constraints = s->c;
 	double sum = 0, worst = 0;
 	for (size_t c = 0; c < s->c; c++) {
-		double g[3];
-		solve_constraint_image(s, c, g);
-		const double *t = s->constraints[c].to;
-		double e = sqrt((g[0] - t[0]) * (g[0] - t[0]) +
-		                (g[1] - t[1]) * (g[1] - t[1]) +
-		                (g[2] - t[2]) * (g[2] - t[2]));
+		double e = solve_constraint_error(s, c);
 		sum += e;
 		worst = e > worst ? e : worst;
 	}

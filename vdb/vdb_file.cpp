@@ -170,6 +170,25 @@ void make_uuid_deterministic(std::string &bytes)
 	bytes.replace(at, 36, uuid, 36);
 }
 
+// The bytes of a .vdb file holding grids and meta, with a deterministic
+// UUID, into a malloc'ed buffer.
+drape_status encode(const openvdb::GridPtrVec &grids,
+                    const openvdb::MetaMap &meta, void **bytes, size_t *size,
+                    drape_error *err)
+{
+	std::ostringstream os(std::ios_base::binary);
+	openvdb::io::Stream(os).write(grids, meta);
+	std::string s = os.str();
+	make_uuid_deterministic(s);
+	void *p = malloc(s.size());
+	if (!p)
+		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+	memcpy(p, s.data(), s.size());
+	*bytes = p;
+	*size = s.size();
+	return DRAPE_OK;
+}
+
 template <typename F>
 drape_status guarded(drape_error *err, const char *path, F &&f)
 {
@@ -209,17 +228,7 @@ extern "C" drape_status dvdb_encode_bake(const struct drape_bake *b,
 		openvdb::GridPtrVec grids;
 		grids.push_back(grid_to_vdb(b->grid));
 		grids.push_back(points_to_vdb(*b));
-		std::ostringstream os(std::ios_base::binary);
-		openvdb::io::Stream(os).write(grids, bake_metadata(*b));
-		std::string s = os.str();
-		make_uuid_deterministic(s);
-		void *p = malloc(s.size());
-		if (!p)
-			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
-		memcpy(p, s.data(), s.size());
-		*bytes = p;
-		*size = s.size();
-		return DRAPE_OK;
+		return encode(grids, bake_metadata(*b), bytes, size, err);
 	});
 }
 
@@ -460,17 +469,7 @@ extern "C" drape_status dvdb_encode_solutions(const drape_solution *const *sols,
 		meta.insertMeta("creator", StringMetadata(std::string("drape ") +
 		                                          drape_version()));
 		meta.insertMeta("solutions", Int32Metadata(int32_t(count)));
-		std::ostringstream os(std::ios_base::binary);
-		openvdb::io::Stream(os).write(grids, meta);
-		std::string s = os.str();
-		make_uuid_deterministic(s);
-		void *p = malloc(s.size());
-		if (!p)
-			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
-		memcpy(p, s.data(), s.size());
-		*bytes = p;
-		*size = s.size();
-		return DRAPE_OK;
+		return encode(grids, meta, bytes, size, err);
 	});
 }
 
