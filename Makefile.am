@@ -88,16 +88,18 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
 	scripts/setup scripts/build scripts/test scripts/demo .ci/run \
 	examples/shadow-wall/README.md examples/shadow-wall/room.obj \
 	examples/shadow-wall/box.obj examples/shadow-wall/edits.drape \
-	bench/bake bench/bake_bench.c \
+	bench/bake bench/bake_bench.c bench/solve bench/solve_bench.c \
 	tests/fuzz/run tests/fuzz/fuzz_edits.c tests/fuzz/fuzz_mesh.c \
 	tests/fuzz/corpus
 
 # ---- benchmarks (built on demand: make bench) --------------------------------
-EXTRA_PROGRAMS = bench/bake_bench
+EXTRA_PROGRAMS = bench/bake_bench bench/solve_bench
 bench_bake_bench_SOURCES = bench/bake_bench.c
 bench_bake_bench_CPPFLAGS = $(AM_CPPFLAGS)
 bench_bake_bench_LDADD = libdrape.la -lm
-bench: bench/bake_bench$(EXEEXT)
+bench_solve_bench_SOURCES = bench/solve_bench.c
+bench_solve_bench_LDADD = libdrape.la -lm
+bench: bench/bake_bench$(EXEEXT) bench/solve_bench$(EXEEXT)
 .PHONY: bench
 
 # ---- the suite again under AddressSanitizer + UBSan --------------------------
