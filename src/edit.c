@@ -159,6 +159,11 @@ drape_status drape_edit_add_sketch(drape_edit *e, const double *from,
 		return drape_fail(err, DRAPE_E_INVALID,
 		                  "a sketch needs at least two control points "
 		                  "per curve");
+	if (from_count > EDIT_MAX_SKETCH_POINTS ||
+	    to_count > EDIT_MAX_SKETCH_POINTS)
+		return drape_fail(err, DRAPE_E_INVALID,
+		                  "a sketch curve has at most %d control points",
+		                  EDIT_MAX_SKETCH_POINTS);
 	if (samples < 2 || samples > EDIT_MAX_SKETCH_SAMPLES)
 		return drape_fail(err, DRAPE_E_INVALID,
 		                  "sketch samples must be in 2..%d",

@@ -9,6 +9,7 @@
 #define EDIT_DEFAULT_VCYCLES 10
 #define EDIT_DEFAULT_SKETCH_SAMPLES 16
 #define EDIT_MAX_SKETCH_SAMPLES 4096
+#define EDIT_MAX_SKETCH_POINTS 1024 /* control points per curve */
 
 struct drape_edit {
 	char *bake;

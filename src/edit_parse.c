@@ -387,6 +387,9 @@ static drape_status parse_sketch(parser *ps, drape_edit *e)
 		fail_at(ps, pos.line, pos.column,
 		        "a sketch needs at least two control points per curve%s",
 		        "");
+	if (!ps->st && (nf > EDIT_MAX_SKETCH_POINTS || nt > EDIT_MAX_SKETCH_POINTS))
+		fail_at(ps, pos.line, pos.column,
+		        "a sketch curve has at most 1024 control points%s", "");
 	if (!ps->st && drape_edit_add_sketch(e, from, nf, to, nt, samples,
 	                                     &pos, ps->err))
 		ps->st = ps->err ? ps->err->code : DRAPE_E_NOMEM;

@@ -151,8 +151,8 @@ size_t knn_query(const knn_index *ix, const double p[3], size_t k,
 		double reach = (double)r * ix->cell;
 		if (n == k && d2[k - 1] <= reach * reach)
 			break;
-		if (r > 64 && n < k) {
-			/* sparse: fall back to a full scan */
+		if (r > 64) {
+			/* sparse (or a filtered object far away): a full scan */
 			n = 0;
 			for (size_t id = 0; id < ix->count; id++) {
 				if (id == self ||

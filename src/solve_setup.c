@@ -4,6 +4,8 @@
  * the region's free points. */
 #include "solve_internal.h"
 
+#include "edit_internal.h"
+
 #include "error_internal.h"
 #include "grid.h"
 #include "rotation.h"
@@ -34,11 +36,7 @@ static void bspline(const double *cp, size_t n, double t, double out[3])
 {
 	int p = n > 3 ? 3 : (int)n - 1;
 	size_t m = n + (size_t)p + 1; /* knots */
-	double knot[4096 + 8];
-	if (m > sizeof knot / sizeof knot[0]) {
-		memcpy(out, cp, 3 * sizeof *out);
-		return;
-	}
+	double knot[EDIT_MAX_SKETCH_POINTS + 8]; /* edits limit the count */
 	size_t inner = n - (size_t)p; /* spans */
 	for (size_t i = 0; i < m; i++) {
 		if (i <= (size_t)p)

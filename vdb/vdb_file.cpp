@@ -344,6 +344,11 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                     "not a Drape bake (no drape_format "
 			                     "metadata)");
+		std::string kind;
+		if (get_meta(*meta, "drape_kind", kind) && kind == "solution")
+			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			                     "this is a solution (from drape "
+			                     "solve), not a bake");
 		if (format != DRAPE_FORMAT_VERSION)
 			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                     "bake format %d, this drape reads %d; "

@@ -63,6 +63,9 @@ bad "a drag that starts outside its region" \
 run "$DRAPE" solve "$tmp/plane.vdb" "$tmp/none.drape" -o "$tmp/x.vdb"
 check "a missing edits file exits 2 naming it" \
 	sh -c "[ $rc -eq 2 ] && grep -q \"drape: $tmp/none.drape: cannot open\" '$tmp/err'"
+run "$DRAPE" info "$tmp/sol.vdb"
+check "info on a solution says it is not a bake" \
+	sh -c "[ $rc -eq 2 ] && grep -q 'this is a solution (from drape solve), not a bake' '$tmp/err'"
 run "$DRAPE" solve "$tmp/ok.drape" "$tmp/ok.drape" -o "$tmp/x.vdb"
 check "an edits file given as the bake exits 2" sh -c "[ $rc -eq 2 ]"
 

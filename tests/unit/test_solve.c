@@ -168,8 +168,6 @@ TEST(drag_over_the_edge_slides_onto_the_wall)
 		    p.rest_x[i] < 0.1f)
 			continue;
 		near_src++;
-		double want_z = 0.15 - (0.35 - p.rest_x[i]) + 0.0;
-		(void)want_z;
 		if (fabsf(p.x[i]) < 1e-3f && p.z[i] > 0)
 			climbed++;
 		double on_wall = fabs(p.x[i]);
