@@ -64,8 +64,13 @@ static inline void spring_pull(const solver_level *l, const float *x,
 void solve_surface_step(const offset_grid *g, const float p[3], float q[3],
                         float ws)
 {
-	float c[3];
+	float c[3], c2[3];
 	if (grid_closest(g, q, c)) {
+		/* a second lookup from the first answer: near a crease the
+		 * trilinear blend of floor and wall points lies inside the
+		 * corner, and from there the blend is much closer */
+		if (grid_closest(g, c, c2))
+			memcpy(c, c2, sizeof c);
 		q[0] += ws * (c[0] - q[0]);
 		q[1] += ws * (c[1] - q[1]);
 		q[2] += ws * (c[2] - q[2]);
@@ -211,8 +216,13 @@ static void apply_constraints(solve_state *s)
 		t[3] = 0; /* each point once */
 		int is_rest = p[0] == s->rx[i] && p[1] == s->ry[i] &&
 		              p[2] == s->rz[i];
-		if (!is_rest && grid_closest(g, p, q))
+		if (!is_rest && !grid_closest(g, p, q)) {
+			/* past the band: slide from the point's rest place */
+			float from[3] = {s->rx[i], s->ry[i], s->rz[i]};
+			solve_surface_step(g, from, p, 1.0f);
+		} else if (!is_rest) {
 			memcpy(p, q, sizeof p);
+		}
 		s->x[i] = p[0];
 		s->y[i] = p[1];
 		s->z[i] = p[2];
@@ -242,9 +252,11 @@ static void transfer(solve_state *s, int j)
 			p[1] += w * (s->y[m] + d[1]);
 			p[2] += w * (s->z[m] + d[2]);
 		}
-		float c[3];
-		if (grid_closest(g, p, c))
-			memcpy(p, c, sizeof p);
+		/* onto the surface; where the blend lands past the band, slide
+		 * there from the nearest parent, which is on the surface */
+		uint32_t m0 = l->parent[t * SOLVER_PARENTS];
+		float from[3] = {s->x[m0], s->y[m0], s->z[m0]};
+		solve_surface_step(g, from, p, 1.0f);
 		s->x[i] = p[0];
 		s->y[i] = p[1];
 		s->z[i] = p[2];
