@@ -9,9 +9,11 @@
 #ifndef DRAPE_TEST_HARNESS_H
 #define DRAPE_TEST_HARNESS_H
 
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 static int harness_cases, harness_failed_cases, harness_case_failed;
 
@@ -74,6 +76,23 @@ static int harness_cases, harness_failed_cases, harness_case_failed;
 		       #name, why);                                          \
 		fflush(stdout);                                              \
 	} while (0)
+
+/* Removes a folder of plain files (the tests' scratch folders). */
+static inline int harness_remove_dir(const char *dir)
+{
+	DIR *d = opendir(dir);
+	if (!d)
+		return -1;
+	struct dirent *e;
+	char path[1024];
+	while ((e = readdir(d)))
+		if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) {
+			snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+			unlink(path);
+		}
+	closedir(d);
+	return rmdir(dir);
+}
 
 static inline int harness_done(void)
 {

@@ -1,11 +1,17 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* Generated meshes for unit tests, written by tests/mkmesh. */
+/* Generated meshes for unit tests, written by tests/mkmesh's code run in
+ * this process (not through system(), whose fork can fail under
+ * AddressSanitizer when the suite runs in parallel). */
 #ifndef DRAPE_TEST_MESH_FIXTURE_H
 #define DRAPE_TEST_MESH_FIXTURE_H
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <unistd.h>
+
+#define main mkmesh_main
+#include "../mkmesh.c"
+#undef main
 
 static char fixture_dir[] = "/tmp/drape-unit-XXXXXX";
 
@@ -18,18 +24,18 @@ static const char *fixture(const char *shape, int n, const char *ext)
 	if (fixture_dir[sizeof fixture_dir - 2] == 'X' && !mkdtemp(fixture_dir))
 		return NULL;
 	snprintf(p, 300, "%s/%s%d%s", fixture_dir, shape, n, ext);
-	const char *tool = getenv("MKMESH");
-	char cmd[800];
-	snprintf(cmd, sizeof cmd, "'%s' %s %d '%s'", tool ? tool : "tests/mkmesh",
-	         shape, n, p);
-	return system(cmd) == 0 ? p : NULL;
+	char name[16], count[16];
+	snprintf(name, sizeof name, "%s", shape);
+	snprintf(count, sizeof count, "%d", n);
+	char *argv[] = {name, name, count, p, NULL};
+	nv = nf = 0; /* mkmesh's shape buffers start empty */
+	return mkmesh_main(4, argv) == 0 ? p : NULL;
 }
 
 static void fixture_cleanup(void)
 {
-	char cmd[300];
-	snprintf(cmd, sizeof cmd, "rm -rf '%s'", fixture_dir);
-	if (system(cmd) != 0)
+	if (fixture_dir[sizeof fixture_dir - 2] != 'X' &&
+	    harness_remove_dir(fixture_dir) != 0)
 		fprintf(stderr, "could not remove %s\n", fixture_dir);
 }
 

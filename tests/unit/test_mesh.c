@@ -292,9 +292,7 @@ int main(void)
 	RUN(file_level_errors);
 	RUN(failed_file_leaves_mesh_as_before);
 	RUN(open_edges_of_closed_and_open_shapes);
-	char cmd[300];
-	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-	if (system(cmd) != 0)
-		return 1;
+	if (harness_remove_dir(dir) != 0)
+		printf("# could not remove %s\n", dir);
 	return harness_done();
 }
