@@ -76,12 +76,14 @@ void point_hash_insert(point_hash *h, uint32_t id)
 	h->head[s] = id;
 }
 
-int point_hash_any_within(const point_hash *h, const double p[3], double r,
-                          uint32_t self)
+/* The smallest squared distance from p to an inserted point other than
+ * `self` in the 27 cells around p; stops at the first one below `enough`. */
+static double nearest2(const point_hash *h, const double p[3], uint32_t self,
+                       double enough)
 {
 	int64_t ci = cell_of(p[0], h->inv_cell), cj = cell_of(p[1], h->inv_cell),
 	        ck = cell_of(p[2], h->inv_cell);
-	double r2 = r * r;
+	double best = INFINITY;
 	for (int64_t di = -1; di <= 1; di++)
 		for (int64_t dj = -1; dj <= 1; dj++)
 			for (int64_t dk = -1; dk <= 1; dk++) {
@@ -93,34 +95,26 @@ int point_hash_any_within(const point_hash *h, const double p[3], double r,
 					double dx = h->x[q] - p[0],
 					       dy = h->y[q] - p[1],
 					       dz = h->z[q] - p[2];
-					if (dx * dx + dy * dy + dz * dz < r2)
-						return 1;
+					double d2 = dx * dx + dy * dy + dz * dz;
+					if (d2 < best)
+						best = d2;
+					if (best < enough)
+						return best;
 				}
 			}
-	return 0;
+	return best;
+}
+
+int point_hash_any_within(const point_hash *h, const double p[3], double r,
+                          uint32_t self)
+{
+	return nearest2(h, p, self, r * r) < r * r;
 }
 
 double point_hash_nearest2(const point_hash *h, uint32_t id)
 {
 	double p[3] = {h->x[id], h->y[id], h->z[id]};
-	int64_t ci = cell_of(p[0], h->inv_cell), cj = cell_of(p[1], h->inv_cell),
-	        ck = cell_of(p[2], h->inv_cell);
-	double best = INFINITY, cell2 = 1.0 / (h->inv_cell * h->inv_cell);
-	for (int64_t di = -1; di <= 1; di++)
-		for (int64_t dj = -1; dj <= 1; dj++)
-			for (int64_t dk = -1; dk <= 1; dk++) {
-				size_t s = find_slot(h, ci + di, cj + dj, ck + dk);
-				for (uint32_t q = h->head[s]; q != UINT32_MAX;
-				     q = h->next[q]) {
-					if (q == id)
-						continue;
-					double dx = h->x[q] - p[0],
-					       dy = h->y[q] - p[1],
-					       dz = h->z[q] - p[2];
-					double d2 = dx * dx + dy * dy + dz * dz;
-					if (d2 < best)
-						best = d2;
-				}
-			}
+	double cell2 = 1.0 / (h->inv_cell * h->inv_cell);
+	double best = nearest2(h, p, id, 0);
 	return best <= cell2 ? best : INFINITY;
 }

@@ -19,6 +19,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <new>
 #include <string>
 #include <vector>
@@ -207,6 +208,26 @@ drape_status guarded(drape_error *err, const char *path, F &&f)
 	}
 }
 
+// A .vdb opened for reading: the stream reads the header and metadata at
+// once (throwing on a file that is not a VDB), the grids on demand.
+struct VdbInput {
+	std::ifstream in;
+	std::unique_ptr<openvdb::io::Stream> stream;
+	openvdb::MetaMap::Ptr meta;
+};
+
+drape_status open_vdb(const char *path, VdbInput &f, drape_error *err)
+{
+	openvdb::initialize();
+	f.in.open(path, std::ios_base::binary);
+	if (!f.in)
+		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0, "cannot open: %s",
+		                     strerror(errno));
+	f.stream.reset(new openvdb::io::Stream(f.in, false));
+	f.meta = f.stream->getMetadata();
+	return DRAPE_OK;
+}
+
 template <typename T>
 bool get_meta(const openvdb::MetaMap &m, const std::string &name, T &out)
 {
@@ -332,13 +353,11 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
                                          drape_error *err)
 {
 	return guarded(err, path, [&]() -> drape_status {
-		openvdb::initialize();
-		std::ifstream in(path, std::ios_base::binary);
-		if (!in)
-			return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
-			                     "cannot open: %s", strerror(errno));
-		openvdb::io::Stream stream(in, false);
-		auto meta = stream.getMetadata();
+		VdbInput file;
+		drape_status opened = open_vdb(path, file, err);
+		if (opened)
+			return opened;
+		auto &meta = file.meta;
 		int32_t format = 0;
 		if (!meta || !get_meta(*meta, "drape_format", format))
 			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
@@ -411,7 +430,7 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 
 		openvdb::Vec3SGrid::Ptr vg;
 		openvdb::points::PointDataGrid::Ptr pg;
-		auto grids = stream.getGrids();
+		auto grids = file.stream->getGrids();
 		for (auto &g : *grids) {
 			if (g->getName() == kGridName)
 				vg = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g);
@@ -559,13 +578,11 @@ extern "C" drape_status dvdb_decode_solutions(const char *path,
 	*out = nullptr;
 	*count = 0;
 	return guarded(err, path, [&]() -> drape_status {
-		openvdb::initialize();
-		std::ifstream in(path, std::ios_base::binary);
-		if (!in)
-			return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
-			                     "cannot open: %s", strerror(errno));
-		openvdb::io::Stream stream(in, false);
-		auto meta = stream.getMetadata();
+		VdbInput file;
+		drape_status opened = open_vdb(path, file, err);
+		if (opened)
+			return opened;
+		auto &meta = file.meta;
 		std::string kind;
 		int32_t n = 0;
 		if (!meta || !get_meta(*meta, "drape_kind", kind) ||
@@ -574,7 +591,7 @@ extern "C" drape_status dvdb_decode_solutions(const char *path,
 			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                     "not a Drape solution (from 'drape "
 			                     "solve')");
-		auto grids = stream.getGrids();
+		auto grids = file.stream->getGrids();
 		auto **list = static_cast<drape_solution **>(
 		    calloc(size_t(n) + 1, sizeof(drape_solution *)));
 		if (!list)

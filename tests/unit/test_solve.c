@@ -57,24 +57,38 @@ static void print_report(const drape_solve_report *r)
 	       1e3 * r->seconds);
 }
 
+/* Bakes SHAPE, solves TEXT on it (all threads) and prints the report;
+ * NULL on failure, with nothing left to free. */
+static drape_solution *solve_scene(const char *shape, int n, int resolution,
+                                   uint64_t points, const char *text,
+                                   drape_bake **bake, drape_solve_report *r,
+                                   drape_solution_points *p)
+{
+	drape_error e;
+	*bake = bake_of(shape, n, resolution, points);
+	if (!*bake)
+		return NULL;
+	drape_solution *s = solve(*bake, text, r, 0, &e);
+	if (!s) {
+		drape_bake_free(*bake);
+		*bake = NULL;
+		return NULL;
+	}
+	print_report(r);
+	drape_solution_get_points(s, p);
+	return s;
+}
+
 TEST(plane_drag_is_a_rigid_translation)
 {
-	drape_bake *b = bake_of("plane", 4, 128, 8000);
-	CHECK(b != NULL);
-	if (!b)
-		return;
+	drape_bake *b;
 	drape_solve_report r;
-	drape_error e;
-	drape_solution *s = solve(
-	    b, "drape { texture drag <0.5, 0.5, 0>, <0.6, 0.52, 0> }", &r, 0, &e);
-	CHECK(s != NULL);
-	if (!s) {
-		drape_bake_free(b);
-		return;
-	}
-	print_report(&r);
 	drape_solution_points p;
-	drape_solution_get_points(s, &p);
+	drape_solution *s = solve_scene("plane", 4, 128, 8000,
+	                                  "drape { texture drag <0.5, 0.5, 0>, <0.6, 0.52, 0> }", &b, &r, &p);
+	CHECK(s != NULL);
+	if (!s)
+		return;
 	double worst = 0;
 	for (size_t i = 0; i < p.count; i++) {
 		double dx = p.x[i] - p.rest_x[i] - 0.1,
@@ -103,26 +117,19 @@ static double dist_to_segment(const float *p, const double a[3],
 
 TEST(sphere_drag_is_a_rigid_rotation)
 {
-	drape_bake *b = bake_of("sphere", 48, 128, 6000);
-	CHECK(b != NULL);
-	if (!b)
-		return;
 	double th = 20 * M_PI / 180;
 	char text[256];
 	snprintf(text, sizeof text,
 	         "drape { texture drag <1, 0, 0>, <%.17g, %.17g, 0> }", cos(th),
 	         sin(th));
+	drape_bake *b;
 	drape_solve_report r;
-	drape_error e;
-	drape_solution *s = solve(b, text, &r, 0, &e);
-	CHECK(s != NULL);
-	if (!s) {
-		drape_bake_free(b);
-		return;
-	}
-	print_report(&r);
 	drape_solution_points p;
-	drape_solution_get_points(s, &p);
+	drape_solution *s = solve_scene("sphere", 48, 128, 6000,
+	                                  text, &b, &r, &p);
+	CHECK(s != NULL);
+	if (!s)
+		return;
 	double worst = 0;
 	for (size_t i = 0; i < p.count; i++) {
 		double x = cos(th) * p.rest_x[i] - sin(th) * p.rest_y[i];
@@ -140,24 +147,17 @@ TEST(sphere_drag_is_a_rigid_rotation)
 
 TEST(drag_over_the_edge_slides_onto_the_wall)
 {
-	drape_bake *b = bake_of("corner", 8, 128, 12000);
-	CHECK(b != NULL);
-	if (!b)
-		return;
+	drape_bake *b;
 	drape_solve_report r;
-	drape_error e;
-	drape_solution *s = solve(b,
-	                          "drape { shadow drag <0.15, 0.5, 0>, <0, 0.5, "
-	                          "0.1>\n region { <0.05, 0.5, 0.05>, 0.6 } }",
-	                          &r, 0, &e);
-	CHECK(s != NULL);
-	if (!s) {
-		drape_bake_free(b);
-		return;
-	}
-	print_report(&r);
 	drape_solution_points p;
-	drape_solution_get_points(s, &p);
+	drape_solution *s = solve_scene(
+	    "corner", 8, 128, 12000,
+	    "drape { shadow drag <0.15, 0.5, 0>, <0, 0.5, "
+	                          "0.1>\n region { <0.05, 0.5, 0.05>, 0.6 } }",
+	    &b, &r, &p);
+	CHECK(s != NULL);
+	if (!s)
+		return;
 	/* points that started on the floor between source and edge are now
 	 * on the wall, above the floor by what they lacked to the edge */
 	size_t climbed = 0, near_src = 0;
@@ -186,24 +186,17 @@ TEST(drag_over_the_edge_slides_onto_the_wall)
 
 TEST(outside_the_region_nothing_moves)
 {
-	drape_bake *b = bake_of("plane", 4, 96, 4000);
-	CHECK(b != NULL);
-	if (!b)
-		return;
+	drape_bake *b;
 	drape_solve_report r;
-	drape_error e;
-	drape_solution *s = solve(b,
-	                          "drape { texture drag <0.5, 0.5, 0>, <0.55, 0.5, "
-	                          "0> region { <0.5, 0.5, 0>, 0.3 } }",
-	                          &r, 0, &e);
-	CHECK(s != NULL);
-	if (!s) {
-		drape_bake_free(b);
-		return;
-	}
-	print_report(&r);
 	drape_solution_points p;
-	drape_solution_get_points(s, &p);
+	drape_solution *s = solve_scene(
+	    "plane", 4, 96, 4000,
+	    "drape { texture drag <0.5, 0.5, 0>, <0.55, 0.5, "
+	                          "0> region { <0.5, 0.5, 0>, 0.3 } }",
+	    &b, &r, &p);
+	CHECK(s != NULL);
+	if (!s)
+		return;
 	size_t outside = 0, moved = 0;
 	for (size_t i = 0; i < p.count; i++) {
 		if (p.level[i] < 0)
@@ -225,24 +218,17 @@ TEST(outside_the_region_nothing_moves)
 
 TEST(opposite_drags_make_a_rotation_field)
 {
-	drape_bake *b = bake_of("plane", 4, 96, 5000);
-	CHECK(b != NULL);
-	if (!b)
-		return;
+	drape_bake *b;
 	drape_solve_report r;
-	drape_error e;
-	drape_solution *s = solve(b,
-	                          "drape { texture drag <0.4, 0.5, 0>, <0.4, "
-	                          "0.45, 0> drag <0.6, 0.5, 0>, <0.6, 0.55, 0> }",
-	                          &r, 0, &e);
-	CHECK(s != NULL);
-	if (!s) {
-		drape_bake_free(b);
-		return;
-	}
-	print_report(&r);
 	drape_solution_points p;
-	drape_solution_get_points(s, &p);
+	drape_solution *s = solve_scene(
+	    "plane", 4, 96, 5000,
+	    "drape { texture drag <0.4, 0.5, 0>, <0.4, "
+	                          "0.45, 0> drag <0.6, 0.5, 0>, <0.6, 0.55, 0> }",
+	    &b, &r, &p);
+	CHECK(s != NULL);
+	if (!s)
+		return;
 	/* the rotation about z of the points near the centre */
 	double want = atan2(0.1, 0.2), sum = 0;
 	size_t n = 0;
@@ -265,26 +251,18 @@ TEST(opposite_drags_make_a_rotation_field)
 
 TEST(sketch_carries_the_source_curve_onto_the_target)
 {
-	drape_bake *b = bake_of("plane", 4, 96, 5000);
-	CHECK(b != NULL);
-	if (!b)
-		return;
+	drape_bake *b;
 	drape_solve_report r;
-	drape_error e;
-	drape_solution *s = solve(
-	    b,
+	drape_solution_points p;
+	drape_solution *s = solve_scene(
+	    "plane", 4, 96, 5000,
 	    "drape { texture sketch { from <0.3, 0.4, 0>, <0.5, 0.4, 0>, "
 	    "<0.7, 0.4, 0> to <0.3, 0.5, 0>, <0.5, 0.5, 0>, <0.7, 0.5, 0> "
 	    "samples 16 } region { <0.5, 0.45, 0>, 0.4 } }",
-	    &r, 0, &e);
+	    &b, &r, &p);
 	CHECK(s != NULL);
-	if (!s) {
-		drape_bake_free(b);
+	if (!s)
 		return;
-	}
-	print_report(&r);
-	drape_solution_points p;
-	drape_solution_get_points(s, &p);
 	double a[3] = {0.3, 0.4, 0}, bb[3] = {0.7, 0.4, 0};
 	double ta[3] = {0.3, 0.5, 0}, tb[3] = {0.7, 0.5, 0};
 	double worst = 0, rM = p.r_M;
