@@ -265,24 +265,44 @@ static void transfer(solve_state *s, int j)
 
 /*
  * A cold start for the rotations: each point takes the blend of the
- * constraints' rotations R_c, weighted by inverse squared distance
- * (Shepard), signs aligned.  The coarsest level's global step then turns
- * the whole cloth at once where the drags say so (a drag on a sphere is a
- * rotation of all of it), which the local steps alone would spread out
- * only a little per iteration.
+ * rotations R_c of the constraints whose rigid motion y_c + R_c (x - x_c)
+ * carries it onto the surface, weighted by inverse squared distance
+ * (Shepard), signs aligned; identity where none does.  So a drag on a
+ * sphere turns all of it at once (every point stays on the sphere), while
+ * a drag from a floor up a wall turns only the strip that climbs: the
+ * points that stay on the floor, or were on the wall already, would be
+ * carried off the surface by R_c and keep the identity.  The coarsest
+ * level's global step then starts from the right rotation field, which
+ * the local steps alone spread out only a little per iteration.
  */
 static void initial_rotations(solve_state *s)
 {
+	const offset_grid *g = &s->bake->grid;
 	double eps = s->bake->rM * s->bake->rM;
+	float near2 = (float)(2 * g->voxel_size * 2 * g->voxel_size);
 	for (size_t i = 0; i < s->n; i++) {
 		if (s->outside[i])
 			continue;
 		double acc[4] = {0, 0, 0, 0};
 		for (size_t c = 0; c < s->c; c++) {
 			const solve_constraint *sc = &s->constraints[c];
-			double dx = s->rx[i] - sc->from[0], dy = s->ry[i] - sc->from[1],
-			       dz = s->rz[i] - sc->from[2];
-			double w = 1.0 / (dx * dx + dy * dy + dz * dz + eps);
+			float d[3] = {(float)(s->rx[i] - sc->from[0]),
+			              (float)(s->ry[i] - sc->from[1]),
+			              (float)(s->rz[i] - sc->from[2])},
+			      r[3], on[3];
+			quat_rotate(sc->q, d, r);
+			float p[3] = {(float)sc->to[0] + r[0],
+			              (float)sc->to[1] + r[1],
+			              (float)sc->to[2] + r[2]};
+			if (!grid_closest(g, p, on))
+				continue;
+			float ex = on[0] - p[0], ey = on[1] - p[1],
+			      ez = on[2] - p[2];
+			if (ex * ex + ey * ey + ez * ez > near2)
+				continue;
+			double w = 1.0 / ((double)d[0] * d[0] +
+			                  (double)d[1] * d[1] +
+			                  (double)d[2] * d[2] + eps);
 			/* q and -q are the same rotation: keep w positive */
 			double sign = sc->q[3] < 0 ? -1 : 1;
 			for (int a = 0; a < 4; a++)

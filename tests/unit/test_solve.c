@@ -145,41 +145,85 @@ TEST(sphere_drag_is_a_rigid_rotation)
 	drape_bake_free(b);
 }
 
+/* The L of floor (z = 0) and wall (x = 0) unfolds into a plane: u runs
+ * along the floor and on down the wall, so surface distances are plane
+ * distances in (u, y). */
+static double unfolded_u(float x, float z)
+{
+	return x >= z ? x : -z;
+}
+
 TEST(drag_over_the_edge_slides_onto_the_wall)
 {
+	/* no pin and no region: the whole cloth slides by the drag's surface
+	 * length, 0.3 along the floor plus 0.1 up the wall */
+	const double slide = 0.4;
 	drape_bake *b;
 	drape_solve_report r;
 	drape_solution_points p;
 	drape_solution *s = solve_scene(
 	    "corner", 8, 128, 12000,
-	    "drape { shadow drag <0.15, 0.5, 0>, <0, 0.5, "
-	                          "0.1>\n region { <0.05, 0.5, 0.05>, 0.6 } }",
-	    &b, &r, &p);
+	    "drape { shadow drag <0.3, 0.5, 0>, <0, 0.5, 0.1> }", &b, &r, &p);
 	CHECK(s != NULL);
 	if (!s)
 		return;
-	/* points that started on the floor between source and edge are now
-	 * on the wall, above the floor by what they lacked to the edge */
-	size_t climbed = 0, near_src = 0;
-	double worst = 0;
+	drape_bake_summary sum;
+	drape_bake_summarize(b, &sum);
+	/* the points that stay over the mesh (the rest slid past the top
+	 * of the wall, where they float in its plane by design) */
+	size_t n = 0, climbed = 0, on_floor = 0;
+	double surf = 0, slip = 0;
+	double *u = malloc(2 * p.count * sizeof *u);
+	double *ru = u + p.count;
 	for (size_t i = 0; i < p.count; i++) {
-		if (p.level[i] < 0 || fabsf(p.rest_z[i]) > 1e-6f ||
-		    fabsf(p.rest_y[i] - 0.5f) > 0.05f || p.rest_x[i] > 0.1f ||
-		    p.rest_x[i] < 0.03f)
+		u[i] = unfolded_u(p.x[i], p.z[i]);
+		ru[i] = unfolded_u(p.rest_x[i], p.rest_z[i]);
+		if (p.level[i] < 0 || u[i] < -0.95 || p.y[i] < 0.05 ||
+		    p.y[i] > 0.95)
 			continue;
-		near_src++;
-		if (fabsf(p.x[i]) < 2e-3f && p.z[i] > 0.01f)
-			climbed++;
-		double on_wall = fabs(p.x[i]);
-		worst = on_wall > worst ? on_wall : worst;
+		n++;
+		double d = fmin(fabs(p.x[i]), fabs(p.z[i])) / sum.voxel_size;
+		surf = d > surf ? d : surf;
+		double e = hypot(u[i] - (ru[i] - slide), p.y[i] - p.rest_y[i]);
+		slip = e > slip ? e : slip;
+		if (ru[i] >= 0 && ru[i] < slide) {
+			on_floor++;
+			climbed += u[i] < 0;
+		}
 	}
-	printf("# %zu of %zu floor points near the drag climbed the wall\n",
-	       climbed, near_src);
-	CHECK(near_src > 10 && climbed == near_src);
-	CHECK(r.surface_max <= 0.5);
-	CHECK(r.off_band == 0);
+	/* surface strain over neighbour pairs closer than 2 r_M at rest */
+	double lim = 2 * sum.rM, ssum = 0, smax = 0;
+	size_t pairs = 0, over = 0;
+	for (size_t i = 0; i < p.count; i++) {
+		if (p.level[i] != sum.levels - 1 || u[i] < -0.95)
+			continue;
+		for (size_t j = i + 1; j < p.count; j++) {
+			if (p.level[j] < 0 || u[j] < -0.95)
+				continue;
+			double d0 = hypot(ru[i] - ru[j], p.rest_y[i] - p.rest_y[j]);
+			if (d0 > lim || !(d0 > 0))
+				continue;
+			double d1 = hypot(u[i] - u[j], p.y[i] - p.y[j]);
+			double e = fabs(d1 / d0 - 1);
+			ssum += e;
+			smax = e > smax ? e : smax;
+			over += e > 0.05;
+			pairs++;
+		}
+	}
+	free(u);
+	printf("# %zu of %zu floor points in the slid strip climbed the wall\n",
+	       climbed, on_floor);
+	printf("# over the mesh: %zu points, surface distance max %.3g "
+	       "voxels, slip from the rigid slide max %.3g (r_M %.3g)\n",
+	       n, surf, slip, sum.rM);
+	printf("# surface strain over %zu pairs: mean %.3g max %.3g, %zu "
+	       "pairs over 5 %%\n",
+	       pairs, ssum / (double)(pairs ? pairs : 1), smax, over);
+	CHECK(on_floor > 100 && climbed == on_floor);
+	CHECK(surf <= 0.5);
+	CHECK(pairs > 1000 && over == 0);
 	CHECK(r.foldovers == 0);
-	CHECK(r.strain_mean <= 0.05);
 	drape_solution_free(s);
 	drape_bake_free(b);
 }
@@ -317,8 +361,9 @@ int main(void)
 	RUN(plane_drag_is_a_rigid_translation);
 	RUN(sphere_drag_is_a_rigid_rotation);
 	RUN_TODO(drag_over_the_edge_slides_onto_the_wall,
-	         "49 foldovers and 6.8 % mean strain at the crease, bars 0 "
-	         "and 5 % (issue 4)");
+	         "the far cloth lags the slide by up to 12 r_M: 24 % of "
+	         "neighbour pairs strained over 5 %, 4 % of the climbing "
+	         "strip stays on the floor (issue 4)");
 	RUN(outside_the_region_nothing_moves);
 	RUN(opposite_drags_make_a_rotation_field);
 	RUN(sketch_carries_the_source_curve_onto_the_target);
