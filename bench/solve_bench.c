@@ -80,34 +80,56 @@ int main(int argc, char **argv)
 	drape_edit *moved = corner_edit(0.15 + sum.rM, &l2);
 	drape_solution *s1 = NULL, *s2 = NULL;
 	drape_solve_report r1, r2;
-	/* best of three, so that the first-touch of memory does not count */
+	/* best of five, so that the first-touch of memory does not count;
+	 * timed without the quality report, which an interactive loop does
+	 * not ask for, and then once more with it for the figures */
 	double best_cold = 1e9, best_warm = 1e9;
-	for (int k = 0; k < 3; k++) {
+	for (int k = 0; k < 5; k++) {
 		drape_solution_free(s1);
 		drape_solution_free(s2);
 		t0 = now();
-		drape_solve(sv, cold, "bench", NULL, &o, &s1, &r1, &e);
+		drape_solve(sv, cold, "bench", NULL, &o, &s1, NULL, &e);
 		double tc = now() - t0;
 		t0 = now();
-		drape_solve(sv, moved, "bench", s1, &o, &s2, &r2, &e);
+		drape_solve(sv, moved, "bench", s1, &o, &s2, NULL, &e);
 		double tw = now() - t0;
 		best_cold = tc < best_cold ? tc : best_cold;
 		best_warm = tw < best_warm ? tw : best_warm;
 	}
+	drape_solution_free(s2);
+	t0 = now();
+	drape_solve(sv, moved, "bench", s1, &o, &s2, &r2, &e);
+	double reported_warm = now() - t0;
+	drape_solution_free(s1);
+	t0 = now();
+	drape_solve(sv, cold, "bench", NULL, &o, &s1, &r1, &e);
+	double reported_cold = now() - t0;
+	/* the kernel's compute limit: SOLVER_K springs of ~15 flops per
+	 * point update, at 2 flops per cycle per core at 3 GHz (no SIMD) */
+	int nthreads = threads > 0 ? threads : 2;
+	double limit = (double)r1.point_updates * 18 * 15 /
+	               (2.0 * 3e9 * nthreads);
 	printf("points=%llu levels=%d threads=%d solver_setup_ms=%.1f "
 	       "cold_ms=%.1f cold_vcycles=%d cold_updates=%llu warm_ms=%.1f "
-	       "warm_vcycles=%d ns_per_update=%.0f constraint_error=%.3g "
-	       "surface_max_voxels=%.3g foldovers=%zu strain_mean=%.3g\n",
+	       "warm_vcycles=%d ns_per_update=%.0f compute_limit_ms=%.1f "
+	       "of_limit=%.0f%% with_report_ms=%.1f/%.1f "
+	       "constraint_error=%.3g surface_max_voxels=%.3g foldovers=%zu "
+	       "strain_mean=%.3g off_band=%zu\n",
 	       (unsigned long long)sum.points, sum.levels, threads,
 	       1e3 * t_setup, 1e3 * best_cold, r1.vcycles,
 	       (unsigned long long)r1.point_updates, 1e3 * best_warm,
 	       r2.vcycles, 1e9 * best_cold / (double)r1.point_updates,
-	       r1.constraint_error_max, r1.surface_max, r1.foldovers,
-	       r1.strain_mean);
+	       1e3 * limit, 100 * limit / best_cold, 1e3 * reported_cold,
+	       1e3 * reported_warm, r1.constraint_error_max, r1.surface_max,
+	       r1.foldovers, r1.strain_mean, r1.off_band);
 	printf("convergence (max constraint error after each V-cycle):\n");
 	printf("  hierarchy   ");
 	for (int i = 0; i < r1.history_count; i++)
 		printf(" %.2e", r1.history[i]);
+	printf("\n  largest move");
+	for (int i = 0; i < r1.history_count; i++)
+		printf(" %.2e", r1.moved[i]);
+	printf("   (r_M, hierarchy)");
 	o.single_level = 1;
 	o.tolerance = 1e-12;
 	drape_solution *s3 = NULL;

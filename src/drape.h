@@ -340,8 +340,9 @@ DRAPE_API void drape_solver_free(drape_solver *solver);
 typedef struct drape_solve_options {
 	int threads;      /* 0: all cores */
 	int vcycles;      /* 0: the edit's (default 10) */
-	double tolerance; /* stop early when no point moves more than this
-	                     fraction of r_M in a V-cycle; 0: 1e-4 */
+	double tolerance; /* stop early after a V-cycle in which 99 % of the
+	                     points moved less than this fraction of r_M;
+	                     0: 0.1 */
 	int single_level; /* benchmark only: relax the finest level alone */
 } drape_solve_options;
 
@@ -359,9 +360,11 @@ typedef struct drape_solve_report {
 	int vcycles;         /* V-cycles run */
 	uint64_t point_updates; /* relaxation updates of single points */
 	double seconds;
-	/* max constraint error after each V-cycle (convergence curve) */
+	/* after each V-cycle: max constraint error (the convergence curve)
+	 * and the largest move of a point in it, in r_M */
 	int history_count;
 	double history[DRAPE_MAX_HISTORY];
+	double moved[DRAPE_MAX_HISTORY];
 } drape_solve_report;
 
 /*

@@ -158,7 +158,15 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 			const float *v = g->value +
 			                 3 * (GRID_BRICK_VOXELS * (size_t)brick + o);
 			float fx = (float)f[0], fy = (float)f[1], fz = (float)f[2];
+			float spread = 0;
 			for (int a = 0; a < 3; a++) {
+				float lo = v[a], hi = v[a];
+				for (int c = 1; c < 8; c++) {
+					float w = v[3 * corner[c] + a];
+					lo = w < lo ? w : lo;
+					hi = w > hi ? w : hi;
+				}
+				spread = hi - lo > spread ? hi - lo : spread;
 				/* corner c = (dx, dy, dz) at offset 64dx + 8dy + dz */
 				float c00 = v[a] + fz * (v[3 + a] - v[a]);
 				float c01 = v[24 + a] + fz * (v[27 + a] - v[24 + a]);
@@ -168,7 +176,12 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 				float c1 = c10 + fy * (c11 - c10);
 				out[a] = c0 + fx * (c1 - c0);
 			}
-			return 1;
+			/* corners a voxel apart on one smooth sheet have closest
+			 * points about a voxel apart; farther means the cell
+			 * sees two sheets (a crease) */
+			return spread > GRID_SPREAD_VOXELS * (float)g->voxel_size
+			           ? GRID_CREASE
+			           : GRID_SMOOTH;
 		}
 	}
 	/* Usually all eight corners share one brick: look it up once. */
@@ -212,5 +225,14 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 		return 0;
 	for (int a = 0; a < 3; a++)
 		out[a] = (float)(p[a] + acc[a] / wsum);
-	return 1;
+	return GRID_CREASE; /* not known to be smooth */
+}
+
+int grid_project(const offset_grid *g, const float p[3], float out[3])
+{
+	int found = grid_closest(g, p, out);
+	float again[3];
+	if (found == GRID_CREASE && grid_closest(g, out, again))
+		memcpy(out, again, sizeof again);
+	return found != GRID_OUTSIDE;
 }

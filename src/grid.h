@@ -50,13 +50,30 @@ long grid_find_brick(const offset_grid *g, int32_t i, int32_t j, int32_t k);
 
 size_t grid_active_voxels(const offset_grid *g);
 
+/* What grid_closest found. */
+enum {
+	GRID_OUTSIDE = 0, /* all eight corners inactive: outside the band */
+	GRID_SMOOTH = 1,  /* the corners see one smooth sheet */
+	GRID_CREASE = 2   /* they may see two sheets: the blend may lie off
+	                     the surface, and a second lookup from it helps */
+};
+#define GRID_SPREAD_VOXELS 2.0f
+
 /*
  * Closest surface point to p: p plus the trilinear interpolation of the
  * eight surrounding voxels' offsets to their closest points; inactive
- * corners are left out and the weights renormalised.
- * Returns 0 when all eight are inactive (p is outside the narrow band).
+ * corners are left out and the weights renormalised.  Returns one of the
+ * GRID_ values above (0 when p is outside the narrow band).
  */
 int grid_closest(const offset_grid *g, const float p[3], float out[3]);
+
+/*
+ * The surface point for p: grid_closest, and where the cell sees a crease
+ * a second lookup from that answer (the trilinear blend of floor and wall
+ * points lies inside the corner, and from there the blend is much closer).
+ * Returns 0 outside the band.
+ */
+int grid_project(const offset_grid *g, const float p[3], float out[3]);
 
 static inline int grid_voxel_active(const uint64_t *mask, unsigned offset)
 {

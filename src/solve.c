@@ -22,6 +22,10 @@
 #define UP_PASSES 2
 #define ROTATION_STEPS 4
 #define FINAL_ROTATION_STEPS 24
+/* A V-cycle in which at most this fraction of the free points moved more
+ * than the tolerance ends the solve. */
+#define SETTLED_FRACTION 0.01
+#define COARSE_TOLERANCE 1e-4 /* r_M */
 
 void drape_solve_options_init(drape_solve_options *o)
 {
@@ -56,46 +60,69 @@ static inline void spring_pull(const solver_level *l, const float *x,
  * The surface step for a point moving from p to q (paper Eq. 3 relaxed by
  * projection): q onto the surface, blended by weight ws.  A large step can
  * leave the narrow band, where the grid knows no closest point; then the
- * largest fraction of the step that stays in the band gives the local
- * tangent plane, and q goes onto that plane.  So points slide along the
- * surface instead of flying off it, while beyond an open edge they keep
- * floating in the edge's plane (paper 4.5).
+ * point where the step leaves the band (found by bisection) gives the
+ * local tangent plane, and q goes onto that plane, and from there onto the
+ * surface.  So points slide along the surface instead of flying off it.
+ * Where that plane leads on past the band (along the floor and through the
+ * wall, at a crease) the step is retried towards the plane's point, which
+ * meets the wall's far side; a point never ends off the band unless, as
+ * beyond an open edge, the step runs in the plane of the surface it leaves:
+ * then it keeps floating in that plane (paper 4.5).
  */
 void solve_surface_step(const offset_grid *g, const float p[3], float q[3],
                         float ws)
 {
-	float c[3], c2[3];
-	if (grid_closest(g, q, c)) {
-		/* a second lookup from the first answer: near a crease the
-		 * trilinear blend of floor and wall points lies inside the
-		 * corner, and from there the blend is much closer */
-		if (grid_closest(g, c, c2))
-			memcpy(c, c2, sizeof c);
+	float c[3];
+	if (grid_project(g, q, c)) {
 		q[0] += ws * (c[0] - q[0]);
 		q[1] += ws * (c[1] - q[1]);
 		q[2] += ws * (c[2] - q[2]);
 		return;
 	}
-	float d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-	float f = 0.5f;
-	for (int k = 0; k < 6; k++, f *= 0.5f) {
-		float m[3] = {p[0] + f * d[0], p[1] + f * d[1], p[2] + f * d[2]};
-		if (!grid_closest(g, m, c))
-			continue;
+	if (!grid_closest(g, p, c))
+		return; /* p itself is off the band (floating): move freely */
+	float target[3] = {q[0], q[1], q[2]}, m[3];
+	for (int round = 0; round < 3; round++) {
+		float d[3] = {target[0] - p[0], target[1] - p[1],
+		              target[2] - p[2]};
+		float in = 0, out = 1;
+		for (int k = 0; k < 6; k++) {
+			float f = 0.5f * (in + out);
+			m[0] = p[0] + f * d[0];
+			m[1] = p[1] + f * d[1];
+			m[2] = p[2] + f * d[2];
+			if (grid_closest(g, m, c))
+				in = f;
+			else
+				out = f;
+		}
+		m[0] = p[0] + in * d[0];
+		m[1] = p[1] + in * d[1];
+		m[2] = p[2] + in * d[2];
+		grid_closest(g, m, c);
 		float n[3] = {m[0] - c[0], m[1] - c[1], m[2] - c[2]};
 		float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
 		if (!(len > 1e-3f * (float)g->voxel_size))
-			return; /* the step runs along the surface: q floats on in
-			           its plane, as past an open edge */
-		float h = ((q[0] - c[0]) * n[0] + (q[1] - c[1]) * n[1] +
-		           (q[2] - c[2]) * n[2]) /
+			return; /* the step runs along the surface: q floats on
+			           in its plane, as past an open edge */
+		float h = ((target[0] - c[0]) * n[0] + (target[1] - c[1]) * n[1] +
+		           (target[2] - c[2]) * n[2]) /
 		          (len * len);
-		q[0] -= ws * h * n[0];
-		q[1] -= ws * h * n[1];
-		q[2] -= ws * h * n[2];
-		return;
+		for (int a = 0; a < 3; a++)
+			target[a] -= h * n[a];
+		/* the plane of the first exit can lead on past the band (along
+		 * the floor and through the wall at a crease): then try again
+		 * from that plane, whose step meets the next sheet */
+		float t[3];
+		if (grid_project(g, target, t)) {
+			memcpy(target, t, sizeof t);
+			break;
+		}
+		if (round == 2)
+			memcpy(target, c, sizeof c); /* the last surface point seen */
 	}
-	/* p itself is off the band (floating): move freely */
+	for (int a = 0; a < 3; a++)
+		q[a] += ws * (target[a] - q[a]);
 }
 
 /* One Jacobi pass over points [a, b) of level j: distance step, then the
@@ -479,8 +506,10 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 	s.w_distance = (float)wd;
 	s.w_surface = (float)wsurf;
 	s.n = b->point_count;
-	double tol = (opt->tolerance > 0 ? opt->tolerance : 1e-4) * b->rM;
-	s.coarse_tolerance = (float)tol;
+	double tol = (opt->tolerance > 0 ? opt->tolerance : 0.1) * b->rM;
+	/* the coarsest level is cheap: solve it tightly, so that its error
+	 * does not limit the finer levels' */
+	s.coarse_tolerance = (float)(COARSE_TOLERANCE * b->rM);
 
 	drape_solution *sol = NULL;
 	float *prev = NULL;
@@ -549,15 +578,23 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 				rep.history[rep.history_count++] =
 				    max_constraint_error(&s);
 			}
-			float moved = 0;
+			/* converged once all but a few points have come to
+			 * rest: at a crease a handful of points can keep
+			 * hopping between the two sheets (see doc/solve.md),
+			 * and waiting for them would run every V-cycle */
+			float moved = 0, tol2 = (float)(tol * tol);
+			size_t moving = 0;
 			for (size_t i = 0; i < s.n; i++) {
 				float dx = s.x[i] - prev[i],
 				      dy = s.y[i] - prev[s.n + i],
 				      dz = s.z[i] - prev[2 * s.n + i];
 				float d = dx * dx + dy * dy + dz * dz;
 				moved = d > moved ? d : moved;
+				moving += d > tol2;
 			}
-			if (sqrtf(moved) < tol)
+			if (report && ran <= DRAPE_MAX_HISTORY)
+				rep.moved[ran - 1] = sqrtf(moved) / b->rM;
+			if ((double)moving <= SETTLED_FRACTION * (double)s.free_count)
 				break;
 		}
 	}

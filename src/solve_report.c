@@ -117,15 +117,12 @@ void solve_report_fill(solve_state *s, drape_solve_report *r)
 	size_t nd = 0;
 	r->off_band = 0;
 	for (size_t i = 0; i < s->n && dist; i++) {
-		float p[3] = {s->x[i], s->y[i], s->z[i]}, q[3], q2[3];
-		if (!grid_closest(g, p, q)) {
+		float p[3] = {s->x[i], s->y[i], s->z[i]}, q[3];
+		/* the projection the solver uses */
+		if (!grid_project(g, p, q)) {
 			r->off_band++;
 			continue;
 		}
-		/* the projection the solver uses: a second lookup from the
-		 * first answer (see solve_surface_step) */
-		if (grid_closest(g, q, q2))
-			memcpy(q, q2, sizeof q);
 		float dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
 		dist[nd++] = sqrtf(dx * dx + dy * dy + dz * dz) /
 		             (float)g->voxel_size;

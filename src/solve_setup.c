@@ -95,13 +95,8 @@ static void sample_by_arc_length(const double *cp, size_t n, int samples,
 static int snap(const offset_grid *g, const double in[3], double out[3])
 {
 	float p[3] = {(float)in[0], (float)in[1], (float)in[2]}, q[3];
-	if (!grid_closest(g, p, q))
+	if (!grid_project(g, p, q))
 		return 0;
-	/* a second lookup from the projected point removes most of the
-	 * trilinear blend's pull towards nearby surfaces */
-	float r[3];
-	if (grid_closest(g, q, r))
-		memcpy(q, r, sizeof q);
 	double limit = SNAP_LIMIT_VOXELS * g->voxel_size;
 	double dq[3] = {q[0], q[1], q[2]};
 	if (dist3(in, dq) > limit)

@@ -362,8 +362,8 @@ int main(void)
 	RUN(sphere_drag_is_a_rigid_rotation);
 	RUN_TODO(drag_over_the_edge_slides_onto_the_wall,
 	         "the far cloth lags the slide by up to 12 r_M: 24 % of "
-	         "neighbour pairs strained over 5 %, 4 % of the climbing "
-	         "strip stays on the floor (issue 4)");
+	         "neighbour pairs strained over 5 % (bar: none), 4 % of the "
+	         "climbing strip stays on the floor (issue 4)");
 	RUN(outside_the_region_nothing_moves);
 	RUN(opposite_drags_make_a_rotation_field);
 	RUN(sketch_carries_the_source_curve_onto_the_target);
