@@ -2,7 +2,8 @@
 ACLOCAL_AMFLAGS = -I m4
 
 AM_CPPFLAGS = -I$(top_srcdir)/src -I$(top_srcdir)/vdb -D_FILE_OFFSET_BITS=64 -D_POSIX_C_SOURCE=200809L
-AM_CFLAGS = -std=c11 $(WARN_FLAGS) $(SANITIZE_FLAGS) $(OPENMP_CFLAGS)
+# calls inside the library need not go through the PLT
+AM_CFLAGS = -std=c11 -fno-semantic-interposition $(WARN_FLAGS) $(SANITIZE_FLAGS) $(OPENMP_CFLAGS)
 AM_CXXFLAGS = -std=c++17 $(WARN_FLAGS) $(SANITIZE_FLAGS) $(OPENMP_CXXFLAGS)
 AM_LDFLAGS = $(SANITIZE_FLAGS)
 

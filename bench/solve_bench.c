@@ -129,7 +129,10 @@ int main(int argc, char **argv)
 	printf("\n  largest move");
 	for (int i = 0; i < r1.history_count; i++)
 		printf(" %.2e", r1.moved[i]);
-	printf("   (r_M, hierarchy)");
+	printf("   (r_M, hierarchy)\n  warm update  ");
+	for (int i = 0; i < r2.history_count; i++)
+		printf(" %.2e", r2.moved[i]);
+	printf("   (largest move, r_M)");
 	o.single_level = 1;
 	o.tolerance = 1e-12;
 	drape_solution *s3 = NULL;

@@ -20,7 +20,7 @@
 /* Relaxation passes per level in one V-cycle. */
 #define DOWN_PASSES 0
 #define UP_PASSES 2
-#define ROTATION_STEPS 4
+#define ROTATION_STEPS 16
 #define FINAL_ROTATION_STEPS 24
 /* A V-cycle in which at most this fraction of the free points moved more
  * than the tolerance ends the solve. */
