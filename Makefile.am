@@ -28,7 +28,8 @@ libdrape_la_SOURCES = \
 	src/solver_internal.h src/solver_build.c \
 	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_coarse.c \
 	src/solve_report.c \
-	src/solution.c
+	src/solution.c \
+	src/map.c
 libdrape_la_LIBADD = libdrapevdb.la
 libdrape_la_LDFLAGS = -version-info 0:0:0 $(OPENMP_CFLAGS) $(SANITIZE_FLAGS)
 
@@ -62,7 +63,8 @@ AM_TESTS_ENVIRONMENT = \
 
 check_PROGRAMS = tests/mkmesh \
 	tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
-	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve
+	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
+	tests/unit/test_map
 tests_mkmesh_SOURCES = tests/mkmesh.c
 tests_mkmesh_LDADD = -lm
 UNIT_LDADD = libdrape.la -lm
@@ -76,11 +78,14 @@ tests_unit_test_bake_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h te
 tests_unit_test_bake_LDADD = $(UNIT_LDADD)
 tests_unit_test_edit_SOURCES = tests/unit/harness.h tests/unit/test_edit.c
 tests_unit_test_edit_LDADD = $(UNIT_LDADD)
-tests_unit_test_solve_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/test_solve.c
+tests_unit_test_solve_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_solve.c
 tests_unit_test_solve_LDADD = $(UNIT_LDADD)
+tests_unit_test_map_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_map.c
+tests_unit_test_map_LDADD = $(UNIT_LDADD)
 
 TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
+	tests/unit/test_map \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \

@@ -408,6 +408,59 @@ DRAPE_API drape_status drape_solutions_read(const char *path,
                                             drape_solution ***out,
                                             size_t *count, drape_error *err);
 
+/* ---- the inverse map: where a shading point takes its signal from ------- */
+
+/*
+ * x = g^-1(y) (paper Eq. 5): the weighted blend over the deformed points
+ * g~_i near y of g_i + R_i^-1 (y - g~_i), then projected onto the surface
+ * through the offset grid (paper 4.5).  The weight is
+ * (1 - r^2 / (3 sigma)^2)^4 for r < 3 sigma, a compact stand-in for the
+ * Gaussian exp(-r^2 / 2 sigma^2) (within 0.044 of it everywhere) that falls
+ * smoothly to zero, so the map blends into the identity without a seam;
+ * where no moved point lies within 3 sigma the map is exactly the identity
+ * (x == y, bitwise).  Read-only once built: any number of threads may
+ * query one map; queries take no locks and allocate nothing.  The bake
+ * and the solution must outlive the map.
+ */
+typedef struct drape_map drape_map;
+
+typedef struct drape_map_options {
+	double sigma; /* the weight's width, scene units; 0: the bake's r_M */
+} drape_map_options;
+
+DRAPE_API void drape_map_options_init(drape_map_options *opt);
+
+/* Fails when the solution comes from another bake. */
+DRAPE_API drape_status drape_map_new(const drape_bake *bake,
+                                     const drape_solution *solution,
+                                     const drape_map_options *opt,
+                                     drape_map **out, drape_error *err);
+DRAPE_API void drape_map_free(drape_map *map);
+
+DRAPE_API double drape_map_sigma(const drape_map *map);
+/* Points of the solution that moved (the rest give the identity). */
+DRAPE_API size_t drape_map_moved_points(const drape_map *map);
+
+/*
+ * One query: x = g^-1(y), and (when q is not NULL) the blended rotation
+ * R^-1 as a quaternion (x, y, z, w): it turns a direction at y (a normal)
+ * into the matching direction at x.  Returns 1 where the map moved y, 0
+ * where it is the identity (then x = y and q = (0, 0, 0, 1)).  y and x may
+ * be the same array.
+ */
+DRAPE_API int drape_map_eval(const drape_map *map, const float y[3],
+                             float x[3], float q[4]);
+
+/*
+ * n queries, structure of arrays; q (4 per query, interleaved) may be
+ * NULL.  Inputs and outputs may alias.  threads: 0 for all cores.  The
+ * results are the same for any thread count.
+ */
+DRAPE_API void drape_map_eval_batch(const drape_map *map, size_t n,
+                                    const float *yx, const float *yy,
+                                    const float *yz, float *xx, float *xy,
+                                    float *xz, float *q, int threads);
+
 #ifdef __cplusplus
 }
 #endif
