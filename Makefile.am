@@ -29,8 +29,9 @@ libdrape_la_SOURCES = \
 	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_coarse.c \
 	src/solve_report.c \
 	src/solution.c \
-	src/map.c
-libdrape_la_LIBADD = libdrapevdb.la
+	src/map.c src/viz.c src/png_write.c
+libdrape_la_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
+libdrape_la_LIBADD = libdrapevdb.la $(PNG_LIBS)
 libdrape_la_LDFLAGS = -version-info 0:0:0 $(OPENMP_CFLAGS) $(SANITIZE_FLAGS)
 
 # The only code that sees OpenVDB or CGAL; heavy headers, so few files.
@@ -42,7 +43,8 @@ libdrapevdb_la_LIBADD = $(OPENVDB_LIBS) $(CGAL_LIBS)
 bin_PROGRAMS = drape
 drape_SOURCES = src/cli/cli.h src/cli/main.c src/cli/commands.c \
 	src/cli/util.c src/cli/progress_bar.c \
-	src/cli/cmd_bake.c src/cli/cmd_info.c src/cli/cmd_solve.c
+	src/cli/cmd_bake.c src/cli/cmd_info.c src/cli/cmd_solve.c \
+	src/cli/cmd_remap.c src/cli/cmd_viz.c
 drape_LDADD = libdrape.la -lm
 
 dist_man_MANS = doc/drape.1
@@ -64,7 +66,7 @@ AM_TESTS_ENVIRONMENT = \
 check_PROGRAMS = tests/mkmesh \
 	tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
-	tests/unit/test_map
+	tests/unit/test_map tests/unit/test_viz
 tests_mkmesh_SOURCES = tests/mkmesh.c
 tests_mkmesh_LDADD = -lm
 UNIT_LDADD = libdrape.la -lm
@@ -82,14 +84,18 @@ tests_unit_test_solve_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h t
 tests_unit_test_solve_LDADD = $(UNIT_LDADD)
 tests_unit_test_map_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_map.c
 tests_unit_test_map_LDADD = $(UNIT_LDADD)
+tests_unit_test_viz_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_viz.c
+tests_unit_test_viz_LDADD = $(UNIT_LDADD)
 
 TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
-	tests/unit/test_map \
-	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh
+	tests/unit/test_map tests/unit/test_viz \
+	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
+	tests/cli/test_map.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
+	tests/cli/test_map.sh \
 	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo .ci/run \
 	examples/shadow-wall/README.md examples/shadow-wall/room.obj \

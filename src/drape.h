@@ -461,6 +461,42 @@ DRAPE_API void drape_map_eval_batch(const drape_map *map, size_t n,
                                     const float *yz, float *xx, float *xy,
                                     float *xz, float *q, int threads);
 
+/* ---- pictures of an edit (no GL needed) --------------------------------- */
+
+/*
+ * A picture of the deformation field like the paper's Fig. 2: the bake's
+ * surfaces (its deformation points drawn as shaded discs), a thin line
+ * from each undeformed point to its deformed place, and the constraint
+ * handles, red at the source x_c and green at the target y_c.
+ */
+typedef struct drape_viz_options {
+	int width, height;       /* 0: 960 x 720 */
+	int has_camera;          /* 0: an automatic camera framing the edit */
+	double eye[3], target[3]; /* the camera and the point it looks at */
+	double up[3];            /* 0: the axis least along the view */
+	double fov_degrees;      /* vertical field of view; 0: 40 */
+	int max_lines;           /* 0: 3000; the lines drawn are spread evenly */
+} drape_viz_options;
+
+DRAPE_API void drape_viz_options_init(drape_viz_options *opt);
+
+/*
+ * Renders into *rgb (malloc'ed, 3 bytes per pixel, rows from the top).
+ * solution may be NULL (the surfaces only).  *lines counts the field
+ * lines drawn (may be NULL).
+ */
+DRAPE_API drape_status drape_viz_render(const drape_bake *bake,
+                                        const drape_solution *solution,
+                                        const drape_viz_options *opt,
+                                        unsigned char **rgb, int *width,
+                                        int *height, size_t *lines,
+                                        drape_error *err);
+
+/* Writes an 8-bit RGB PNG atomically. */
+DRAPE_API drape_status drape_png_write(const char *path,
+                                       const unsigned char *rgb, int width,
+                                       int height, drape_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -6,6 +6,8 @@
 int cli_bake(int argc, char **argv);
 int cli_info(int argc, char **argv);
 int cli_solve(int argc, char **argv);
+int cli_remap(int argc, char **argv);
+int cli_viz(int argc, char **argv);
 
 const cli_command cli_commands[] = {
     {"bake", "bake meshes into an offset grid and deformation points",
@@ -13,4 +15,7 @@ const cli_command cli_commands[] = {
     {"info", "describe a bake (.vdb)", cli_info},
     {"solve", "solve drape { } edits on a bake's deformation points",
      cli_solve},
+    {"remap", "map points through a solution's inverse map (g^-1)",
+     cli_remap},
+    {"viz", "draw a solution's deformation field to a PNG", cli_viz},
     {NULL, NULL, NULL}};
