@@ -3,7 +3,7 @@ ACLOCAL_AMFLAGS = -I m4
 
 AM_CPPFLAGS = -I$(top_srcdir)/src -I$(top_srcdir)/vdb -D_FILE_OFFSET_BITS=64 -D_POSIX_C_SOURCE=200809L
 # calls inside the library need not go through the PLT
-AM_CFLAGS = -std=c11 -fno-semantic-interposition $(WARN_FLAGS) $(SANITIZE_FLAGS) $(OPENMP_CFLAGS)
+AM_CFLAGS = -std=c11 -fno-semantic-interposition $(VECTOR_FLAGS) $(WARN_FLAGS) $(SANITIZE_FLAGS) $(OPENMP_CFLAGS)
 AM_CXXFLAGS = -std=c++17 $(WARN_FLAGS) $(SANITIZE_FLAGS) $(OPENMP_CXXFLAGS)
 AM_LDFLAGS = $(SANITIZE_FLAGS)
 
@@ -101,17 +101,21 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
 	examples/shadow-wall/README.md examples/shadow-wall/room.obj \
 	examples/shadow-wall/box.obj examples/shadow-wall/edits.drape \
 	bench/bake bench/bake_bench.c bench/solve bench/solve_bench.c \
+	bench/map bench/map_bench.c \
 	tests/fuzz/run tests/fuzz/fuzz_edits.c tests/fuzz/fuzz_mesh.c \
 	tests/fuzz/corpus
 
 # ---- benchmarks (built on demand: make bench) --------------------------------
-EXTRA_PROGRAMS = bench/bake_bench bench/solve_bench
+EXTRA_PROGRAMS = bench/bake_bench bench/solve_bench bench/map_bench
 bench_bake_bench_SOURCES = bench/bake_bench.c
 bench_bake_bench_CPPFLAGS = $(AM_CPPFLAGS)
 bench_bake_bench_LDADD = libdrape.la -lm
 bench_solve_bench_SOURCES = bench/solve_bench.c
 bench_solve_bench_LDADD = libdrape.la -lm
-bench: bench/bake_bench$(EXEEXT) bench/solve_bench$(EXEEXT)
+bench_map_bench_SOURCES = bench/map_bench.c
+bench_map_bench_LDADD = libdrape.la -lm
+bench: bench/bake_bench$(EXEEXT) bench/solve_bench$(EXEEXT) \
+	bench/map_bench$(EXEEXT)
 .PHONY: bench
 
 # ---- the suite again under AddressSanitizer + UBSan --------------------------

@@ -27,6 +27,19 @@ AC_ARG_ENABLE([werror],
 AS_IF([test "x$enable_werror" = xyes], [WARN_FLAGS="$WARN_FLAGS -Werror"])
 AC_SUBST([WARN_FLAGS])
 
+# GCC's -O2 vectorises only loops that need no remainder; the hot
+# `#pragma omp simd` scans (the inverse map's) have one.  The same code on
+# every x86-64 machine, so the output stays the same everywhere.
+VECTOR_FLAGS=
+AC_MSG_CHECKING([whether $CC accepts -fvect-cost-model=dynamic])
+save_CFLAGS=$CFLAGS
+CFLAGS="$CFLAGS -fvect-cost-model=dynamic -Werror"
+AC_COMPILE_IFELSE([AC_LANG_PROGRAM([], [])],
+  [VECTOR_FLAGS=-fvect-cost-model=dynamic; AC_MSG_RESULT([yes])],
+  [AC_MSG_RESULT([no])])
+CFLAGS=$save_CFLAGS
+AC_SUBST([VECTOR_FLAGS])
+
 AC_ARG_ENABLE([sanitizers],
   [AS_HELP_STRING([--enable-sanitizers],
     [build with AddressSanitizer and UndefinedBehaviorSanitizer])],

@@ -31,6 +31,8 @@
 /* Cells beyond this many make the cells bigger instead (each query then
  * scans more points, and the answer stays the same). */
 #define MAX_CELLS ((size_t)1 << 26)
+/* Points a scan step weighs at once. */
+#define SCAN_LANES 4
 
 struct drape_map {
 	const struct drape_bake *bake;
@@ -41,13 +43,14 @@ struct drape_map {
 	int32_t dim[3];
 	uint32_t *start; /* per cell, +1: its points are [start[c], start[c+1]) */
 	uint8_t *near_moved; /* a moved point in the cell or a neighbour */
-	/* points in cell order */
+	/* points in cell order, each attribute its own array so that the
+	 * scan of a run of points vectorises */
 	size_t count, moved_count;
 	float *gx, *gy, *gz;  /* deformed position */
-	float *m;             /* 9 per point: R^T - I, row-major */
-	float *t;             /* 3 per point: g - g~ */
-	float *q;             /* 4 per point: R^-1 as a quaternion, w >= 0 */
-	uint8_t *moved;
+	float *m[9];          /* R^T - I, row-major */
+	float *t[3];          /* g - g~ */
+	float *q[4];          /* R^-1 as a quaternion, w >= 0 */
+	float *moved;         /* 1 or 0 */
 };
 
 void drape_map_options_init(drape_map_options *o)
@@ -74,9 +77,12 @@ void drape_map_free(drape_map *m)
 	free(m->gx);
 	free(m->gy);
 	free(m->gz);
-	free(m->m);
-	free(m->t);
-	free(m->q);
+	for (int a = 0; a < 9; a++)
+		free(m->m[a]);
+	for (int a = 0; a < 3; a++)
+		free(m->t[a]);
+	for (int a = 0; a < 4; a++)
+		free(m->q[a]);
 	free(m->moved);
 	free(m);
 }
@@ -180,16 +186,18 @@ drape_status drape_map_new(const drape_bake *bake,
 	m->count = n;
 	m->start = calloc(cells + 1, sizeof *m->start);
 	m->near_moved = calloc(cells, 1);
-	m->gx = malloc(nn * sizeof(float));
-	m->gy = malloc(nn * sizeof(float));
-	m->gz = malloc(nn * sizeof(float));
-	m->m = malloc(9 * nn * sizeof(float));
-	m->t = malloc(3 * nn * sizeof(float));
-	m->q = malloc(4 * nn * sizeof(float));
-	m->moved = malloc(nn);
+	int ok = 1;
+	float **arrays[] = {&m->gx,   &m->gy,   &m->gz,   &m->m[0], &m->m[1],
+	                    &m->m[2], &m->m[3], &m->m[4], &m->m[5], &m->m[6],
+	                    &m->m[7], &m->m[8], &m->t[0], &m->t[1], &m->t[2],
+	                    &m->q[0], &m->q[1], &m->q[2], &m->q[3], &m->moved};
+	/* SCAN_LANES - 1 zeros after the last point: a scan reads whole
+	 * lanes past the end of a run, and those lanes weigh nothing */
+	for (size_t a = 0; a < sizeof arrays / sizeof *arrays; a++)
+		ok &= (*arrays[a] = calloc(nn + SCAN_LANES, sizeof(float))) !=
+		      NULL;
 	uint32_t *cell_of_point = malloc(nn * sizeof *cell_of_point);
-	if (!m->start || !m->near_moved || !m->gx || !m->gy || !m->gz ||
-	    !m->m || !m->t || !m->q || !m->moved || !cell_of_point) {
+	if (!m->start || !m->near_moved || !ok || !cell_of_point) {
 		free(cell_of_point);
 		drape_map_free(m);
 		return drape_fail(err, DRAPE_E_NOMEM,
@@ -215,21 +223,26 @@ drape_status drape_map_new(const drape_bake *bake,
 				q[a] = -q[a];
 		/* x_k(y) - y = (g - g~) + (R^T - I)(y - g~): differences
 		 * stay small, so scenes far from the origin keep precision */
-		float *r = m->m + 9 * k;
+		float r[9];
 		quat_to_matrix(q, r);
 		r[0] -= 1;
 		r[4] -= 1;
 		r[8] -= 1;
+		int mv = point_moved(sol, i);
 		const float g[3] = {sol->rx[i], sol->ry[i], sol->rz[i]};
 		const float d[3] = {sol->x[i], sol->y[i], sol->z[i]};
+		/* a still point adds exact zeros, so the scan needs no branch */
+		for (int a = 0; a < 9; a++)
+			m->m[a][k] = mv ? r[a] : 0;
 		for (int a = 0; a < 3; a++)
-			m->t[3 * k + a] = g[a] - d[a];
-		memcpy(m->q + 4 * k, q, sizeof q);
+			m->t[a][k] = mv ? g[a] - d[a] : 0;
+		for (int a = 0; a < 4; a++)
+			m->q[a][k] = q[a];
 		m->gx[k] = d[0];
 		m->gy[k] = d[1];
 		m->gz[k] = d[2];
-		m->moved[k] = (uint8_t)point_moved(sol, i);
-		m->moved_count += m->moved[k];
+		m->moved[k] = (float)mv;
+		m->moved_count += (size_t)mv;
 	}
 	/* the starts were advanced to the ends: shift them back */
 	for (size_t c = cells; c > 0; c--)
@@ -269,12 +282,92 @@ static void identity(const float y[3], float x[3], float q[4])
 	}
 }
 
+/* Sums over one run of points [a, b): weights, weights of moved points,
+ * displacements, and (when want_q) rotations. */
+typedef struct sums {
+	float w, wm, d[3], q[4];
+} sums;
+
+/* Four lanes of floats (GCC and clang vector extensions: SSE on x86-64,
+ * NEON on arm64, plain code elsewhere); the same operations in the same
+ * order on every machine of one architecture. */
+typedef float v4f __attribute__((vector_size(16)));
+typedef int32_t v4i __attribute__((vector_size(16)));
+
+static inline v4f load4(const float *p)
+{
+	v4f v;
+	memcpy(&v, p, sizeof v);
+	return v;
+}
+
+static inline float sum4(v4f v)
+{
+	return (v[0] + v[1]) + (v[2] + v[3]);
+}
+
+/* The weight (1 - r^2/R^2)^4 inside the support, 0 outside. */
+static inline v4f weight4(v4f t)
+{
+	const v4f one = {1, 1, 1, 1};
+	v4i inside = t < one;
+	v4f u = (v4f)((v4i)(one - t) & inside);
+	u *= u;
+	return u * u;
+}
+
+static void scan_run(const drape_map *m, const float p[3], uint32_t a,
+                     uint32_t b, int want_q, sums *s)
+{
+	const float inv_r2 = m->inv_r2;
+	const v4f px = {p[0], p[0], p[0], p[0]}, py = {p[1], p[1], p[1], p[1]},
+	          pz = {p[2], p[2], p[2], p[2]},
+	          ir = {inv_r2, inv_r2, inv_r2, inv_r2};
+	const v4i lane = {0, 1, 2, 3};
+	v4f w = {0, 0, 0, 0}, wm = w, dx = w, dy = w, dz = w, q0 = w, q1 = w,
+	    q2 = w, q3 = w;
+	/* whole lanes; those at or past b are masked out (runs are short,
+	 * a handful of points, so a scalar remainder would cost the most) */
+	for (uint32_t k = a; k < b; k += SCAN_LANES) {
+		v4f ex = px - load4(m->gx + k), ey = py - load4(m->gy + k),
+		    ez = pz - load4(m->gz + k);
+		v4i end = {(int32_t)(b - k), (int32_t)(b - k), (int32_t)(b - k),
+		           (int32_t)(b - k)};
+		v4f wk = weight4((ex * ex + ey * ey + ez * ez) * ir);
+		wk = (v4f)((v4i)wk & (lane < end));
+		w += wk;
+		wm += wk * load4(m->moved + k);
+		/* x_k(y) - y = (g - g~) + (R^T - I)(y - g~); zero if still */
+		dx += wk * (load4(m->t[0] + k) + load4(m->m[0] + k) * ex +
+		            load4(m->m[1] + k) * ey + load4(m->m[2] + k) * ez);
+		dy += wk * (load4(m->t[1] + k) + load4(m->m[3] + k) * ex +
+		            load4(m->m[4] + k) * ey + load4(m->m[5] + k) * ez);
+		dz += wk * (load4(m->t[2] + k) + load4(m->m[6] + k) * ex +
+		            load4(m->m[7] + k) * ey + load4(m->m[8] + k) * ez);
+		if (want_q) {
+			q0 += wk * load4(m->q[0] + k);
+			q1 += wk * load4(m->q[1] + k);
+			q2 += wk * load4(m->q[2] + k);
+			q3 += wk * load4(m->q[3] + k);
+		}
+	}
+	s->w += sum4(w);
+	s->wm += sum4(wm);
+	s->d[0] += sum4(dx);
+	s->d[1] += sum4(dy);
+	s->d[2] += sum4(dz);
+	s->q[0] += sum4(q0);
+	s->q[1] += sum4(q1);
+	s->q[2] += sum4(q2);
+	s->q[3] += sum4(q3);
+}
+
 int drape_map_eval(const drape_map *m, const float y[3], float x[3],
                    float q[4])
 {
 	float p[3] = {y[0], y[1], y[2]};
 	int32_t c[3];
-	/* outside the cells' box no point is within reach */
+	/* outside the cells' inner box no point is within reach */
 	for (int a = 0; a < 3; a++) {
 		double u = ((double)p[a] - m->origin[a]) * m->inv_cell;
 		if (!(u >= 1 && u < m->dim[a] - 1)) {
@@ -287,48 +380,22 @@ int drape_map_eval(const drape_map *m, const float y[3], float x[3],
 		identity(y, x, q);
 		return 0;
 	}
-	const float inv_r2 = m->inv_r2;
-	float wsum = 0, dx = 0, dy = 0, dz = 0;
-	float qa[4] = {0, 0, 0, 0};
-	float wmoved = 0;
+	sums s;
+	memset(&s, 0, sizeof s);
 	size_t dz_cells = (size_t)m->dim[2];
 	for (int32_t i = c[0] - 1; i <= c[0] + 1; i++)
 		for (int32_t j = c[1] - 1; j <= c[1] + 1; j++) {
 			size_t row = ((size_t)i * (size_t)m->dim[1] + (size_t)j) *
 			             dz_cells;
-			uint32_t a = m->start[row + (size_t)c[2] - 1],
-			         b = m->start[row + (size_t)c[2] + 2];
-			for (uint32_t k = a; k < b; k++) {
-				float ex = p[0] - m->gx[k], ey = p[1] - m->gy[k],
-				      ez = p[2] - m->gz[k];
-				float t = (ex * ex + ey * ey + ez * ez) * inv_r2;
-				if (!(t < 1))
-					continue;
-				float u = 1 - t;
-				u *= u;
-				float w = u * u;
-				wsum += w;
-				if (!m->moved[k]) {
-					qa[3] += w;
-					continue;
-				}
-				const float *r = m->m + 9 * (size_t)k,
-				            *o = m->t + 3 * (size_t)k,
-				            *qk = m->q + 4 * (size_t)k;
-				/* x_k(y) - y */
-				dx += w * (o[0] + r[0] * ex + r[1] * ey + r[2] * ez);
-				dy += w * (o[1] + r[3] * ex + r[4] * ey + r[5] * ez);
-				dz += w * (o[2] + r[6] * ex + r[7] * ey + r[8] * ez);
-				for (int e = 0; e < 4; e++)
-					qa[e] += w * qk[e];
-				wmoved += w;
-			}
+			scan_run(m, p, m->start[row + (size_t)c[2] - 1],
+			         m->start[row + (size_t)c[2] + 2], q != NULL, &s);
 		}
-	if (!(wmoved > 0)) {
+	if (!(s.wm > 0)) {
 		identity(y, x, q);
 		return 0;
 	}
-	float blend[3] = {p[0] + dx / wsum, p[1] + dy / wsum, p[2] + dz / wsum};
+	float blend[3] = {p[0] + s.d[0] / s.w, p[1] + s.d[1] / s.w,
+	                  p[2] + s.d[2] / s.w};
 	/* onto the surface; past the band (beyond an open edge) the blend
 	 * stands as it is */
 	float on[3];
@@ -336,10 +403,10 @@ int drape_map_eval(const drape_map *m, const float y[3], float x[3],
 		memcpy(blend, on, sizeof on);
 	memcpy(x, blend, sizeof blend);
 	if (q) {
-		float len = sqrtf(qa[0] * qa[0] + qa[1] * qa[1] + qa[2] * qa[2] +
-		                  qa[3] * qa[3]);
+		float len = sqrtf(s.q[0] * s.q[0] + s.q[1] * s.q[1] +
+		                  s.q[2] * s.q[2] + s.q[3] * s.q[3]);
 		for (int e = 0; e < 4; e++)
-			q[e] = qa[e] / len;
+			q[e] = s.q[e] / len;
 	}
 	return 1;
 }
