@@ -96,7 +96,7 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh \
-	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md .clang-format \
+	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo .ci/run \
 	examples/shadow-wall/README.md examples/shadow-wall/room.obj \
 	examples/shadow-wall/box.obj examples/shadow-wall/edits.drape \

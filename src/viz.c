@@ -78,8 +78,61 @@ static int dominant_axis(const struct drape_bake *b)
 	return sum[1] >= 0.9 * top ? 1 : sum[2] >= 0.9 * top ? 2 : 0;
 }
 
+static drape_status make_camera(camera *c, const double eye[3],
+                                const double target[3], const double up[3],
+                                double fov, int w, int h, drape_error *err);
+static int project(const camera *c, const double p[3], double px[3]);
+static void splat(canvas *cv, const camera *c, const double p[3],
+                  const double n[3], double rho, const unsigned char base[3]);
+
+/* How many of the moved points (rest and deformed places) a camera at eye
+ * sees, from a small depth-only rendering of the surfaces. */
+static size_t visible_moved(const struct drape_bake *b, const drape_solution *s,
+                            const double eye[3], const double target[3],
+                            const double up[3], double fov)
+{
+	enum { W = 160, H = 120 };
+	camera c;
+	if (make_camera(&c, eye, target, up, fov, W, H, NULL))
+		return 0;
+	static const unsigned char grey[3] = {128, 128, 128};
+	canvas cv = {malloc(3 * W * H), malloc(W * H * sizeof(float)), W, H};
+	size_t seen = 0;
+	if (!cv.rgb || !cv.depth)
+		goto done;
+	for (int k = 0; k < W * H; k++)
+		cv.depth[k] = FLT_MAX;
+	for (size_t i = 0; i < b->point_count; i++) {
+		double p[3] = {b->px[i], b->py[i], b->pz[i]},
+		       n[3] = {b->nx[i], b->ny[i], b->nz[i]};
+		if (normalize3(n))
+			splat(&cv, &c, p, n, 1.5 * b->rM, grey);
+	}
+	for (size_t i = 0; i < s->n; i++) {
+		if (!is_moved(s, i))
+			continue;
+		const double p[2][3] = {{s->rx[i], s->ry[i], s->rz[i]},
+		                        {s->x[i], s->y[i], s->z[i]}};
+		for (int k = 0; k < 2; k++) {
+			double px[3];
+			if (!project(&c, p[k], px))
+				continue;
+			int x = (int)floor(px[0]), y = (int)floor(px[1]);
+			if (x < 0 || y < 0 || x >= W || y >= H)
+				continue;
+			seen += px[2] <= 1.02 * cv.depth[y * W + x] + 2 * b->rM;
+		}
+	}
+done:
+	free(cv.rgb);
+	free(cv.depth);
+	return seen;
+}
+
 /* Frames the moved points (rest and deformed), or the whole scene, from
- * the side their surfaces face, a little from above. */
+ * the side their surfaces face, a little from above; of the two sides of
+ * those surfaces (normals may face either way) the one that sees more of
+ * the moved points. */
 static void auto_camera(const struct drape_bake *b, const drape_solution *s,
                         double fov, double eye[3], double target[3],
                         double up[3])
@@ -135,10 +188,32 @@ static void auto_camera(const struct drape_bake *b, const drape_solution *s,
 		for (int a = 0; a < 3; a++)
 			d[a] = (moved ? 1.1 : 0.8) * upv[a] + 0.6 * a1[a] + 0.5 * a2[a];
 	} else {
-		cross3(upv, n, side);
-		normalize3(side);
+		/* the normal's part across up: its sign is what is unknown */
+		double along = dot3(n, upv), across[3];
 		for (int a = 0; a < 3; a++)
-			d[a] = n[a] + 0.45 * upv[a] + 0.45 * side[a];
+			across[a] = n[a] - along * upv[a];
+		normalize3(across);
+		cross3(upv, across, side);
+		double best_eye[3] = {0, 0, 0};
+		size_t best = 0;
+		for (int flip = 0; flip < 2; flip++) {
+			double sg = flip ? -1 : 1, e[3];
+			for (int a = 0; a < 3; a++)
+				d[a] = sg * across[a] + (0.6 + fabs(along)) * upv[a] +
+				       0.45 * side[a];
+			normalize3(d);
+			double dist = r / sin(0.5 * fov * M_PI / 180);
+			for (int a = 0; a < 3; a++)
+				e[a] = target[a] + dist * d[a];
+			size_t seen = visible_moved(b, s, e, target, upv, fov);
+			if (flip == 0 || seen > best) {
+				best = seen;
+				memcpy(best_eye, e, sizeof e);
+			}
+		}
+		memcpy(eye, best_eye, sizeof best_eye);
+		memcpy(up, upv, sizeof upv);
+		return;
 	}
 	normalize3(d);
 	double dist = r / sin(0.5 * fov * M_PI / 180);
