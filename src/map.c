@@ -19,6 +19,7 @@
 #include "error_internal.h"
 #include "grid.h"
 #include "rotation.h"
+#include "solve_internal.h"
 #include "solver_internal.h"
 
 #include <math.h>
@@ -396,11 +397,20 @@ int drape_map_eval(const drape_map *m, const float y[3], float x[3],
 	}
 	float blend[3] = {p[0] + s.d[0] / s.w, p[1] + s.d[1] / s.w,
 	                  p[2] + s.d[2] / s.w};
-	/* onto the surface; past the band (beyond an open edge) the blend
-	 * stands as it is */
+	/* onto the surface.  A blend of guesses from two sheets (floor and
+	 * wall, where an edit piles the cloth at a crease) can land out of
+	 * the band, in the air between them: then it slides there from y,
+	 * which is on the surface, by the solver's surface step, and lands on
+	 * the sheet the step meets.  Past an open edge it floats on in the
+	 * edge's plane, as the points do. */
 	float on[3];
-	if (grid_project(&m->bake->grid, blend, on))
+	if (grid_project(&m->bake->grid, blend, on)) {
 		memcpy(blend, on, sizeof on);
+	} else {
+		solve_surface_step(&m->bake->grid, p, blend, 1.0f);
+		if (grid_project(&m->bake->grid, blend, on))
+			memcpy(blend, on, sizeof on);
+	}
 	memcpy(x, blend, sizeof blend);
 	if (q) {
 		float len = sqrtf(s.q[0] * s.q[0] + s.q[1] * s.q[1] +

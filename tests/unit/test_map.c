@@ -164,6 +164,43 @@ TEST(the_wall_takes_its_signal_from_the_floor)
 	drape_bake_free(b);
 }
 
+TEST(a_blend_between_two_sheets_still_lands_on_a_surface)
+{
+	/* a drag large for its region piles the cloth up at the crease, and
+	 * the blend at the target mixes floor and wall origins (doc/solve.md):
+	 * the answer must still be a surface point, not one in the air */
+	drape_bake *b;
+	drape_solve_report r;
+	drape_solution_points p;
+	drape_solution *s = solve_scene(
+	    "corner", 8, 128, 12000,
+	    "drape { shadow drag <0.35, 0.5, 0>, <0, 0.5, 0.15> region { "
+	    "<0.2, 0.5, 0.05>, 0.45 } }",
+	    &b, &r, &p);
+	CHECK(s != NULL);
+	if (!s)
+		return;
+	drape_bake_summary sum;
+	drape_bake_summarize(b, &sum);
+	drape_map *m = map_of(b, s);
+	CHECK(m != NULL);
+	double worst = 0;
+	for (int k = 0; m && k <= 20; k++) {
+		/* up the wall through the target */
+		float y[3] = {0, 0.5f, 0.02f + 0.01f * (float)k}, x[3];
+		drape_map_eval(m, y, x, NULL);
+		double off = fmin(fabs(x[0]), fabs(x[2])) / sum.voxel_size;
+		worst = off > worst ? off : worst;
+	}
+	printf("# up the wall through the target: mapped points at most %.3g "
+	       "voxels off the surface\n",
+	       worst);
+	CHECK(worst <= 0.1);
+	drape_map_free(m);
+	drape_solution_free(s);
+	drape_bake_free(b);
+}
+
 TEST(continuous_across_the_edge_of_the_edit)
 {
 	drape_bake *b;
@@ -286,6 +323,7 @@ int main(void)
 	RUN(no_constraints_is_the_identity);
 	RUN(plane_translation_is_inverted);
 	RUN(the_wall_takes_its_signal_from_the_floor);
+	RUN(a_blend_between_two_sheets_still_lands_on_a_surface);
 	RUN(continuous_across_the_edge_of_the_edit);
 	RUN(threads_give_the_same_answers);
 	RUN(a_solution_of_another_bake_is_refused);
