@@ -122,7 +122,15 @@ int main(int argc, char **argv)
 	       1e3 * limit, 100 * limit / best_cold, 1e3 * reported_cold,
 	       1e3 * reported_warm, r1.constraint_error_max, r1.surface_max,
 	       r1.foldovers, r1.strain_mean, r1.off_band);
-	printf("convergence (max constraint error after each V-cycle):\n");
+	static const char *phase[DRAPE_SOLVE_PHASES] = {
+	    "setup", "coarse", "rotations", "transfer", "relax", "other"};
+	printf("cold solve phases:");
+	for (int k = 0; k < DRAPE_SOLVE_PHASES; k++)
+		printf(" %s %.1f ms", phase[k], 1e3 * r1.phase_seconds[k]);
+	printf("\nwarm update phases:");
+	for (int k = 0; k < DRAPE_SOLVE_PHASES; k++)
+		printf(" %s %.1f ms", phase[k], 1e3 * r2.phase_seconds[k]);
+	printf("\nconvergence (max constraint error after each V-cycle):\n");
 	printf("  hierarchy   ");
 	for (int i = 0; i < r1.history_count; i++)
 		printf(" %.2e", r1.history[i]);

@@ -349,6 +349,15 @@ typedef struct drape_solve_options {
 DRAPE_API void drape_solve_options_init(drape_solve_options *opt);
 
 #define DRAPE_MAX_HISTORY 64
+enum {
+	DRAPE_PHASE_SETUP,
+	DRAPE_PHASE_COARSE,
+	DRAPE_PHASE_ROTATIONS,
+	DRAPE_PHASE_TRANSFER,
+	DRAPE_PHASE_RELAX,
+	DRAPE_PHASE_OTHER,
+	DRAPE_SOLVE_PHASES
+};
 
 typedef struct drape_solve_report {
 	size_t points, constraints;
@@ -360,6 +369,10 @@ typedef struct drape_solve_report {
 	int vcycles;         /* V-cycles run */
 	uint64_t point_updates; /* relaxation updates of single points */
 	double seconds;
+	/* where the time went: set-up (constraints, binding, region), the
+	 * coarsest level's solve, rotations, Eq. 6 transfers, relaxation,
+	 * and the rest (constraint steps, the final rotations, the report) */
+	double phase_seconds[DRAPE_SOLVE_PHASES];
 	/* after each V-cycle: max constraint error (the convergence curve)
 	 * and the largest move of a point in it, in r_M */
 	int history_count;

@@ -344,6 +344,21 @@ static void initial_rotations(solve_state *s)
 	}
 }
 
+static double seconds_now(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* Adds the time since *t to phase k and restarts *t. */
+static void lap(solve_state *s, int k, double *t)
+{
+	double now = seconds_now();
+	s->phase[k] += now - *t;
+	*t = now;
+}
+
 static void vcycle(solve_state *s, int single_level)
 {
 	int top = s->solver->levels - 1;
@@ -352,17 +367,23 @@ static void vcycle(solve_state *s, int single_level)
 			relax(s, top, 0, s->solver->level[top].count);
 		return;
 	}
+	double t = seconds_now();
 	for (int j = top; j >= 1; j--)
 		for (int it = 0; it < DOWN_PASSES; it++)
 			relax(s, j, 0, s->solver->level[j].count);
+	lap(s, DRAPE_PHASE_RELAX, &t);
 	coarse_solve(s, &s->coarse, s->coarse_tolerance);
+	lap(s, DRAPE_PHASE_COARSE, &t);
 	for (int j = 1; j <= top; j++) {
 		const solver_level *coarse = &s->solver->level[j - 1];
 		solve_rotations(s, j - 1, 0, coarse->count, ROTATION_STEPS);
+		lap(s, DRAPE_PHASE_ROTATIONS, &t);
 		transfer(s, j);
+		lap(s, DRAPE_PHASE_TRANSFER, &t);
 		for (int it = 0; it < UP_PASSES; it++)
 			relax(s, j, s->solver->level[j].first_new,
 			      s->solver->level[j].count);
+		lap(s, DRAPE_PHASE_RELAX, &t);
 	}
 }
 
@@ -420,12 +441,6 @@ void solve_state_free(solve_state *s)
 	/* rx.., x.., q belong to the solution being built */
 }
 
-static double seconds_now(void)
-{
-	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 /* Rest, start positions and rotations of all points into the solution. */
 static void init_points(solve_state *s, drape_solution *sol,
@@ -551,6 +566,7 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 		}
 	}
 
+	s.phase[DRAPE_PHASE_SETUP] = seconds_now() - t0;
 	int vcycles = opt->vcycles > 0 ? opt->vcycles : drape_edit_vcycles(edit);
 	int ran = 0;
 	drape_solve_report rep;
@@ -603,6 +619,11 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 		solve_report_fill(&s, &rep);
 		rep.vcycles = ran;
 		rep.seconds = seconds_now() - t0;
+		double known = 0;
+		for (int k = 0; k < DRAPE_PHASE_OTHER; k++)
+			known += s.phase[k];
+		s.phase[DRAPE_PHASE_OTHER] = rep.seconds - known;
+		memcpy(rep.phase_seconds, s.phase, sizeof s.phase);
 		*report = rep;
 	}
 done:

@@ -51,6 +51,7 @@ typedef struct solve_state {
 	float *nx, *ny, *nz;   /* Jacobi write buffer */
 	float *q;              /* rotation per point */
 	uint64_t updates;
+	double phase[DRAPE_SOLVE_PHASES]; /* seconds per phase, see drape.h */
 	float coarse_tolerance;
 	coarse_system coarse;
 } solve_state;
