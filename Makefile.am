@@ -97,7 +97,9 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh \
 	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md .clang-format \
-	scripts/setup scripts/build scripts/test scripts/demo .ci/run \
+	scripts/setup scripts/build scripts/test scripts/demo scripts/povray \
+	.ci/run plugin/povray/patches/series \
+	plugin/povray/patches/0001-version-string.patch plugin/povray/README.md \
 	examples/shadow-wall/README.md examples/shadow-wall/room.obj \
 	examples/shadow-wall/box.obj examples/shadow-wall/edits.drape \
 	bench/bake bench/bake_bench.c bench/solve bench/solve_bench.c \
@@ -131,3 +133,19 @@ check-asan:
 
 clean-local:
 	rm -rf '$(ASAN_BUILDDIR)'
+
+# ---- povray-drape: POV-Ray patched (built on demand: make povray) -----------
+# Fetches Debian's povray source package and builds it with Drape's patches
+# into povray/ (about 10 minutes; cached until the patches change).
+povray:
+	sh $(top_srcdir)/scripts/povray $(abs_top_builddir)
+.PHONY: povray
+
+# beside the stock povray, never over it; only when it was built
+install-exec-local:
+	if test -x povray/povray-drape; then \
+	  $(MKDIR_P) '$(DESTDIR)$(bindir)' && \
+	  $(INSTALL_PROGRAM) povray/povray-drape '$(DESTDIR)$(bindir)/povray-drape'; \
+	fi
+uninstall-local:
+	rm -f '$(DESTDIR)$(bindir)/povray-drape'
