@@ -96,6 +96,14 @@ static int point_moved(const drape_solution *s, size_t i)
 	       s->q[4 * i + 3] != 1;
 }
 
+/* Cell (i, j, k) in the cell arrays, k fastest. */
+static inline size_t cell_index(const drape_map *m, int32_t i, int32_t j,
+                                int32_t k)
+{
+	return ((size_t)i * (size_t)m->dim[1] + (size_t)j) * (size_t)m->dim[2] +
+	       (size_t)k;
+}
+
 static size_t cell_of(const drape_map *m, const float p[3], int32_t c[3])
 {
 	for (int a = 0; a < 3; a++) {
@@ -103,9 +111,7 @@ static size_t cell_of(const drape_map *m, const float p[3], int32_t c[3])
 		int32_t k = (int32_t)u;
 		c[a] = k < 0 ? 0 : k >= m->dim[a] ? m->dim[a] - 1 : k;
 	}
-	return ((size_t)c[0] * (size_t)m->dim[1] + (size_t)c[1]) *
-	           (size_t)m->dim[2] +
-	       (size_t)c[2];
+	return cell_index(m, c[0], c[1], c[2]);
 }
 
 /* The cells: bounds of the deformed points plus two cells each side.  A
@@ -263,10 +269,7 @@ drape_status drape_map_new(const drape_bake *bake,
 					    i >= m->dim[0] || j >= m->dim[1] ||
 					    l >= m->dim[2])
 						continue;
-					m->near_moved[((size_t)i * (size_t)m->dim[1] +
-					               (size_t)j) *
-					                  (size_t)m->dim[2] +
-					              (size_t)l] = 1;
+					m->near_moved[cell_index(m, i, j, l)] = 1;
 				}
 	}
 	free(cell_of_point);
@@ -375,22 +378,20 @@ int drape_map_eval(const drape_map *m, const float y[3], float x[3],
 			identity(y, x, q);
 			return 0;
 		}
+		c[a] = (int32_t)u;
 	}
-	size_t home = cell_of(m, p, c);
-	if (!m->near_moved[home]) {
+	if (!m->near_moved[cell_index(m, c[0], c[1], c[2])]) {
 		identity(y, x, q);
 		return 0;
 	}
 	sums s;
 	memset(&s, 0, sizeof s);
-	size_t dz_cells = (size_t)m->dim[2];
+	/* cells k - 1 .. k + 1 of a column are one run of points */
 	for (int32_t i = c[0] - 1; i <= c[0] + 1; i++)
-		for (int32_t j = c[1] - 1; j <= c[1] + 1; j++) {
-			size_t row = ((size_t)i * (size_t)m->dim[1] + (size_t)j) *
-			             dz_cells;
-			scan_run(m, p, m->start[row + (size_t)c[2] - 1],
-			         m->start[row + (size_t)c[2] + 2], q != NULL, &s);
-		}
+		for (int32_t j = c[1] - 1; j <= c[1] + 1; j++)
+			scan_run(m, p, m->start[cell_index(m, i, j, c[2] - 1)],
+			         m->start[cell_index(m, i, j, c[2] + 2)], q != NULL,
+			         &s);
 	if (!(s.wm > 0)) {
 		identity(y, x, q);
 		return 0;

@@ -80,10 +80,172 @@ static int dominant_axis(const struct drape_bake *b)
 
 static drape_status make_camera(camera *c, const double eye[3],
                                 const double target[3], const double up[3],
-                                double fov, int w, int h, drape_error *err);
-static int project(const camera *c, const double p[3], double px[3]);
+                                double fov, int w, int h, drape_error *err)
+{
+	memcpy(c->eye, eye, sizeof c->eye);
+	for (int a = 0; a < 3; a++)
+		c->fwd[a] = target[a] - eye[a];
+	if (!normalize3(c->fwd))
+		return drape_fail(err, DRAPE_E_INVALID,
+		                  "the camera's eye and target are the same point");
+	double u[3] = {up[0], up[1], up[2]};
+	if (!normalize3(u) || fabs(dot3(u, c->fwd)) > 0.999) {
+		/* the axis least along the view */
+		double f[3] = {fabs(c->fwd[0]), fabs(c->fwd[1]), fabs(c->fwd[2])};
+		int k = f[0] <= f[1] && f[0] <= f[2] ? 0 : f[1] <= f[2] ? 1 : 2;
+		u[0] = u[1] = u[2] = 0;
+		u[k] = 1;
+	}
+	cross3(c->fwd, u, c->right);
+	normalize3(c->right);
+	cross3(c->right, c->fwd, c->up);
+	c->focal = 0.5 * h / tan(0.5 * fov * M_PI / 180);
+	c->width = w;
+	c->height = h;
+	return DRAPE_OK;
+}
+
+/* Camera space (x right, y up, z depth) and pixel position of p. */
+static int project(const camera *c, const double p[3], double px[3])
+{
+	double d[3] = {p[0] - c->eye[0], p[1] - c->eye[1], p[2] - c->eye[2]};
+	double z = dot3(d, c->fwd);
+	if (!(z > 1e-9))
+		return 0;
+	px[0] = 0.5 * c->width + c->focal * dot3(d, c->right) / z;
+	px[1] = 0.5 * c->height - c->focal * dot3(d, c->up) / z;
+	px[2] = z;
+	return 1;
+}
+
+static void pixel_ray(const camera *c, double x, double y, double d[3])
+{
+	double a = (x - 0.5 * c->width) / c->focal,
+	       b = (0.5 * c->height - y) / c->focal;
+	for (int k = 0; k < 3; k++)
+		d[k] = c->fwd[k] + a * c->right[k] + b * c->up[k];
+}
+
+static const unsigned char palette[6][3] = {
+    {205, 190, 170}, {170, 190, 205}, {190, 205, 170},
+    {210, 175, 175}, {185, 175, 210}, {205, 200, 160}};
+
+/* One disc of radius rho at p with normal n, depth-tested. */
 static void splat(canvas *cv, const camera *c, const double p[3],
-                  const double n[3], double rho, const unsigned char base[3]);
+                  const double n[3], double rho, const unsigned char base[3])
+{
+	double s[3];
+	if (!project(c, p, s))
+		return;
+	double rad = rho * c->focal / s[2] + 1;
+	int x0 = (int)floor(s[0] - rad), x1 = (int)ceil(s[0] + rad),
+	    y0 = (int)floor(s[1] - rad), y1 = (int)ceil(s[1] + rad);
+	x0 = x0 < 0 ? 0 : x0;
+	y0 = y0 < 0 ? 0 : y0;
+	x1 = x1 >= cv->width ? cv->width - 1 : x1;
+	y1 = y1 >= cv->height ? cv->height - 1 : y1;
+	double pe[3] = {p[0] - c->eye[0], p[1] - c->eye[1], p[2] - c->eye[2]};
+	double pn = dot3(pe, n);
+	for (int y = y0; y <= y1; y++)
+		for (int x = x0; x <= x1; x++) {
+			double d[3];
+			pixel_ray(c, x + 0.5, y + 0.5, d);
+			double dn = dot3(d, n);
+			if (fabs(dn) < 1e-6)
+				continue;
+			double t = pn / dn; /* depth along fwd, as d.fwd = 1 */
+			if (!(t > 0))
+				continue;
+			double h[3] = {t * d[0] - pe[0], t * d[1] - pe[1],
+			               t * d[2] - pe[2]};
+			if (dot3(h, h) > rho * rho)
+				continue;
+			size_t k = (size_t)y * (size_t)cv->width + (size_t)x;
+			if (!(t < cv->depth[k]))
+				continue;
+			cv->depth[k] = (float)t;
+			/* a headlight and a light from above the camera */
+			double len = sqrt(dot3(d, d));
+			double lam = fabs(dn) / len;
+			double l2[3] = {c->up[0] - c->fwd[0], c->up[1] - c->fwd[1],
+			                c->up[2] - c->fwd[2]};
+			double key = fabs(dot3(l2, n)) / sqrt(dot3(l2, l2));
+			double shade = 0.30 + 0.45 * lam + 0.30 * key;
+			for (int a = 0; a < 3; a++) {
+				double v = base[a] * shade;
+				cv->rgb[3 * k + a] =
+				    (unsigned char)(v > 255 ? 255 : v);
+			}
+		}
+}
+
+/* The bake's surfaces: a disc per deformation point, in `colour` or, when
+ * that is NULL, in its object's colour. */
+static void draw_surfaces(canvas *cv, const camera *c,
+                          const struct drape_bake *b, double rho,
+                          const unsigned char *colour)
+{
+	for (size_t i = 0; i < b->point_count; i++) {
+		double p[3] = {b->px[i], b->py[i], b->pz[i]},
+		       n[3] = {b->nx[i], b->ny[i], b->nz[i]};
+		if (!normalize3(n))
+			continue;
+		unsigned obj = b->object ? (unsigned)b->object[i] : 0;
+		splat(cv, c, p, n, rho, colour ? colour : palette[obj % 6]);
+	}
+}
+
+static void blend_pixel(canvas *cv, int x, int y, const unsigned char col[3],
+                        double alpha)
+{
+	if (x < 0 || y < 0 || x >= cv->width || y >= cv->height)
+		return;
+	unsigned char *p = cv->rgb + 3 * ((size_t)y * (size_t)cv->width + (size_t)x);
+	for (int a = 0; a < 3; a++)
+		p[a] = (unsigned char)(p[a] + alpha * (col[a] - p[a]) + 0.5);
+}
+
+/* A line from a to b (pixels, with depth), hidden where the surface lies
+ * clearly in front; returns the pixels drawn. */
+static size_t line(canvas *cv, const double a[3], const double b[3],
+                   const unsigned char col[3], double alpha, int depth_test)
+{
+	double dx = b[0] - a[0], dy = b[1] - a[1];
+	int steps = (int)ceil(fmax(fabs(dx), fabs(dy)));
+	if (steps > 4 * (cv->width + cv->height))
+		return 0; /* an end far off screen: not worth the walk */
+	size_t drawn = 0;
+	for (int i = 0; i <= steps; i++) {
+		double t = steps ? (double)i / steps : 0;
+		int x = (int)floor(a[0] + t * dx), y = (int)floor(a[1] + t * dy);
+		if (x < 0 || y < 0 || x >= cv->width || y >= cv->height)
+			continue;
+		double z = a[2] + t * (b[2] - a[2]);
+		size_t k = (size_t)y * (size_t)cv->width + (size_t)x;
+		if (depth_test && z > 1.02 * cv->depth[k])
+			continue;
+		blend_pixel(cv, x, y, col, alpha);
+		drawn++;
+	}
+	return drawn;
+}
+
+static void handle(canvas *cv, const double p[3], const unsigned char col[3],
+                   int cross)
+{
+	int cx = (int)floor(p[0]), cy = (int)floor(p[1]);
+	for (int i = -6; i <= 6; i++)
+		for (int w = -1; w <= 1; w++) {
+			if (cross) {
+				blend_pixel(cv, cx + i + w, cy + i, col, 1);
+				blend_pixel(cv, cx + i + w, cy - i, col, 1);
+			} else {
+				for (int j = -5; j <= 5; j++)
+					if (i * i + j * j <= 25 && w == 0)
+						blend_pixel(cv, cx + i, cy + j, col, 1);
+			}
+		}
+}
 
 /* How many of the moved points (rest and deformed places) a camera at eye
  * sees, from a small depth-only rendering of the surfaces. */
@@ -102,12 +264,7 @@ static size_t visible_moved(const struct drape_bake *b, const drape_solution *s,
 		goto done;
 	for (int k = 0; k < W * H; k++)
 		cv.depth[k] = FLT_MAX;
-	for (size_t i = 0; i < b->point_count; i++) {
-		double p[3] = {b->px[i], b->py[i], b->pz[i]},
-		       n[3] = {b->nx[i], b->ny[i], b->nz[i]};
-		if (normalize3(n))
-			splat(&cv, &c, p, n, 1.5 * b->rM, grey);
-	}
+	draw_surfaces(&cv, &c, b, 1.5 * b->rM, grey);
 	for (size_t i = 0; i < s->n; i++) {
 		if (!is_moved(s, i))
 			continue;
@@ -222,159 +379,6 @@ static void auto_camera(const struct drape_bake *b, const drape_solution *s,
 	memcpy(up, upv, sizeof upv);
 }
 
-static drape_status make_camera(camera *c, const double eye[3],
-                                const double target[3], const double up[3],
-                                double fov, int w, int h, drape_error *err)
-{
-	memcpy(c->eye, eye, sizeof c->eye);
-	for (int a = 0; a < 3; a++)
-		c->fwd[a] = target[a] - eye[a];
-	if (!normalize3(c->fwd))
-		return drape_fail(err, DRAPE_E_INVALID,
-		                  "the camera's eye and target are the same point");
-	double u[3] = {up[0], up[1], up[2]};
-	if (!normalize3(u) || fabs(dot3(u, c->fwd)) > 0.999) {
-		/* the axis least along the view */
-		double f[3] = {fabs(c->fwd[0]), fabs(c->fwd[1]), fabs(c->fwd[2])};
-		int k = f[0] <= f[1] && f[0] <= f[2] ? 0 : f[1] <= f[2] ? 1 : 2;
-		u[0] = u[1] = u[2] = 0;
-		u[k] = 1;
-	}
-	cross3(c->fwd, u, c->right);
-	normalize3(c->right);
-	cross3(c->right, c->fwd, c->up);
-	c->focal = 0.5 * h / tan(0.5 * fov * M_PI / 180);
-	c->width = w;
-	c->height = h;
-	return DRAPE_OK;
-}
-
-/* Camera space (x right, y up, z depth) and pixel position of p. */
-static int project(const camera *c, const double p[3], double px[3])
-{
-	double d[3] = {p[0] - c->eye[0], p[1] - c->eye[1], p[2] - c->eye[2]};
-	double z = dot3(d, c->fwd);
-	if (!(z > 1e-9))
-		return 0;
-	px[0] = 0.5 * c->width + c->focal * dot3(d, c->right) / z;
-	px[1] = 0.5 * c->height - c->focal * dot3(d, c->up) / z;
-	px[2] = z;
-	return 1;
-}
-
-static void pixel_ray(const camera *c, double x, double y, double d[3])
-{
-	double a = (x - 0.5 * c->width) / c->focal,
-	       b = (0.5 * c->height - y) / c->focal;
-	for (int k = 0; k < 3; k++)
-		d[k] = c->fwd[k] + a * c->right[k] + b * c->up[k];
-}
-
-static const unsigned char palette[6][3] = {
-    {205, 190, 170}, {170, 190, 205}, {190, 205, 170},
-    {210, 175, 175}, {185, 175, 210}, {205, 200, 160}};
-
-/* One disc of radius rho at p with normal n, depth-tested. */
-static void splat(canvas *cv, const camera *c, const double p[3],
-                  const double n[3], double rho, const unsigned char base[3])
-{
-	double s[3];
-	if (!project(c, p, s))
-		return;
-	double rad = rho * c->focal / s[2] + 1;
-	int x0 = (int)floor(s[0] - rad), x1 = (int)ceil(s[0] + rad),
-	    y0 = (int)floor(s[1] - rad), y1 = (int)ceil(s[1] + rad);
-	x0 = x0 < 0 ? 0 : x0;
-	y0 = y0 < 0 ? 0 : y0;
-	x1 = x1 >= cv->width ? cv->width - 1 : x1;
-	y1 = y1 >= cv->height ? cv->height - 1 : y1;
-	double pe[3] = {p[0] - c->eye[0], p[1] - c->eye[1], p[2] - c->eye[2]};
-	double pn = dot3(pe, n);
-	for (int y = y0; y <= y1; y++)
-		for (int x = x0; x <= x1; x++) {
-			double d[3];
-			pixel_ray(c, x + 0.5, y + 0.5, d);
-			double dn = dot3(d, n);
-			if (fabs(dn) < 1e-6)
-				continue;
-			double t = pn / dn; /* depth along fwd, as d.fwd = 1 */
-			if (!(t > 0))
-				continue;
-			double h[3] = {t * d[0] - pe[0], t * d[1] - pe[1],
-			               t * d[2] - pe[2]};
-			if (dot3(h, h) > rho * rho)
-				continue;
-			size_t k = (size_t)y * (size_t)cv->width + (size_t)x;
-			if (!(t < cv->depth[k]))
-				continue;
-			cv->depth[k] = (float)t;
-			/* a headlight and a light from above the camera */
-			double len = sqrt(dot3(d, d));
-			double lam = fabs(dn) / len;
-			double l2[3] = {c->up[0] - c->fwd[0], c->up[1] - c->fwd[1],
-			                c->up[2] - c->fwd[2]};
-			double key = fabs(dot3(l2, n)) / sqrt(dot3(l2, l2));
-			double shade = 0.30 + 0.45 * lam + 0.30 * key;
-			for (int a = 0; a < 3; a++) {
-				double v = base[a] * shade;
-				cv->rgb[3 * k + a] =
-				    (unsigned char)(v > 255 ? 255 : v);
-			}
-		}
-}
-
-static void blend_pixel(canvas *cv, int x, int y, const unsigned char col[3],
-                        double alpha)
-{
-	if (x < 0 || y < 0 || x >= cv->width || y >= cv->height)
-		return;
-	unsigned char *p = cv->rgb + 3 * ((size_t)y * (size_t)cv->width + (size_t)x);
-	for (int a = 0; a < 3; a++)
-		p[a] = (unsigned char)(p[a] + alpha * (col[a] - p[a]) + 0.5);
-}
-
-/* A line from a to b (pixels, with depth), hidden where the surface lies
- * clearly in front; returns the pixels drawn. */
-static size_t line(canvas *cv, const double a[3], const double b[3],
-                   const unsigned char col[3], double alpha, int depth_test)
-{
-	double dx = b[0] - a[0], dy = b[1] - a[1];
-	int steps = (int)ceil(fmax(fabs(dx), fabs(dy)));
-	if (steps > 4 * (cv->width + cv->height))
-		return 0; /* an end far off screen: not worth the walk */
-	size_t drawn = 0;
-	for (int i = 0; i <= steps; i++) {
-		double t = steps ? (double)i / steps : 0;
-		int x = (int)floor(a[0] + t * dx), y = (int)floor(a[1] + t * dy);
-		if (x < 0 || y < 0 || x >= cv->width || y >= cv->height)
-			continue;
-		double z = a[2] + t * (b[2] - a[2]);
-		size_t k = (size_t)y * (size_t)cv->width + (size_t)x;
-		if (depth_test && z > 1.02 * cv->depth[k])
-			continue;
-		blend_pixel(cv, x, y, col, alpha);
-		drawn++;
-	}
-	return drawn;
-}
-
-static void handle(canvas *cv, const double p[3], const unsigned char col[3],
-                   int cross)
-{
-	int cx = (int)floor(p[0]), cy = (int)floor(p[1]);
-	for (int i = -6; i <= 6; i++)
-		for (int w = -1; w <= 1; w++) {
-			if (cross) {
-				blend_pixel(cv, cx + i + w, cy + i, col, 1);
-				blend_pixel(cv, cx + i + w, cy - i, col, 1);
-			} else {
-				for (int j = -5; j <= 5; j++)
-					if (i * i + j * j <= 25 && w == 0)
-						blend_pixel(cv, cx + i, cy + j, col, 1);
-			}
-		}
-}
-
 drape_status drape_viz_render(const drape_bake *b, const drape_solution *s,
                               const drape_viz_options *opt,
                               unsigned char **rgb, int *width, int *height,
@@ -431,14 +435,7 @@ drape_status drape_viz_render(const drape_bake *b, const drape_solution *s,
 			cv.depth[k] = FLT_MAX;
 		}
 	double rho = 1.0 * b->rM;
-	for (size_t i = 0; i < b->point_count; i++) {
-		double p[3] = {b->px[i], b->py[i], b->pz[i]},
-		       n[3] = {b->nx[i], b->ny[i], b->nz[i]};
-		if (!normalize3(n))
-			continue;
-		int obj = b->object ? b->object[i] : 0;
-		splat(&cv, &cam, p, n, rho, palette[(unsigned)obj % 6]);
-	}
+	draw_surfaces(&cv, &cam, b, rho, NULL);
 	size_t drawn = 0;
 	if (s) {
 		size_t moved = 0;

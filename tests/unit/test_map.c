@@ -11,13 +11,35 @@
 #include <stdlib.h>
 #include <string.h>
 
-static drape_map *map_of(drape_bake *b, drape_solution *s)
+/* Bakes SHAPE, solves TEXT on it and builds the map; on failure a failed
+ * check, 0, and nothing left to free. */
+static int open_scene(const char *shape, int n, int resolution, uint64_t points,
+                      const char *text, drape_bake **b, drape_solution **s,
+                      drape_map **m, drape_solution_points *p)
 {
-	drape_map *m = NULL;
+	drape_solve_report r;
 	drape_error e;
-	if (drape_map_new(b, s, NULL, &m, &e))
+	*m = NULL;
+	*s = solve_scene(shape, n, resolution, points, text, b, &r, p);
+	CHECK(*s != NULL);
+	if (!*s)
+		return 0;
+	if (drape_map_new(*b, *s, NULL, m, &e))
 		printf("# map: %s\n", e.message);
-	return m;
+	CHECK(*m != NULL);
+	if (!*m) {
+		drape_solution_free(*s);
+		drape_bake_free(*b);
+		return 0;
+	}
+	return 1;
+}
+
+static void close_scene(drape_bake *b, drape_solution *s, drape_map *m)
+{
+	drape_map_free(m);
+	drape_solution_free(s);
+	drape_bake_free(b);
 }
 
 /* A reproducible point of the unit square. */
@@ -59,18 +81,16 @@ static void forward(const drape_solution_points *p, double sigma,
 TEST(no_constraints_is_the_identity)
 {
 	drape_bake *b;
-	drape_solve_report r;
+	drape_solution *s;
+	drape_map *m;
 	drape_solution_points p;
-	drape_solution *s = solve_scene("sphere", 32, 96, 4000,
-	                                "drape { texture }", &b, &r, &p);
-	CHECK(s != NULL);
-	if (!s)
+	if (!open_scene("sphere", 32, 96, 4000, "drape { texture }", &b, &s, &m,
+	                &p))
 		return;
-	drape_map *m = map_of(b, s);
-	CHECK(m != NULL && drape_map_moved_points(m) == 0);
+	CHECK(drape_map_moved_points(m) == 0);
 	size_t differ = 0, moved = 0;
 	uint64_t st = 1;
-	for (int k = 0; m && k < 20000; k++) {
+	for (int k = 0; k < 20000; k++) {
 		/* points on and near the unit sphere */
 		float u = 2 * unit(&st) - 1, v = 6.2831853f * unit(&st);
 		float rr = sqrtf(1 - u * u) * (1 + 0.01f * (unit(&st) - 0.5f));
@@ -79,32 +99,26 @@ TEST(no_constraints_is_the_identity)
 		differ += memcmp(x, y, sizeof x) != 0 || q[3] != 1;
 	}
 	CHECK(moved == 0 && differ == 0);
-	drape_map_free(m);
-	drape_solution_free(s);
-	drape_bake_free(b);
+	close_scene(b, s, m);
 }
 
 TEST(plane_translation_is_inverted)
 {
 	drape_bake *b;
-	drape_solve_report r;
+	drape_solution *s;
+	drape_map *m;
 	drape_solution_points p;
-	drape_solution *s = solve_scene(
-	    "plane", 4, 128, 8000,
-	    "drape { texture drag <0.5, 0.5, 0>, <0.6, 0.52, 0> }", &b, &r,
-	    &p);
-	CHECK(s != NULL);
-	if (!s)
+	if (!open_scene("plane", 4, 128, 8000,
+	                "drape { texture drag <0.5, 0.5, 0>, <0.6, 0.52, 0> }",
+	                &b, &s, &m, &p))
 		return;
 	drape_bake_summary sum;
 	drape_bake_summarize(b, &sum);
-	drape_map *m = map_of(b, s);
-	CHECK(m != NULL);
 	double worst_round = 0, worst_shift = 0, worst_off = 0;
 	uint64_t st = 7;
-	for (int k = 0; m && k < 2000; k++) {
-		float y[3] = {0.25f + 0.5f * unit(&st), 0.25f + 0.5f * unit(&st),
-		              0},
+	for (int k = 0; k < 2000; k++) {
+		float y[3] = {0.25f + 0.5f * unit(&st),
+		              0.25f + 0.5f * unit(&st), 0},
 		      x[3];
 		CHECK(drape_map_eval(m, y, x, NULL) == 1);
 		double g[3];
@@ -124,29 +138,23 @@ TEST(plane_translation_is_inverted)
 	       worst_round, worst_shift, worst_off);
 	CHECK(worst_round <= 1e-4 * sqrt(2.0));
 	CHECK(worst_off <= 0.1);
-	drape_map_free(m);
-	drape_solution_free(s);
-	drape_bake_free(b);
+	close_scene(b, s, m);
 }
 
 TEST(the_wall_takes_its_signal_from_the_floor)
 {
 	drape_bake *b;
-	drape_solve_report r;
+	drape_solution *s;
+	drape_map *m;
 	drape_solution_points p;
-	drape_solution *s = solve_scene(
-	    "corner", 8, 128, 12000,
-	    "drape { shadow drag <0.3, 0.5, 0>, <0, 0.5, 0.1> }",
-	    &b, &r, &p);
-	CHECK(s != NULL);
-	if (!s)
+	if (!open_scene("corner", 8, 128, 12000,
+	                "drape { shadow drag <0.3, 0.5, 0>, <0, 0.5, 0.1> }",
+	                &b, &s, &m, &p))
 		return;
 	drape_bake_summary sum;
 	drape_bake_summarize(b, &sum);
-	drape_map *m = map_of(b, s);
-	CHECK(m != NULL);
 	float y[3] = {0, 0.5f, 0.1f}, x[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1};
-	CHECK(m && drape_map_eval(m, y, x, q) == 1);
+	CHECK(drape_map_eval(m, y, x, q) == 1);
 	double d = sqrt((x[0] - 0.3) * (x[0] - 0.3) +
 	                (x[1] - 0.5) * (x[1] - 0.5) + x[2] * x[2]);
 	/* the wall's normal (1, 0, 0) turned back to the floor's (0, 0, 1) */
@@ -159,9 +167,7 @@ TEST(the_wall_takes_its_signal_from_the_floor)
 	CHECK(d <= sum.rM);
 	CHECK(fabs(x[2]) <= 0.1 * sum.voxel_size);
 	CHECK(n[2] > 0.9);
-	drape_map_free(m);
-	drape_solution_free(s);
-	drape_bake_free(b);
+	close_scene(b, s, m);
 }
 
 TEST(a_blend_between_two_sheets_still_lands_on_a_surface)
@@ -170,22 +176,19 @@ TEST(a_blend_between_two_sheets_still_lands_on_a_surface)
 	 * the blend at the target mixes floor and wall origins (doc/solve.md):
 	 * the answer must still be a surface point, not one in the air */
 	drape_bake *b;
-	drape_solve_report r;
+	drape_solution *s;
+	drape_map *m;
 	drape_solution_points p;
-	drape_solution *s = solve_scene(
-	    "corner", 8, 128, 12000,
-	    "drape { shadow drag <0.35, 0.5, 0>, <0, 0.5, 0.15> region { "
-	    "<0.2, 0.5, 0.05>, 0.45 } }",
-	    &b, &r, &p);
-	CHECK(s != NULL);
-	if (!s)
+	if (!open_scene(
+	        "corner", 8, 128, 12000,
+	        "drape { shadow drag <0.35, 0.5, 0>, <0, 0.5, 0.15> region { "
+	        "<0.2, 0.5, 0.05>, 0.45 } }",
+	        &b, &s, &m, &p))
 		return;
 	drape_bake_summary sum;
 	drape_bake_summarize(b, &sum);
-	drape_map *m = map_of(b, s);
-	CHECK(m != NULL);
 	double worst = 0;
-	for (int k = 0; m && k <= 20; k++) {
+	for (int k = 0; k <= 20; k++) {
 		/* up the wall through the target */
 		float y[3] = {0, 0.5f, 0.02f + 0.01f * (float)k}, x[3];
 		drape_map_eval(m, y, x, NULL);
@@ -196,31 +199,26 @@ TEST(a_blend_between_two_sheets_still_lands_on_a_surface)
 	       "voxels off the surface\n",
 	       worst);
 	CHECK(worst <= 0.1);
-	drape_map_free(m);
-	drape_solution_free(s);
-	drape_bake_free(b);
+	close_scene(b, s, m);
 }
 
 TEST(continuous_across_the_edge_of_the_edit)
 {
 	drape_bake *b;
-	drape_solve_report r;
+	drape_solution *s;
+	drape_map *m;
 	drape_solution_points p;
-	drape_solution *s = solve_scene(
-	    "plane", 4, 128, 8000,
-	    "drape { texture drag <0.5, 0.5, 0>, <0.56, 0.5, 0> region { "
-	    "<0.5, 0.5, 0>, 0.25 } }",
-	    &b, &r, &p);
-	CHECK(s != NULL);
-	if (!s)
+	if (!open_scene(
+	        "plane", 4, 128, 8000,
+	        "drape { texture drag <0.5, 0.5, 0>, <0.56, 0.5, 0> region { "
+	        "<0.5, 0.5, 0>, 0.25 } }",
+	        &b, &s, &m, &p))
 		return;
-	drape_map *m = map_of(b, s);
-	CHECK(m != NULL);
-	double sigma = m ? drape_map_sigma(m) : 1, step = 0.1 * sigma;
+	double sigma = drape_map_sigma(m), step = 0.1 * sigma;
 	double worst = 0;
 	size_t far = 0, far_identity = 0, moved = 0;
 	float prev[3] = {0, 0, 0};
-	for (int k = 0; m && 0.05 + k * step < 0.95; k++) {
+	for (int k = 0; 0.05 + k * step < 0.95; k++) {
 		float y[3] = {(float)(0.05 + k * step), 0.5f, 0}, x[3];
 		moved += (size_t)drape_map_eval(m, y, x, NULL);
 		if (k > 0) {
@@ -242,31 +240,27 @@ TEST(continuous_across_the_edge_of_the_edit)
 	CHECK(moved > 100);
 	CHECK(worst <= 3 * step);
 	CHECK(far > 20 && far_identity == far);
-	drape_map_free(m);
-	drape_solution_free(s);
-	drape_bake_free(b);
+	close_scene(b, s, m);
 }
 
 TEST(threads_give_the_same_answers)
 {
 	drape_bake *b;
-	drape_solve_report r;
+	drape_solution *s;
+	drape_map *m;
 	drape_solution_points p;
-	drape_solution *s = solve_scene(
-	    "plane", 4, 128, 8000,
-	    "drape { texture drag <0.4, 0.5, 0>, <0.5, 0.6, 0> drag <0.7, "
-	    "0.3, 0>, <0.6, 0.3, 0> }",
-	    &b, &r, &p);
-	CHECK(s != NULL);
-	if (!s)
+	if (!open_scene(
+	        "plane", 4, 128, 8000,
+	        "drape { texture drag <0.4, 0.5, 0>, <0.5, 0.6, 0> drag <0.7, "
+	        "0.3, 0>, <0.6, 0.3, 0> }",
+	        &b, &s, &m, &p))
 		return;
-	drape_map *m = map_of(b, s);
-	CHECK(m != NULL);
 	size_t n = 100000;
-	float *in = malloc(3 * n * sizeof *in), *o1 = malloc(7 * n * sizeof *o1),
+	float *in = malloc(3 * n * sizeof *in),
+	      *o1 = malloc(7 * n * sizeof *o1),
 	      *o4 = malloc(7 * n * sizeof *o4);
 	CHECK(in && o1 && o4);
-	if (m && in && o1 && o4) {
+	if (in && o1 && o4) {
 		uint64_t st = 3;
 		for (size_t i = 0; i < n; i++) {
 			in[i] = unit(&st);
@@ -281,7 +275,8 @@ TEST(threads_give_the_same_answers)
 		/* and the batch is the single query */
 		size_t same = 0;
 		for (size_t i = 0; i < n; i += 97) {
-			float y[3] = {in[i], in[n + i], in[2 * n + i]}, x[3], q[4];
+			float y[3] = {in[i], in[n + i], in[2 * n + i]}, x[3],
+			      q[4];
 			drape_map_eval(m, y, x, q);
 			same += x[0] == o1[i] && x[1] == o1[n + i] &&
 			        x[2] == o1[2 * n + i] &&
@@ -292,9 +287,7 @@ TEST(threads_give_the_same_answers)
 	free(in);
 	free(o1);
 	free(o4);
-	drape_map_free(m);
-	drape_solution_free(s);
-	drape_bake_free(b);
+	close_scene(b, s, m);
 }
 
 TEST(a_solution_of_another_bake_is_refused)
