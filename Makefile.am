@@ -29,7 +29,7 @@ libdrape_la_SOURCES = \
 	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_coarse.c \
 	src/solve_report.c \
 	src/solution.c \
-	src/map.c src/viz.c src/png_write.c
+	src/map.c src/viz.c src/png_write.c src/mesh_pov.c
 libdrape_la_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
 libdrape_la_LIBADD = libdrapevdb.la $(PNG_LIBS)
 libdrape_la_LDFLAGS = -version-info 0:0:0 $(OPENMP_CFLAGS) $(SANITIZE_FLAGS)
@@ -44,10 +44,18 @@ bin_PROGRAMS = drape
 drape_SOURCES = src/cli/cli.h src/cli/main.c src/cli/commands.c \
 	src/cli/util.c src/cli/progress_bar.c \
 	src/cli/cmd_bake.c src/cli/cmd_info.c src/cli/cmd_solve.c \
-	src/cli/cmd_remap.c src/cli/cmd_viz.c
+	src/cli/cmd_remap.c src/cli/cmd_viz.c src/cli/cmd_mesh2pov.c
 drape_LDADD = libdrape.la -lm
 
 dist_man_MANS = doc/drape.1
+
+# ---- drape-povray.so: the plug-in povray-drape loads -----------------------
+pkglib_LTLIBRARIES = drape-povray.la
+drape_povray_la_SOURCES = plugin/drape_povray.h plugin/drape_povray.c
+drape_povray_la_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/plugin
+drape_povray_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden
+drape_povray_la_LIBADD = libdrape.la -lm
+drape_povray_la_LDFLAGS = -module -avoid-version -shared $(SANITIZE_FLAGS)
 
 # ---- tests -------------------------------------------------------------------
 LOG_DRIVER = env AM_TAP_AWK='$(AWK)' $(SHELL) $(top_srcdir)/build-aux/tap-driver.sh
@@ -137,8 +145,10 @@ clean-local:
 # ---- povray-drape: POV-Ray patched (built on demand: make povray) -----------
 # Fetches Debian's povray source package and builds it with Drape's patches
 # into povray/ (about 10 minutes; cached until the patches change).
-povray:
+# The plug-in is linked beside it, where povray-drape looks first.
+povray: drape-povray.la
 	sh $(top_srcdir)/scripts/povray $(abs_top_builddir)
+	ln -sf ../.libs/drape-povray.so povray/drape-povray.so
 .PHONY: povray
 
 # beside the stock povray, never over it; only when it was built

@@ -181,6 +181,29 @@ DRAPE_API void drape_bake_get_points(const drape_bake *bake,
 DRAPE_API int drape_bake_closest(const drape_bake *bake, const float p[3],
                                  float out[3]);
 
+/* ---- meshes as POV-Ray sees them ---------------------------------------- */
+
+typedef struct drape_mesh_pov_options {
+	const char *name;      /* the #declare'd identifier; NULL: from the
+	                          file name ("room.obj" -> room_mesh) */
+	double crease_degrees; /* faces meeting at a sharper angle keep
+	                          their own normals (30); 180: all smooth,
+	                          0: all flat */
+} drape_mesh_pov_options;
+
+DRAPE_API void drape_mesh_pov_options_init(drape_mesh_pov_options *opt);
+
+/*
+ * A mesh file (OBJ, PLY, OFF, STL) as a POV-Ray mesh2 { } with normals:
+ * the same vertices and triangles the bake reads (degenerate faces are
+ * left out of both), so a scene renders exactly the baked geometry.
+ * *text is malloc'ed and NUL-terminated.
+ */
+DRAPE_API drape_status drape_mesh_pov(const char *path,
+                                      const drape_mesh_pov_options *opt,
+                                      char **text, size_t *size,
+                                      drape_error *err);
+
 /* ---- edits: the drape { } blocks ---------------------------------------- */
 
 /* The shading components an edit can move (a bit set). */

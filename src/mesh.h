@@ -47,6 +47,10 @@ void mesh_free(mesh *m);
 drape_status mesh_read_file(mesh *m, const char *path, uint32_t object,
                             mesh_file_stats *stats, drape_error *err);
 
+/* canon[i]: the smallest vertex index with the same position as i
+ * (malloc'ed; NULL when out of memory). */
+uint32_t *mesh_weld(const mesh *m);
+
 /* Fills open_edges and open_vertex: an edge is open when no other triangle
  * of the same object shares it (vertices compared by exact position). */
 drape_status mesh_find_open_edges(mesh *m, drape_error *err);

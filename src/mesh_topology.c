@@ -18,8 +18,7 @@ static size_t table_size_for(size_t n)
 	return s;
 }
 
-/* canon[i]: the smallest vertex index with the same position as i. */
-static uint32_t *weld(const mesh *m)
+uint32_t *mesh_weld(const mesh *m)
 {
 	size_t n = m->vertex_count, size = table_size_for(n);
 	uint32_t *canon = malloc(n * sizeof *canon);
@@ -64,7 +63,7 @@ drape_status mesh_find_open_edges(mesh *m, drape_error *err)
 	free(m->open_vertex);
 	m->open_edges = calloc(nt ? nt : 1, 1);
 	m->open_vertex = calloc(m->vertex_count ? m->vertex_count : 1, 1);
-	uint32_t *canon = weld(m);
+	uint32_t *canon = mesh_weld(m);
 	size_t size = table_size_for(3 * nt);
 	edge_slot *table = malloc(size * sizeof *table);
 	if (!m->open_edges || !m->open_vertex || !canon || !table) {

@@ -8,6 +8,7 @@ int cli_info(int argc, char **argv);
 int cli_solve(int argc, char **argv);
 int cli_remap(int argc, char **argv);
 int cli_viz(int argc, char **argv);
+int cli_mesh2pov(int argc, char **argv);
 
 const cli_command cli_commands[] = {
     {"bake", "bake meshes into an offset grid and deformation points",
@@ -18,4 +19,6 @@ const cli_command cli_commands[] = {
     {"remap", "map points through a solution's inverse map (g^-1)",
      cli_remap},
     {"viz", "draw a solution's deformation field to a PNG", cli_viz},
+    {"mesh2pov", "write a mesh as a POV-Ray mesh2 with normals",
+     cli_mesh2pov},
     {NULL, NULL, NULL}};
