@@ -566,12 +566,29 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 		}
 	}
 
+	/* an edit whose drags all end where they start (a key-framed drag at
+	 * its first frame, pins alone) moves nothing, bitwise: relaxing would
+	 * move points by the offset grid's interpolation error */
+	int still = 1;
+	for (size_t c = 0; c < s.c; c++)
+		if (memcmp(s.constraints[c].from, s.constraints[c].to,
+		           sizeof s.constraints[c].from))
+			still = 0;
+	if (still)
+		for (size_t i = 0; i < s.total; i++) {
+			s.x[i] = s.rx[i];
+			s.y[i] = s.ry[i];
+			s.z[i] = s.rz[i];
+			s.q[4 * i] = s.q[4 * i + 1] = s.q[4 * i + 2] = 0;
+			s.q[4 * i + 3] = 1;
+		}
+
 	s.phase[DRAPE_PHASE_SETUP] = seconds_now() - t0;
 	int vcycles = opt->vcycles > 0 ? opt->vcycles : drape_edit_vcycles(edit);
 	int ran = 0;
 	drape_solve_report rep;
 	memset(&rep, 0, sizeof rep);
-	if (s.c > 0 && s.free_count > 0) {
+	if (!still && s.c > 0 && s.free_count > 0) {
 		apply_constraints(&s);
 		if (!warm)
 			initial_rotations(&s);
@@ -614,7 +631,9 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 				break;
 		}
 	}
-	solve_rotations(&s, solver->levels - 1, 0, s.n, FINAL_ROTATION_STEPS);
+	if (!still)
+		solve_rotations(&s, solver->levels - 1, 0, s.n,
+		                FINAL_ROTATION_STEPS);
 	if (report) {
 		solve_report_fill(&s, &rep);
 		rep.vcycles = ran;
