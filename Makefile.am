@@ -69,12 +69,20 @@ AM_TESTS_ENVIRONMENT = \
 	srcdir='$(srcdir)'; export srcdir; \
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1; export ASAN_OPTIONS; \
 	LSAN_OPTIONS=suppressions='$(abs_top_srcdir)/tests/lsan.supp'; export LSAN_OPTIONS; \
-	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1; export UBSAN_OPTIONS;
+	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1; export UBSAN_OPTIONS; \
+	DRAPE_BUILD='$(abs_top_builddir)'; export DRAPE_BUILD; \
+	IMGTOOL='$(abs_top_builddir)/tests/imgtool'; export IMGTOOL; \
+	POVRAY_DRAPE='$(abs_top_builddir)/povray/povray-drape'; export POVRAY_DRAPE; \
+	DRAPE_POVRAY_PLUGIN='$(abs_top_builddir)/.libs/drape-povray.so'; export DRAPE_POVRAY_PLUGIN;
 
 check_PROGRAMS = tests/mkmesh \
 	tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
-	tests/unit/test_map tests/unit/test_viz
+	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
+	tests/imgtool
+tests_imgtool_SOURCES = tests/imgtool.c
+tests_imgtool_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
+tests_imgtool_LDADD = $(PNG_LIBS) -lm
 tests_mkmesh_SOURCES = tests/mkmesh.c
 tests_mkmesh_LDADD = -lm
 UNIT_LDADD = libdrape.la -lm
@@ -94,22 +102,29 @@ tests_unit_test_map_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tes
 tests_unit_test_map_LDADD = $(UNIT_LDADD)
 tests_unit_test_viz_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_viz.c
 tests_unit_test_viz_LDADD = $(UNIT_LDADD)
+tests_unit_test_plugin_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/test_plugin.c plugin/drape_povray.c plugin/drape_povray.h
+tests_unit_test_plugin_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/plugin
+tests_unit_test_plugin_LDADD = $(UNIT_LDADD)
 
 TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
-	tests/unit/test_map tests/unit/test_viz \
+	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
-	tests/cli/test_map.sh
+	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
+	tests/povray/test_errors.sh tests/povray/test_examples.sh \
+	tests/povray/test_regression.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
-	tests/cli/test_map.sh \
+	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
+	tests/povray/lib.sh tests/povray/test_errors.sh \
+	tests/povray/test_examples.sh tests/povray/test_regression.sh \
+	tests/povray/golden \
 	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo scripts/povray \
-	.ci/run plugin/povray/patches/series \
-	plugin/povray/patches/0001-version-string.patch plugin/povray/README.md \
-	examples/shadow-wall/README.md examples/shadow-wall/room.obj \
-	examples/shadow-wall/box.obj examples/shadow-wall/edits.drape \
+	scripts/example \
+	.ci/run plugin/povray/patches plugin/povray/README.md examples \
+	bench/render \
 	bench/bake bench/bake_bench.c bench/solve bench/solve_bench.c \
 	bench/map bench/map_bench.c \
 	tests/fuzz/run tests/fuzz/fuzz_edits.c tests/fuzz/fuzz_mesh.c \

@@ -169,9 +169,10 @@ static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
 	s->bakes = grown;
 	loaded_bake lb = {0};
 	drape_error err;
-	char msg[DRAPE_ERROR_TEXT + 64];
+	char msg[2 * DRAPE_ERROR_TEXT + 64];
 	if (drape_bake_read(b->bake_path, &lb.bake, &err)) {
-		snprintf(msg, sizeof msg, "cannot read the bake: %s", err.message);
+		snprintf(msg, sizeof msg, "cannot read the bake \"%s\": %s",
+		         b->bake_path, err.message);
 		fail(f, index, b->bake_line, msg);
 		return -1;
 	}

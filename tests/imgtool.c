@@ -1,0 +1,256 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/*
+ * Measurements on rendered PNGs for the render tests: differences with a
+ * tolerance (and a picture of them), the brightness of a patch, where a
+ * scene point lands in a POV-Ray perspective camera's image, and whether
+ * an edit changed pixels outside the part of the image it may reach.
+ *
+ *   imgtool diff A.png B.png [--max N] [--mean F] [--out DIFF.png]
+ *   imgtool probe IMG.png COL ROW [RADIUS]
+ *   imgtool project LX LY LZ  AX AY AZ  ANGLE  W H  X Y Z
+ *   imgtool outside A.png B.png COL0 ROW0 COL1 ROW1
+ */
+#include <math.h>
+#include <png.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct image {
+	int w, h;
+	unsigned char *rgb;
+} image;
+
+static int load(const char *path, image *img)
+{
+	png_image p;
+	memset(&p, 0, sizeof p);
+	p.version = PNG_IMAGE_VERSION;
+	if (!png_image_begin_read_from_file(&p, path)) {
+		fprintf(stderr, "imgtool: %s: %s\n", path, p.message);
+		return -1;
+	}
+	p.format = PNG_FORMAT_RGB;
+	img->w = (int)p.width;
+	img->h = (int)p.height;
+	img->rgb = malloc(PNG_IMAGE_SIZE(p));
+	if (!img->rgb || !png_image_finish_read(&p, NULL, img->rgb, 0, NULL)) {
+		fprintf(stderr, "imgtool: %s: %s\n", path, p.message);
+		free(img->rgb);
+		return -1;
+	}
+	return 0;
+}
+
+static int save(const char *path, const image *img)
+{
+	png_image p;
+	memset(&p, 0, sizeof p);
+	p.version = PNG_IMAGE_VERSION;
+	p.width = (png_uint_32)img->w;
+	p.height = (png_uint_32)img->h;
+	p.format = PNG_FORMAT_RGB;
+	if (!png_image_write_to_file(&p, path, 0, img->rgb, 0, NULL)) {
+		fprintf(stderr, "imgtool: %s: %s\n", path, p.message);
+		return -1;
+	}
+	return 0;
+}
+
+static int load_pair(const char *a, const char *b, image *ia, image *ib)
+{
+	if (load(a, ia))
+		return -1;
+	if (load(b, ib)) {
+		free(ia->rgb);
+		return -1;
+	}
+	if (ia->w != ib->w || ia->h != ib->h) {
+		fprintf(stderr, "imgtool: %s is %dx%d, %s is %dx%d\n", a, ia->w,
+		        ia->h, b, ib->w, ib->h);
+		free(ia->rgb);
+		free(ib->rgb);
+		return -1;
+	}
+	return 0;
+}
+
+/* The difference picture: the first image greyed, changed pixels red by
+ * how much they changed. */
+static int cmd_diff(int argc, char **argv)
+{
+	if (argc < 4)
+		return 2;
+	int max_ok = 0;
+	double mean_ok = 0;
+	const char *out = NULL;
+	for (int i = 4; i + 1 < argc; i += 2) {
+		if (!strcmp(argv[i], "--max"))
+			max_ok = atoi(argv[i + 1]);
+		else if (!strcmp(argv[i], "--mean"))
+			mean_ok = atof(argv[i + 1]);
+		else if (!strcmp(argv[i], "--out"))
+			out = argv[i + 1];
+		else
+			return 2;
+	}
+	image a, b;
+	if (load_pair(argv[2], argv[3], &a, &b))
+		return 2;
+	size_t n = (size_t)a.w * a.h, differing = 0;
+	int worst = 0;
+	double sum = 0;
+	for (size_t i = 0; i < n; i++) {
+		int px = 0;
+		for (int c = 0; c < 3; c++) {
+			int d = abs(a.rgb[3 * i + c] - b.rgb[3 * i + c]);
+			sum += d;
+			px = d > px ? d : px;
+		}
+		worst = px > worst ? px : worst;
+		differing += px > 0;
+	}
+	double mean = sum / (3.0 * n);
+	printf("max %d mean %.4f differing %zu of %zu\n", worst, mean,
+	       differing, n);
+	int bad = worst > max_ok || mean > mean_ok;
+	if (bad && out) {
+		for (size_t i = 0; i < n; i++) {
+			int px = 0, grey = (a.rgb[3 * i] + a.rgb[3 * i + 1] +
+			                    a.rgb[3 * i + 2]) / 6;
+			for (int c = 0; c < 3; c++) {
+				int d = abs(a.rgb[3 * i + c] - b.rgb[3 * i + c]);
+				px = d > px ? d : px;
+			}
+			int red = px ? 128 + (px > 127 ? 127 : px) : grey;
+			a.rgb[3 * i] = (unsigned char)red;
+			a.rgb[3 * i + 1] = (unsigned char)(px ? 0 : grey);
+			a.rgb[3 * i + 2] = (unsigned char)(px ? 0 : grey);
+		}
+		save(out, &a);
+	}
+	free(a.rgb);
+	free(b.rgb);
+	return bad;
+}
+
+static int cmd_probe(int argc, char **argv)
+{
+	if (argc < 5)
+		return 2;
+	image a;
+	if (load(argv[2], &a))
+		return 2;
+	int col = atoi(argv[3]), row = atoi(argv[4]);
+	int r = argc > 5 ? atoi(argv[5]) : 1;
+	double sum = 0;
+	int count = 0;
+	for (int y = row - r; y <= row + r; y++)
+		for (int x = col - r; x <= col + r; x++) {
+			if (x < 0 || y < 0 || x >= a.w || y >= a.h)
+				continue;
+			const unsigned char *p = a.rgb + 3 * ((size_t)y * a.w + x);
+			sum += (p[0] + p[1] + p[2]) / 3.0;
+			count++;
+		}
+	free(a.rgb);
+	if (!count) {
+		fprintf(stderr, "imgtool: %d,%d is outside the image\n", col, row);
+		return 2;
+	}
+	printf("%.1f\n", sum / count);
+	return 0;
+}
+
+static void cross(const double a[3], const double b[3], double out[3])
+{
+	out[0] = a[1] * b[2] - a[2] * b[1];
+	out[1] = a[2] * b[0] - a[0] * b[2];
+	out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static void normalize(double v[3])
+{
+	double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+	for (int a = 0; a < 3; a++)
+		v[a] /= l;
+}
+
+/* POV-Ray's perspective camera with location, look_at, angle and the
+ * default right <W/H, 0, 0>-like aspect, up y (left-handed axes). */
+static int cmd_project(int argc, char **argv)
+{
+	if (argc < 14)
+		return 2;
+	double loc[3], at[3], p[3];
+	for (int a = 0; a < 3; a++) {
+		loc[a] = atof(argv[2 + a]);
+		at[a] = atof(argv[5 + a]);
+		p[a] = atof(argv[11 + a]);
+	}
+	double angle = atof(argv[8]) * 3.14159265358979323846 / 180.0;
+	int w = atoi(argv[9]), h = atoi(argv[10]);
+	double dir[3] = {at[0] - loc[0], at[1] - loc[1], at[2] - loc[2]};
+	double sky[3] = {0, 1, 0}, right[3], up[3];
+	normalize(dir);
+	cross(sky, dir, right);
+	normalize(right);
+	cross(dir, right, up);
+	double d[3] = {p[0] - loc[0], p[1] - loc[1], p[2] - loc[2]};
+	double depth = d[0] * dir[0] + d[1] * dir[1] + d[2] * dir[2];
+	if (!(depth > 0)) {
+		fprintf(stderr, "imgtool: the point is behind the camera\n");
+		return 2;
+	}
+	/* the image spans 2 tan(angle / 2) across at depth 1 */
+	double half = tan(angle / 2);
+	double sx = (d[0] * right[0] + d[1] * right[1] + d[2] * right[2]) / depth;
+	double sy = (d[0] * up[0] + d[1] * up[1] + d[2] * up[2]) / depth;
+	double col = (sx / half * 0.5 + 0.5) * w;
+	double row = (0.5 - sy / half * 0.5 * w / h) * h;
+	printf("%d %d\n", (int)floor(col), (int)floor(row));
+	return 0;
+}
+
+static int cmd_outside(int argc, char **argv)
+{
+	if (argc < 8)
+		return 2;
+	image a, b;
+	if (load_pair(argv[2], argv[3], &a, &b))
+		return 2;
+	int c0 = atoi(argv[4]), r0 = atoi(argv[5]);
+	int c1 = atoi(argv[6]), r1 = atoi(argv[7]);
+	size_t inside = 0, outside = 0;
+	for (int y = 0; y < a.h; y++)
+		for (int x = 0; x < a.w; x++) {
+			size_t i = 3 * ((size_t)y * a.w + x);
+			if (!memcmp(a.rgb + i, b.rgb + i, 3))
+				continue;
+			if (x >= c0 && x <= c1 && y >= r0 && y <= r1)
+				inside++;
+			else
+				outside++;
+		}
+	printf("changed inside %zu outside %zu\n", inside, outside);
+	free(a.rgb);
+	free(b.rgb);
+	return outside != 0;
+}
+
+int main(int argc, char **argv)
+{
+	int rc = 2;
+	if (argc >= 2 && !strcmp(argv[1], "diff"))
+		rc = cmd_diff(argc, argv);
+	else if (argc >= 2 && !strcmp(argv[1], "probe"))
+		rc = cmd_probe(argc, argv);
+	else if (argc >= 2 && !strcmp(argv[1], "project"))
+		rc = cmd_project(argc, argv);
+	else if (argc >= 2 && !strcmp(argv[1], "outside"))
+		rc = cmd_outside(argc, argv);
+	if (rc == 2)
+		fprintf(stderr, "usage: see the comment at the top of "
+		                "tests/imgtool.c\n");
+	return rc;
+}

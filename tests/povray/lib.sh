@@ -1,0 +1,52 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Sourced by the povray-drape tests (after tests/tap.sh): rendering the
+# examples small and single-threaded, and reading their cameras and drags
+# so the semantic checks follow the example files.
+
+# skip_without_povray: ends the test as skipped when povray-drape is not
+# built (make povray) or the suite runs in the sanitizer tree.
+skip_without_povray() {
+	if [ ! -x "${POVRAY_DRAPE:-}" ]; then
+		echo "1..0 # SKIP povray-drape is not built (make -C build povray)"
+		exit 0
+	fi
+}
+
+# render_example NAME: scripts/example at 160x120, one render thread.
+render_example() {
+	DRAPE_OUT=$tmp/out DRAPE_BUILD=$DRAPE_BUILD \
+		sh "$srcdir/scripts/example" "$1" --size 160x120 -- +WT1
+}
+
+# camera_of NAME: "LX LY LZ AX AY AZ ANGLE" from the example's scene.pov.
+camera_of() {
+	awk '
+	function vec(s) { sub(/^[^<]*</, "", s); sub(/>.*/, "", s); gsub(/,/, " ", s); return s }
+	/^[ \t]*location[ \t]*</ { loc = vec($0) }
+	/^[ \t]*look_at[ \t]*</ { at = vec($0) }
+	/^[ \t]*angle[ \t]/ { ang = $2 }
+	END { print loc, at, ang }' "$srcdir/examples/$1/scene.pov"
+}
+
+# drags_of FILE: one "FX FY FZ TX TY TZ" line per literal drag.
+drags_of() {
+	sed -n 's/^[ \t]*drag[ \t]*<\([^>]*\)>[ \t]*,[ \t]*<\([^>]*\)>.*/\1 \2/p' "$1" | tr ',' ' '
+}
+
+# pixel_of NAME X Y Z: "COL ROW" of a scene point in the 160x120 render.
+pixel_of() {
+	n=$1
+	shift
+	# shellcheck disable=SC2046
+	"$IMGTOOL" project $(camera_of "$n") 160 120 "$@"
+}
+
+# luminance IMAGE COL ROW: the mean of a 5x5 patch, 0..255.
+luminance() {
+	"$IMGTOOL" probe "$1" "$2" "$3" 2
+}
+
+# same_pixels A B: the two PNGs have identical pixels.
+same_pixels() {
+	"$IMGTOOL" diff "$1" "$2" --max 0 --mean 0
+}

@@ -1,0 +1,134 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# drape { } in a scene: what POV-Ray's parser accepts (expressions,
+# identifiers, macros, clock, words of the block used as identifiers) and
+# the errors it gives, in POV-Ray's style with file and line, never a
+# crash.
+set -eu
+. "${srcdir:-.}/tests/tap.sh"
+. "$srcdir/tests/povray/lib.sh"
+skip_without_povray
+
+"$MKMESH" plane 4 "$tmp/plane.obj"
+"$DRAPE" bake -q -r 64 --points 3000 "$tmp/plane.obj" -o "$tmp/plane.vdb"
+
+pov() { # SCENE-NAME: renders $tmp/NAME.pov tiny, output in $tmp/out, $tmp/err
+	run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +I$1.pov +W16 +H12 -D -P +FN +O$1.png +WT1 -GS -GR -GD -GW +GF"
+}
+scene() { # NAME: writes $tmp/NAME.pov from stdin after a camera and a light
+	{ echo 'camera { location <0.5, 2, -2> look_at <0.5, 0.5, 0> }'
+	  echo 'light_source { <0, 5, -3> color rgb 1 }'
+	  cat; } >"$tmp/$1.pov"
+}
+# fails_at NAME LINE TEXT: the render failed cleanly (no signal) with a
+# parse error at LINE of NAME.pov whose message contains TEXT
+fails_at() {
+	[ "$rc" -ne 0 ] && [ "$rc" -lt 128 ] || { echo "exit status $rc"; cat "$tmp/err"; return 1; }
+	tr '\n' ' ' <"$tmp/err" | sed 's/  */ /g' >"$tmp/err1"
+	has_text "$tmp/err1" "File '$1.pov' line $2: Parse Error: $3"
+}
+
+scene good <<'E'
+#declare pin = 0.5;                     // words of the block stay free
+#declare region = <0, 0, 1>;
+#macro Target(T) <0.5 + 0.1 * T, 0.5, 0> #end
+plane { y, 0 pigment { color rgb pin } }
+drape {
+  bake concat("plane", ".vdb")
+  shadow light 1
+  texture
+  drag <0.5, 0.5, 0>, Target(clock)
+  pin <pin + 0.3, 0.5, 0>
+  region { <0.5, 0.5, 0>, 2 * pin }
+  weights { distance 0.3 surface 1 }
+  vcycles 5
+}
+E
+pov good
+check "expressions, macros, clock and #declare'd words parse and render" exit_is 0
+
+scene missing <<'E'
+drape {
+  shadow
+  bake "no-such.vdb"
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+}
+E
+pov missing
+check "a missing bake file is an error at the bake line" \
+	fails_at missing 5 'drape: cannot read the bake "no-such.vdb"'
+
+scene uncovered <<'E'
+drape {
+  bake "plane.vdb"
+  shadow
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+  drag <9, 9, 9>, <9, 9, 9.1>
+}
+E
+pov uncovered
+check "a drag the bake does not cover is an error at its line" \
+	fails_at uncovered 7 "drape: the drag's source <9, 9, 9> is farther than 3 voxels from any surface of the bake"
+
+scene unknown <<'E'
+drape {
+  bake "plane.vdb"
+  shadows
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+}
+E
+pov unknown
+check "an unknown component is an error at its line" \
+	fails_at unknown 5 "drape: unknown element 'shadows'"
+
+scene malformed <<'E'
+drape {
+  bake "plane.vdb"
+  shadow
+  drag <0.5, 0, "0.5">, <0.6, 0.5, 0>
+}
+E
+pov malformed
+check "a malformed vector is POV-Ray's own parse error at its line" \
+	fails_at malformed 6 "Expected '>', string literal found instead"
+
+scene nolight <<'E'
+drape {
+  bake "plane.vdb"
+  shadow light 3
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+}
+E
+pov nolight
+check "a shadow of a light the scene lacks is an error at its line" \
+	fails_at nolight 5 "drape: shadow light 3: the scene has 1 light source"
+
+scene twice <<'E'
+drape { bake "plane.vdb" shadow drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }
+drape {
+  bake "plane.vdb"
+  shadow light 1
+  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>
+}
+E
+pov twice
+check "two blocks moving one light's shadow is an error at the second" \
+	fails_at twice 6 "drape: the shadow of light 1 is already moved by an earlier drape block"
+
+scene nocomponent <<'E'
+drape {
+  bake "plane.vdb"
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+}
+E
+pov nocomponent
+check "a block without a component is an error" \
+	fails_at nocomponent 3 "drape: "
+
+scene badplugin <<'E'
+drape { bake "plane.vdb" shadow drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }
+E
+run sh -c "cd '$tmp' && DRAPE_POVRAY_PLUGIN='$tmp/none.so' '$POVRAY_DRAPE' +Ibadplugin.pov +W16 +H12 -D -P +FN +Obadplugin.png"
+check "a plug-in that cannot be loaded is an error naming the variable" \
+	fails_at badplugin 3 "drape: cannot load the Drape plug-in drape-povray.so (set DRAPE_POVRAY_PLUGIN to its path)"
+
+done_testing
