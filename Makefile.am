@@ -111,7 +111,11 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
-	tests/povray/test_errors.sh tests/povray/test_examples.sh \
+	$(POVRAY_TESTS)
+# renders by povray-drape (skipped until `make povray` built it); the
+# sanitizer run leaves them out: they test the same plug-in code that
+# tests/unit/test_plugin covers there, in an uninstrumented renderer
+POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_examples.sh \
 	tests/povray/test_regression.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
@@ -151,7 +155,7 @@ check-asan:
 	  '$(abs_top_srcdir)/configure' --enable-sanitizers $(ASAN_CONFIGURE_FLAGS) \
 	    --disable-preview CFLAGS='-O1 -g' CXXFLAGS='-O1 -g1' >configure.log || \
 	  { cat configure.log; exit 1; }; }
-	@$(MAKE) -C '$(ASAN_BUILDDIR)' check
+	@$(MAKE) -C '$(ASAN_BUILDDIR)' check POVRAY_TESTS=
 .PHONY: check-asan
 
 clean-local:

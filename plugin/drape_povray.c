@@ -260,10 +260,15 @@ static int map(const drape_povray_scene *s, int blk, const double y[3],
 	if (!drape_map_eval(b->map, yf, xf, nx ? q : NULL))
 		return 0;
 	/* the blend reaches a little way off the surfaces; a point that is
-	 * not on a baked surface (an object left out of the bake) keeps its
-	 * own signal */
+	 * not on a baked surface (an object left out of the bake, resting on
+	 * one that is) keeps its own signal.  On a baked surface the offset
+	 * grid's closest point is within a fraction of a voxel. */
 	float on[3];
-	if (!drape_bake_closest(s->bakes[b->bake].bake, yf, on))
+	const loaded_bake *lb = &s->bakes[b->bake];
+	if (!drape_bake_closest(lb->bake, yf, on))
+		return 0;
+	float dx = on[0] - yf[0], dy = on[1] - yf[1], dz = on[2] - yf[2];
+	if (dx * dx + dy * dy + dz * dz > (float)(lb->voxel * lb->voxel))
 		return 0;
 	for (int a = 0; a < 3; a++)
 		x[a] = xf[a];

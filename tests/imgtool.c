@@ -9,6 +9,7 @@
  *   imgtool probe IMG.png COL ROW [RADIUS]
  *   imgtool project LX LY LZ  AX AY AZ  ANGLE  W H  X Y Z
  *   imgtool outside A.png B.png COL0 ROW0 COL1 ROW1
+ *   imgtool shadow LIT.png UNSHADOWED.png
  */
 #include <math.h>
 #include <png.h>
@@ -238,6 +239,38 @@ static int cmd_outside(int argc, char **argv)
 	return outside != 0;
 }
 
+/* The shadow mask: pixels darker than in the render without shadows by a
+ * fifth at least.  Prints its size and centroid. */
+static int cmd_shadow(int argc, char **argv)
+{
+	if (argc < 4)
+		return 2;
+	image a, b;
+	if (load_pair(argv[2], argv[3], &a, &b))
+		return 2;
+	double sx = 0, sy = 0;
+	size_t count = 0;
+	for (int y = 0; y < a.h; y++)
+		for (int x = 0; x < a.w; x++) {
+			size_t i = 3 * ((size_t)y * a.w + x);
+			int la = a.rgb[i] + a.rgb[i + 1] + a.rgb[i + 2];
+			int lb = b.rgb[i] + b.rgb[i + 1] + b.rgb[i + 2];
+			if (5 * la < 4 * lb) {
+				sx += x;
+				sy += y;
+				count++;
+			}
+		}
+	free(a.rgb);
+	free(b.rgb);
+	if (!count) {
+		printf("0 -1 -1\n");
+		return 1;
+	}
+	printf("%zu %.1f %.1f\n", count, sx / count, sy / count);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	int rc = 2;
@@ -249,6 +282,8 @@ int main(int argc, char **argv)
 		rc = cmd_project(argc, argv);
 	else if (argc >= 2 && !strcmp(argv[1], "outside"))
 		rc = cmd_outside(argc, argv);
+	else if (argc >= 2 && !strcmp(argv[1], "shadow"))
+		rc = cmd_shadow(argc, argv);
 	if (rc == 2)
 		fprintf(stderr, "usage: see the comment at the top of "
 		                "tests/imgtool.c\n");

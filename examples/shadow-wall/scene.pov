@@ -9,7 +9,8 @@
 // `drape bake` wrote shadow-wall.vdb into the working folder:
 //   povray-drape +Iscene.pov +W640 +H480 Declare=Drape=1
 #version 3.7;
-#ifndef (Drape) #declare Drape = 1; #end   // 0: the unedited render
+#ifndef (Drape)   #declare Drape = 1;   #end // 0: the unedited render
+#ifndef (Shadows) #declare Shadows = 1; #end // 0: no shadows (tests)
 
 global_settings { assumed_gamma 1.0 }
 background { color rgb <0.6, 0.7, 0.9> }
@@ -21,7 +22,12 @@ camera {
 }
 
 // in front of the box and above it: the shadow lies on the floor behind
-light_source { <-1.5, 5, -4> color rgb 1.1 }
+light_source {
+  <-1.5, 5, -4> color rgb 1.1
+  // an area light: soft shadows, as a lighting artist would set it
+  area_light <0.8, 0, 0>, <0, 0.8, 0>, 5, 5 adaptive 1 circular orient
+  #if (!Shadows) shadowless #end
+}
 
 #include "room.inc"
 #include "box.inc"

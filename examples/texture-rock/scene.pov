@@ -44,7 +44,6 @@ object {
   drape {
     bake "texture-rock.vdb"
     texture
-    drag Source, Target
-    region { Source, 1.0 }
+    drag Source, Target   // no region: the whole texture slides
   }
 #end

@@ -31,41 +31,28 @@ for g in "$golden"/*.png; do
 		--out "$diffs/$base.diff.png"
 done
 
-# ---- shadow-wall: the shadow is where the drags say ----------------------
+# ---- shadow-wall: the shadow went from the floor to the wall -------------
 sw=$out/shadow-wall
-dark_at_targets() {
-	drags_of "$srcdir/examples/shadow-wall/edits.drape" >"$tmp/drags"
-	[ -s "$tmp/drags" ] || { echo "no drags read"; return 1; }
-	while read -r fx fy fz tx ty tz; do
-		set -- $(pixel_of shadow-wall "$tx" "$ty" "$tz")
-		b=$(luminance "$sw/before.png" "$1" "$2")
-		a=$(luminance "$sw/after.png" "$1" "$2")
-		set -- $(pixel_of shadow-wall "$fx" "$fy" "$fz")
-		s=$(luminance "$sw/before.png" "$1" "$2")
-		echo "target <$tx,$ty,$tz>: before $b after $a; source in shadow before: $s"
-		# lit wall before, shadowed after: darker by a third at least
-		awk -v b="$b" -v a="$a" -v s="$s" 'BEGIN { exit !(a < 0.67 * b && s < 0.67 * b) }' || return 1
-	done <"$tmp/drags"
+shadow_moved_to_target() {
+	set -- $(drags_of "$srcdir/examples/shadow-wall/edits.drape")
+	[ $# -eq 6 ] || { echo "expected one drag"; return 1; }
+	set -- $(pixel_of shadow-wall "$4" "$5" "$6")
+	tc=$1 tr=$2
+	set -- $("$IMGTOOL" shadow "$sw/before.png" "$sw/noshadow.png")
+	bn=$1 bc=$2 br=$3
+	set -- $("$IMGTOOL" shadow "$sw/after.png" "$sw/noshadow.png")
+	an=$1 ac=$2 ar=$3
+	echo "drag target at pixel $tc,$tr; shadow mask before: $bn pixels around $bc,$br; after: $an around $ac,$ar"
+	# the mask rose in the image by a tenth of its height at least and
+	# came nearer the target; and the target pixel itself is shaded
+	b=$(luminance "$sw/before.png" "$tc" "$tr")
+	a=$(luminance "$sw/after.png" "$tc" "$tr")
+	echo "target pixel: before $b, after $a"
+	awk -v tc="$tc" -v tr="$tr" -v bc="$bc" -v br="$br" -v ac="$ac" -v ar="$ar" -v a="$a" -v b="$b" 'BEGIN {
+		db = (bc - tc) ^ 2 + (br - tr) ^ 2; da = (ac - tc) ^ 2 + (ar - tr) ^ 2
+		exit !(ar < br - 12 && da < db / 4 && a < 0.67 * b) }'
 }
-check "shadow-wall: each drag target on the wall is lit before and in shadow after" dark_at_targets
-
-# pixels outside the region of influence (its sphere, widened by the map's
-# reach 3 sigma <= 3 r_M < 0.1) are bitwise unchanged
-unchanged_outside_region() {
-	set -- $(sed -n 's/^[ \t]*region[ \t]*{[ \t]*<\([^>]*\)>[ \t]*,[ \t]*\([0-9.]*\).*/\1 \2/p' \
-		"$srcdir/examples/shadow-wall/edits.drape" | tr ',' ' ')
-	cx=$1 cy=$2 cz=$3 r=$(awk -v r="$4" 'BEGIN { print r + 0.1 }')
-	c0=160 r0=120 c1=-1 r1=-1
-	for sx in -1 1; do for sy in -1 1; do for sz in -1 1; do
-		set -- $(pixel_of shadow-wall $(awk -v cx="$cx" -v cy="$cy" -v cz="$cz" -v r="$r" \
-			-v sx=$sx -v sy=$sy -v sz=$sz 'BEGIN { print cx + sx * r, cy + sy * r, cz + sz * r }'))
-		[ "$1" -lt "$c0" ] && c0=$1; [ "$1" -gt "$c1" ] && c1=$1
-		[ "$2" -lt "$r0" ] && r0=$2; [ "$2" -gt "$r1" ] && r1=$2
-	done; done; done
-	echo "region box: columns $c0..$c1, rows $r0..$r1"
-	"$IMGTOOL" outside "$sw/before.png" "$sw/after.png" "$c0" "$r0" "$c1" "$r1"
-}
-check "shadow-wall: pixels outside the region's reach are unchanged" unchanged_outside_region
+check "shadow-wall: the shadow mask moved up from the floor to the drag target on the wall" shadow_moved_to_target
 
 # ---- two-lights: only light 1's shadow moves -----------------------------
 tl=$out/two-lights
@@ -80,6 +67,26 @@ light1_moved() {
 	awk -v b="$b" -v a="$a" 'BEGIN { exit !(a < 0.85 * b) }'
 }
 check "two-lights: light 1's shadow reaches its drag target" light1_moved
+
+# pixels outside the region of influence (its sphere, widened by the map's
+# reach 3 sigma <= 3 r_M < 0.1) are bitwise unchanged
+unchanged_outside_region() {
+	set -- $(sed -n 's/^[ \t]*region[ \t]*{[ \t]*<\([^>]*\)>[ \t]*,[ \t]*\([0-9.]*\).*/\1 \2/p' \
+		"$srcdir/examples/two-lights/edits.drape" | tr ',' ' ')
+	cx=$1 cy=$2 cz=$3 r=$(awk -v r="$4" 'BEGIN { print r + 0.1 }')
+	c0=160 r0=120 c1=-1 r1=-1
+	for sx in -1 1; do for sy in -1 1; do for sz in -1 1; do
+		p=$(pixel_of two-lights $(awk -v cx="$cx" -v cy="$cy" -v cz="$cz" -v r="$r" \
+			-v sx=$sx -v sy=$sy -v sz=$sz 'BEGIN { print cx + sx * r, cy + sy * r, cz + sz * r }')) ||
+			{ echo "the region reaches behind the camera"; return 1; }
+		set -- $p
+		[ "$1" -lt "$c0" ] && c0=$1; [ "$1" -gt "$c1" ] && c1=$1
+		[ "$2" -lt "$r0" ] && r0=$2; [ "$2" -gt "$r1" ] && r1=$2
+	done; done; done
+	echo "region box: columns $c0..$c1, rows $r0..$r1"
+	"$IMGTOOL" outside "$tl/before.png" "$tl/after.png" "$c0" "$r0" "$c1" "$r1"
+}
+check "two-lights: pixels outside the region's reach are unchanged" unchanged_outside_region
 
 # ---- decoupled: each block moves its own component -----------------------
 dc=$out/decoupled
