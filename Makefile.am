@@ -124,7 +124,7 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
 	tests/povray/lib.sh tests/povray/test_errors.sh \
 	tests/povray/test_examples.sh tests/povray/test_regression.sh \
 	tests/povray/golden \
-	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md .clang-format \
+	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md doc/povray.md doc/images .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo scripts/povray \
 	scripts/example \
 	.ci/run plugin/povray/patches plugin/povray/README.md examples \

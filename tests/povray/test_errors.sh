@@ -124,6 +124,13 @@ pov nocomponent
 check "a block without a component is an error" \
 	fails_at nocomponent 3 "drape: "
 
+scene later <<'E'
+drape { bake "plane.vdb" reflection shadow drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }
+E
+run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +Ilater.pov +W16 +H12 -D -P +FN +Olater.png +WT1"
+check "a component of a later version renders with a warning, not silently" \
+	sh -c "[ $rc -eq 0 ] && tr '\n' ' ' < '$tmp/err' | sed 's/  */ /g' | grep -qF 'drape: reflection, refraction, caustic and indirect are not remapped by this version'"
+
 scene badplugin <<'E'
 drape { bake "plane.vdb" shadow drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }
 E
