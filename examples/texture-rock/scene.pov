@@ -44,6 +44,7 @@ object {
   drape {
     bake "texture-rock.vdb"
     texture
-    drag Source, Target   // no region: the whole texture slides
+    drag Source, Target
+    region { Source, 2 }  // room for the drag: the map at Target answers Source
   }
 #end
