@@ -47,6 +47,9 @@ void mesh_free(mesh *m);
 drape_status mesh_read_file(mesh *m, const char *path, uint32_t object,
                             mesh_file_stats *stats, drape_error *err);
 
+/* Triangle t's normal scaled by twice its area (edge 1 x edge 2). */
+void mesh_triangle_cross(const mesh *m, size_t t, double out[3]);
+
 /* canon[i]: the smallest vertex index with the same position as i
  * (malloc'ed; NULL when out of memory). */
 uint32_t *mesh_weld(const mesh *m);

@@ -49,19 +49,6 @@ static int valid_name(const char *s)
 	return 1;
 }
 
-/* Face normal times twice the area. */
-static void face_normal(const mesh *m, size_t t, double n[3])
-{
-	const double *a = m->xyz + 3 * m->tri[3 * t];
-	const double *b = m->xyz + 3 * m->tri[3 * t + 1];
-	const double *c = m->xyz + 3 * m->tri[3 * t + 2];
-	double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-	double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-	n[0] = u[1] * v[2] - u[2] * v[1];
-	n[1] = u[2] * v[0] - u[0] * v[2];
-	n[2] = u[0] * v[1] - u[1] * v[0];
-}
-
 static double length3(const double v[3])
 {
 	return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -76,13 +63,11 @@ static double *corner_normals(const mesh *m, double crease_degrees)
 	double *out = malloc((9 * nt + 1) * sizeof *out);
 	uint32_t *first = calloc(nv + 1, sizeof *first);
 	uint32_t *around = malloc((3 * nt + 1) * sizeof *around);
-	if (!canon || !face || !out || !first || !around) {
-		free(canon);
-		free(face);
+	uint32_t *fill = malloc((nv + 1) * sizeof *fill);
+	if (!canon || !face || !out || !first || !around || !fill) {
 		free(out);
-		free(first);
-		free(around);
-		return NULL;
+		out = NULL;
+		goto done;
 	}
 	/* the faces around each welded vertex, as one compressed list */
 	for (size_t t = 0; t < nt; t++)
@@ -90,22 +75,12 @@ static double *corner_normals(const mesh *m, double crease_degrees)
 			first[canon[m->tri[3 * t + k]] + 1]++;
 	for (size_t v = 0; v < nv; v++)
 		first[v + 1] += first[v];
-	uint32_t *fill = malloc((nv + 1) * sizeof *fill);
-	if (!fill) {
-		free(canon);
-		free(face);
-		free(out);
-		free(first);
-		free(around);
-		return NULL;
-	}
 	memcpy(fill, first, (nv + 1) * sizeof *fill);
 	for (size_t t = 0; t < nt; t++) {
-		face_normal(m, t, face + 3 * t);
+		mesh_triangle_cross(m, t, face + 3 * t);
 		for (int k = 0; k < 3; k++)
 			around[fill[canon[m->tri[3 * t + k]]]++] = (uint32_t)t;
 	}
-	free(fill);
 
 	double cos_crease = cos(crease_degrees * (3.14159265358979323846 / 180.0));
 	for (size_t t = 0; t < nt; t++) {
@@ -133,10 +108,12 @@ static double *corner_normals(const mesh *m, double crease_degrees)
 				n[a] = sum[a] / len;
 		}
 	}
+done:
 	free(canon);
 	free(face);
 	free(first);
 	free(around);
+	free(fill);
 	return out;
 }
 

@@ -18,6 +18,18 @@ static size_t table_size_for(size_t n)
 	return s;
 }
 
+void mesh_triangle_cross(const mesh *m, size_t t, double out[3])
+{
+	const double *a = m->xyz + 3 * m->tri[3 * t];
+	const double *b = m->xyz + 3 * m->tri[3 * t + 1];
+	const double *c = m->xyz + 3 * m->tri[3 * t + 2];
+	double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+	double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+	out[0] = u[1] * v[2] - u[2] * v[1];
+	out[1] = u[2] * v[0] - u[0] * v[2];
+	out[2] = u[0] * v[1] - u[1] * v[0];
+}
+
 uint32_t *mesh_weld(const mesh *m)
 {
 	size_t n = m->vertex_count, size = table_size_for(n);

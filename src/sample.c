@@ -17,13 +17,8 @@
 
 static double triangle_area(const mesh *m, size_t t, double n[3])
 {
-	const double *a = m->xyz + 3 * m->tri[3 * t];
-	const double *b = m->xyz + 3 * m->tri[3 * t + 1];
-	const double *c = m->xyz + 3 * m->tri[3 * t + 2];
-	double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-	double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-	double x[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-	               u[0] * v[1] - u[1] * v[0]};
+	double x[3];
+	mesh_triangle_cross(m, t, x);
 	double len = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
 	if (n) {
 		for (int k = 0; k < 3; k++)
