@@ -46,6 +46,32 @@ E
 pov good
 check "expressions, macros, clock and #declare'd words parse and render" exit_is 0
 
+# a spot light's shadow moves like any other: the plane z = 0 under a
+# spot light, a sphere's shadow at its centre dragged to the right
+"$DRAPE" mesh2pov "$tmp/plane.obj" >"$tmp/plane.inc"
+for drape in 0 1; do
+	cat >"$tmp/spot$drape.pov" <<E
+#include "plane.inc"
+camera { location <0.5, 0.5, 1.5> look_at <0.5, 0.5, 0> angle 60 }
+light_source { <0.5, 0.5, 2> color rgb 1 spotlight point_at <0.5, 0.5, 0> radius 30 falloff 40 }
+object { plane_mesh pigment { color rgb 1 } }
+sphere { <0.5, 0.5, 0.3>, 0.1 pigment { color rgb <1, 0, 0> } }
+#if ($drape)
+drape { bake "plane.vdb" shadow light 1 drag <0.5, 0.5, 0>, <0.75, 0.5, 0> region { <0.6, 0.5, 0>, 0.45 } }
+#end
+E
+	run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +Ispot$drape.pov +W80 +H60 -D -P +FN +Ospot$drape.png +WT1"
+done
+spot_moved() {
+	exit_is 0 || return 1
+	set -- $("$IMGTOOL" project 0.5 0.5 1.5 0.5 0.5 0 60 80 60 0.75 0.5 0)
+	b=$("$IMGTOOL" probe "$tmp/spot0.png" "$1" "$2" 1)
+	a=$("$IMGTOOL" probe "$tmp/spot1.png" "$1" "$2" 1)
+	echo "drag target: unedited $b, edited $a"
+	awk -v a="$a" -v b="$b" 'BEGIN { exit !(a < 0.5 * b) }'
+}
+check "a spot light's shadow reaches its drag target" spot_moved
+
 scene missing <<'E'
 drape {
   shadow
