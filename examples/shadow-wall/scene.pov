@@ -11,6 +11,7 @@
 #version 3.7;
 #ifndef (Drape)   #declare Drape = 1;   #end // 0: the unedited render
 #ifndef (Shadows) #declare Shadows = 1; #end // 0: no shadows (tests)
+#ifndef (Area)    #declare Area = 1;    #end // 0: a point light (bench/render)
 
 global_settings { assumed_gamma 1.0 }
 background { color rgb <0.6, 0.7, 0.9> }
@@ -25,7 +26,7 @@ camera {
 light_source {
   <-1.5, 5, -4> color rgb 1.1
   // an area light: soft shadows, as a lighting artist would set it
-  area_light <0.8, 0, 0>, <0, 0.8, 0>, 5, 5 adaptive 1 circular orient
+  #if (Area) area_light <0.8, 0, 0>, <0, 0.8, 0>, 5, 5 adaptive 1 circular orient #end
   #if (!Shadows) shadowless #end
 }
 
