@@ -240,24 +240,12 @@ static double voxel(const drape_povray_scene *s, int blk)
 	return s->bakes[s->blocks[blk].bake].voxel;
 }
 
-/* v' = q v q*, q = (x, y, z, w) unit. */
-static void rotate(const float q[4], const double v[3], double out[3])
-{
-	double x = q[0], y = q[1], z = q[2], w = q[3];
-	double tx = 2 * (y * v[2] - z * v[1]);
-	double ty = 2 * (z * v[0] - x * v[2]);
-	double tz = 2 * (x * v[1] - y * v[0]);
-	out[0] = v[0] + w * tx + (y * tz - z * ty);
-	out[1] = v[1] + w * ty + (z * tx - x * tz);
-	out[2] = v[2] + w * tz + (x * ty - y * tx);
-}
-
 static int map(const drape_povray_scene *s, int blk, const double y[3],
-               const double n[3], double x[3], double nx[3])
+               double x[3], double q[4])
 {
 	const block *b = &s->blocks[blk];
-	float yf[3] = {(float)y[0], (float)y[1], (float)y[2]}, xf[3], q[4];
-	if (!drape_map_eval(b->map, yf, xf, nx ? q : NULL))
+	float yf[3] = {(float)y[0], (float)y[1], (float)y[2]}, xf[3], qf[4];
+	if (!drape_map_eval(b->map, yf, xf, q ? qf : NULL))
 		return 0;
 	/* the blend reaches a little way off the surfaces; a point that is
 	 * not on a baked surface (an object left out of the bake, resting on
@@ -272,8 +260,9 @@ static int map(const drape_povray_scene *s, int blk, const double y[3],
 		return 0;
 	for (int a = 0; a < 3; a++)
 		x[a] = xf[a];
-	if (n && nx)
-		rotate(q, n, nx);
+	if (q)
+		for (int a = 0; a < 4; a++)
+			q[a] = qf[a];
 	return 1;
 }
 

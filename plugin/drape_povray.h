@@ -21,7 +21,7 @@
 extern "C" {
 #endif
 
-#define DRAPE_POVRAY_ABI 1
+#define DRAPE_POVRAY_ABI 2
 #define DRAPE_POVRAY_ENTRY "drape_povray_entry"
 
 /* All drape { } blocks of one frame. */
@@ -64,12 +64,13 @@ typedef struct drape_povray_api {
 	 * surface before a shadow ray leaves it. */
 	double (*voxel)(const drape_povray_scene *scene, int block);
 
-	/* x = g^-1(y) for the block's solution, and nx = R^-1 n (n and nx
-	 * may be NULL).  Returns 1 where the map moves y; 0 where it is the
-	 * identity or y is not on a baked surface (x, nx untouched). */
+	/* x = g^-1(y) for the block's solution, and (q not NULL) R^-1 as a
+	 * unit quaternion (x, y, z, w): it turns a direction at y (a normal,
+	 * a ray) into the matching one at x.  Returns 1 where the map moves
+	 * y; 0 where it is the identity or y is not on a baked surface (x, q
+	 * untouched). */
 	int (*map)(const drape_povray_scene *scene, int block,
-	           const double y[3], const double n[3], double x[3],
-	           double nx[3]);
+	           const double y[3], double x[3], double q[4]);
 } drape_povray_api;
 
 typedef const drape_povray_api *(*drape_povray_api_fn)(unsigned abi);

@@ -72,6 +72,48 @@ spot_moved() {
 }
 check "a spot light's shadow reaches its drag target" spot_moved
 
+# reflections and refractions: the plane z = 0 as a mirror, then as clear
+# glass, under a camera looking straight down; a red sphere above it (in
+# the mirror) or below it (through the glass) is seen at the drag target
+# only after the edit, which takes the reflected or refracted ray from the
+# point under the sphere
+ray_scene() { # NAME COMPONENT DRAPE
+	case $2 in
+	reflection) surface='pigment { color rgb 0 } finish { reflection 1 ambient 0 diffuse 0 }'
+		z=0.3 ;;
+	refraction) surface='pigment { color rgbt 1 } finish { ambient 0 diffuse 0 } interior { ior 1 }'
+		z=-0.3 ;;
+	esac
+	cat >"$tmp/$1.pov" <<E
+#include "plane.inc"
+camera { location <0.5, 0.5, 1.5> look_at <0.5, 0.5, 0> angle 60 }
+light_source { <0.5, 0.5, 3> color rgb 1 shadowless }
+background { color rgb <0, 0, 0.3> }
+object { plane_mesh $surface }
+sphere { <0.5, 0.5, $z>, 0.1 pigment { color rgb <1, 0, 0> } finish { ambient 1 diffuse 0 } }
+#if ($3)
+drape { bake "plane.vdb" $2 drag <0.5, 0.5, 0>, <0.75, 0.5, 0> }
+#end
+E
+}
+for c in reflection refraction; do
+	ray_scene "$c-0" "$c" 0
+	ray_scene "$c-1" "$c" 1
+	seen_at_target() {
+		for d in 0 1; do
+			run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +I$c-$d.pov +W80 +H60 -D -P +FN +O$c-$d.png +WT1"
+			exit_is 0 || return 1
+		done
+		set -- $("$IMGTOOL" project 0.5 0.5 1.5 0.5 0.5 0 60 80 60 0.75 0.5 0)
+		b=$("$IMGTOOL" probe "$tmp/$c-0.png" "$1" "$2" 0)
+		a=$("$IMGTOOL" probe "$tmp/$c-1.png" "$1" "$2" 0)
+		echo "drag target: unedited $b, edited $a (mean of r, g, b)"
+		# red (255, 0, 0) reads 85; the dark blue background 25
+		awk -v a="$a" -v b="$b" 'BEGIN { exit !(b < 40 && a > 70) }'
+	}
+	check "the $c of a sphere is seen at the drag target after the edit" seen_at_target
+done
+
 scene missing <<'E'
 drape {
   shadow
@@ -151,11 +193,11 @@ check "a block without a component is an error" \
 	fails_at nocomponent 3 "drape: "
 
 scene later <<'E'
-drape { bake "plane.vdb" reflection shadow drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }
+drape { bake "plane.vdb" caustic shadow drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }
 E
 run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +Ilater.pov +W16 +H12 -D -P +FN +Olater.png +WT1"
 check "a component of a later version renders with a warning, not silently" \
-	sh -c "[ $rc -eq 0 ] && tr '\n' ' ' < '$tmp/err' | sed 's/  */ /g' | grep -qF 'drape: reflection, refraction, caustic and indirect are not remapped by this version'"
+	sh -c "[ $rc -eq 0 ] && tr '\n' ' ' < '$tmp/err' | sed 's/  */ /g' | grep -qF 'drape: caustic and indirect are not remapped by this version'"
 
 scene badplugin <<'E'
 drape { bake "plane.vdb" shadow drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }

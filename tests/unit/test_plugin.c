@@ -59,16 +59,20 @@ TEST(a_solved_block_maps_the_target_to_the_source)
 	const int *lights = NULL;
 	CHECK(a->shadow_lights(s, 0, &lights) == 1 && lights[0] == 2);
 	CHECK(a->voxel(s, 0) > 0);
-	double y[3] = {0.6, 0.5, 0}, n[3] = {0, 0, 1}, x[3], nx[3];
-	CHECK(a->map(s, 0, y, n, x, nx) == 1);
+	double y[3] = {0.6, 0.5, 0}, x[3], q[4];
+	CHECK(a->map(s, 0, y, x, q) == 1);
 	CHECK_NEAR(x[0], 0.5, 0.01);
 	CHECK_NEAR(x[1], 0.5, 0.01);
-	CHECK_NEAR(nx[2], 1, 1e-3);
+	/* on a plane the cloth turns about the plane's normal only, so the
+	 * normal stays (0, 0, 1) */
+	CHECK_NEAR(q[0], 0, 1e-3);
+	CHECK_NEAR(q[1], 0, 1e-3);
+	CHECK_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1, 1e-5);
 	/* far from the edit, and off the baked surface: untouched */
 	double far[3] = {0.05, 0.05, 0}, off[3] = {0.6, 0.5, 0.2};
 	x[0] = 42;
-	CHECK(a->map(s, 0, far, NULL, x, NULL) == 0);
-	CHECK(a->map(s, 0, off, NULL, x, NULL) == 0);
+	CHECK(a->map(s, 0, far, x, NULL) == 0);
+	CHECK(a->map(s, 0, off, x, NULL) == 0);
 	CHECK(x[0] == 42);
 	a->scene_free(s);
 }
@@ -84,7 +88,7 @@ TEST(blocks_on_one_bake_share_it)
 	                   "", &f) == 1);
 	CHECK(a->solve(s, 1, &f) == 0);
 	double y[3] = {0.3, 0.4, 0}, x[3];
-	CHECK(a->map(s, 1, y, NULL, x, NULL) == 1);
+	CHECK(a->map(s, 1, y, x, NULL) == 1);
 	CHECK_NEAR(x[1], 0.3, 0.02);
 	a->scene_free(s);
 }
