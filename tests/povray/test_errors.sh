@@ -62,12 +62,18 @@ drape { bake "plane.vdb" shadow light 1 drag <0.5, 0.5, 0>, <0.75, 0.5, 0> regio
 E
 	run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +Ispot$drape.pov +W80 +H60 -D -P +FN +Ospot$drape.png +WT1"
 done
+# levels_at_target UNEDITED EDITED RADIUS: sets b and a, the brightness
+# at the drag target <0.75, 0.5, 0> in the two 80x60 renders seen from
+# straight above
+levels_at_target() {
+	set -- "$@" $("$IMGTOOL" project 0.5 0.5 1.5 0.5 0.5 0 60 80 60 0.75 0.5 0)
+	b=$("$IMGTOOL" probe "$1" "$4" "$5" "$3")
+	a=$("$IMGTOOL" probe "$2" "$4" "$5" "$3")
+	echo "drag target: unedited $b, edited $a (mean of r, g, b)"
+}
 spot_moved() {
 	exit_is 0 || return 1
-	set -- $("$IMGTOOL" project 0.5 0.5 1.5 0.5 0.5 0 60 80 60 0.75 0.5 0)
-	b=$("$IMGTOOL" probe "$tmp/spot0.png" "$1" "$2" 1)
-	a=$("$IMGTOOL" probe "$tmp/spot1.png" "$1" "$2" 1)
-	echo "drag target: unedited $b, edited $a"
+	levels_at_target "$tmp/spot0.png" "$tmp/spot1.png" 1
 	awk -v a="$a" -v b="$b" 'BEGIN { exit !(a < 0.5 * b) }'
 }
 check "a spot light's shadow reaches its drag target" spot_moved
@@ -104,10 +110,7 @@ for c in reflection refraction; do
 			run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +I$c-$d.pov +W80 +H60 -D -P +FN +O$c-$d.png +WT1"
 			exit_is 0 || return 1
 		done
-		set -- $("$IMGTOOL" project 0.5 0.5 1.5 0.5 0.5 0 60 80 60 0.75 0.5 0)
-		b=$("$IMGTOOL" probe "$tmp/$c-0.png" "$1" "$2" 0)
-		a=$("$IMGTOOL" probe "$tmp/$c-1.png" "$1" "$2" 0)
-		echo "drag target: unedited $b, edited $a (mean of r, g, b)"
+		levels_at_target "$tmp/$c-0.png" "$tmp/$c-1.png" 0
 		# red (255, 0, 0) reads 85; the dark blue background 25
 		awk -v a="$a" -v b="$b" 'BEGIN { exit !(b < 40 && a > 70) }'
 	}
