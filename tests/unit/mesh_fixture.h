@@ -14,6 +14,9 @@
 #undef main
 
 static char fixture_dir[] = "/tmp/drape-unit-XXXXXX";
+/* Whether fixture_dir was made: its name can't tell, since mkdtemp's
+ * random part may itself end in 'X'. */
+static int fixture_dir_made;
 
 /* Path of SHAPE with N quads per side in the fixture folder. */
 static const char *fixture(const char *shape, int n, const char *ext)
@@ -21,8 +24,11 @@ static const char *fixture(const char *shape, int n, const char *ext)
 	static char path[8][300];
 	static int next;
 	char *p = path[next++ % 8];
-	if (fixture_dir[sizeof fixture_dir - 2] == 'X' && !mkdtemp(fixture_dir))
-		return NULL;
+	if (!fixture_dir_made) {
+		if (!mkdtemp(fixture_dir))
+			return NULL;
+		fixture_dir_made = 1;
+	}
 	snprintf(p, 300, "%s/%s%d%s", fixture_dir, shape, n, ext);
 	char name[16], count[16];
 	snprintf(name, sizeof name, "%s", shape);
@@ -34,8 +40,7 @@ static const char *fixture(const char *shape, int n, const char *ext)
 
 static void fixture_cleanup(void)
 {
-	if (fixture_dir[sizeof fixture_dir - 2] != 'X' &&
-	    harness_remove_dir(fixture_dir) != 0)
+	if (fixture_dir_made && harness_remove_dir(fixture_dir) != 0)
 		fprintf(stderr, "could not remove %s\n", fixture_dir);
 }
 
