@@ -116,14 +116,14 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 # sanitizer run leaves them out: they test the same plug-in code that
 # tests/unit/test_plugin covers there, in an uninstrumented renderer
 POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_examples.sh \
-	tests/povray/test_regression.sh
+	tests/povray/test_components.sh tests/povray/test_regression.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
 	tests/povray/lib.sh tests/povray/test_errors.sh \
-	tests/povray/test_examples.sh tests/povray/test_regression.sh \
-	tests/povray/golden \
+	tests/povray/test_examples.sh tests/povray/test_components.sh \
+	tests/povray/test_regression.sh tests/povray/golden \
 	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md doc/povray.md doc/images .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo scripts/povray \
 	scripts/example \

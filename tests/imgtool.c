@@ -6,10 +6,11 @@
  * an edit changed pixels outside the part of the image it may reach.
  *
  *   imgtool diff A.png B.png [--max N] [--mean F] [--out DIFF.png]
- *   imgtool probe IMG.png COL ROW [RADIUS]
+ *   imgtool probe IMG.png COL ROW [RADIUS [--rgb]]
  *   imgtool project LX LY LZ  AX AY AZ  ANGLE  W H  X Y Z
  *   imgtool outside A.png B.png COL0 ROW0 COL1 ROW1
  *   imgtool shadow LIT.png UNSHADOWED.png
+ *   imgtool gain WITH.png WITHOUT.png [MIN]
  */
 #include <math.h>
 #include <png.h>
@@ -144,14 +145,16 @@ static int cmd_probe(int argc, char **argv)
 		return 2;
 	int col = atoi(argv[3]), row = atoi(argv[4]);
 	int r = argc > 5 ? atoi(argv[5]) : 1;
-	double sum = 0;
+	int rgb = argc > 6 && !strcmp(argv[6], "--rgb");
+	double sum[3] = {0, 0, 0};
 	int count = 0;
 	for (int y = row - r; y <= row + r; y++)
 		for (int x = col - r; x <= col + r; x++) {
 			if (x < 0 || y < 0 || x >= a.w || y >= a.h)
 				continue;
 			const unsigned char *p = a.rgb + 3 * ((size_t)y * a.w + x);
-			sum += (p[0] + p[1] + p[2]) / 3.0;
+			for (int c = 0; c < 3; c++)
+				sum[c] += p[c];
 			count++;
 		}
 	free(a.rgb);
@@ -159,7 +162,10 @@ static int cmd_probe(int argc, char **argv)
 		fprintf(stderr, "imgtool: %d,%d is outside the image\n", col, row);
 		return 2;
 	}
-	printf("%.1f\n", sum / count);
+	if (rgb)
+		printf("%.1f %.1f %.1f\n", sum[0] / count, sum[1] / count, sum[2] / count);
+	else
+		printf("%.1f\n", (sum[0] + sum[1] + sum[2]) / 3.0 / count);
 	return 0;
 }
 
@@ -271,6 +277,41 @@ static int cmd_shadow(int argc, char **argv)
 	return 0;
 }
 
+/* What a component adds (a caustic): pixels brighter in WITH than in
+ * WITHOUT by MIN at least (the sum of the three channels, default 30).
+ * Prints their count and their centroid, weighted by the gain. */
+static int cmd_gain(int argc, char **argv)
+{
+	if (argc < 4)
+		return 2;
+	int min = argc > 4 ? atoi(argv[4]) : 30;
+	image a, b;
+	if (load_pair(argv[2], argv[3], &a, &b))
+		return 2;
+	double sx = 0, sy = 0, sw = 0;
+	size_t count = 0;
+	for (int y = 0; y < a.h; y++)
+		for (int x = 0; x < a.w; x++) {
+			size_t i = 3 * ((size_t)y * a.w + x);
+			int gain = a.rgb[i] + a.rgb[i + 1] + a.rgb[i + 2] -
+			           (b.rgb[i] + b.rgb[i + 1] + b.rgb[i + 2]);
+			if (gain >= min) {
+				sx += (double)gain * x;
+				sy += (double)gain * y;
+				sw += gain;
+				count++;
+			}
+		}
+	free(a.rgb);
+	free(b.rgb);
+	if (!count) {
+		printf("0 -1 -1\n");
+		return 1;
+	}
+	printf("%zu %.1f %.1f\n", count, sx / sw, sy / sw);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	int rc = 2;
@@ -282,6 +323,8 @@ int main(int argc, char **argv)
 		rc = cmd_project(argc, argv);
 	else if (argc >= 2 && !strcmp(argv[1], "outside"))
 		rc = cmd_outside(argc, argv);
+	else if (argc >= 2 && !strcmp(argv[1], "gain"))
+		rc = cmd_gain(argc, argv);
 	else if (argc >= 2 && !strcmp(argv[1], "shadow"))
 		rc = cmd_shadow(argc, argv);
 	if (rc == 2)

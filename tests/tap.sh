@@ -26,6 +26,8 @@ check() {
 	name=$1
 	shift
 	if "$@" >"$tmp/check.log" 2>&1; then
+		# what the case measured, for the log
+		sed 's/^/# /' "$tmp/check.log"
 		ok "$name"
 	else
 		sed 's/^/# /' "$tmp/check.log"

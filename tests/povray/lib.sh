@@ -50,3 +50,32 @@ luminance() {
 same_pixels() {
 	"$IMGTOOL" diff "$1" "$2" --max 0 --mean 0
 }
+
+# declared_of NAME IDENT: "X Y Z" of `#declare IDENT = <X, Y, Z>;` in the
+# example's scene.pov.
+declared_of() {
+	sed -n "s/^#declare $2 = <\([^>]*\)>;.*/\1/p" "$srcdir/examples/$1/scene.pov" | tr ',' ' '
+}
+
+# golden_checks NAME...: each example's renders in $out against its
+# golden images tests/povray/golden/NAME.IMAGE.png (max and mean channel
+# difference); a failure leaves a diff image in $DIFF_DIR.
+# UPDATE_GOLDEN=1 rewrites the golden images from the renders.
+golden_checks() {
+	golden=$srcdir/tests/povray/golden
+	diffs=${DIFF_DIR:-$PWD/tests/povray/diff}
+	mkdir -p "$diffs"
+	for example in "$@"; do
+		for g in "$golden/$example".*.png; do
+			[ -f "$g" ] || continue
+			base=$(basename "$g" .png)
+			image=${base#*.}
+			if [ "${UPDATE_GOLDEN:-}" = 1 ]; then
+				cp "$out/$example/$image.png" "$g"
+			fi
+			check "$example/$image matches its golden image (max 48, mean 0.1)" \
+				"$IMGTOOL" diff "$g" "$out/$example/$image.png" --max 48 --mean 0.1 \
+				--out "$diffs/$base.diff.png"
+		done
+	done
+}

@@ -195,12 +195,20 @@ pov nocomponent
 check "a block without a component is an error" \
 	fails_at nocomponent 3 "drape: "
 
-scene later <<'E'
-drape { bake "plane.vdb" caustic shadow drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }
+# an edit of light the scene does not compute changes nothing: a warning
+# naming the block's line says so
+scene nophotons <<'E'
+drape { bake "plane.vdb" caustic drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }
 E
-run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +Ilater.pov +W16 +H12 -D -P +FN +Olater.png +WT1"
-check "a component of a later version renders with a warning, not silently" \
-	sh -c "[ $rc -eq 0 ] && tr '\n' ' ' < '$tmp/err' | sed 's/  */ /g' | grep -qF 'drape: caustic and indirect are not remapped by this version'"
+run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +Inophotons.pov +W16 +H12 -D -P +FN +Onophotons.png +WT1"
+check "a caustic edit in a scene without photons renders with a warning at its line" \
+	sh -c "[ $rc -eq 0 ] && tr '\n' ' ' < '$tmp/err' | sed 's/  */ /g' | grep -qF \"File 'nophotons.pov' line 3: Parse Warning: drape: a caustic edit, but the scene has no photons\""
+scene noradiosity <<'E'
+drape { bake "plane.vdb" indirect drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }
+E
+run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +Inoradiosity.pov +W16 +H12 -D -P +FN +Onoradiosity.png +WT1"
+check "an indirect edit in a scene without radiosity renders with a warning at its line" \
+	sh -c "[ $rc -eq 0 ] && tr '\n' ' ' < '$tmp/err' | sed 's/  */ /g' | grep -qF \"File 'noradiosity.pov' line 3: Parse Warning: drape: an indirect edit, but the scene has no radiosity\""
 
 scene badplugin <<'E'
 drape { bake "plane.vdb" shadow drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }

@@ -9,27 +9,15 @@ set -eu
 . "$srcdir/tests/povray/lib.sh"
 skip_without_povray
 
-golden=$srcdir/tests/povray/golden
-diffs=${DIFF_DIR:-$PWD/tests/povray/diff}
-mkdir -p "$diffs"
 out=$tmp/out
 
-for name in shadow-wall two-lights decoupled texture-rock keyframed; do
+examples="shadow-wall two-lights decoupled texture-rock keyframed"
+for name in $examples; do
 	check "$name renders before and after its edit" render_example "$name"
 done
 
 # ---- golden images -------------------------------------------------------
-for g in "$golden"/*.png; do
-	base=$(basename "$g" .png)
-	name=${base%%.*}
-	image=${base#*.}
-	if [ "${UPDATE_GOLDEN:-}" = 1 ]; then
-		cp "$out/$name/$image.png" "$g"
-	fi
-	check "$name/$image matches its golden image (max 48, mean 0.1)" \
-		"$IMGTOOL" diff "$g" "$out/$name/$image.png" --max 48 --mean 0.1 \
-		--out "$diffs/$base.diff.png"
-done
+golden_checks $examples
 
 # ---- shadow-wall: the shadow went from the floor to the wall -------------
 sw=$out/shadow-wall

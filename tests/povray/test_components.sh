@@ -1,0 +1,106 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# The examples of reflections, refractions, caustics and indirect light
+# (paper Figs. 1, 6, 7), rendered at 160x120 with one render thread, as in
+# test_examples.sh: golden images, then semantic checks on each edited
+# component's own contribution (renders with the component on and off),
+# and every other component pixel-identical.
+set -eu
+. "${srcdir:-.}/tests/tap.sh"
+. "$srcdir/tests/povray/lib.sh"
+skip_without_povray
+
+out=$tmp/out
+examples="reflection refraction caustic-ring indirect all-components"
+
+for name in $examples; do
+	check "$name renders before and after its edit" render_example "$name"
+done
+golden_checks $examples
+
+# levels NAME IMAGE: sets s and t, the brightness of IMAGE at the pixels
+# of the example's Source and Target
+levels() {
+	# shellcheck disable=SC2046
+	s=$(luminance "$out/$1/$2.png" $(pixel_of "$1" $(declared_of "$1" Source)))
+	# shellcheck disable=SC2046
+	t=$(luminance "$out/$1/$2.png" $(pixel_of "$1" $(declared_of "$1" Target)))
+}
+
+# colour NAME IMAGE POINT: "R G B", the mean of a 5x5 patch at the pixel
+# of the example's declared POINT
+colour() {
+	# shellcheck disable=SC2046
+	"$IMGTOOL" probe "$out/$1/$2.png" $(pixel_of "$1" $(declared_of "$1" "$3")) 2 --rgb
+}
+
+# shows_source_at_target NAME: after the edit the target pixel shows the
+# colour the source pixel showed before (nearer it by half of what told
+# the two apart)
+shows_source_at_target() {
+	bs=$(colour "$1" before Source)
+	bt=$(colour "$1" before Target)
+	at=$(colour "$1" after Target)
+	echo "before: source pixel $bs, target pixel $bt; after: target pixel $at"
+	echo "$bs $bt $at" | awk '{
+		d = sqrt(($4 - $1) ^ 2 + ($5 - $2) ^ 2 + ($6 - $3) ^ 2)
+		e = sqrt(($7 - $1) ^ 2 + ($8 - $2) ^ 2 + ($9 - $3) ^ 2)
+		print "colour distance to the source before: " d ", after: " e
+		exit !(d > 40 && e < d / 2) }'
+}
+
+# ---- reflection ------------------------------------------------------------
+check "reflection: the ball's reflection is seen at the drag target" shows_source_at_target reflection
+check "reflection: on a matte floor the edit changes no pixel" \
+	same_pixels "$out/reflection/matte-before.png" "$out/reflection/matte-after.png"
+
+# ---- refraction ------------------------------------------------------------
+check "refraction: the ball seen through the glass is seen at the drag target" shows_source_at_target refraction
+check "refraction: through an opaque slab the edit changes no pixel" \
+	same_pixels "$out/refraction/opaque-before.png" "$out/refraction/opaque-after.png"
+
+# ---- caustic-ring: the caustic follows the sketch ----------------------------
+cr=$out/caustic-ring
+caustic_follows() {
+	# the caustic: where photons brighten the floor by far (a sum of 200
+	# over the three channels), against the render without photons
+	set -- $("$IMGTOOL" gain "$cr/before.png" "$cr/nophotons-before.png" 200)
+	bn=$1 bc=$2
+	set -- $("$IMGTOOL" gain "$cr/after.png" "$cr/nophotons-before.png" 200)
+	an=$1 ac=$2
+	# shellcheck disable=SC2046
+	set -- $(pixel_of caustic-ring $(declared_of caustic-ring Target))
+	tc=$1
+	levels caustic-ring before
+	bt=$t
+	levels caustic-ring after
+	echo "caustic: $bn pixels around column $bc before, $an around $ac after; sketch target at column $tc; target pixel: before $bt, after $t"
+	awk -v bc="$bc" -v ac="$ac" -v tc="$tc" -v bt="$bt" -v at="$t" 'BEGIN {
+		db = bc - tc; if (db < 0) db = -db
+		da = ac - tc; if (da < 0) da = -da
+		exit !(da < db - 5 && at > 1.25 * bt) }'
+}
+check "caustic-ring: the caustic moved along the sketch to its target curve" caustic_follows
+check "caustic-ring: without photons the edit changes no pixel (shadows, direct light)" \
+	same_pixels "$cr/nophotons-before.png" "$cr/nophotons-after.png"
+
+# ---- indirect: the indirect shadow is pulled out in front of the table ------
+indirect_moved() {
+	levels indirect before
+	bs=$s bt=$t
+	levels indirect after
+	echo "source pixel (under the table): before $bs, after $s; target pixel: before $bt, after $t"
+	awk -v bs="$bs" -v bt="$bt" -v as="$s" -v at="$t" 'BEGIN {
+		exit !(at < 0.85 * bt && as > 1.1 * bs) }'
+}
+check "indirect: the indirect shadow left the table's foot for the drag target" indirect_moved
+check "indirect: with direct light only the edit changes no pixel" \
+	same_pixels "$out/indirect/direct-before.png" "$out/indirect/direct-after.png"
+
+# ---- all-components ----------------------------------------------------------
+ac=$out/all-components
+check "all-components: the four edits change the render" \
+	sh -c "! '$IMGTOOL' diff '$ac/before.png' '$ac/after.png' --max 0 --mean 0"
+check "all-components: without shadows, mirror and photons, the four edits give exactly the texture edit's image" \
+	same_pixels "$ac/plain-all.png" "$ac/plain-texture.png"
+
+done_testing
