@@ -29,7 +29,8 @@ libdrape_la_SOURCES = \
 	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_coarse.c \
 	src/solve_report.c \
 	src/solution.c \
-	src/map.c src/viz.c src/png_write.c src/mesh_pov.c
+	src/map_internal.h src/map.c src/map_table.c \
+	src/viz.c src/png_write.c src/mesh_pov.c
 libdrape_la_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
 libdrape_la_LIBADD = libdrapevdb.la $(PNG_LIBS)
 libdrape_la_LDFLAGS = -version-info 0:0:0 $(OPENMP_CFLAGS) $(SANITIZE_FLAGS)

@@ -205,6 +205,41 @@ int main(int argc, char **argv)
 	for (size_t i = 0; i < np; i++)
 		frame_moved += ox[i] != fx[i] || oy[i] != fy[i] || oz[i] != fz[i];
 
+	/* the same map tabulated at the voxels, as the renderer builds it */
+	drape_map_options mo;
+	drape_map_options_init(&mo);
+	mo.tabulate = 1;
+	mo.threads = threads;
+	t0 = now();
+	drape_map *mt;
+	if (drape_map_new(bake, sol, &mo, &mt, &e)) {
+		fprintf(stderr, "map: %s\n", e.message);
+		return 2;
+	}
+	double t_table = now() - t0;
+	double tab_rows = median_ns(mt, rows, nc, 1000, out);
+	double tab_random = median_ns(mt, in, n, 1000, out);
+	double err_max = 0, err_sum = 0;
+	size_t err_far = 0;
+	for (size_t i = 0; i < n; i++) {
+		float xe[3], xt[3];
+		drape_map_eval(m, in + 3 * i, xe, NULL);
+		drape_map_eval(mt, in + 3 * i, xt, NULL);
+		double d = sqrt((double)(xe[0] - xt[0]) * (xe[0] - xt[0]) +
+		                (double)(xe[1] - xt[1]) * (xe[1] - xt[1]) +
+		                (double)(xe[2] - xt[2]) * (xe[2] - xt[2]));
+		err_max = d > err_max ? d : err_max;
+		err_sum += d;
+		err_far += d > 0.5 * sum.voxel_size;
+	}
+	double best_t = 1e9;
+	for (int k = 0; k < 3; k++) {
+		t0 = now();
+		drape_map_eval_batch(mt, np, fx, fy, fz, ox, oy, oz, NULL, threads);
+		double t = now() - t0;
+		best_t = t < best_t ? t : best_t;
+	}
+
 	printf("points=%llu sigma=%.4g (r_M) moved_points=%zu build_ms=%.1f\n",
 	       (unsigned long long)sum.points, drape_map_sigma(m),
 	       drape_map_moved_points(m), 1e3 * t_build);
@@ -219,6 +254,17 @@ int main(int argc, char **argv)
 	       "%.1f %% of pixels moved)\n",
 	       threads, best, 1e9 * best / (double)np,
 	       100.0 * (double)frame_moved / (double)np);
+	printf("tabulated (drape_map_options.tabulate, as povray-drape uses it): "
+	       "build %.1f ms on %d threads; query inside the edit: median %.0f "
+	       "ns in scanline order, %.0f ns in random order; 1920x1080 batch "
+	       "%.3f s\n",
+	       1e3 * t_table, threads, tab_rows, tab_random, best_t);
+	printf("tabulated vs exact, %zu queries inside the edit: max %.3g, "
+	       "mean %.3g (%.3f and %.4f voxels); %zu queries differ by more "
+	       "than half a voxel\n",
+	       n, err_max, err_sum / (double)n, err_max / sum.voxel_size,
+	       err_sum / (double)n / sum.voxel_size, err_far);
+	drape_map_free(mt);
 	free(rows);
 	free(in);
 	free(far);

@@ -214,8 +214,12 @@ static int solve(drape_povray_scene *s, int threads, drape_povray_failure *f)
 			fail(f, (int)i, err.line, err.message);
 			return -1;
 		}
+		/* the renderer queries the map inside an edit at every
+		 * shading point: tabulated, a query costs a quarter */
 		drape_map_options mo;
 		drape_map_options_init(&mo);
+		mo.tabulate = 1;
+		mo.threads = threads;
 		if (drape_map_new(lb->bake, b->solution, &mo, &b->map, &err)) {
 			fail(f, (int)i, b->bake_line, err.message);
 			return -1;

@@ -462,6 +462,16 @@ typedef struct drape_map drape_map;
 
 typedef struct drape_map_options {
 	double sigma; /* the weight's width, scene units; 0: the bake's r_M */
+	/* 1: tabulate the map at the offset grid's voxels where an edit
+	 * reaches (taking about 0.5 us per voxel there, on `threads`
+	 * threads, 0 for all cores), and answer a query inside the table by
+	 * trilinear interpolation of the blend before its projection onto
+	 * the surface: several times faster, exact for a rigid motion, and
+	 * within a small fraction of a voxel of the exact map elsewhere.
+	 * Where the table has a gap (the edge of the edit or of the band)
+	 * the query is exact.  For renderers; the default is 0, exact. */
+	int tabulate;
+	int threads;
 } drape_map_options;
 
 DRAPE_API void drape_map_options_init(drape_map_options *opt);

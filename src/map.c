@@ -18,6 +18,7 @@
 #include "bake_internal.h"
 #include "error_internal.h"
 #include "grid.h"
+#include "map_internal.h"
 #include "rotation.h"
 #include "solve_internal.h"
 #include "solver_internal.h"
@@ -35,24 +36,6 @@
 /* Points a scan step weighs at once. */
 #define SCAN_LANES 4
 
-struct drape_map {
-	const struct drape_bake *bake;
-	double sigma, radius;
-	float inv_r2;
-	/* cells */
-	double origin[3], inv_cell;
-	int32_t dim[3];
-	uint32_t *start; /* per cell, +1: its points are [start[c], start[c+1]) */
-	uint8_t *near_moved; /* a moved point in the cell or a neighbour */
-	/* points in cell order, each attribute its own array so that the
-	 * scan of a run of points vectorises */
-	size_t count, moved_count;
-	float *gx, *gy, *gz;  /* deformed position */
-	float *m[9];          /* R^T - I, row-major */
-	float *t[3];          /* g - g~ */
-	float *q[4];          /* R^-1 as a quaternion, w >= 0 */
-	float *moved;         /* 1 or 0 */
-};
 
 void drape_map_options_init(drape_map_options *o)
 {
@@ -85,6 +68,7 @@ void drape_map_free(drape_map *m)
 	for (int a = 0; a < 4; a++)
 		free(m->q[a]);
 	free(m->moved);
+	map_table_free(&m->table);
 	free(m);
 }
 
@@ -273,6 +257,13 @@ drape_status drape_map_new(const drape_bake *bake,
 				}
 	}
 	free(cell_of_point);
+	if (opt && opt->tabulate) {
+		st = map_table_build(m, opt->threads, err);
+		if (st) {
+			drape_map_free(m);
+			return st;
+		}
+	}
 	*out = m;
 	return DRAPE_OK;
 }
@@ -366,38 +357,80 @@ static void scan_run(const drape_map *m, const float p[3], uint32_t a,
 	s->q[3] += sum4(q3);
 }
 
-int drape_map_eval(const drape_map *m, const float y[3], float x[3],
-                   float q[4])
+/* The cell of p, or 0 when p lies in the outer ring of cells, out of
+ * every point's reach. */
+static int inner_cell(const drape_map *m, const float p[3], int32_t c[3])
 {
-	float p[3] = {y[0], y[1], y[2]};
-	int32_t c[3];
-	/* outside the cells' inner box no point is within reach */
 	for (int a = 0; a < 3; a++) {
 		double u = ((double)p[a] - m->origin[a]) * m->inv_cell;
-		if (!(u >= 1 && u < m->dim[a] - 1)) {
-			identity(y, x, q);
+		if (!(u >= 1 && u < m->dim[a] - 1))
 			return 0;
-		}
 		c[a] = (int32_t)u;
 	}
-	if (!m->near_moved[cell_index(m, c[0], c[1], c[2])]) {
-		identity(y, x, q);
+	return 1;
+}
+
+static void normalize_quat(const float qs[4], float q[4])
+{
+	float len = sqrtf(qs[0] * qs[0] + qs[1] * qs[1] + qs[2] * qs[2] +
+	                  qs[3] * qs[3]);
+	for (int e = 0; e < 4; e++)
+		q[e] = qs[e] / len;
+}
+
+int map_near_moved(const drape_map *m, const float p[3])
+{
+	int32_t c[3];
+	return inner_cell(m, p, c) &&
+	       m->near_moved[cell_index(m, c[0], c[1], c[2])];
+}
+
+int map_blend_exact(const drape_map *m, const float p[3], float d[3],
+                    float qs[4])
+{
+	int32_t c[3];
+	if (!inner_cell(m, p, c) ||
+	    !m->near_moved[cell_index(m, c[0], c[1], c[2])])
 		return 0;
-	}
 	sums s;
 	memset(&s, 0, sizeof s);
 	/* cells k - 1 .. k + 1 of a column are one run of points */
 	for (int32_t i = c[0] - 1; i <= c[0] + 1; i++)
 		for (int32_t j = c[1] - 1; j <= c[1] + 1; j++)
 			scan_run(m, p, m->start[cell_index(m, i, j, c[2] - 1)],
-			         m->start[cell_index(m, i, j, c[2] + 2)], q != NULL,
+			         m->start[cell_index(m, i, j, c[2] + 2)], qs != NULL,
 			         &s);
-	if (!(s.wm > 0)) {
+	if (!(s.wm > 0))
+		return 0;
+	for (int a = 0; a < 3; a++)
+		d[a] = s.d[a] / s.w;
+	if (qs)
+		for (int a = 0; a < 4; a++)
+			qs[a] = s.q[a] / s.w;
+	return 1;
+}
+
+int drape_map_eval(const drape_map *m, const float y[3], float x[3],
+                   float q[4])
+{
+	float p[3] = {y[0], y[1], y[2]}, d[3], qs[4];
+	/* the identity fast path: one byte */
+	if (!map_near_moved(m, p)) {
 		identity(y, x, q);
 		return 0;
 	}
-	float blend[3] = {p[0] + s.d[0] / s.w, p[1] + s.d[1] / s.w,
-	                  p[2] + s.d[2] / s.w};
+	if (m->table.count && map_table_blend(m, p, d, qs)) {
+		for (int a = 0; a < 3; a++)
+			x[a] = p[a] + d[a];
+		if (q)
+			normalize_quat(qs, q);
+		return 1;
+	}
+	if (!map_blend_exact(m, p, d, q ? qs : NULL)) {
+		identity(y, x, q);
+		return 0;
+	}
+	float blend[3] = {p[0] + d[0], p[1] + d[1], p[2] + d[2]};
 	/* onto the surface.  A blend of guesses from two sheets (floor and
 	 * wall, where an edit piles the cloth at a crease) can land out of
 	 * the band, in the air between them: then it slides there from y,
@@ -413,12 +446,8 @@ int drape_map_eval(const drape_map *m, const float y[3], float x[3],
 			memcpy(blend, on, sizeof on);
 	}
 	memcpy(x, blend, sizeof blend);
-	if (q) {
-		float len = sqrtf(s.q[0] * s.q[0] + s.q[1] * s.q[1] +
-		                  s.q[2] * s.q[2] + s.q[3] * s.q[3]);
-		for (int e = 0; e < 4; e++)
-			q[e] = s.q[e] / len;
-	}
+	if (q)
+		normalize_quat(qs, q);
 	return 1;
 }
 

@@ -18,6 +18,18 @@ render_example() {
 		sh "$srcdir/scripts/example" "$1" --size 160x120 -- +WT1
 }
 
+# render_image NAME IMAGE POV-RAY-OPTIONS...: one more render of the
+# example at 160x120 into $tmp/out/NAME/IMAGE.png, beside its others
+render_image() {
+	ex=$(cd "$srcdir/examples/$1" && pwd)
+	dir=$tmp/out/$1
+	img=$2
+	shift 2
+	(cd "$dir" && "$POVRAY_DRAPE" "+I$ex/scene.pov" "+L$ex" +W160 +H120 -D -P +FN \
+		"+O$dir/$img.png" "$@") >"$dir/$img.log" 2>&1 ||
+		{ tail -n 5 "$dir/$img.log"; return 1; }
+}
+
 # camera_of NAME: "LX LY LZ AX AY AZ ANGLE" from the example's scene.pov.
 camera_of() {
 	awk '

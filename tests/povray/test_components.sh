@@ -84,15 +84,22 @@ check "caustic-ring: without photons the edit changes no pixel (shadows, direct 
 	same_pixels "$cr/nophotons-before.png" "$cr/nophotons-after.png"
 
 # ---- indirect: the indirect shadow is pulled out in front of the table ------
-indirect_moved() {
+indirect_moved() { # [EDITED-IMAGE]
 	levels indirect before
 	bs=$s bt=$t
-	levels indirect after
+	levels indirect "${1:-after}"
 	echo "source pixel (under the table): before $bs, after $s; target pixel: before $bt, after $t"
 	awk -v bs="$bs" -v bt="$bt" -v as="$s" -v at="$t" 'BEGIN {
 		exit !(at < 0.85 * bt && as > 1.1 * bs) }'
 }
 check "indirect: the indirect shadow left the table's foot for the drag target" indirect_moved
+# radiosity's cache is shared by the render threads; POV-Ray's own
+# multi-threaded radiosity differs from run to run, so this is checked
+# by its measure, not by its pixels
+two_threads_indirect() {
+	render_image indirect after-2threads +WT2 Declare=Drape=1 && indirect_moved after-2threads
+}
+check "indirect: on two render threads (one radiosity cache) the indirect shadow moves too" two_threads_indirect
 check "indirect: with direct light only the edit changes no pixel" \
 	same_pixels "$out/indirect/direct-before.png" "$out/indirect/direct-after.png"
 

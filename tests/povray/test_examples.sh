@@ -45,11 +45,8 @@ check "shadow-wall: the shadow mask moved up from the floor to the drag target o
 # the map is read by all render threads at once: two threads must give
 # the single thread's pixels (the scene has no jitter)
 two_threads() {
-	ex=$(cd "$srcdir/examples/shadow-wall" && pwd)
-	(cd "$sw" && "$POVRAY_DRAPE" "+I$ex/scene.pov" "+L$ex" +W160 +H120 +WT2 -D -P +FN \
-		"+O$sw/after-2threads.png" Declare=Drape=1) >"$tmp/wt2.log" 2>&1 ||
-		{ tail -n 5 "$tmp/wt2.log"; return 1; }
-	same_pixels "$sw/after.png" "$sw/after-2threads.png"
+	render_image shadow-wall after-2threads +WT2 Declare=Drape=1 &&
+		same_pixels "$sw/after.png" "$sw/after-2threads.png"
 }
 check "shadow-wall: the edited render is the same on two render threads" two_threads
 

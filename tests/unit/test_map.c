@@ -243,6 +243,78 @@ TEST(continuous_across_the_edge_of_the_edit)
 	close_scene(b, s, m);
 }
 
+/* drape_map_options.tabulate (the renderer's map): the same answers as the
+ * exact map to a small fraction of a voxel, the identity where the exact
+ * map is the identity, and the same table for any thread count. */
+TEST(a_tabulated_map_answers_as_the_exact_one)
+{
+	drape_bake *b;
+	drape_solution *s;
+	drape_map *m;
+	drape_solution_points p;
+	if (!open_scene("corner", 8, 128, 12000,
+	                "drape { shadow drag <0.35, 0.5, 0>, <0, 0.5, 0.15> "
+	                "region { <0.2, 0.5, 0.05>, 0.45 } }",
+	                &b, &s, &m, &p))
+		return;
+	drape_bake_summary sum;
+	drape_bake_summarize(b, &sum);
+	drape_map_options o;
+	drape_map_options_init(&o);
+	o.tabulate = 1;
+	o.threads = 1;
+	drape_map *t1 = NULL, *t2 = NULL;
+	drape_error e;
+	CHECK(drape_map_new(b, s, &o, &t1, &e) == DRAPE_OK);
+	o.threads = 2;
+	CHECK(drape_map_new(b, s, &o, &t2, &e) == DRAPE_OK);
+	if (t1 && t2) {
+		size_t n = 20000, moved = 0, far = 0, same_flag = 0, same_threads = 0,
+		       identity_kept = 0, identities = 0;
+		double sum_d = 0, worst = 0;
+		uint64_t st = 11;
+		for (size_t i = 0; i < n; i++) {
+			/* half on the floor z = 0, half on the wall x = 0 */
+			float u = unit(&st), v = unit(&st);
+			float y[3] = {i % 2 ? 0 : u, v, i % 2 ? u : 0}, xe[3], xt[3],
+			      x2[3], qe[4], qt[4], q2[4];
+			int me = drape_map_eval(m, y, xe, qe);
+			int mt = drape_map_eval(t1, y, xt, qt);
+			drape_map_eval(t2, y, x2, q2);
+			same_flag += me == mt;
+			same_threads += memcmp(xt, x2, sizeof xt) == 0 &&
+			                memcmp(qt, q2, sizeof qt) == 0;
+			if (!me) {
+				identities++;
+				identity_kept += memcmp(xt, y, sizeof xt) == 0;
+				continue;
+			}
+			moved++;
+			double d = sqrt((double)(xe[0] - xt[0]) * (xe[0] - xt[0]) +
+			                (double)(xe[1] - xt[1]) * (xe[1] - xt[1]) +
+			                (double)(xe[2] - xt[2]) * (xe[2] - xt[2])) /
+			           sum.voxel_size;
+			sum_d += d;
+			worst = d > worst ? d : worst;
+			far += d > 0.5;
+		}
+		printf("# %zu of %zu queries moved; tabulated vs exact: mean %.4f, "
+		       "worst %.3f voxels, %zu over half a voxel; %zu identities "
+		       "kept of %zu\n",
+		       moved, n, moved ? sum_d / (double)moved : 0, worst, far,
+		       identity_kept, identities);
+		CHECK(moved > n / 10);
+		CHECK(same_flag == n);
+		CHECK(identity_kept == identities);
+		CHECK(same_threads == n);
+		CHECK(sum_d <= 0.05 * (double)moved);
+		CHECK(far * 200 <= moved);
+	}
+	drape_map_free(t1);
+	drape_map_free(t2);
+	close_scene(b, s, m);
+}
+
 TEST(threads_give_the_same_answers)
 {
 	drape_bake *b;
@@ -319,6 +391,7 @@ int main(void)
 	RUN(a_blend_between_two_sheets_still_lands_on_a_surface);
 	RUN(continuous_across_the_edge_of_the_edit);
 	RUN(threads_give_the_same_answers);
+	RUN(a_tabulated_map_answers_as_the_exact_one);
 	RUN(a_solution_of_another_bake_is_refused);
 	fixture_cleanup();
 	return harness_done();

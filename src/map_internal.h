@@ -1,0 +1,64 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/*
+ * The inverse map's insides, shared by its exact evaluation (map.c) and
+ * its table (map_table.c).
+ */
+#ifndef DRAPE_MAP_INTERNAL_H
+#define DRAPE_MAP_INTERNAL_H
+
+#include "drape.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* The map tabulated at the offset grid's voxels (map_table.c): per brick
+ * of the grid that an edit reaches, the map's displacement x - y (after
+ * the projection) and rotation sum at each of its 512 voxels. */
+typedef struct map_table {
+	uint32_t *slot;   /* per grid brick: its table brick, or UINT32_MAX */
+	size_t count;     /* table bricks */
+	float *value;     /* 7 * 512 per table brick: d[3], q[4], each 512 */
+	uint64_t *moved;  /* 8 per table brick: voxels tabulated (the map
+	                     moves them, and projects them smoothly) */
+} map_table;
+
+struct drape_map {
+	const struct drape_bake *bake;
+	double sigma, radius;
+	float inv_r2;
+	/* cells */
+	double origin[3], inv_cell;
+	int32_t dim[3];
+	uint32_t *start; /* per cell, +1: its points are [start[c], start[c+1]) */
+	uint8_t *near_moved; /* a moved point in the cell or a neighbour */
+	/* points in cell order, each attribute its own array so that the
+	 * scan of a run of points vectorises */
+	size_t count, moved_count;
+	float *gx, *gy, *gz;  /* deformed position */
+	float *m[9];          /* R^T - I, row-major */
+	float *t[3];          /* g - g~ */
+	float *q[4];          /* R^-1 as a quaternion, w >= 0 */
+	float *moved;         /* 1 or 0 */
+	map_table table;      /* empty unless opt->tabulate */
+};
+
+/* The blend at p before its projection onto the surface: displacement
+ * d = x~ - p and the rotation sum qs (unnormalised).  0 where the map is
+ * the identity at p. */
+int map_blend_exact(const struct drape_map *m, const float p[3], float d[3],
+                    float qs[4]);
+
+/* x - p and the rotation sum from the table, trilinear between the eight
+ * voxels around p: the whole map, projection included.  0 unless all eight
+ * are tabulated and agree (then ask map_blend_exact). */
+int map_table_blend(const struct drape_map *m, const float p[3], float d[3],
+                    float qs[4]);
+
+drape_status map_table_build(struct drape_map *m, int threads,
+                             drape_error *err);
+void map_table_free(map_table *t);
+
+/* Whether p's cell of the map (or a neighbour) holds a moved point. */
+int map_near_moved(const struct drape_map *m, const float p[3]);
+
+#endif

@@ -1,0 +1,216 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/*
+ * The inverse map tabulated at the offset grid's voxels.  A renderer asks
+ * the map hundreds of thousands of times per frame, almost all inside the
+ * edit; each exact query weighs some 30 to 60 points and projects their
+ * blend onto the surface (about 0.5 us).  On one smooth sheet the whole
+ * map, x(y) - y with the rotation sum q(y), is a smooth field at the scale
+ * of sigma, which is several voxels: so it is evaluated once per voxel of
+ * the narrow band where an edit reaches, and a query blends its eight
+ * surrounding voxels.  A rigid motion on a plane is affine and comes out
+ * exact; on a curved sheet the blend leaves the surface by about
+ * h^2 / (8 radius), far below the grid's own accuracy.
+ *
+ * Where the projection fails (the blend lands out of the band) a voxel is
+ * not tabulated, and where the eight voxels disagree by more than two
+ * voxels (they take their signal from two sheets, at a crease) the blend
+ * is not used: those queries are exact.
+ *
+ * The table shares the grid's bricks: one table brick per grid brick that
+ * an edit reaches, so a query finds its voxels with the grid's own brick
+ * lookup (one, when its eight voxels share a brick).
+ */
+#include "map_internal.h"
+
+#include "bake_internal.h"
+#include "error_internal.h"
+#include "grid.h"
+
+#include <math.h>
+#include <omp.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define TABLE_FIELDS 7 /* d[3], q[4] */
+
+void map_table_free(map_table *t)
+{
+	free(t->slot);
+	free(t->value);
+	free(t->moved);
+	memset(t, 0, sizeof *t);
+}
+
+static void voxel_position(const offset_grid *g, size_t brick, unsigned v,
+                           float p[3])
+{
+	const int32_t *o = g->origin + 3 * brick;
+	int32_t idx[3] = {o[0] + (int32_t)(v >> 6), o[1] + (int32_t)((v >> 3) & 7),
+	                  o[2] + (int32_t)(v & 7)};
+	for (int a = 0; a < 3; a++)
+		p[a] = (float)((double)idx[a] * g->voxel_size);
+}
+
+/* Whether an edit reaches any active voxel of the brick. */
+static int brick_reached(const drape_map *m, const offset_grid *g,
+                         size_t brick)
+{
+	const uint64_t *mask = g->mask + 8 * brick;
+	for (unsigned v = 0; v < GRID_BRICK_VOXELS; v++) {
+		if (!grid_voxel_active(mask, v))
+			continue;
+		float p[3];
+		voxel_position(g, brick, v, p);
+		if (map_near_moved(m, p))
+			return 1;
+	}
+	return 0;
+}
+
+drape_status map_table_build(drape_map *m, int threads, drape_error *err)
+{
+	const offset_grid *g = &m->bake->grid;
+	map_table *t = &m->table;
+	size_t bricks = g->brick_count;
+	t->slot = malloc((bricks ? bricks : 1) * sizeof *t->slot);
+	if (!t->slot)
+		return drape_fail(err, DRAPE_E_NOMEM, "out of memory for the map's table");
+	int nt = threads > 0 ? threads : omp_get_max_threads();
+	/* which bricks: in parallel, then numbered in brick order */
+#pragma omp parallel for schedule(dynamic, 16) num_threads(nt)
+	for (size_t b = 0; b < bricks; b++)
+		t->slot[b] = brick_reached(m, g, b) ? 0 : UINT32_MAX;
+	size_t count = 0;
+	for (size_t b = 0; b < bricks; b++)
+		if (t->slot[b] != UINT32_MAX)
+			t->slot[b] = (uint32_t)count++;
+	if (!count)
+		return DRAPE_OK;
+	t->value = malloc(count * TABLE_FIELDS * GRID_BRICK_VOXELS * sizeof(float));
+	t->moved = calloc(count * 8, sizeof(uint64_t));
+	if (!t->value || !t->moved) {
+		map_table_free(t);
+		return drape_fail(err, DRAPE_E_NOMEM,
+		                  "out of memory for the map's table (%zu bricks)",
+		                  count);
+	}
+	t->count = count;
+	/* each voxel on its own: the same table for any thread count */
+#pragma omp parallel for schedule(dynamic, 4) num_threads(nt)
+	for (size_t b = 0; b < bricks; b++) {
+		uint32_t s = t->slot[b];
+		if (s == UINT32_MAX)
+			continue;
+		float *val = t->value + (size_t)s * TABLE_FIELDS * GRID_BRICK_VOXELS;
+		uint64_t *moved = t->moved + 8 * (size_t)s;
+		const uint64_t *mask = g->mask + 8 * b;
+		for (unsigned v = 0; v < GRID_BRICK_VOXELS; v++) {
+			float p[3], d[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1};
+			int ok = 0;
+			if (grid_voxel_active(mask, v)) {
+				voxel_position(g, b, v, p);
+				ok = map_blend_exact(m, p, d, q);
+			}
+			if (ok) {
+				float blend[3] = {p[0] + d[0], p[1] + d[1], p[2] + d[2]}, on[3];
+				ok = grid_project(g, blend, on);
+				for (int a = 0; a < 3; a++)
+					d[a] = on[a] - p[a];
+			}
+			for (int a = 0; a < 3; a++)
+				val[a * GRID_BRICK_VOXELS + v] = ok ? d[a] : 0;
+			for (int a = 0; a < 4; a++)
+				val[(3 + a) * GRID_BRICK_VOXELS + v] = q[a];
+			if (ok)
+				moved[v >> 6] |= (uint64_t)1 << (v & 63);
+		}
+	}
+	return DRAPE_OK;
+}
+
+/* The table brick and voxel offset of voxel (i, j, k), or 0. */
+static int find_voxel(const drape_map *m, int32_t i, int32_t j, int32_t k,
+                      const float **val, unsigned *v)
+{
+	const offset_grid *g = &m->bake->grid;
+	long b = grid_find_brick(g, i, j, k);
+	if (b < 0)
+		return 0;
+	uint32_t s = m->table.slot[b];
+	if (s == UINT32_MAX)
+		return 0;
+	unsigned off = (unsigned)(((i & 7) << 6) | ((j & 7) << 3) | (k & 7));
+	if (!grid_voxel_active(m->table.moved + 8 * (size_t)s, off))
+		return 0;
+	*val = m->table.value + (size_t)s * TABLE_FIELDS * GRID_BRICK_VOXELS;
+	*v = off;
+	return 1;
+}
+
+int map_table_blend(const drape_map *m, const float p[3], float d[3],
+                    float qs[4])
+{
+	const double inv = 1.0 / m->bake->grid.voxel_size;
+	int32_t base[3];
+	float f[3];
+	for (int a = 0; a < 3; a++) {
+		double u = (double)p[a] * inv, fl = floor(u);
+		if (!(fabs(fl) < 1e9))
+			return 0;
+		base[a] = (int32_t)fl;
+		f[a] = (float)(u - fl);
+	}
+	const float *val[8];
+	unsigned off[8];
+	/* the eight voxels share one brick unless the cell straddles two */
+	int one_brick = (base[0] & 7) != 7 && (base[1] & 7) != 7 && (base[2] & 7) != 7;
+	if (one_brick) {
+		const float *v0;
+		unsigned o0;
+		if (!find_voxel(m, base[0], base[1], base[2], &v0, &o0))
+			return 0;
+		const uint64_t *moved = m->table.moved +
+		    8 * (size_t)((v0 - m->table.value) / (TABLE_FIELDS * GRID_BRICK_VOXELS));
+		for (int c = 0; c < 8; c++) {
+			unsigned o = o0 + (unsigned)(((c >> 2) & 1) << 6) +
+			             (unsigned)(((c >> 1) & 1) << 3) + (unsigned)(c & 1);
+			if (!grid_voxel_active(moved, o))
+				return 0;
+			val[c] = v0;
+			off[c] = o;
+		}
+	} else {
+		for (int c = 0; c < 8; c++)
+			if (!find_voxel(m, base[0] + ((c >> 2) & 1), base[1] + ((c >> 1) & 1),
+			                base[2] + (c & 1), &val[c], &off[c]))
+				return 0;
+	}
+	/* eight voxels taking their signal from one sheet agree to within
+	 * two voxels (a voxel's depth in the band, which the projection
+	 * takes off, and the field's change over a voxel) */
+	const float h = (float)m->bake->grid.voxel_size;
+	for (int a = 0; a < 3; a++) {
+		float lo = val[0][a * GRID_BRICK_VOXELS + off[0]], hi = lo;
+		for (int c = 1; c < 8; c++) {
+			float u = val[c][a * GRID_BRICK_VOXELS + off[c]];
+			lo = u < lo ? u : lo;
+			hi = u > hi ? u : hi;
+		}
+		if (hi - lo > 2 * h)
+			return 0;
+	}
+	float w[8];
+	for (int c = 0; c < 8; c++)
+		w[c] = ((c >> 2) & 1 ? f[0] : 1 - f[0]) * ((c >> 1) & 1 ? f[1] : 1 - f[1]) *
+		       (c & 1 ? f[2] : 1 - f[2]);
+	for (int a = 0; a < TABLE_FIELDS; a++) {
+		float sum = 0;
+		for (int c = 0; c < 8; c++)
+			sum += w[c] * val[c][a * GRID_BRICK_VOXELS + off[c]];
+		if (a < 3)
+			d[a] = sum;
+		else
+			qs[a - 3] = sum;
+	}
+	return 1;
+}
