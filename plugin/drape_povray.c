@@ -249,18 +249,22 @@ static int map(const drape_povray_scene *s, int blk, const double y[3],
 {
 	const block *b = &s->blocks[blk];
 	float yf[3] = {(float)y[0], (float)y[1], (float)y[2]}, xf[3], qf[4];
-	if (!drape_map_eval(b->map, yf, xf, q ? qf : NULL))
+	if (!drape_map_reaches(b->map, yf))
 		return 0;
 	/* the blend reaches a little way off the surfaces; a point that is
 	 * not on a baked surface (an object left out of the bake, resting on
-	 * one that is) keeps its own signal.  On a baked surface the offset
-	 * grid's closest point is within a fraction of a voxel. */
+	 * one that is; the back of a baked glass face) keeps its own signal.
+	 * On a baked surface the offset grid's closest point is within a
+	 * fraction of a voxel.  Tested before the query: off the surfaces the
+	 * map's table has no voxels, and the exact query costs more. */
 	float on[3];
 	const loaded_bake *lb = &s->bakes[b->bake];
 	if (!drape_bake_closest(lb->bake, yf, on))
 		return 0;
 	float dx = on[0] - yf[0], dy = on[1] - yf[1], dz = on[2] - yf[2];
 	if (dx * dx + dy * dy + dz * dz > (float)(lb->voxel * lb->voxel))
+		return 0;
+	if (!drape_map_eval(b->map, yf, xf, q ? qf : NULL))
 		return 0;
 	for (int a = 0; a < 3; a++)
 		x[a] = xf[a];

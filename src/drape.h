@@ -487,6 +487,12 @@ DRAPE_API double drape_map_sigma(const drape_map *map);
 /* Points of the solution that moved (the rest give the identity). */
 DRAPE_API size_t drape_map_moved_points(const drape_map *map);
 
+/* The map's one-byte test: 0 where it is certainly the identity at y (no
+ * moved point within reach); 1 where drape_map_eval may move y.  Lets a
+ * caller put its own cheaper test (is y on a surface it cares about?)
+ * before a full query. */
+DRAPE_API int drape_map_reaches(const drape_map *map, const float y[3]);
+
 /*
  * One query: x = g^-1(y), and (when q is not NULL) the blended rotation
  * R^-1 as a quaternion (x, y, z, w): it turns a direction at y (a normal)

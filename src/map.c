@@ -385,6 +385,11 @@ int map_near_moved(const drape_map *m, const float p[3])
 	       m->near_moved[cell_index(m, c[0], c[1], c[2])];
 }
 
+int drape_map_reaches(const drape_map *m, const float y[3])
+{
+	return map_near_moved(m, y);
+}
+
 int map_blend_exact(const drape_map *m, const float p[3], float d[3],
                     float qs[4])
 {
