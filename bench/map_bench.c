@@ -93,6 +93,21 @@ static void brute_force(const drape_solution_points *p, double sigma,
 		x[a] = wsum > 0 ? (float)(acc[a] / wsum) : y[a];
 }
 
+/* The best of three batch runs over the frame, seconds. */
+static double best_batch(const drape_map *m, size_t np, const float *fx,
+                         const float *fy, const float *fz, float *ox,
+                         float *oy, float *oz, int threads)
+{
+	double best = 1e9;
+	for (int k = 0; k < 3; k++) {
+		double t0 = now();
+		drape_map_eval_batch(m, np, fx, fy, fz, ox, oy, oz, NULL, threads);
+		double t = now() - t0;
+		best = t < best ? t : best;
+	}
+	return best;
+}
+
 int main(int argc, char **argv)
 {
 	long points = 20000;
@@ -194,13 +209,7 @@ int main(int argc, char **argv)
 			fy[j * W + i] = q[1];
 			fz[j * W + i] = q[2];
 		}
-	double best = 1e9;
-	for (int k = 0; k < 3; k++) {
-		t0 = now();
-		drape_map_eval_batch(m, np, fx, fy, fz, ox, oy, oz, NULL, threads);
-		double t = now() - t0;
-		best = t < best ? t : best;
-	}
+	double best = best_batch(m, np, fx, fy, fz, ox, oy, oz, threads);
 	size_t frame_moved = 0;
 	for (size_t i = 0; i < np; i++)
 		frame_moved += ox[i] != fx[i] || oy[i] != fy[i] || oz[i] != fz[i];
@@ -232,13 +241,7 @@ int main(int argc, char **argv)
 		err_sum += d;
 		err_far += d > 0.5 * sum.voxel_size;
 	}
-	double best_t = 1e9;
-	for (int k = 0; k < 3; k++) {
-		t0 = now();
-		drape_map_eval_batch(mt, np, fx, fy, fz, ox, oy, oz, NULL, threads);
-		double t = now() - t0;
-		best_t = t < best_t ? t : best_t;
-	}
+	double best_t = best_batch(mt, np, fx, fy, fz, ox, oy, oz, threads);
 
 	printf("points=%llu sigma=%.4g (r_M) moved_points=%zu build_ms=%.1f\n",
 	       (unsigned long long)sum.points, drape_map_sigma(m),

@@ -245,60 +245,28 @@ static int cmd_outside(int argc, char **argv)
 	return outside != 0;
 }
 
-/* The shadow mask: pixels darker than in the render without shadows by a
- * fifth at least.  Prints its size and centroid. */
-static int cmd_shadow(int argc, char **argv)
+/* A mask of pixels of A against B and its centroid: where A is darker
+ * than B by a fifth at least (min < 0: a shadow against the render
+ * without shadows), or brighter by min at least (the sum of the three
+ * channels: what a component such as a caustic adds), then weighted by
+ * that gain.  Prints the mask's size and centroid; 1 if it is empty. */
+static int mask_centroid(const char *path_a, const char *path_b, int min)
 {
-	if (argc < 4)
-		return 2;
 	image a, b;
-	if (load_pair(argv[2], argv[3], &a, &b))
-		return 2;
-	double sx = 0, sy = 0;
-	size_t count = 0;
-	for (int y = 0; y < a.h; y++)
-		for (int x = 0; x < a.w; x++) {
-			size_t i = 3 * ((size_t)y * a.w + x);
-			int la = a.rgb[i] + a.rgb[i + 1] + a.rgb[i + 2];
-			int lb = b.rgb[i] + b.rgb[i + 1] + b.rgb[i + 2];
-			if (5 * la < 4 * lb) {
-				sx += x;
-				sy += y;
-				count++;
-			}
-		}
-	free(a.rgb);
-	free(b.rgb);
-	if (!count) {
-		printf("0 -1 -1\n");
-		return 1;
-	}
-	printf("%zu %.1f %.1f\n", count, sx / count, sy / count);
-	return 0;
-}
-
-/* What a component adds (a caustic): pixels brighter in WITH than in
- * WITHOUT by MIN at least (the sum of the three channels, default 30).
- * Prints their count and their centroid, weighted by the gain. */
-static int cmd_gain(int argc, char **argv)
-{
-	if (argc < 4)
-		return 2;
-	int min = argc > 4 ? atoi(argv[4]) : 30;
-	image a, b;
-	if (load_pair(argv[2], argv[3], &a, &b))
+	if (load_pair(path_a, path_b, &a, &b))
 		return 2;
 	double sx = 0, sy = 0, sw = 0;
 	size_t count = 0;
 	for (int y = 0; y < a.h; y++)
 		for (int x = 0; x < a.w; x++) {
 			size_t i = 3 * ((size_t)y * a.w + x);
-			int gain = a.rgb[i] + a.rgb[i + 1] + a.rgb[i + 2] -
-			           (b.rgb[i] + b.rgb[i + 1] + b.rgb[i + 2]);
-			if (gain >= min) {
-				sx += (double)gain * x;
-				sy += (double)gain * y;
-				sw += gain;
+			int la = a.rgb[i] + a.rgb[i + 1] + a.rgb[i + 2];
+			int lb = b.rgb[i] + b.rgb[i + 1] + b.rgb[i + 2];
+			double w = min < 0 ? (5 * la < 4 * lb) : la - lb >= min ? la - lb : 0;
+			if (w > 0) {
+				sx += w * x;
+				sy += w * y;
+				sw += w;
 				count++;
 			}
 		}
@@ -310,6 +278,18 @@ static int cmd_gain(int argc, char **argv)
 	}
 	printf("%zu %.1f %.1f\n", count, sx / sw, sy / sw);
 	return 0;
+}
+
+/* imgtool shadow LIT UNSHADOWED: the shadow mask. */
+static int cmd_shadow(int argc, char **argv)
+{
+	return argc < 4 ? 2 : mask_centroid(argv[2], argv[3], -1);
+}
+
+/* imgtool gain WITH WITHOUT [MIN]: what a component adds (default 30). */
+static int cmd_gain(int argc, char **argv)
+{
+	return argc < 4 ? 2 : mask_centroid(argv[2], argv[3], argc > 4 ? atoi(argv[4]) : 30);
 }
 
 int main(int argc, char **argv)

@@ -69,6 +69,14 @@ declared_of() {
 	sed -n "s/^#declare $2 = <\([^>]*\)>;.*/\1/p" "$srcdir/examples/$1/scene.pov" | tr ',' ' '
 }
 
+# render_checks NAME...: one case per example, rendered into $out by
+# render_example.
+render_checks() {
+	for example in "$@"; do
+		check "$example renders before and after its edit" render_example "$example"
+	done
+}
+
 # golden_checks NAME...: each example's renders in $out against its
 # golden images tests/povray/golden/NAME.IMAGE.png (max and mean channel
 # difference); a failure leaves a diff image in $DIFF_DIR.

@@ -12,9 +12,8 @@ skip_without_povray
 out=$tmp/out
 examples="reflection refraction caustic-ring indirect all-components"
 
-for name in $examples; do
-	check "$name renders before and after its edit" render_example "$name"
-done
+# ---- each example rendered, against its golden images ------------------
+render_checks $examples
 golden_checks $examples
 
 # levels NAME IMAGE: sets s and t, the brightness of IMAGE at the pixels

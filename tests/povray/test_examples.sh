@@ -12,11 +12,8 @@ skip_without_povray
 out=$tmp/out
 
 examples="shadow-wall two-lights decoupled texture-rock keyframed"
-for name in $examples; do
-	check "$name renders before and after its edit" render_example "$name"
-done
-
-# ---- golden images -------------------------------------------------------
+# ---- each example rendered, against its golden images ------------------
+render_checks $examples
 golden_checks $examples
 
 # ---- shadow-wall: the shadow went from the floor to the wall -------------
