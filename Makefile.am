@@ -48,6 +48,14 @@ drape_SOURCES = src/cli/cli.h src/cli/main.c src/cli/commands.c \
 	src/cli/cmd_remap.c src/cli/cmd_viz.c src/cli/cmd_mesh2pov.c
 drape_LDADD = libdrape.la -lm
 
+# the GL companion (optional: GLFW and libepoxy)
+if BUILD_PREVIEW
+bin_PROGRAMS += drape-preview
+endif
+drape_preview_SOURCES = src/preview/preview.c
+drape_preview_CPPFLAGS = $(AM_CPPFLAGS) $(PREVIEW_CFLAGS)
+drape_preview_LDADD = libdrape.la $(PREVIEW_LIBS) -lm
+
 dist_man_MANS = doc/drape.1
 
 # ---- drape-povray.so: the plug-in povray-drape loads -----------------------
@@ -74,7 +82,8 @@ AM_TESTS_ENVIRONMENT = \
 	DRAPE_BUILD='$(abs_top_builddir)'; export DRAPE_BUILD; \
 	IMGTOOL='$(abs_top_builddir)/tests/imgtool'; export IMGTOOL; \
 	POVRAY_DRAPE='$(abs_top_builddir)/povray/povray-drape'; export POVRAY_DRAPE; \
-	DRAPE_POVRAY_PLUGIN='$(abs_top_builddir)/.libs/drape-povray.so'; export DRAPE_POVRAY_PLUGIN;
+	DRAPE_POVRAY_PLUGIN='$(abs_top_builddir)/.libs/drape-povray.so'; export DRAPE_POVRAY_PLUGIN; \
+	DRAPE_PREVIEW='$(abs_top_builddir)/drape-preview'; export DRAPE_PREVIEW;
 
 check_PROGRAMS = tests/mkmesh \
 	tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
@@ -112,10 +121,13 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
-	$(POVRAY_TESTS)
+	$(POVRAY_TESTS) $(PREVIEW_TESTS)
 # renders by povray-drape (skipped until `make povray` built it); the
 # sanitizer run leaves them out: they test the same plug-in code that
 # tests/unit/test_plugin covers there, in an uninstrumented renderer
+# the GL companion under Xvfb (skipped when it is not built); left out of
+# the sanitizer run too: Mesa's own allocations are not ours to check
+PREVIEW_TESTS = tests/preview/test_preview.sh
 POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_examples.sh \
 	tests/povray/test_components.sh tests/povray/test_regression.sh
 
@@ -125,6 +137,7 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
 	tests/povray/lib.sh tests/povray/test_errors.sh \
 	tests/povray/test_examples.sh tests/povray/test_components.sh \
 	tests/povray/test_regression.sh tests/povray/golden \
+	tests/preview/test_preview.sh \
 	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md doc/povray.md doc/images .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo scripts/povray \
 	scripts/example \
@@ -156,7 +169,7 @@ check-asan:
 	  '$(abs_top_srcdir)/configure' --enable-sanitizers $(ASAN_CONFIGURE_FLAGS) \
 	    --disable-preview CFLAGS='-O1 -g' CXXFLAGS='-O1 -g1' >configure.log || \
 	  { cat configure.log; exit 1; }; }
-	@$(MAKE) -C '$(ASAN_BUILDDIR)' check POVRAY_TESTS=
+	@$(MAKE) -C '$(ASAN_BUILDDIR)' check POVRAY_TESTS= PREVIEW_TESTS=
 .PHONY: check-asan
 
 clean-local:
