@@ -270,6 +270,12 @@ DRAPE_API drape_status drape_edit_add_drag(drape_edit *e,
                                            const double to[3],
                                            const drape_source_pos *pos,
                                            drape_error *err);
+/* Moves drag i's target (an editor dragging a handle). */
+DRAPE_API drape_status drape_edit_move_target(drape_edit *e, size_t i,
+                                              const double to[3],
+                                              drape_error *err);
+DRAPE_API drape_status drape_edit_remove_constraint(drape_edit *e, size_t i,
+                                                    drape_error *err);
 DRAPE_API drape_status drape_edit_add_pin(drape_edit *e, const double at[3],
                                           const drape_source_pos *pos,
                                           drape_error *err);

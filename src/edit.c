@@ -125,6 +125,28 @@ drape_status drape_edit_add_drag(drape_edit *e, const double from[3],
 	return add_constraint(e, DRAPE_DRAG, from, to, pos, err);
 }
 
+drape_status drape_edit_move_target(drape_edit *e, size_t i,
+                                    const double to[3], drape_error *err)
+{
+	if (!e || i >= e->constraint_count || !finite3(to) ||
+	    e->constraints[i].kind != DRAPE_DRAG)
+		return drape_fail(err, DRAPE_E_INVALID,
+		                  "no drag %zu, or a target that is not finite", i);
+	memcpy(e->constraints[i].to, to, sizeof e->constraints[i].to);
+	return DRAPE_OK;
+}
+
+drape_status drape_edit_remove_constraint(drape_edit *e, size_t i,
+                                          drape_error *err)
+{
+	if (!e || i >= e->constraint_count)
+		return drape_fail(err, DRAPE_E_INVALID, "no constraint %zu", i);
+	memmove(e->constraints + i, e->constraints + i + 1,
+	        (e->constraint_count - i - 1) * sizeof *e->constraints);
+	e->constraint_count--;
+	return DRAPE_OK;
+}
+
 drape_status drape_edit_add_pin(drape_edit *e, const double at[3],
                                 const drape_source_pos *pos,
                                 drape_error *err)

@@ -1,15 +1,17 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 /*
- * drape-preview: the GL companion (work in progress).  This first slice
- * renders the meshes lit by a point light with a shadow map, the edits'
- * shadow component remapped per pixel through the inverse map, and can
- * write the frame as a PNG (--screenshot) and quit (--exit).
+ * drape-preview: the GL companion (work in progress).  It renders the
+ * meshes lit by a point light with a shadow map, the shadow remapped per
+ * pixel through the edit's inverse map; a left drag on a surface drags a
+ * shadow (the solve follows each move, warm-started); Ctrl+Z / Ctrl+Shift+Z
+ * undo and redo, Ctrl+S saves.  --script replays the same events.
  *
  * Per pixel, the map is evaluated on the CPU from a read-back buffer of
  * surface positions (drape_map_eval_batch, tabulated), and the shading
  * pass looks the light's shadow map up at x = g^-1(y) instead of y.
  */
 #include "drape.h"
+#include "editor.h"
 #include "mesh.h"
 
 #include <epoxy/gl.h>
@@ -23,31 +25,41 @@
 #define SHADOW_SIZE 2048
 
 typedef struct options {
-	const char *bake, *edits, *screenshot;
+	const char *bake, *edits, *screenshot, *script;
 	const char **meshes;
 	int mesh_count, width, height, exit_after;
-	double light[3];
-	int has_light;
+	double light[3], camera[7];
+	int has_light, has_camera;
 } options;
 
 typedef struct scene {
-	float *vertices; /* 6 per vertex: position, normal; 3 per triangle */
+	float *vertices; /* 7 per vertex: position, normal, object; 3 per triangle */
 	size_t vertex_count;
 	double lo[3], hi[3];
 	drape_bake *bake;
-	drape_map *map; /* the shadow edit's, or NULL */
+	editor ed;
 } scene;
 
 static void usage(FILE *f)
 {
 	fprintf(f,
 	        "usage: drape-preview [options] scene.vdb MESH...\n"
-	        "  --edits FILE      the drape { } blocks to show (the first "
-	        "shadow edit)\n"
+	        "  --edits FILE      the drape { } file to show, edit and save "
+	        "(default\n"
+	        "                    edits.drape; its first shadow block)\n"
 	        "  --light X,Y,Z     the point light (default: above the scene)\n"
+	        "  --camera LX,LY,LZ,AX,AY,AZ,ANGLE\n"
+	        "                    location, look_at and horizontal angle, as "
+	        "POV-Ray's\n"
 	        "  --size WxH        the frame (default 1280x720)\n"
+	        "  --script FILE     replay events: press X Y, move X Y, release "
+	        "X Y,\n"
+	        "                    key ctrl+z | ctrl+shift+z | ctrl+s, "
+	        "screenshot PNG\n"
 	        "  --screenshot PNG  write the first frame as a PNG\n"
-	        "  --exit            quit after the first frame\n");
+	        "  --exit            quit after the first frame (and the script)\n"
+	        "mouse: left drag on a surface drags a shadow; keys: Ctrl+Z undo,\n"
+	        "Ctrl+Shift+Z redo, Ctrl+S save (the old file kept as FILE.bak)\n");
 }
 
 static int parse_args(int argc, char **argv, options *o)
@@ -67,6 +79,15 @@ static int parse_args(int argc, char **argv, options *o)
 			o->edits = argv[++i];
 		} else if (!strcmp(a, "--screenshot") && i + 1 < argc) {
 			o->screenshot = argv[++i];
+		} else if (!strcmp(a, "--script") && i + 1 < argc) {
+			o->script = argv[++i];
+		} else if (!strcmp(a, "--camera") && i + 1 < argc) {
+			double *c = o->camera;
+			if (sscanf(argv[++i], "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &c[0], &c[1],
+			           &c[2], &c[3], &c[4], &c[5], &c[6]) != 7 ||
+			    !(c[6] > 0 && c[6] < 180))
+				return -1;
+			o->has_camera = 1;
 		} else if (!strcmp(a, "--exit")) {
 			o->exit_after = 1;
 		} else if (!strcmp(a, "--light") && i + 1 < argc) {
@@ -87,6 +108,8 @@ static int parse_args(int argc, char **argv, options *o)
 			o->meshes[o->mesh_count++] = a;
 		}
 	}
+	if (!o->edits)
+		o->edits = "edits.drape";
 	return o->bake && o->mesh_count ? 0 : -1;
 }
 
@@ -103,7 +126,7 @@ static int load_meshes(const options *o, scene *s)
 			return -1;
 		}
 	s->vertex_count = 3 * m.triangle_count;
-	s->vertices = malloc(6 * s->vertex_count * sizeof *s->vertices);
+	s->vertices = malloc(7 * s->vertex_count * sizeof *s->vertices);
 	if (!s->vertices) {
 		mesh_free(&m);
 		return -1;
@@ -118,7 +141,8 @@ static int load_meshes(const options *o, scene *s)
 		double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
 		for (int c = 0; c < 3; c++) {
 			const double *p = m.xyz + 3 * m.tri[3 * t + c];
-			float *v = s->vertices + 6 * (3 * t + c);
+			float *v = s->vertices + 7 * (3 * t + c);
+			v[6] = (float)m.object[t];
 			for (int a = 0; a < 3; a++) {
 				v[a] = (float)p[a];
 				v[3 + a] = len > 0 ? (float)(n[a] / len) : 0;
@@ -131,79 +155,19 @@ static int load_meshes(const options *o, scene *s)
 	return 0;
 }
 
-static char *read_text(const char *path, size_t *size)
-{
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return NULL;
-	char *text = NULL;
-	size_t cap = 0, n = 0, got;
-	do {
-		if (n + 4096 > cap) {
-			char *t = realloc(text, cap = 2 * cap + 4096);
-			if (!t) {
-				free(text);
-				fclose(f);
-				return NULL;
-			}
-			text = t;
-		}
-		got = fread(text + n, 1, 4096, f);
-		n += got;
-	} while (got);
-	fclose(f);
-	*size = n;
-	return text;
-}
-
-/* The first edit that moves shadows, solved, as a tabulated map. */
 static int load_edits(const options *o, scene *s)
 {
 	drape_error e;
-	if (drape_bake_read(o->bake, &s->bake, &e)) {
-		fprintf(stderr, "drape-preview: %s\n", e.message);
+	if (drape_bake_read(o->bake, &s->bake, &e) ||
+	    editor_open(&s->ed, s->bake, o->bake, o->edits, &e)) {
+		if (e.line)
+			fprintf(stderr, "%s:%d:%d: %s\n", e.file[0] ? e.file : o->edits,
+			        e.line, e.column, e.message);
+		else
+			fprintf(stderr, "drape-preview: %s\n", e.message);
 		return -1;
 	}
-	if (!o->edits)
-		return 0;
-	size_t size;
-	char *text = read_text(o->edits, &size);
-	if (!text) {
-		fprintf(stderr, "drape-preview: cannot read %s\n", o->edits);
-		return -1;
-	}
-	drape_edit_list *list = NULL;
-	drape_solver *sv = NULL;
-	drape_solution *sol = NULL;
-	int rc = -1;
-	if (drape_edits_parse(text, size, o->edits, &list, &e) ||
-	    drape_solver_new(s->bake, 0, &sv, &e))
-		goto done;
-	for (size_t i = 0; i < drape_edit_list_count(list); i++) {
-		drape_edit *ed = drape_edit_list_get(list, i);
-		if (!(drape_edit_components(ed) & DRAPE_SHADOW))
-			continue;
-		drape_solve_options so;
-		drape_solve_options_init(&so);
-		drape_map_options mo;
-		drape_map_options_init(&mo);
-		mo.tabulate = 1;
-		if (drape_solve(sv, ed, o->edits, NULL, &so, &sol, NULL, &e) ||
-		    drape_map_new(s->bake, sol, &mo, &s->map, &e))
-			goto done;
-		break;
-	}
-	rc = 0;
-done:
-	if (rc)
-		fprintf(stderr, "%s:%d:%d: %s\n", e.file[0] ? e.file : o->edits,
-		        e.line, e.column, e.message);
-	/* the map keeps pointing into the solution: it lives as long */
-	(void)sol;
-	drape_solver_free(sv);
-	drape_edit_list_free(list);
-	free(text);
-	return rc;
+	return 0;
 }
 
 /* ---- matrices (column-major, as GL takes them) --------------------------- */
@@ -220,15 +184,17 @@ static void look_at(const double eye[3], const double at[3], float m[16])
 		u[1] = 0;
 		u[2] = 1;
 	}
-	s[0] = f[1] * u[2] - f[2] * u[1];
-	s[1] = f[2] * u[0] - f[0] * u[2];
-	s[2] = f[0] * u[1] - f[1] * u[0];
+	/* POV-Ray's handedness: right = sky x direction, so that the preview
+	 * shows what povray-drape renders from the same camera */
+	s[0] = u[1] * f[2] - u[2] * f[1];
+	s[1] = u[2] * f[0] - u[0] * f[2];
+	s[2] = u[0] * f[1] - u[1] * f[0];
 	double ls = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
 	for (int a = 0; a < 3; a++)
 		s[a] /= ls;
-	t[0] = s[1] * f[2] - s[2] * f[1];
-	t[1] = s[2] * f[0] - s[0] * f[2];
-	t[2] = s[0] * f[1] - s[1] * f[0];
+	t[0] = f[1] * s[2] - f[2] * s[1];
+	t[1] = f[2] * s[0] - f[0] * s[2];
+	t[2] = f[0] * s[1] - f[1] * s[0];
 	memset(m, 0, 16 * sizeof *m);
 	for (int a = 0; a < 3; a++) {
 		m[4 * a + 0] = (float)s[a];
@@ -280,15 +246,16 @@ static const char *surface_vs =
     "#version 330 core\n"
     "layout(location = 0) in vec3 p;\n"
     "layout(location = 1) in vec3 n;\n"
+    "layout(location = 2) in float object;\n"
     "uniform mat4 vp;\n"
-    "out vec3 wp; out vec3 wn;\n"
-    "void main() { wp = p; wn = n; gl_Position = vp * vec4(p, 1); }\n";
+    "out vec3 wp; out vec3 wn; flat out float obj;\n"
+    "void main() { wp = p; wn = n; obj = object; gl_Position = vp * vec4(p, 1); }\n";
 static const char *surface_fs =
     "#version 330 core\n"
-    "in vec3 wp; in vec3 wn;\n"
+    "in vec3 wp; in vec3 wn; flat in float obj;\n"
     "layout(location = 0) out vec4 pos;\n"
     "layout(location = 1) out vec4 nrm;\n"
-    "void main() { pos = vec4(wp, 1); nrm = vec4(normalize(wn), 0); }\n";
+    "void main() { pos = vec4(wp, 1); nrm = vec4(normalize(wn), obj); }\n";
 
 /* shading: diffuse at y, the shadow looked up at x (the remapped point) */
 static const char *shade_vs =
@@ -310,7 +277,8 @@ static const char *shade_fs =
     "void main() {\n"
     "  vec4 y = texture(pos, uv);\n"
     "  if (y.w == 0) { colour = vec4(0.62, 0.68, 0.78, 1); return; }\n"
-    "  vec3 n = normalize(texture(nrm, uv).xyz);\n"
+    "  vec4 nm = texture(nrm, uv);\n"
+    "  vec3 n = normalize(nm.xyz);\n"
     "  if (dot(n, eye - y.xyz) < 0) n = -n;\n"
     "  vec3 x = texture(src, uv).xyz;\n"
     "  vec3 l = normalize(light - y.xyz);\n"
@@ -321,8 +289,9 @@ static const char *shade_fs =
     "  for (int i = -1; i <= 1; i++) for (int j = -1; j <= 1; j++)\n"
     "    lit += texture(depth, vec3(sc.xy + vec2(i, j) / 2048.0, sc.z));\n"
     "  lit /= 9;\n"
-    "  vec3 albedo = vec3(0.82, 0.8, 0.76);\n"
-    "  colour = vec4(albedo * (0.22 + 0.78 * diffuse * lit), 1);\n"
+    "  /* the first mesh (the receiver) light grey, the others warm */\n"
+    "  vec3 albedo = nm.w < 0.5 ? vec3(0.82, 0.8, 0.76) : vec3(0.75, 0.3, 0.18);\n"
+    "  colour = vec4(pow(albedo * (0.22 + 0.78 * diffuse * lit), vec3(1 / 2.2)), 1);\n"
     "}\n";
 
 static GLuint compile(GLenum kind, const char *text)
@@ -399,9 +368,18 @@ static int renderer_init(renderer *r, const scene *s, const options *o)
 		ext = fmax(ext, s->hi[a] - s->lo[a]);
 	}
 	/* the camera: in front of the scene, a little above, looking at it */
-	r->eye[0] = c[0] + 0.55 * ext;
-	r->eye[1] = c[1] + 0.75 * ext;
-	r->eye[2] = c[2] - 1.1 * ext;
+	double at[3], hfov = 60;
+	for (int a = 0; a < 3; a++) {
+		r->eye[a] = o->has_camera ? o->camera[a] : c[a];
+		at[a] = o->has_camera ? o->camera[3 + a] : c[a];
+	}
+	if (o->has_camera) {
+		hfov = o->camera[6];
+	} else {
+		r->eye[0] += 0.55 * ext;
+		r->eye[1] += 0.75 * ext;
+		r->eye[2] -= 1.1 * ext;
+	}
 	for (int a = 0; a < 3; a++)
 		r->light[a] = o->has_light ? o->light[a] : c[a];
 	if (!o->has_light) {
@@ -409,8 +387,9 @@ static int renderer_init(renderer *r, const scene *s, const options *o)
 		r->light[2] -= 0.8 * ext;
 	}
 	float view[16], proj[16];
-	look_at(r->eye, c, view);
-	perspective(50 * 3.14159265358979323846 / 180, (double)r->w / r->h, 0.01 * ext, 10 * ext, proj);
+	look_at(r->eye, at, view);
+	double fovy = 2 * atan(tan(hfov * 3.14159265358979323846 / 360) * r->h / r->w);
+	perspective(fovy, (double)r->w / r->h, 0.01 * ext, 10 * ext, proj);
 	multiply(proj, view, r->camera_vp);
 	look_at(r->light, c, view);
 	double dl = sqrt((r->light[0] - c[0]) * (r->light[0] - c[0]) +
@@ -427,13 +406,16 @@ static int renderer_init(renderer *r, const scene *s, const options *o)
 	glBindVertexArray(r->vao);
 	glGenBuffers(1, &r->vbo);
 	glBindBuffer(GL_ARRAY_BUFFER, r->vbo);
-	glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(6 * s->vertex_count * sizeof(float)),
+	glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(7 * s->vertex_count * sizeof(float)),
 	             s->vertices, GL_STATIC_DRAW);
-	glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), (void *)0);
-	glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+	glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), (void *)0);
+	glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float),
 	                      (void *)(3 * sizeof(float)));
+	glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, 7 * sizeof(float),
+	                      (void *)(6 * sizeof(float)));
 	glEnableVertexAttribArray(0);
 	glEnableVertexAttribArray(1);
+	glEnableVertexAttribArray(2);
 	glGenVertexArrays(1, &r->empty_vao);
 
 	r->depth_prog = program(depth_vs, depth_fs);
@@ -501,8 +483,9 @@ static void render(renderer *r, const scene *s)
 	}
 	glReadBuffer(GL_COLOR_ATTACHMENT1);
 	glReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_FLOAT, r->nrm);
-	if (s->map)
-		drape_map_eval_batch(s->map, n, r->sx, r->sy, r->sz, r->sx, r->sy, r->sz, r->q, 0);
+	const drape_map *map = s->ed.map;
+	if (map)
+		drape_map_eval_batch(map, n, r->sx, r->sy, r->sz, r->sx, r->sy, r->sz, r->q, 0);
 	/* the shadow is looked up a little off x's surface, along y's normal
 	 * (facing the eye) turned into x's frame by the map's rotation */
 	for (size_t i = 0; i < n; i++) {
@@ -513,7 +496,7 @@ static void render(renderer *r, const scene *s)
 		if (to_eye < 0)
 			for (int a = 0; a < 3; a++)
 				nv[a] = -nv[a];
-		if (s->map) {
+		if (map) {
 			/* v' = v + 2w (u x v) + 2 u x (u x v), q = (u, w) */
 			const float *q = r->q + 4 * i;
 			float c[3] = {q[1] * nv[2] - q[2] * nv[1], q[2] * nv[0] - q[0] * nv[2],
@@ -577,16 +560,191 @@ static int screenshot(const renderer *r, const char *path)
 	return rc;
 }
 
+/* ---- interaction: the same for the mouse and for a script ------------- */
+
+typedef struct app {
+	options o;
+	scene s;
+	renderer r;
+	GLFWwindow *win;
+	int pressed, redraw, close_asked;
+	double frame_ms;
+} app;
+
+/* The surface point under window pixel (x, y), from the last frame. */
+static int pick(const app *a, double x, double y, double p[3])
+{
+	int col = (int)x, row = a->r.h - 1 - (int)y;
+	if (col < 0 || row < 0 || col >= a->r.w || row >= a->r.h)
+		return 0;
+	const float *v = a->r.pos + 4 * ((size_t)row * (size_t)a->r.w + (size_t)col);
+	if (v[3] == 0)
+		return 0;
+	for (int k = 0; k < 3; k++)
+		p[k] = v[k];
+	return 1;
+}
+
+static void report(const drape_error *e)
+{
+	fprintf(stderr, "drape-preview: %s\n", e->message);
+}
+
+static void on_press(app *a, double x, double y)
+{
+	double p[3];
+	drape_error e;
+	if (!pick(a, x, y, p))
+		return;
+	a->pressed = 1;
+	if (editor_add_drag(&a->s.ed, p, p, &e))
+		report(&e);
+	a->redraw = 1;
+}
+
+static void on_move(app *a, double x, double y)
+{
+	double p[3];
+	drape_error e;
+	if (!a->pressed || !pick(a, x, y, p))
+		return;
+	if (editor_move_target(&a->s.ed, p, &e))
+		report(&e);
+	a->redraw = 1;
+}
+
+static void on_release(app *a)
+{
+	a->pressed = 0;
+	editor_end_drag(&a->s.ed);
+}
+
+static void on_key(app *a, const char *key)
+{
+	drape_error e;
+	drape_status st = DRAPE_OK;
+	if (!strcmp(key, "ctrl+z"))
+		st = editor_undo(&a->s.ed, &e);
+	else if (!strcmp(key, "ctrl+shift+z"))
+		st = editor_redo(&a->s.ed, &e);
+	else if (!strcmp(key, "ctrl+s")) {
+		st = editor_save(&a->s.ed, &e);
+		if (!st)
+			fprintf(stderr, "drape-preview: saved %s\n", a->s.ed.path);
+	}
+	if (st)
+		report(&e);
+	a->redraw = 1;
+}
+
+static void frame(app *a)
+{
+	double t0 = glfwGetTime();
+	render(&a->r, &a->s);
+	glFinish();
+	a->frame_ms = 1e3 * (glfwGetTime() - t0);
+	glfwSwapBuffers(a->win);
+	char title[200];
+	snprintf(title, sizeof title,
+	         "drape-preview  %s%s  shadow  %zu drags  frame %.0f ms  solve %.0f ms",
+	         a->s.ed.path, a->s.ed.dirty ? " (unsaved)" : "",
+	         drape_edit_constraint_count(drape_edit_list_get(a->s.ed.list, a->s.ed.index)),
+	         a->frame_ms, a->s.ed.solve_ms);
+	glfwSetWindowTitle(a->win, title);
+	a->redraw = 0;
+}
+
+/* Replays a script; each event sees the frame of the ones before it. */
+static int run_script(app *a, const char *path)
+{
+	FILE *f = fopen(path, "r");
+	if (!f) {
+		fprintf(stderr, "drape-preview: cannot read %s\n", path);
+		return -1;
+	}
+	char line[4200], word[32], arg[4096];
+	int n = 0, rc = 0;
+	while (!rc && fgets(line, sizeof line, f)) {
+		n++;
+		double x, y;
+		if (line[0] == '#' || sscanf(line, "%31s", word) != 1)
+			continue;
+		if (a->redraw)
+			frame(a);
+		if (!strcmp(word, "press") && sscanf(line, "%*s %lf %lf", &x, &y) == 2)
+			on_press(a, x, y);
+		else if (!strcmp(word, "move") && sscanf(line, "%*s %lf %lf", &x, &y) == 2)
+			on_move(a, x, y);
+		else if (!strcmp(word, "release"))
+			on_release(a);
+		else if (!strcmp(word, "key") && sscanf(line, "%*s %4095s", arg) == 1)
+			on_key(a, arg);
+		else if (!strcmp(word, "screenshot") && sscanf(line, "%*s %4095s", arg) == 1) {
+			frame(a);
+			rc = screenshot(&a->r, arg);
+		} else {
+			fprintf(stderr, "%s:%d: cannot read this event: %s", path, n, line);
+			rc = -1;
+		}
+	}
+	fclose(f);
+	if (!rc && a->redraw)
+		frame(a);
+	return rc;
+}
+
+static void mouse_button(GLFWwindow *w, int button, int action, int mods)
+{
+	app *a = glfwGetWindowUserPointer(w);
+	(void)mods;
+	if (button != GLFW_MOUSE_BUTTON_LEFT)
+		return;
+	double x, y;
+	glfwGetCursorPos(w, &x, &y);
+	if (action == GLFW_PRESS)
+		on_press(a, x, y);
+	else
+		on_release(a);
+}
+
+static void cursor(GLFWwindow *w, double x, double y)
+{
+	on_move(glfwGetWindowUserPointer(w), x, y);
+}
+
+static void key(GLFWwindow *w, int k, int scancode, int action, int mods)
+{
+	app *a = glfwGetWindowUserPointer(w);
+	(void)scancode;
+	if (action != GLFW_PRESS || !(mods & GLFW_MOD_CONTROL))
+		return;
+	if (k == GLFW_KEY_Z)
+		on_key(a, mods & GLFW_MOD_SHIFT ? "ctrl+shift+z" : "ctrl+z");
+	else if (k == GLFW_KEY_S)
+		on_key(a, "ctrl+s");
+}
+
+/* Closing with unsaved edits asks once, in the title: close again to
+ * discard them. */
+static void close_request(GLFWwindow *w)
+{
+	app *a = glfwGetWindowUserPointer(w);
+	if (a->s.ed.dirty && !a->close_asked) {
+		a->close_asked = 1;
+		glfwSetWindowShouldClose(w, GLFW_FALSE);
+		glfwSetWindowTitle(w, "drape-preview: unsaved edits - Ctrl+S saves, "
+		                      "closing again discards them");
+	}
+}
+
 int main(int argc, char **argv)
 {
-	options o;
-	if (parse_args(argc, argv, &o)) {
+	static app a;
+	if (parse_args(argc, argv, &a.o)) {
 		usage(stderr);
 		return 1;
 	}
-	scene s;
-	memset(&s, 0, sizeof s);
-	if (load_meshes(&o, &s) || load_edits(&o, &s))
+	if (load_meshes(&a.o, &a.s) || load_edits(&a.o, &a.s))
 		return 1;
 	if (!glfwInit()) {
 		fprintf(stderr, "drape-preview: no display (GLFW could not start)\n");
@@ -597,32 +755,41 @@ int main(int argc, char **argv)
 	glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
 	glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
 	glfwWindowHint(GLFW_RESIZABLE, GLFW_FALSE);
-	GLFWwindow *win = glfwCreateWindow(o.width, o.height, "drape-preview", NULL, NULL);
-	if (!win) {
+	a.win = glfwCreateWindow(a.o.width, a.o.height, "drape-preview", NULL, NULL);
+	if (!a.win) {
 		fprintf(stderr, "drape-preview: cannot open an OpenGL 3.3 window\n");
 		glfwTerminate();
 		return 1;
 	}
-	glfwMakeContextCurrent(win);
-	renderer r;
-	memset(&r, 0, sizeof r);
+	glfwMakeContextCurrent(a.win);
+	glfwSetWindowUserPointer(a.win, &a);
+	glfwSetMouseButtonCallback(a.win, mouse_button);
+	glfwSetCursorPosCallback(a.win, cursor);
+	glfwSetKeyCallback(a.win, key);
+	glfwSetWindowCloseCallback(a.win, close_request);
 	int rc = 0;
-	if (renderer_init(&r, &s, &o)) {
+	if (renderer_init(&a.r, &a.s, &a.o)) {
 		fprintf(stderr, "drape-preview: OpenGL set-up failed\n");
 		rc = 1;
 	}
-	int first = 1;
-	while (!rc && !glfwWindowShouldClose(win)) {
-		render(&r, &s);
-		glfwSwapBuffers(win);
-		if (first && o.screenshot && screenshot(&r, o.screenshot))
+	if (!rc) {
+		frame(&a);
+		if (a.o.screenshot && screenshot(&a.r, a.o.screenshot))
 			rc = 1;
-		first = 0;
-		if (o.exit_after)
-			break;
+	}
+	if (!rc && a.o.script && run_script(&a, a.o.script))
+		rc = 1;
+	while (!rc && !a.o.exit_after && !glfwWindowShouldClose(a.win)) {
+		if (a.redraw)
+			frame(&a);
 		glfwWaitEvents();
 	}
-	glfwDestroyWindow(win);
+	if (a.s.ed.dirty && a.o.exit_after)
+		fprintf(stderr, "drape-preview: quitting with unsaved edits (the script "
+		                "did not save them)\n");
+	glfwDestroyWindow(a.win);
 	glfwTerminate();
+	editor_close(&a.s.ed);
+	drape_bake_free(a.s.bake);
 	return rc;
 }
