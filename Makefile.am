@@ -138,11 +138,11 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
 	tests/povray/test_examples.sh tests/povray/test_components.sh \
 	tests/povray/test_regression.sh tests/povray/golden \
 	tests/preview/test_preview.sh \
-	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md doc/povray.md doc/images .clang-format \
+	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md doc/povray.md doc/preview.md doc/images .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo scripts/povray \
 	scripts/example \
 	.ci/run plugin/povray/patches plugin/povray/README.md examples \
-	bench/render \
+	bench/render bench/preview \
 	bench/bake bench/bake_bench.c bench/solve bench/solve_bench.c \
 	bench/map bench/map_bench.c \
 	tests/fuzz/run tests/fuzz/fuzz_edits.c tests/fuzz/fuzz_mesh.c \

@@ -29,7 +29,7 @@ typedef struct options {
 	const char **meshes;
 	int mesh_count, width, height, exit_after;
 	double light[3], camera[7];
-	int has_light, has_camera;
+	int has_light, has_camera, stats;
 } options;
 
 typedef struct scene {
@@ -58,6 +58,7 @@ static void usage(FILE *f)
 	        "screenshot PNG\n"
 	        "  --screenshot PNG  write the first frame as a PNG\n"
 	        "  --exit            quit after the first frame (and the script)\n"
+	        "  --stats           print each frame's time by stage\n"
 	        "mouse: left drag on a surface drags a shadow; keys: Ctrl+Z undo,\n"
 	        "Ctrl+Shift+Z redo, Ctrl+S save (the old file kept as FILE.bak)\n");
 }
@@ -88,6 +89,8 @@ static int parse_args(int argc, char **argv, options *o)
 			    !(c[6] > 0 && c[6] < 180))
 				return -1;
 			o->has_camera = 1;
+		} else if (!strcmp(a, "--stats")) {
+			o->stats = 1;
 		} else if (!strcmp(a, "--exit")) {
 			o->exit_after = 1;
 		} else if (!strcmp(a, "--light") && i + 1 < argc) {
@@ -346,6 +349,8 @@ typedef struct renderer {
 	float *pos, *nrm, *sx, *sy, *sz, *q, *src; /* read back; the map's in- and output */
 	float camera_vp[16], light_vp[16];
 	double eye[3], light[3], bias;
+	int timed;         /* finish each stage to time it (--stats) */
+	double stage_ms[4]; /* GL passes, read-back, map, shading */
 } renderer;
 
 static int renderer_init(renderer *r, const scene *s, const options *o)
@@ -453,8 +458,18 @@ static int renderer_init(renderer *r, const scene *s, const options *o)
 	return glGetError() == GL_NO_ERROR ? 0 : -1;
 }
 
+static double mark(const renderer *r, double *t)
+{
+	if (r->timed)
+		glFinish();
+	double now = 1e3 * glfwGetTime(), d = now - *t;
+	*t = now;
+	return d;
+}
+
 static void render(renderer *r, const scene *s)
 {
+	double t = 1e3 * glfwGetTime();
 	glEnable(GL_DEPTH_TEST);
 	/* the light's depth */
 	glBindFramebuffer(GL_FRAMEBUFFER, r->shadow_fbo);
@@ -472,6 +487,7 @@ static void render(renderer *r, const scene *s)
 	glUseProgram(r->surface_prog);
 	glUniformMatrix4fv(glGetUniformLocation(r->surface_prog, "vp"), 1, GL_FALSE, r->camera_vp);
 	glDrawArrays(GL_TRIANGLES, 0, (GLsizei)s->vertex_count);
+	r->stage_ms[0] = mark(r, &t);
 	/* where each pixel takes its shadow from: the inverse map */
 	size_t n = (size_t)r->w * (size_t)r->h;
 	glReadBuffer(GL_COLOR_ATTACHMENT0);
@@ -483,6 +499,7 @@ static void render(renderer *r, const scene *s)
 	}
 	glReadBuffer(GL_COLOR_ATTACHMENT1);
 	glReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_FLOAT, r->nrm);
+	r->stage_ms[1] = mark(r, &t);
 	const drape_map *map = s->ed.map;
 	if (map)
 		drape_map_eval_batch(map, n, r->sx, r->sy, r->sz, r->sx, r->sy, r->sz, r->q, 0);
@@ -510,6 +527,7 @@ static void render(renderer *r, const scene *s)
 		r->src[3 * i + 1] = r->sy[i] + (float)r->bias * nv[1];
 		r->src[3 * i + 2] = r->sz[i] + (float)r->bias * nv[2];
 	}
+	r->stage_ms[2] = mark(r, &t);
 	glBindTexture(GL_TEXTURE_2D, r->src_tex);
 	glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, r->w, r->h, GL_RGB, GL_FLOAT, r->src);
 	/* shading */
@@ -535,6 +553,7 @@ static void render(renderer *r, const scene *s)
 	glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
 	glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
 	glBindFramebuffer(GL_FRAMEBUFFER, 0);
+	r->stage_ms[3] = mark(r, &t);
 }
 
 static int screenshot(const renderer *r, const char *path)
@@ -651,6 +670,11 @@ static void frame(app *a)
 	         drape_edit_constraint_count(drape_edit_list_get(a->s.ed.list, a->s.ed.index)),
 	         a->frame_ms, a->s.ed.solve_ms);
 	glfwSetWindowTitle(a->win, title);
+	if (a->o.stats)
+		printf("frame %.1f ms: passes %.1f, read-back %.1f, map %.1f, "
+		       "shading %.1f; solve %.1f ms\n",
+		       a->frame_ms, a->r.stage_ms[0], a->r.stage_ms[1], a->r.stage_ms[2],
+		       a->r.stage_ms[3], a->s.ed.solve_ms);
 	a->redraw = 0;
 }
 
@@ -768,10 +792,13 @@ int main(int argc, char **argv)
 	glfwSetKeyCallback(a.win, key);
 	glfwSetWindowCloseCallback(a.win, close_request);
 	int rc = 0;
+	a.r.timed = a.o.stats;
 	if (renderer_init(&a.r, &a.s, &a.o)) {
 		fprintf(stderr, "drape-preview: OpenGL set-up failed\n");
 		rc = 1;
 	}
+	if (!rc && a.o.stats)
+		printf("renderer %s\n", (const char *)glGetString(GL_RENDERER));
 	if (!rc) {
 		frame(&a);
 		if (a.o.screenshot && screenshot(&a.r, a.o.screenshot))
