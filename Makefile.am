@@ -52,7 +52,8 @@ drape_LDADD = libdrape.la -lm
 if BUILD_PREVIEW
 bin_PROGRAMS += drape-preview
 endif
-drape_preview_SOURCES = src/preview/preview.c src/preview/editor.h src/preview/editor.c
+drape_preview_SOURCES = src/preview/preview.c src/preview/editor.h src/preview/editor.c \
+	src/preview/render.h src/preview/render.c
 drape_preview_CPPFLAGS = $(AM_CPPFLAGS) $(PREVIEW_CFLAGS)
 drape_preview_LDADD = libdrape.la $(PREVIEW_LIBS) -lm
 
