@@ -390,13 +390,10 @@ int drape_map_reaches(const drape_map *m, const float y[3])
 	return map_near_moved(m, y);
 }
 
-int map_blend_exact(const drape_map *m, const float p[3], float d[3],
-                    float qs[4])
+/* The blend at p, whose cell c is near a moved point. */
+static int blend_in_cell(const drape_map *m, const float p[3],
+                         const int32_t c[3], float d[3], float qs[4])
 {
-	int32_t c[3];
-	if (!inner_cell(m, p, c) ||
-	    !m->near_moved[cell_index(m, c[0], c[1], c[2])])
-		return 0;
 	sums s;
 	memset(&s, 0, sizeof s);
 	/* cells k - 1 .. k + 1 of a column are one run of points */
@@ -415,12 +412,23 @@ int map_blend_exact(const drape_map *m, const float p[3], float d[3],
 	return 1;
 }
 
+int map_blend_exact(const drape_map *m, const float p[3], float d[3],
+                    float qs[4])
+{
+	int32_t c[3];
+	return inner_cell(m, p, c) &&
+	       m->near_moved[cell_index(m, c[0], c[1], c[2])] &&
+	       blend_in_cell(m, p, c, d, qs);
+}
+
 int drape_map_eval(const drape_map *m, const float y[3], float x[3],
                    float q[4])
 {
 	float p[3] = {y[0], y[1], y[2]}, d[3], qs[4];
+	int32_t c[3];
 	/* the identity fast path: one byte */
-	if (!map_near_moved(m, p)) {
+	if (!inner_cell(m, p, c) ||
+	    !m->near_moved[cell_index(m, c[0], c[1], c[2])]) {
 		identity(y, x, q);
 		return 0;
 	}
@@ -431,7 +439,7 @@ int drape_map_eval(const drape_map *m, const float y[3], float x[3],
 			normalize_quat(qs, q);
 		return 1;
 	}
-	if (!map_blend_exact(m, p, d, q ? qs : NULL)) {
+	if (!blend_in_cell(m, p, c, d, q ? qs : NULL)) {
 		identity(y, x, q);
 		return 0;
 	}

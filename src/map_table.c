@@ -128,23 +128,16 @@ drape_status map_table_build(drape_map *m, int threads, drape_error *err)
 	return DRAPE_OK;
 }
 
-/* The table brick and voxel offset of voxel (i, j, k), or 0. */
+/* The table slot and voxel offset of voxel (i, j, k) if it is tabulated. */
 static int find_voxel(const drape_map *m, int32_t i, int32_t j, int32_t k,
-                      const float **val, unsigned *v)
+                      uint32_t *slot, unsigned *v)
 {
-	const offset_grid *g = &m->bake->grid;
-	long b = grid_find_brick(g, i, j, k);
-	if (b < 0)
+	long b = grid_find_brick(&m->bake->grid, i, j, k);
+	if (b < 0 || m->table.slot[b] == UINT32_MAX)
 		return 0;
-	uint32_t s = m->table.slot[b];
-	if (s == UINT32_MAX)
-		return 0;
-	unsigned off = (unsigned)(((i & 7) << 6) | ((j & 7) << 3) | (k & 7));
-	if (!grid_voxel_active(m->table.moved + 8 * (size_t)s, off))
-		return 0;
-	*val = m->table.value + (size_t)s * TABLE_FIELDS * GRID_BRICK_VOXELS;
-	*v = off;
-	return 1;
+	*slot = m->table.slot[b];
+	*v = (unsigned)(((i & 7) << 6) | ((j & 7) << 3) | (k & 7));
+	return grid_voxel_active(m->table.moved + 8 * (size_t)*slot, *v);
 }
 
 int map_table_blend(const drape_map *m, const float p[3], float d[3],
@@ -164,27 +157,26 @@ int map_table_blend(const drape_map *m, const float p[3], float d[3],
 	unsigned off[8];
 	/* the eight voxels share one brick unless the cell straddles two */
 	int one_brick = (base[0] & 7) != 7 && (base[1] & 7) != 7 && (base[2] & 7) != 7;
+	uint32_t slot[8];
 	if (one_brick) {
-		const float *v0;
-		unsigned o0;
-		if (!find_voxel(m, base[0], base[1], base[2], &v0, &o0))
+		if (!find_voxel(m, base[0], base[1], base[2], &slot[0], &off[0]))
 			return 0;
-		const uint64_t *moved = m->table.moved +
-		    8 * (size_t)((v0 - m->table.value) / (TABLE_FIELDS * GRID_BRICK_VOXELS));
-		for (int c = 0; c < 8; c++) {
-			unsigned o = o0 + (unsigned)(((c >> 2) & 1) << 6) +
-			             (unsigned)(((c >> 1) & 1) << 3) + (unsigned)(c & 1);
-			if (!grid_voxel_active(moved, o))
+		const uint64_t *moved = m->table.moved + 8 * (size_t)slot[0];
+		for (int c = 1; c < 8; c++) {
+			slot[c] = slot[0];
+			off[c] = off[0] + (unsigned)(((c >> 2) & 1) << 6) +
+			         (unsigned)(((c >> 1) & 1) << 3) + (unsigned)(c & 1);
+			if (!grid_voxel_active(moved, off[c]))
 				return 0;
-			val[c] = v0;
-			off[c] = o;
 		}
 	} else {
 		for (int c = 0; c < 8; c++)
 			if (!find_voxel(m, base[0] + ((c >> 2) & 1), base[1] + ((c >> 1) & 1),
-			                base[2] + (c & 1), &val[c], &off[c]))
+			                base[2] + (c & 1), &slot[c], &off[c]))
 				return 0;
 	}
+	for (int c = 0; c < 8; c++)
+		val[c] = m->table.value + (size_t)slot[c] * TABLE_FIELDS * GRID_BRICK_VOXELS;
 	/* eight voxels taking their signal from one sheet agree to within
 	 * two voxels (a voxel's depth in the band, which the projection
 	 * takes off, and the field's change over a voxel) */
