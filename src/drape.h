@@ -288,6 +288,10 @@ DRAPE_API drape_status drape_edit_add_sketch(
     drape_edit *e, const double *from, size_t from_count, const double *to,
     size_t to_count, int samples, const drape_source_pos *pos,
     drape_error *err);
+DRAPE_API drape_status drape_edit_remove_sketch(drape_edit *e, size_t i,
+                                                drape_error *err);
+/* The edit then reaches the whole bake again. */
+DRAPE_API void drape_edit_clear_region(drape_edit *e);
 DRAPE_API drape_status drape_edit_set_weights(drape_edit *e, double distance,
                                               double surface,
                                               drape_error *err);

@@ -222,6 +222,25 @@ drape_status drape_edit_add_sketch(drape_edit *e, const double *from,
 	return DRAPE_OK;
 }
 
+drape_status drape_edit_remove_sketch(drape_edit *e, size_t i,
+                                      drape_error *err)
+{
+	if (!e || i >= e->sketch_count)
+		return drape_fail(err, DRAPE_E_INVALID, "no sketch %zu", i);
+	free((void *)e->sketches[i].from);
+	free((void *)e->sketches[i].to);
+	memmove(e->sketches + i, e->sketches + i + 1,
+	        (e->sketch_count - i - 1) * sizeof *e->sketches);
+	e->sketch_count--;
+	return DRAPE_OK;
+}
+
+void drape_edit_clear_region(drape_edit *e)
+{
+	if (e)
+		memset(&e->region, 0, sizeof e->region);
+}
+
 drape_status drape_edit_set_weights(drape_edit *e, double distance,
                                     double surface, drape_error *err)
 {

@@ -3,8 +3,11 @@
  * drape-preview's edit.  Undo keeps whole snapshots of the file's
  * canonical text: a drape file is a few hundred bytes, and a snapshot
  * restores exactly what was there (parsing the canonical form gives an
- * equal edit).  While a handle is dragged, each solve starts from the
- * previous solution (the warm start), as the paper's interactive loop.
+ * equal edit).
+ *
+ * A solve that fails (a target dragged off every surface, a handle left
+ * outside the region) keeps the edit and the last good solution: the
+ * problem is shown, and the next move may well mend it.
  */
 #include "editor.h"
 
@@ -17,6 +20,8 @@
 #include <sys/stat.h>
 #include <time.h>
 
+static const unsigned component_bits[COMPONENTS] = {DRAPE_SHADOW, DRAPE_TEXTURE};
+
 static double now_ms(void)
 {
 	struct timespec t;
@@ -24,60 +29,142 @@ static double now_ms(void)
 	return 1e3 * (double)t.tv_sec + 1e-6 * (double)t.tv_nsec;
 }
 
-static drape_edit *current(const editor *ed)
+static drape_edit *block(const editor *ed, int c)
 {
-	return drape_edit_list_get(ed->list, ed->index);
+	return ed->comp[c].index < 0
+	           ? NULL
+	           : drape_edit_list_get(ed->list, (size_t)ed->comp[c].index);
 }
 
-/* The first block that moves shadows; one is added when there is none. */
-static drape_status pick_block(editor *ed, drape_error *err)
+const drape_edit *editor_edit(const editor *ed)
 {
-	for (size_t i = 0; i < drape_edit_list_count(ed->list); i++)
-		if (drape_edit_components(drape_edit_list_get(ed->list, i)) &
-		    DRAPE_SHADOW) {
-			ed->index = i;
-			return DRAPE_OK;
-		}
-	drape_edit *e = drape_edit_new();
-	if (!e)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
-	if (drape_edit_set_bake(e, ed->bake_path, err) ||
-	    drape_edit_add_component(e, DRAPE_SHADOW, 0, err)) {
-		drape_edit_free(e);
-		return err->code;
+	return block(ed, ed->active);
+}
+
+const drape_map *editor_map(const editor *ed, int c)
+{
+	return ed->comp[c].map;
+}
+
+void editor_set_component(editor *ed, int c)
+{
+	ed->active = c;
+	ed->dragging = -1;
+}
+
+/* Each component's block: the first that moves it. */
+static void find_blocks(editor *ed)
+{
+	for (int c = 0; c < COMPONENTS; c++) {
+		ed->comp[c].component = component_bits[c];
+		ed->comp[c].index = -1;
+		for (size_t i = 0; i < drape_edit_list_count(ed->list); i++)
+			if (drape_edit_components(drape_edit_list_get(ed->list, i)) &
+			    component_bits[c]) {
+				ed->comp[c].index = (long)i;
+				break;
+			}
 	}
-	ed->index = drape_edit_list_count(ed->list);
-	return drape_edit_list_add(ed->list, e, err);
 }
 
-/* Solves the block (warm from the last solution) and rebuilds its map. */
-static drape_status solve(editor *ed, int warm, drape_error *err)
+/* The active component's block, added to the file when it has none. */
+static drape_status active_block(editor *ed, drape_edit **out,
+                                 drape_error *err)
 {
+	component_edit *ce = &ed->comp[ed->active];
+	if (ce->index < 0) {
+		drape_edit *e = drape_edit_new();
+		if (!e)
+			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		if (drape_edit_set_bake(e, ed->bake_path, err) ||
+		    drape_edit_add_component(e, ce->component, 0, err)) {
+			drape_edit_free(e);
+			return err->code;
+		}
+		drape_status st = drape_edit_list_add(ed->list, e, err);
+		if (st)
+			return st;
+		ce->index = (long)drape_edit_list_count(ed->list) - 1;
+	}
+	*out = block(ed, ed->active);
+	return DRAPE_OK;
+}
+
+/* Solves component c's block with up to vcycles V-cycles (0: the edit's
+ * own count), warm from its last solution, and rebuilds its map.  A
+ * failed solve is kept as the problem shown, not as an error. */
+static drape_status solve_component(editor *ed, int c, int vcycles, int warm,
+                                    drape_error *err)
+{
+	component_edit *ce = &ed->comp[c];
+	const drape_edit *e = block(ed, c);
 	double t0 = now_ms();
-	drape_map_free(ed->map);
-	ed->map = NULL;
-	drape_edit *e = current(ed);
-	if (!drape_edit_constraint_count(e) && !drape_edit_sketch_count(e)) {
-		drape_solution_free(ed->solution);
-		ed->solution = NULL;
+	if (!e || (!drape_edit_constraint_count(e) && !drape_edit_sketch_count(e))) {
+		drape_map_free(ce->map);
+		drape_solution_free(ce->solution);
+		ce->map = NULL;
+		ce->solution = NULL;
+		ce->owed = 0;
+		ed->problem[0] = 0;
 		return DRAPE_OK;
 	}
 	drape_solve_options so;
 	drape_solve_options_init(&so);
+	so.vcycles = vcycles;
 	drape_solution *sol = NULL;
-	drape_status st = drape_solve(ed->solver, e, ed->path,
-	                              warm ? ed->solution : NULL, &so, &sol,
-	                              NULL, err);
+	drape_error why;
+	if (drape_solve(ed->solver, e, ed->path, warm ? ce->solution : NULL, &so,
+	                &sol, &ed->report, &why)) {
+		if (why.code == DRAPE_E_NOMEM)
+			return drape_fail(err, why.code, "%s", why.message);
+		if (why.line)
+			snprintf(ed->problem, sizeof ed->problem, "line %d: %s",
+			         why.line, why.message);
+		else
+			snprintf(ed->problem, sizeof ed->problem, "%s", why.message);
+		ce->owed = 0;
+		return DRAPE_OK;
+	}
+	ed->problem[0] = 0;
+	drape_solution_free(ce->solution);
+	ce->solution = sol;
+	/* the exact map, not its table: the table costs more to build than
+	 * a frame's queries (one per 2x2 pixels, screen_map.c) save */
+	drape_map *m = NULL;
+	drape_status st = drape_map_new(ed->bake, sol, NULL, &m, err);
 	if (st)
 		return st;
-	drape_solution_free(ed->solution);
-	ed->solution = sol;
-	drape_map_options mo;
-	drape_map_options_init(&mo);
-	mo.tabulate = 1;
-	st = drape_map_new(ed->bake, sol, &mo, &ed->map, err);
+	drape_map_free(ce->map);
+	ce->map = m;
 	ed->solve_ms = now_ms() - t0;
-	return st;
+	return DRAPE_OK;
+}
+
+/* After a change to the active block: every component it moves. */
+static drape_status resolve(editor *ed, int vcycles, drape_error *err)
+{
+	long index = ed->comp[ed->active].index;
+	for (int c = 0; c < COMPONENTS; c++)
+		if (ed->comp[c].index == index && index >= 0) {
+			int full = drape_edit_vcycles(block(ed, c));
+			drape_status st = solve_component(ed, c, vcycles, 1, err);
+			if (st)
+				return st;
+			ed->comp[c].owed = vcycles > 0 && ed->comp[c].solution
+			                       ? full - vcycles
+			                       : 0;
+		}
+	return DRAPE_OK;
+}
+
+static drape_status solve_all(editor *ed, drape_error *err)
+{
+	for (int c = 0; c < COMPONENTS; c++) {
+		drape_status st = solve_component(ed, c, 0, 0, err);
+		if (st)
+			return st;
+	}
+	return DRAPE_OK;
 }
 
 drape_status editor_open(editor *ed, const drape_bake *bake,
@@ -96,12 +183,14 @@ drape_status editor_open(editor *ed, const drape_bake *bake,
 	else
 		st = (ed->list = drape_edit_list_new()) ? DRAPE_OK
 		                                         : drape_fail(err, DRAPE_E_NOMEM, "out of memory");
-	if (!st)
-		st = pick_block(ed, err);
-	if (!st)
+	if (!st) {
+		find_blocks(ed);
 		st = drape_solver_new(bake, 0, &ed->solver, err);
+	}
 	if (!st)
-		st = solve(ed, 0, err);
+		st = solve_all(ed, err);
+	if (!st && ed->problem[0])
+		st = drape_fail(err, DRAPE_E_INPUT, "%s: %s", path, ed->problem);
 	if (st)
 		editor_close(ed);
 	return st;
@@ -116,8 +205,10 @@ static void free_stack(char **stack, size_t count)
 
 void editor_close(editor *ed)
 {
-	drape_map_free(ed->map);
-	drape_solution_free(ed->solution);
+	for (int c = 0; c < COMPONENTS; c++) {
+		drape_map_free(ed->comp[c].map);
+		drape_solution_free(ed->comp[c].solution);
+	}
 	drape_solver_free(ed->solver);
 	drape_edit_list_free(ed->list);
 	free_stack(ed->undo, ed->undo_count);
@@ -143,9 +234,21 @@ static drape_status push(char ***stack, size_t *count, size_t *cap,
 	return DRAPE_OK;
 }
 
-static drape_status snapshot(const editor *ed, char **text, drape_error *err)
+/* Before a change: the file as it was goes on the undo stack, and the
+ * redo stack is dropped. */
+static drape_status begin(editor *ed, drape_error *err)
 {
-	return drape_edits_format(ed->list, text, err);
+	char *text;
+	drape_status st = drape_edits_format(ed->list, &text, err);
+	if (!st)
+		st = push(&ed->undo, &ed->undo_count, &ed->undo_cap, text, err);
+	if (st)
+		return st;
+	free_stack(ed->redo, ed->redo_count);
+	ed->redo = NULL;
+	ed->redo_count = ed->redo_cap = 0;
+	ed->dirty = 1;
+	return DRAPE_OK;
 }
 
 /* Replaces the file's blocks by a snapshot's. */
@@ -159,44 +262,138 @@ static drape_status restore(editor *ed, const char *text, drape_error *err)
 	ed->list = l;
 	ed->dragging = -1;
 	ed->dirty = 1;
-	st = pick_block(ed, err);
-	return st ? st : solve(ed, 0, err);
+	find_blocks(ed);
+	return solve_all(ed, err);
 }
 
 drape_status editor_add_drag(editor *ed, const double from[3],
                              const double to[3], drape_error *err)
 {
-	char *text;
-	drape_status st = snapshot(ed, &text, err);
+	drape_edit *e;
+	drape_status st = begin(ed, err);
 	if (!st)
-		st = push(&ed->undo, &ed->undo_count, &ed->undo_cap, text, err);
-	if (st)
-		return st;
-	free_stack(ed->redo, ed->redo_count);
-	ed->redo = NULL;
-	ed->redo_count = ed->redo_cap = 0;
-	drape_edit *e = current(ed);
-	st = drape_edit_add_drag(e, from, to, NULL, err);
+		st = active_block(ed, &e, err);
+	if (!st)
+		st = drape_edit_add_drag(e, from, to, NULL, err);
 	if (st)
 		return st;
 	ed->dragging = (long)drape_edit_constraint_count(e) - 1;
-	ed->dirty = 1;
-	return solve(ed, 1, err);
+	return resolve(ed, 1, err);
+}
+
+drape_status editor_grab(editor *ed, size_t i, drape_error *err)
+{
+	drape_status st = begin(ed, err);
+	if (!st)
+		ed->dragging = (long)i;
+	return st;
+}
+
+drape_status editor_add_pin(editor *ed, const double at[3], drape_error *err)
+{
+	drape_edit *e;
+	drape_status st = begin(ed, err);
+	if (!st)
+		st = active_block(ed, &e, err);
+	if (!st)
+		st = drape_edit_add_pin(e, at, NULL, err);
+	return st ? st : resolve(ed, 0, err);
+}
+
+drape_status editor_add_sketch(editor *ed, const double *from, size_t nf,
+                               const double *to, size_t nt, drape_error *err)
+{
+	drape_edit *e;
+	drape_status st = begin(ed, err);
+	if (!st)
+		st = active_block(ed, &e, err);
+	if (!st)
+		st = drape_edit_add_sketch(e, from, nf, to, nt, 16, NULL, err);
+	return st ? st : resolve(ed, 0, err);
+}
+
+drape_status editor_set_region(editor *ed, const double centre[3],
+                               double radius, drape_error *err)
+{
+	drape_edit *e;
+	drape_status st = begin(ed, err);
+	if (!st)
+		st = active_block(ed, &e, err);
+	if (st)
+		return st;
+	if (radius > 0)
+		st = drape_edit_set_region(e, centre, radius, 0, NULL, err);
+	else
+		drape_edit_clear_region(e);
+	return st ? st : resolve(ed, 0, err);
+}
+
+drape_status editor_remove(editor *ed, handle_kind kind, size_t i,
+                           drape_error *err)
+{
+	drape_edit *e = (drape_edit *)editor_edit(ed);
+	if (!e || kind == HANDLE_NONE)
+		return DRAPE_OK;
+	drape_status st = begin(ed, err);
+	if (st)
+		return st;
+	if (kind == HANDLE_CONSTRAINT)
+		st = drape_edit_remove_constraint(e, i, err);
+	else if (kind == HANDLE_SKETCH)
+		st = drape_edit_remove_sketch(e, i, err);
+	else
+		drape_edit_clear_region(e);
+	ed->dragging = -1;
+	return st ? st : resolve(ed, 0, err);
 }
 
 drape_status editor_move_target(editor *ed, const double to[3],
                                 drape_error *err)
 {
-	if (ed->dragging < 0)
+	drape_edit *e = (drape_edit *)editor_edit(ed);
+	if (ed->dragging < 0 || !e ||
+	    (size_t)ed->dragging >= drape_edit_constraint_count(e))
 		return DRAPE_OK;
-	drape_status st =
-	    drape_edit_move_target(current(ed), (size_t)ed->dragging, to, err);
-	return st ? st : solve(ed, 1, err);
+	size_t i = (size_t)ed->dragging;
+	drape_status st;
+	if (drape_edit_constraint(e, i)->kind == DRAPE_PIN) {
+		/* a pin moves whole: it is taken out and put back at the end */
+		st = drape_edit_remove_constraint(e, i, err);
+		if (!st)
+			st = drape_edit_add_pin(e, to, NULL, err);
+		ed->dragging = (long)drape_edit_constraint_count(e) - 1;
+	} else {
+		st = drape_edit_move_target(e, i, to, err);
+	}
+	return st ? st : resolve(ed, 1, err);
 }
 
-void editor_end_drag(editor *ed)
+drape_status editor_end_drag(editor *ed, drape_error *err)
 {
+	if (ed->dragging < 0)
+		return DRAPE_OK;
 	ed->dragging = -1;
+	int ran;
+	while ((ran = editor_refine(ed, err)) > 0)
+		;
+	return ran < 0 ? err->code : DRAPE_OK;
+}
+
+int editor_refine(editor *ed, drape_error *err)
+{
+	for (int c = 0; c < COMPONENTS; c++) {
+		component_edit *ce = &ed->comp[c];
+		if (ce->owed <= 0)
+			continue;
+		ce->owed--;
+		if (solve_component(ed, c, 1, 1, err))
+			return -1;
+		/* settled: the solve stopped moving the cloth */
+		if (ed->report.history_count == 1 && ed->report.moved[0] < 0.1)
+			ce->owed = 0;
+		return 1;
+	}
+	return 0;
 }
 
 /* One step from one stack to the other. */
@@ -207,7 +404,7 @@ static drape_status step(editor *ed, char ***from, size_t *from_count,
 	if (!*from_count)
 		return DRAPE_OK;
 	char *now;
-	drape_status st = snapshot(ed, &now, err);
+	drape_status st = drape_edits_format(ed->list, &now, err);
 	if (!st)
 		st = push(to, to_count, to_cap, now, err);
 	if (st)

@@ -1,19 +1,22 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 /*
- * drape-preview: the GL companion (work in progress).  It renders the
- * meshes lit by a point light with a shadow map, the shadow remapped per
- * pixel through the edit's inverse map; a left drag on a surface drags a
- * shadow (the solve follows each move, warm-started); Ctrl+Z / Ctrl+Shift+Z
- * undo and redo, Ctrl+S saves.  --script replays the same events.
+ * drape-preview: the GL companion.  It renders the meshes lit by a point
+ * light with a shadow map and, on request, a procedural solid texture;
+ * each pixel looks its shadow up at x = g^-1(y) of the shadow edit and
+ * its texture at x of the texture edit.  The mouse adds, grabs and
+ * deletes handles with four tools (drag, pin, region, sketch); the solve
+ * follows every move, warm-started; the camera orbits, pans and dollies
+ * as in DCC tools.  --script replays the same events, for tests and for
+ * automation.
  *
- * Per pixel, the map is evaluated on the CPU from a read-back buffer of
- * surface positions (drape_map_eval_batch, tabulated), and the shading
- * pass looks the light's shadow map up at x = g^-1(y) instead of y.
+ * This file holds the options, the window and the events; render.c makes
+ * the frame, editor.c holds the edit.
  */
 #include "drape.h"
 #include "editor.h"
-#include "render.h"
+#include "hud.h"
 #include "mesh.h"
+#include "render.h"
 
 #include <epoxy/gl.h>
 #include <GLFW/glfw3.h>
@@ -26,7 +29,7 @@
 typedef struct options {
 	const char *bake, *edits, *screenshot, *script;
 	const char **meshes;
-	int mesh_count, exit_after, stats;
+	int mesh_count, exit_after, stats, no_hud, texture, every_pixel;
 	render_view view;
 } options;
 
@@ -35,30 +38,78 @@ typedef struct scene {
 	size_t vertex_count;
 	double lo[3], hi[3];
 	drape_bake *bake;
+	size_t points;
 	editor ed;
 } scene;
+
+static const char *const key_map[] = {
+    "DRAPE-PREVIEW KEYS",
+    "",
+    "LEFT DRAG      USE THE TOOL (ON A HANDLE: MOVE IT)",
+    "D P R S        TOOL: DRAG, PIN, REGION, SKETCH",
+    "DELETE, X      DELETE THE HANDLE UNDER THE CURSOR",
+    "TAB            COMPONENT: SHADOW / TEXTURE",
+    "T              SHOW THE SOLID TEXTURE",
+    "L              DEFORMATION LINES",
+    "ALT+LEFT, MIDDLE   ORBIT",
+    "ALT+MIDDLE     PAN",
+    "ALT+RIGHT, WHEEL   ZOOM",
+    "A, F           FRAME ALL",
+    "CTRL+Z  CTRL+SHIFT+Z   UNDO  REDO",
+    "CTRL+S         SAVE (THE OLD FILE KEPT AS .BAK)",
+    "H              HUD ON / OFF",
+    "?  ESC         THIS MAP ON / OFF",
+};
 
 static void usage(FILE *f)
 {
 	fprintf(f,
 	        "usage: drape-preview [options] scene.vdb MESH...\n"
+	        "Shows the meshes with the edits of a .drape file applied to the\n"
+	        "light's shadow and to a solid texture, and edits them with the "
+	        "mouse.\n"
 	        "  --edits FILE      the drape { } file to show, edit and save "
 	        "(default\n"
-	        "                    edits.drape; its first shadow block)\n"
+	        "                    edits.drape; its first shadow block and its "
+	        "first\n"
+	        "                    texture block; a missing file starts empty)\n"
 	        "  --light X,Y,Z     the point light (default: above the scene)\n"
 	        "  --camera LX,LY,LZ,AX,AY,AZ,ANGLE\n"
 	        "                    location, look_at and horizontal angle, as "
 	        "POV-Ray's\n"
 	        "  --size WxH        the frame (default 1280x720)\n"
-	        "  --script FILE     replay events: press X Y, move X Y, release "
-	        "X Y,\n"
-	        "                    key ctrl+z | ctrl+shift+z | ctrl+s, "
-	        "screenshot PNG\n"
+	        "  --texture         show the solid texture from the start (key T)\n"
+	        "  --no-hud          start without the HUD (key H)\n"
+	        "  --script FILE     replay events, one per line (see below)\n"
 	        "  --screenshot PNG  write the first frame as a PNG\n"
 	        "  --exit            quit after the first frame (and the script)\n"
 	        "  --stats           print each frame's time by stage\n"
-	        "mouse: left drag on a surface drags a shadow; keys: Ctrl+Z undo,\n"
-	        "Ctrl+Shift+Z redo, Ctrl+S save (the old file kept as FILE.bak)\n");
+	        "  --map-every-pixel query the map at every pixel, not once per "
+	        "2x2\n"
+	        "                    (slower; to compare)\n"
+	        "\n"
+	        "Mouse: left drag uses the tool: drag (from a surface point to "
+	        "another;\n"
+	        "on an existing target, moves it), pin, region (press at the "
+	        "centre, drag\n"
+	        "out the radius; a click removes it), sketch (two strokes: the "
+	        "source\n"
+	        "curve, then the target).  Alt+left or middle orbits, Alt+middle "
+	        "pans,\n"
+	        "Alt+right or the wheel zooms.\n"
+	        "Keys: d p r s tools, Delete/x deletes the handle under the cursor, "
+	        "Tab\n"
+	        "switches shadow/texture, t texture, l deformation lines, a/f frame "
+	        "all,\n"
+	        "Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save (old file kept as "
+	        "FILE.bak),\n"
+	        "h HUD, ? key map.\n"
+	        "\n"
+	        "Script events: press X Y [left|middle|right] [alt], move X Y,\n"
+	        "release X Y, wheel STEPS, key NAME (ctrl+z, ctrl+shift+z, ctrl+s, "
+	        "d, p,\n"
+	        "r, s, tab, t, l, a, f, delete, h, ?, escape), screenshot PNG; # "
+	        "comments.\n");
 }
 
 static int parse_args(int argc, char **argv, options *o)
@@ -91,6 +142,12 @@ static int parse_args(int argc, char **argv, options *o)
 			o->stats = 1;
 		} else if (!strcmp(a, "--exit")) {
 			o->exit_after = 1;
+		} else if (!strcmp(a, "--map-every-pixel")) {
+			o->every_pixel = 1;
+		} else if (!strcmp(a, "--no-hud")) {
+			o->no_hud = 1;
+		} else if (!strcmp(a, "--texture")) {
+			o->texture = 1;
 		} else if (!strcmp(a, "--light") && i + 1 < argc) {
 			if (sscanf(argv[++i], "%lf,%lf,%lf", &o->view.light[0],
 			           &o->view.light[1], &o->view.light[2]) != 3)
@@ -127,7 +184,7 @@ static int load_meshes(const options *o, scene *s)
 			return -1;
 		}
 	s->vertex_count = 3 * m.triangle_count;
-	s->vertices = malloc(7 * s->vertex_count * sizeof *s->vertices);
+	s->vertices = malloc(7 * (s->vertex_count ? s->vertex_count : 1) * sizeof *s->vertices);
 	if (!s->vertices) {
 		mesh_free(&m);
 		return -1;
@@ -168,19 +225,47 @@ static int load_edits(const options *o, scene *s)
 			fprintf(stderr, "drape-preview: %s\n", e.message);
 		return -1;
 	}
+	drape_bake_summary sum;
+	drape_bake_summarize(s->bake, &sum);
+	s->points = (size_t)sum.points;
 	return 0;
 }
 
 /* ---- interaction: the same for the mouse and for a script ------------- */
+
+typedef enum { TOOL_DRAG, TOOL_PIN, TOOL_REGION, TOOL_SKETCH } tool;
+static const char *const tool_names[] = {"drag", "pin", "region", "sketch"};
+typedef enum { HOLD_NONE, HOLD_TOOL, HOLD_ORBIT, HOLD_PAN, HOLD_DOLLY } hold;
+
+#define MAX_STROKE 1024
+#define GRAB_PIXELS 10.0
 
 typedef struct app {
 	options o;
 	scene s;
 	renderer r;
 	GLFWwindow *win;
-	int pressed, redraw, close_asked;
+	tool tool;
+	hold hold;
+	double cx, cy;         /* the cursor */
+	int redraw, close_asked, hud_on, help_on, texture_on, lines_on;
 	double frame_ms;
+	/* the region being drawn */
+	int region_drawing;
+	double region_centre[3], region_radius;
+	/* sketch strokes: the source, then the target */
+	double *stroke[2];
+	size_t stroke_count[2];
+	int strokes_done, stroking;
+	hud_image hud, help;
+	float *marks, *segments;
+	size_t mark_count, segment_count, mark_cap, segment_cap;
 } app;
+
+static void report(const drape_error *e)
+{
+	fprintf(stderr, "drape-preview: %s\n", e->message);
+}
 
 /* The surface point under window pixel (x, y), from the last frame. */
 static int pick(const app *a, double x, double y, double p[3])
@@ -196,44 +281,202 @@ static int pick(const app *a, double x, double y, double p[3])
 	return 1;
 }
 
-static void report(const drape_error *e)
+static double screen_distance(const app *a, const double p[3], double x, double y)
 {
-	fprintf(stderr, "drape-preview: %s\n", e->message);
+	double px, py;
+	if (!camera_project(&a->r.cam, p, &px, &py))
+		return INFINITY;
+	return hypot(px - x, py - y);
 }
 
-static void on_press(app *a, double x, double y)
+/* The handle of the active block nearest the cursor, within reach.
+ * targets_only: drags' targets and pins (what a press grabs); else also
+ * the drags' sources, the sketches' curves and the region's centre. */
+static handle_kind handle_at(const app *a, double x, double y, int targets_only,
+                             size_t *which)
+{
+	const drape_edit *e = editor_edit(&a->s.ed);
+	handle_kind kind = HANDLE_NONE;
+	double best = GRAB_PIXELS;
+	if (!e)
+		return HANDLE_NONE;
+	for (size_t i = 0; i < drape_edit_constraint_count(e); i++) {
+		const drape_constraint *c = drape_edit_constraint(e, i);
+		double d = screen_distance(a, c->to, x, y);
+		if (!targets_only)
+			d = fmin(d, screen_distance(a, c->from, x, y));
+		if (d < best) {
+			best = d;
+			kind = HANDLE_CONSTRAINT;
+			*which = i;
+		}
+	}
+	if (targets_only)
+		return kind;
+	for (size_t i = 0; i < drape_edit_sketch_count(e); i++) {
+		const drape_sketch *k = drape_edit_sketch(e, i);
+		for (size_t j = 0; j < k->from_count + k->to_count; j++) {
+			const double *p = j < k->from_count ? k->from + 3 * j
+			                                    : k->to + 3 * (j - k->from_count);
+			double d = screen_distance(a, p, x, y);
+			if (d < best) {
+				best = d;
+				kind = HANDLE_SKETCH;
+				*which = i;
+			}
+		}
+	}
+	const drape_region *rg = drape_edit_region(e);
+	if (rg && screen_distance(a, rg->center, x, y) < best)
+		kind = HANDLE_REGION;
+	return kind;
+}
+
+static void tool_press(app *a, double x, double y)
+{
+	double p[3];
+	drape_error e;
+	drape_status st = DRAPE_OK;
+	size_t i;
+	if (a->tool == TOOL_DRAG || a->tool == TOOL_PIN) {
+		if (handle_at(a, x, y, 1, &i) == HANDLE_CONSTRAINT)
+			st = editor_grab(&a->s.ed, i, &e);
+		else if (!pick(a, x, y, p))
+			return;
+		else if (a->tool == TOOL_DRAG)
+			st = editor_add_drag(&a->s.ed, p, p, &e);
+		else if (!(st = editor_add_pin(&a->s.ed, p, &e)))
+			st = editor_grab(&a->s.ed, drape_edit_constraint_count(editor_edit(&a->s.ed)) - 1, &e);
+	} else if (a->tool == TOOL_REGION) {
+		if (!pick(a, x, y, a->region_centre))
+			return;
+		a->region_drawing = 1;
+		a->region_radius = 0;
+	} else if (pick(a, x, y, p)) {
+		int k = a->strokes_done;
+		a->stroking = 1;
+		a->stroke_count[k] = 0;
+		memcpy(a->stroke[k], p, sizeof p);
+		a->stroke_count[k] = 1;
+	}
+	if (st)
+		report(&e);
+	a->hold = HOLD_TOOL;
+}
+
+static void tool_move(app *a, double x, double y)
 {
 	double p[3];
 	drape_error e;
 	if (!pick(a, x, y, p))
 		return;
-	a->pressed = 1;
-	if (editor_add_drag(&a->s.ed, p, p, &e))
+	if (a->region_drawing) {
+		a->region_radius = sqrt((p[0] - a->region_centre[0]) * (p[0] - a->region_centre[0]) +
+		                        (p[1] - a->region_centre[1]) * (p[1] - a->region_centre[1]) +
+		                        (p[2] - a->region_centre[2]) * (p[2] - a->region_centre[2]));
+	} else if (a->stroking) {
+		int k = a->strokes_done;
+		if (a->stroke_count[k] < MAX_STROKE) {
+			memcpy(a->stroke[k] + 3 * a->stroke_count[k], p, sizeof p);
+			a->stroke_count[k]++;
+		}
+	} else if (a->s.ed.dragging >= 0 && editor_move_target(&a->s.ed, p, &e)) {
 		report(&e);
+	}
+}
+
+/* A stroke's control points: at most 8, evenly along its samples. */
+static size_t thin_stroke(const double *in, size_t n, double *out)
+{
+	size_t m = n < 8 ? n : 8;
+	for (size_t j = 0; j < m; j++) {
+		size_t k = m > 1 ? j * (n - 1) / (m - 1) : 0;
+		memcpy(out + 3 * j, in + 3 * k, 3 * sizeof *out);
+	}
+	return m;
+}
+
+static void tool_release(app *a)
+{
+	drape_error e;
+	drape_status st = DRAPE_OK;
+	if (a->region_drawing) {
+		a->region_drawing = 0;
+		st = editor_set_region(&a->s.ed, a->region_centre, a->region_radius, &e);
+	} else if (a->stroking) {
+		a->stroking = 0;
+		if (a->stroke_count[a->strokes_done] >= 2 && ++a->strokes_done == 2) {
+			double from[24], to[24];
+			size_t nf = thin_stroke(a->stroke[0], a->stroke_count[0], from),
+			       nt = thin_stroke(a->stroke[1], a->stroke_count[1], to);
+			a->strokes_done = 0;
+			st = editor_add_sketch(&a->s.ed, from, nf, to, nt, &e);
+		}
+	} else {
+		st = editor_end_drag(&a->s.ed, &e);
+	}
+	if (st)
+		report(&e);
+}
+
+static void on_press(app *a, double x, double y, int button, int alt)
+{
+	a->cx = x;
+	a->cy = y;
+	if (a->hold != HOLD_NONE)
+		return;
+	if (button == 0 && !alt)
+		tool_press(a, x, y);
+	else
+		a->hold = button == 2 ? HOLD_DOLLY : button == 1 && alt ? HOLD_PAN : HOLD_ORBIT;
 	a->redraw = 1;
 }
 
 static void on_move(app *a, double x, double y)
 {
-	double p[3];
-	drape_error e;
-	if (!a->pressed || !pick(a, x, y, p))
+	double dx = x - a->cx, dy = y - a->cy;
+	a->cx = x;
+	a->cy = y;
+	switch (a->hold) {
+	case HOLD_NONE:
 		return;
-	if (editor_move_target(&a->s.ed, p, &e))
-		report(&e);
+	case HOLD_TOOL:
+		tool_move(a, x, y);
+		break;
+	case HOLD_ORBIT:
+		camera_orbit(&a->r.cam, dx, dy);
+		break;
+	case HOLD_PAN:
+		camera_pan(&a->r.cam, dx, dy);
+		break;
+	case HOLD_DOLLY:
+		camera_dolly(&a->r.cam, (dx - dy) / 20);
+		break;
+	}
 	a->redraw = 1;
 }
 
 static void on_release(app *a)
 {
-	a->pressed = 0;
-	editor_end_drag(&a->s.ed);
+	if (a->hold == HOLD_TOOL)
+		tool_release(a);
+	a->hold = HOLD_NONE;
+	a->redraw = 1;
 }
 
-static void on_key(app *a, const char *key)
+static void on_wheel(app *a, double steps)
+{
+	camera_dolly(&a->r.cam, steps);
+	a->redraw = 1;
+}
+
+/* Returns -1 for a key it does not know. */
+static int on_key(app *a, const char *key)
 {
 	drape_error e;
 	drape_status st = DRAPE_OK;
+	size_t i;
+	a->redraw = 1;
 	if (!strcmp(key, "ctrl+z"))
 		st = editor_undo(&a->s.ed, &e);
 	else if (!strcmp(key, "ctrl+shift+z"))
@@ -242,31 +485,185 @@ static void on_key(app *a, const char *key)
 		st = editor_save(&a->s.ed, &e);
 		if (!st)
 			fprintf(stderr, "drape-preview: saved %s\n", a->s.ed.path);
-	}
+	} else if (strlen(key) == 1 && strchr("dprs", key[0])) {
+		a->tool = (tool)(strchr("dprs", key[0]) - "dprs");
+		a->strokes_done = a->stroking = 0;
+	} else if (!strcmp(key, "tab")) {
+		editor_set_component(&a->s.ed, !a->s.ed.active);
+		if (a->s.ed.active == COMPONENT_TEXTURE)
+			a->texture_on = 1;
+	} else if (!strcmp(key, "t"))
+		a->texture_on = !a->texture_on;
+	else if (!strcmp(key, "l"))
+		a->lines_on = !a->lines_on;
+	else if (!strcmp(key, "a") || !strcmp(key, "f"))
+		camera_frame(&a->r.cam, a->s.lo, a->s.hi);
+	else if (!strcmp(key, "delete") || !strcmp(key, "x")) {
+		handle_kind k = handle_at(a, a->cx, a->cy, 0, &i);
+		st = editor_remove(&a->s.ed, k, i, &e);
+	} else if (!strcmp(key, "h"))
+		a->hud_on = !a->hud_on;
+	else if (!strcmp(key, "?"))
+		a->help_on = !a->help_on;
+	else if (!strcmp(key, "escape")) {
+		a->help_on = 0;
+		a->strokes_done = a->stroking = 0;
+	} else
+		return -1;
 	if (st)
 		report(&e);
-	a->redraw = 1;
+	return 0;
+}
+
+/* ---- what the frame shows besides the meshes ----------------------------- */
+
+static int grow(float **v, size_t *cap, size_t need)
+{
+	if (need <= *cap)
+		return 0;
+	size_t n = need > 2 * *cap ? need : 2 * *cap;
+	float *p = realloc(*v, n * sizeof *p);
+	if (!p)
+		return -1;
+	*v = p;
+	*cap = n;
+	return 0;
+}
+
+static void add_mark(app *a, const double p[3], float r, float g, float b)
+{
+	if (grow(&a->marks, &a->mark_cap, 6 * (a->mark_count + 1)))
+		return;
+	float *m = a->marks + 6 * a->mark_count++;
+	const float v[6] = {(float)p[0], (float)p[1], (float)p[2], r, g, b};
+	memcpy(m, v, sizeof v);
+}
+
+static void add_segment(app *a, const double p[3], const double q[3], float r,
+                        float g, float b)
+{
+	if (grow(&a->segments, &a->segment_cap, 12 * (a->segment_count + 1)))
+		return;
+	float *m = a->segments + 12 * a->segment_count++;
+	const float v[12] = {(float)p[0], (float)p[1], (float)p[2], r, g, b,
+	                     (float)q[0], (float)q[1], (float)q[2], r, g, b};
+	memcpy(m, v, sizeof v);
+}
+
+static void add_polyline(app *a, const double *p, size_t n, float r, float g, float b)
+{
+	for (size_t j = 0; j + 1 < n; j++)
+		add_segment(a, p + 3 * j, p + 3 * j + 3, r, g, b);
+}
+
+/* Handles: red at a drag's x_c, green at its y_c, joined by a white line;
+ * pins blue; sketches as their two curves; the stroke being drawn
+ * orange; the region's centre yellow (its ring is drawn on the surface). */
+static void gather_handles(app *a, render_scene *rs)
+{
+	const drape_edit *e = editor_edit(&a->s.ed);
+	a->mark_count = a->segment_count = 0;
+	if (e) {
+		for (size_t i = 0; i < drape_edit_constraint_count(e); i++) {
+			const drape_constraint *c = drape_edit_constraint(e, i);
+			if (c->kind == DRAPE_PIN) {
+				add_mark(a, c->to, 0.2f, 0.45f, 1);
+				continue;
+			}
+			add_segment(a, c->from, c->to, 0.95f, 0.95f, 0.95f);
+			add_mark(a, c->from, 0.95f, 0.15f, 0.1f);
+			add_mark(a, c->to, 0.15f, 0.85f, 0.2f);
+		}
+		for (size_t i = 0; i < drape_edit_sketch_count(e); i++) {
+			const drape_sketch *k = drape_edit_sketch(e, i);
+			add_polyline(a, k->from, k->from_count, 0.95f, 0.15f, 0.1f);
+			add_polyline(a, k->to, k->to_count, 0.15f, 0.85f, 0.2f);
+		}
+		const drape_region *rg = drape_edit_region(e);
+		if (rg && !a->region_drawing) {
+			rs->has_region = 1;
+			for (int k = 0; k < 3; k++)
+				rs->region_centre[k] = (float)rg->center[k];
+			rs->region_radius = (float)rg->radius;
+			add_mark(a, rg->center, 1, 0.85f, 0.1f);
+		}
+	}
+	if (a->region_drawing) {
+		rs->has_region = 1;
+		for (int k = 0; k < 3; k++)
+			rs->region_centre[k] = (float)a->region_centre[k];
+		rs->region_radius = (float)a->region_radius;
+		add_mark(a, a->region_centre, 1, 0.85f, 0.1f);
+	}
+	for (int k = 0; k <= a->strokes_done && k < 2; k++)
+		add_polyline(a, a->stroke[k], a->stroke_count[k], 1, 0.55f, 0.1f);
+	rs->marks = a->marks;
+	rs->mark_count = a->mark_count;
+	rs->strokes = a->segments;
+	rs->stroke_count = a->segment_count;
+}
+
+static void set_hud(app *a)
+{
+	const editor *ed = &a->s.ed;
+	const drape_edit *e = editor_edit(ed);
+	size_t drags = 0, pins = 0;
+	for (size_t i = 0; e && i < drape_edit_constraint_count(e); i++) {
+		if (drape_edit_constraint(e, i)->kind == DRAPE_PIN)
+			pins++;
+		else
+			drags++;
+	}
+	char l0[160], l1[160], l2[200], l3[400], l4[640];
+	snprintf(l0, sizeof l0, "FRAME %.0f MS (%.1f FPS)  SOLVE %.0f MS", a->frame_ms,
+	         a->frame_ms > 0 ? 1000 / a->frame_ms : 0, ed->solve_ms);
+	snprintf(l1, sizeof l1, "%zu POINTS  %s  TOOL %s%s", a->s.points,
+	         ed->active == COMPONENT_SHADOW ? "SHADOW" : "TEXTURE", tool_names[a->tool],
+	         a->tool == TOOL_SKETCH ? (a->strokes_done ? " (TARGET)" : " (SOURCE)") : "");
+	snprintf(l2, sizeof l2, "%zu DRAGS  %zu PINS  %zu SKETCHES%s", drags, pins,
+	         e ? drape_edit_sketch_count(e) : 0,
+	         e && drape_edit_region(e) ? "  REGION" : "");
+	snprintf(l3, sizeof l3, "%s%s   ? KEYS", ed->path, ed->dirty ? " (UNSAVED)" : "");
+	snprintf(l4, sizeof l4, "! %s", ed->problem);
+	const char *lines[5] = {l0, l1, l2, l3, l4};
+	if (hud_set(&a->hud, lines, ed->problem[0] ? 5 : 4, 2))
+		fprintf(stderr, "drape-preview: out of memory for the HUD\n");
 }
 
 static void frame(app *a)
 {
+	render_scene rs;
+	memset(&rs, 0, sizeof rs);
+	rs.shadow = editor_map(&a->s.ed, COMPONENT_SHADOW);
+	rs.texture = editor_map(&a->s.ed, COMPONENT_TEXTURE);
+	rs.show_texture = a->texture_on;
+	rs.show_lines = a->lines_on;
+	rs.lines_of_texture = a->s.ed.active == COMPONENT_TEXTURE;
+	gather_handles(a, &rs);
+	if (a->hud_on) {
+		set_hud(a);
+		rs.hud = &a->hud;
+	}
+	if (a->help_on) {
+		if (!a->help.rgba &&
+		    hud_set(&a->help, key_map, (int)(sizeof key_map / sizeof *key_map), 2))
+			fprintf(stderr, "drape-preview: out of memory for the key map\n");
+		rs.help = a->help.rgba ? &a->help : NULL;
+	}
 	double t0 = glfwGetTime();
-	render(&a->r, a->s.ed.map);
+	render(&a->r, &rs);
 	glFinish();
 	a->frame_ms = 1e3 * (glfwGetTime() - t0);
 	glfwSwapBuffers(a->win);
-	char title[200];
-	snprintf(title, sizeof title,
-	         "drape-preview  %s%s  shadow  %zu drags  frame %.0f ms  solve %.0f ms",
-	         a->s.ed.path, a->s.ed.dirty ? " (unsaved)" : "",
-	         drape_edit_constraint_count(drape_edit_list_get(a->s.ed.list, a->s.ed.index)),
-	         a->frame_ms, a->s.ed.solve_ms);
+	char title[600];
+	snprintf(title, sizeof title, "drape-preview  %s%s", a->s.ed.path,
+	         a->s.ed.dirty ? " (unsaved)" : "");
 	glfwSetWindowTitle(a->win, title);
 	if (a->o.stats)
 		printf("frame %.1f ms: passes %.1f, read-back %.1f, map %.1f, "
-		       "shading %.1f; solve %.1f ms\n",
+		       "shading %.1f; solve %.1f ms; exact %zu\n",
 		       a->frame_ms, a->r.stage_ms[0], a->r.stage_ms[1], a->r.stage_ms[2],
-		       a->r.stage_ms[3], a->s.ed.solve_ms);
+		       a->r.stage_ms[3], a->s.ed.solve_ms, a->r.sm.exact);
 	a->redraw = 0;
 }
 
@@ -278,27 +675,40 @@ static int run_script(app *a, const char *path)
 		fprintf(stderr, "drape-preview: cannot read %s\n", path);
 		return -1;
 	}
-	char line[4200], word[32], arg[4096];
+	char line[4200], word[32], arg[4096], b[16], mod[16];
 	int n = 0, rc = 0;
 	while (!rc && fgets(line, sizeof line, f)) {
 		n++;
 		double x, y;
+		int got;
 		if (line[0] == '#' || sscanf(line, "%31s", word) != 1)
 			continue;
 		if (a->redraw)
 			frame(a);
-		if (!strcmp(word, "press") && sscanf(line, "%*s %lf %lf", &x, &y) == 2)
-			on_press(a, x, y);
-		else if (!strcmp(word, "move") && sscanf(line, "%*s %lf %lf", &x, &y) == 2)
+		b[0] = mod[0] = 0;
+		int bad = 0;
+		if (!strcmp(word, "press") &&
+		    (got = sscanf(line, "%*s %lf %lf %15s %15s", &x, &y, b, mod)) >= 2) {
+			int button = !strcmp(b, "middle") ? 1 : !strcmp(b, "right") ? 2 : 0;
+			int alt = !strcmp(b, "alt") || !strcmp(mod, "alt");
+			bad = (got >= 3 && button == 0 && strcmp(b, "left") && strcmp(b, "alt")) ||
+			      (got == 4 && strcmp(mod, "alt"));
+			if (!bad)
+				on_press(a, x, y, button, alt);
+		} else if (!strcmp(word, "move") && sscanf(line, "%*s %lf %lf", &x, &y) == 2)
 			on_move(a, x, y);
 		else if (!strcmp(word, "release"))
 			on_release(a);
+		else if (!strcmp(word, "wheel") && sscanf(line, "%*s %lf", &x) == 1)
+			on_wheel(a, x);
 		else if (!strcmp(word, "key") && sscanf(line, "%*s %4095s", arg) == 1)
-			on_key(a, arg);
+			bad = on_key(a, arg) != 0;
 		else if (!strcmp(word, "screenshot") && sscanf(line, "%*s %4095s", arg) == 1) {
 			frame(a);
 			rc = screenshot(&a->r, arg);
-		} else {
+		} else
+			bad = 1;
+		if (bad) {
 			fprintf(stderr, "%s:%d: cannot read this event: %s", path, n, line);
 			rc = -1;
 		}
@@ -309,16 +719,18 @@ static int run_script(app *a, const char *path)
 	return rc;
 }
 
+/* ---- the window ------------------------------------------------------------ */
+
 static void mouse_button(GLFWwindow *w, int button, int action, int mods)
 {
 	app *a = glfwGetWindowUserPointer(w);
-	(void)mods;
-	if (button != GLFW_MOUSE_BUTTON_LEFT)
-		return;
 	double x, y;
 	glfwGetCursorPos(w, &x, &y);
+	int b = button == GLFW_MOUSE_BUTTON_MIDDLE ? 1 : button == GLFW_MOUSE_BUTTON_RIGHT ? 2 : 0;
+	if (button > GLFW_MOUSE_BUTTON_MIDDLE)
+		return;
 	if (action == GLFW_PRESS)
-		on_press(a, x, y);
+		on_press(a, x, y, b, (mods & GLFW_MOD_ALT) != 0);
 	else
 		on_release(a);
 }
@@ -328,16 +740,41 @@ static void cursor(GLFWwindow *w, double x, double y)
 	on_move(glfwGetWindowUserPointer(w), x, y);
 }
 
+static void scroll(GLFWwindow *w, double dx, double dy)
+{
+	(void)dx;
+	on_wheel(glfwGetWindowUserPointer(w), dy);
+}
+
 static void key(GLFWwindow *w, int k, int scancode, int action, int mods)
 {
 	app *a = glfwGetWindowUserPointer(w);
 	(void)scancode;
-	if (action != GLFW_PRESS || !(mods & GLFW_MOD_CONTROL))
+	if (action != GLFW_PRESS)
 		return;
-	if (k == GLFW_KEY_Z)
-		on_key(a, mods & GLFW_MOD_SHIFT ? "ctrl+shift+z" : "ctrl+z");
-	else if (k == GLFW_KEY_S)
-		on_key(a, "ctrl+s");
+	if (mods & GLFW_MOD_CONTROL) {
+		if (k == GLFW_KEY_Z)
+			on_key(a, mods & GLFW_MOD_SHIFT ? "ctrl+shift+z" : "ctrl+z");
+		else if (k == GLFW_KEY_S)
+			on_key(a, "ctrl+s");
+		return;
+	}
+	const char *name = NULL;
+	char letter[2] = {0, 0};
+	if (k == GLFW_KEY_TAB)
+		name = "tab";
+	else if (k == GLFW_KEY_DELETE || k == GLFW_KEY_BACKSPACE)
+		name = "delete";
+	else if (k == GLFW_KEY_ESCAPE)
+		name = "escape";
+	else if (k == GLFW_KEY_SLASH && (mods & GLFW_MOD_SHIFT))
+		name = "?";
+	else if (k >= GLFW_KEY_A && k <= GLFW_KEY_Z) {
+		letter[0] = (char)('a' + (k - GLFW_KEY_A));
+		name = letter;
+	}
+	if (name)
+		on_key(a, name);
 }
 
 /* Closing with unsaved edits asks once, in the title: close again to
@@ -350,6 +787,9 @@ static void close_request(GLFWwindow *w)
 		glfwSetWindowShouldClose(w, GLFW_FALSE);
 		glfwSetWindowTitle(w, "drape-preview: unsaved edits - Ctrl+S saves, "
 		                      "closing again discards them");
+		snprintf(a->s.ed.problem, sizeof a->s.ed.problem,
+		         "UNSAVED EDITS: CTRL+S SAVES, CLOSING AGAIN DISCARDS THEM");
+		a->redraw = 1;
 	}
 }
 
@@ -360,8 +800,12 @@ int main(int argc, char **argv)
 		usage(stderr);
 		return 1;
 	}
-	if (load_meshes(&a.o, &a.s) || load_edits(&a.o, &a.s))
+	a.stroke[0] = malloc(2 * 3 * MAX_STROKE * sizeof(double));
+	if (!a.stroke[0] || load_meshes(&a.o, &a.s) || load_edits(&a.o, &a.s))
 		return 1;
+	a.stroke[1] = a.stroke[0] + 3 * MAX_STROKE;
+	a.hud_on = !a.o.no_hud;
+	a.texture_on = a.o.texture;
 	if (!glfwInit()) {
 		fprintf(stderr, "drape-preview: no display (GLFW could not start)\n");
 		return 1;
@@ -381,9 +825,11 @@ int main(int argc, char **argv)
 	glfwSetWindowUserPointer(a.win, &a);
 	glfwSetMouseButtonCallback(a.win, mouse_button);
 	glfwSetCursorPosCallback(a.win, cursor);
+	glfwSetScrollCallback(a.win, scroll);
 	glfwSetKeyCallback(a.win, key);
 	glfwSetWindowCloseCallback(a.win, close_request);
 	int rc = 0;
+	a.r.map_every_pixel = a.o.every_pixel;
 	a.r.timed = a.o.stats;
 	drape_bake_summary sum;
 	drape_bake_summarize(a.s.bake, &sum);
@@ -401,10 +847,18 @@ int main(int argc, char **argv)
 	}
 	if (!rc && a.o.script && run_script(&a, a.o.script))
 		rc = 1;
+	drape_error e;
 	while (!rc && !a.o.exit_after && !glfwWindowShouldClose(a.win)) {
-		if (a.redraw)
+		/* the V-cycles a move left owed run while the mouse rests */
+		int refined = editor_refine(&a.s.ed, &e);
+		if (refined < 0)
+			report(&e);
+		if (a.redraw || refined > 0)
 			frame(&a);
-		glfwWaitEvents();
+		if (refined > 0)
+			glfwPollEvents();
+		else
+			glfwWaitEvents();
 	}
 	if (a.s.ed.dirty && a.o.exit_after)
 		fprintf(stderr, "drape-preview: quitting with unsaved edits (the script "
@@ -413,5 +867,12 @@ int main(int argc, char **argv)
 	glfwTerminate();
 	editor_close(&a.s.ed);
 	drape_bake_free(a.s.bake);
+	hud_free(&a.hud);
+	hud_free(&a.help);
+	free(a.marks);
+	free(a.segments);
+	free(a.stroke[0]);
+	free(a.o.meshes);
+	free(a.s.vertices);
 	return rc;
 }

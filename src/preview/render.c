@@ -11,66 +11,6 @@
 
 #define SHADOW_SIZE 2048
 
-/* ---- matrices (column-major, as GL takes them) --------------------------- */
-
-static void look_at(const double eye[3], const double at[3], float m[16])
-{
-	double f[3], u[3] = {0, 1, 0}, s[3], t[3];
-	for (int a = 0; a < 3; a++)
-		f[a] = at[a] - eye[a];
-	double lf = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-	for (int a = 0; a < 3; a++)
-		f[a] /= lf;
-	if (fabs(f[1]) > 0.99) {
-		u[1] = 0;
-		u[2] = 1;
-	}
-	/* POV-Ray's handedness: right = sky x direction, so that the preview
-	 * shows what povray-drape renders from the same camera */
-	s[0] = u[1] * f[2] - u[2] * f[1];
-	s[1] = u[2] * f[0] - u[0] * f[2];
-	s[2] = u[0] * f[1] - u[1] * f[0];
-	double ls = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-	for (int a = 0; a < 3; a++)
-		s[a] /= ls;
-	t[0] = f[1] * s[2] - f[2] * s[1];
-	t[1] = f[2] * s[0] - f[0] * s[2];
-	t[2] = f[0] * s[1] - f[1] * s[0];
-	memset(m, 0, 16 * sizeof *m);
-	for (int a = 0; a < 3; a++) {
-		m[4 * a + 0] = (float)s[a];
-		m[4 * a + 1] = (float)t[a];
-		m[4 * a + 2] = (float)-f[a];
-	}
-	m[12] = (float)-(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]);
-	m[13] = (float)-(t[0] * eye[0] + t[1] * eye[1] + t[2] * eye[2]);
-	m[14] = (float)(f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2]);
-	m[15] = 1;
-}
-
-static void perspective(double fovy, double aspect, double znear, double zfar,
-                        float m[16])
-{
-	double f = 1 / tan(fovy / 2);
-	memset(m, 0, 16 * sizeof *m);
-	m[0] = (float)(f / aspect);
-	m[5] = (float)f;
-	m[10] = (float)((zfar + znear) / (znear - zfar));
-	m[11] = -1;
-	m[14] = (float)(2 * zfar * znear / (znear - zfar));
-}
-
-static void multiply(const float a[16], const float b[16], float out[16])
-{
-	for (int c = 0; c < 4; c++)
-		for (int r = 0; r < 4; r++) {
-			float v = 0;
-			for (int k = 0; k < 4; k++)
-				v += a[4 * k + r] * b[4 * c + k];
-			out[4 * c + r] = v;
-		}
-}
-
 /* ---- shaders --------------------------------------------------------------- */
 
 static const char *depth_vs =
@@ -98,30 +38,45 @@ static const char *surface_fs =
     "layout(location = 1) out vec4 nrm;\n"
     "void main() { pos = vec4(wp, 1); nrm = vec4(normalize(wn), obj); }\n";
 
-/* shading: diffuse at y, the shadow looked up at x (the remapped point) */
-static const char *shade_vs =
+static const char *fullscreen_vs =
     "#version 330 core\n"
     "out vec2 uv;\n"
     "void main() {\n"
     "  vec2 c = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);\n"
     "  uv = c; gl_Position = vec4(2 * c - 1, 0, 1);\n"
     "}\n";
+
+/* shading: diffuse at y, the shadow looked up at the shadow edit's x, the
+ * solid texture at the texture edit's x; the region's ring and the
+ * deformation lines on top */
 static const char *shade_fs =
     "#version 330 core\n"
     "in vec2 uv;\n"
-    "uniform sampler2D pos, nrm, src;\n"
+    "uniform sampler2D pos, nrm, src, tsrc;\n"
     "uniform sampler2DShadow depth;\n"
     "uniform mat4 light_vp;\n"
     "uniform vec3 light, eye;\n"
-
+    "uniform int show_texture, show_lines, lines_of_texture, has_region;\n"
+    "uniform vec4 region;\n"
+    "uniform float cell;\n"
     "out vec4 colour;\n"
+    "float grid_line(vec3 x, vec3 n, float spacing) {\n"
+    "  /* lines of constant x across the surface: the two axes least\n"
+    "   * aligned with the normal, a pixel and a half wide */\n"
+    "  vec3 g = x / spacing, w = max(fwidth(g), vec3(1e-6));\n"
+    "  vec3 d = abs(fract(g - 0.5) - 0.5) / w;\n"
+    "  vec3 an = abs(n);\n"
+    "  if (an.x >= an.y && an.x >= an.z) d.x = 1e9;\n"
+    "  else if (an.y >= an.z) d.y = 1e9; else d.z = 1e9;\n"
+    "  return 1 - clamp(min(d.x, min(d.y, d.z)) - 0.25, 0, 1);\n"
+    "}\n"
     "void main() {\n"
     "  vec4 y = texture(pos, uv);\n"
     "  if (y.w == 0) { colour = vec4(0.62, 0.68, 0.78, 1); return; }\n"
     "  vec4 nm = texture(nrm, uv);\n"
     "  vec3 n = normalize(nm.xyz);\n"
     "  if (dot(n, eye - y.xyz) < 0) n = -n;\n"
-    "  vec3 x = texture(src, uv).xyz;\n"
+    "  vec3 x = texture(src, uv).xyz, xt = texture(tsrc, uv).xyz;\n"
     "  vec3 l = normalize(light - y.xyz);\n"
     "  float diffuse = max(dot(n, l), 0);\n"
     "  vec4 ls = light_vp * vec4(x, 1);\n"
@@ -132,8 +87,49 @@ static const char *shade_fs =
     "  lit /= 9;\n"
     "  /* the first mesh (the receiver) light grey, the others warm */\n"
     "  vec3 albedo = nm.w < 0.5 ? vec3(0.82, 0.8, 0.76) : vec3(0.75, 0.3, 0.18);\n"
-    "  colour = vec4(pow(albedo * (0.22 + 0.78 * diffuse * lit), vec3(1 / 2.2)), 1);\n"
+    "  if (show_texture != 0) {\n"
+    "    /* off the grid's planes, where a floor at y = 0 would flicker */\n"
+    "    vec3 k = floor(xt / (2 * cell) + vec3(0.37, 0.61, 0.23));\n"
+    "    float odd = mod(k.x + k.y + k.z, 2);\n"
+    "    albedo *= mix(vec3(1.05, 0.98, 0.8), vec3(0.45, 0.6, 0.9), odd);\n"
+    "  }\n"
+    "  vec3 c = albedo * (0.22 + 0.78 * diffuse * lit);\n"
+    "  if (show_lines != 0)\n"
+    "    c = mix(c, vec3(0.05, 0.25, 0.7), 0.8 * grid_line(lines_of_texture != 0 ? xt : x, n, cell));\n"
+    "  if (has_region != 0) {\n"
+    "    float d = length(y.xyz - region.xyz) - region.w;\n"
+    "    float ring = 1 - clamp(abs(d) / max(fwidth(d), 1e-6) - 1, 0, 1);\n"
+    "    c = mix(c, vec3(1, 0.85, 0.1), ring);\n"
+    "  }\n"
+    "  colour = vec4(pow(c, vec3(1 / 2.2)), 1);\n"
     "}\n";
+
+/* handles: round dots with a dark rim, drawn over everything; strokes */
+static const char *mark_vs =
+    "#version 330 core\n"
+    "layout(location = 0) in vec3 p;\n"
+    "layout(location = 1) in vec3 rgb;\n"
+    "uniform mat4 vp;\n"
+    "uniform float size;\n"
+    "out vec3 c;\n"
+    "void main() { c = rgb; gl_Position = vp * vec4(p, 1); gl_PointSize = size; }\n";
+static const char *mark_fs =
+    "#version 330 core\n"
+    "in vec3 c;\n"
+    "uniform int dots;\n"
+    "out vec4 colour;\n"
+    "void main() {\n"
+    "  float r = dots != 0 ? length(gl_PointCoord - 0.5) * 2 : 0;\n"
+    "  if (r > 1) discard;\n"
+    "  colour = vec4(r > 0.7 ? vec3(0.05) : c, 1);\n"
+    "}\n";
+
+static const char *hud_fs =
+    "#version 330 core\n"
+    "in vec2 uv;\n"
+    "uniform sampler2D text;\n"
+    "out vec4 colour;\n"
+    "void main() { colour = texture(text, vec2(uv.x, 1 - uv.y)); }\n";
 
 static GLuint compile(GLenum kind, const char *text)
 {
@@ -175,43 +171,40 @@ static GLuint texture2d(GLint internal, int w, int h, GLenum format, GLenum type
 	return t;
 }
 
-/* ---- the frame ----------------------------------------------------------- */
+/* ---- set-up ---------------------------------------------------------------- */
 
-
-int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
-                  const double lo[3], const double hi[3], double voxel,
-                  const render_view *o)
+static void place_camera(renderer *r, const render_view *o)
 {
-	r->w = o->width;
-	r->h = o->height;
-	r->vertex_count = vertex_count;
-	size_t n = (size_t)r->w * (size_t)r->h;
-	r->pos = malloc(4 * n * sizeof *r->pos);
-	r->nrm = malloc(4 * n * sizeof *r->nrm);
-	r->sx = malloc(3 * n * sizeof *r->sx);
-	r->q = malloc(4 * n * sizeof *r->q);
-	r->src = malloc(3 * n * sizeof *r->src);
-	if (!r->pos || !r->nrm || !r->sx || !r->q || !r->src)
-		return -1;
-	r->sy = r->sx + n;
-	r->sz = r->sx + 2 * n;
+	camera *c = &r->cam;
+	double centre[3], ext = 0;
+	for (int a = 0; a < 3; a++) {
+		centre[a] = 0.5 * (r->lo[a] + r->hi[a]);
+		ext = fmax(ext, r->hi[a] - r->lo[a]);
+	}
+	c->width = r->w;
+	c->height = r->h;
+	c->znear = 0.01 * ext;
+	c->zfar = 10 * ext;
+	if (o->has_camera) {
+		memcpy(c->eye, o->camera, sizeof c->eye);
+		memcpy(c->at, o->camera + 3, sizeof c->at);
+		c->hfov = o->camera[6];
+		return;
+	}
+	/* in front of the scene, a little above, looking at it */
+	memcpy(c->at, centre, sizeof c->at);
+	c->eye[0] = centre[0] + 0.55 * ext;
+	c->eye[1] = centre[1] + 0.75 * ext;
+	c->eye[2] = centre[2] - 1.1 * ext;
+	c->hfov = 60;
+}
+
+static void place_light(renderer *r, const render_view *o)
+{
 	double c[3], ext = 0;
 	for (int a = 0; a < 3; a++) {
-		c[a] = 0.5 * (lo[a] + hi[a]);
-		ext = fmax(ext, hi[a] - lo[a]);
-	}
-	/* the camera: in front of the scene, a little above, looking at it */
-	double at[3], hfov = 60;
-	for (int a = 0; a < 3; a++) {
-		r->eye[a] = o->has_camera ? o->camera[a] : c[a];
-		at[a] = o->has_camera ? o->camera[3 + a] : c[a];
-	}
-	if (o->has_camera) {
-		hfov = o->camera[6];
-	} else {
-		r->eye[0] += 0.55 * ext;
-		r->eye[1] += 0.75 * ext;
-		r->eye[2] -= 1.1 * ext;
+		c[a] = 0.5 * (r->lo[a] + r->hi[a]);
+		ext = fmax(ext, r->hi[a] - r->lo[a]);
 	}
 	for (int a = 0; a < 3; a++)
 		r->light[a] = o->has_light ? o->light[a] : c[a];
@@ -220,17 +213,36 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 		r->light[2] -= 0.8 * ext;
 	}
 	float view[16], proj[16];
-	look_at(r->eye, at, view);
-	double fovy = 2 * atan(tan(hfov * 3.14159265358979323846 / 360) * r->h / r->w);
-	perspective(fovy, (double)r->w / r->h, 0.01 * ext, 10 * ext, proj);
-	multiply(proj, view, r->camera_vp);
-	look_at(r->light, c, view);
+	camera_look(r->light, c, view);
 	double dl = sqrt((r->light[0] - c[0]) * (r->light[0] - c[0]) +
 	                 (r->light[1] - c[1]) * (r->light[1] - c[1]) +
 	                 (r->light[2] - c[2]) * (r->light[2] - c[2]));
-	double fov = 2 * atan(0.9 * ext / dl);
-	perspective(fov, 1, 0.05 * dl, dl + 2 * ext, proj);
-	multiply(proj, view, r->light_vp);
+	camera_perspective(2 * atan(0.9 * ext / dl), 1, 0.05 * dl, dl + 2 * ext, proj);
+	camera_multiply(proj, view, r->light_vp);
+	/* the solid texture's and the deformation lines' spacing */
+	r->cell = ext / 24;
+}
+
+int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
+                  const double lo[3], const double hi[3], double voxel,
+                  const render_view *o)
+{
+	r->w = o->width;
+	r->h = o->height;
+	r->vertex_count = vertex_count;
+	memcpy(r->lo, lo, sizeof r->lo);
+	memcpy(r->hi, hi, sizeof r->hi);
+	size_t n = (size_t)r->w * (size_t)r->h;
+	r->pos = malloc(4 * n * sizeof *r->pos);
+	r->nrm = malloc(4 * n * sizeof *r->nrm);
+	r->x = malloc(3 * n * sizeof *r->x);
+	r->q = malloc(4 * n * sizeof *r->q);
+	r->src = malloc(3 * n * sizeof *r->src);
+	if (!r->pos || !r->nrm || !r->x || !r->q || !r->src ||
+	    screen_map_init(&r->sm, r->w, r->h, r->map_every_pixel ? 1 : 2))
+		return -1;
+	place_camera(r, o);
+	place_light(r, o);
 	r->bias = 2 * voxel;
 
 	glGenVertexArrays(1, &r->vao);
@@ -248,10 +260,21 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 	glEnableVertexAttribArray(1);
 	glEnableVertexAttribArray(2);
 	glGenVertexArrays(1, &r->empty_vao);
+	glGenVertexArrays(1, &r->mark_vao);
+	glBindVertexArray(r->mark_vao);
+	glGenBuffers(1, &r->mark_vbo);
+	glBindBuffer(GL_ARRAY_BUFFER, r->mark_vbo);
+	glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), (void *)0);
+	glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+	                      (void *)(3 * sizeof(float)));
+	glEnableVertexAttribArray(0);
+	glEnableVertexAttribArray(1);
 
 	r->depth_prog = program(depth_vs, depth_fs);
 	r->surface_prog = program(surface_vs, surface_fs);
-	r->shade_prog = program(shade_vs, shade_fs);
+	r->shade_prog = program(fullscreen_vs, shade_fs);
+	r->mark_prog = program(mark_vs, mark_fs);
+	r->hud_prog = program(fullscreen_vs, hud_fs);
 
 	r->shadow_tex = texture2d(GL_DEPTH_COMPONENT24, SHADOW_SIZE, SHADOW_SIZE,
 	                          GL_DEPTH_COMPONENT, GL_FLOAT);
@@ -276,6 +299,8 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 	glDrawBuffers(2, bufs);
 
 	r->src_tex = texture2d(GL_RGB32F, r->w, r->h, GL_RGB, GL_FLOAT);
+	r->texture_src_tex = texture2d(GL_RGB32F, r->w, r->h, GL_RGB, GL_FLOAT);
+	r->hud_tex = texture2d(GL_RGBA8, 1, 1, GL_RGBA, GL_UNSIGNED_BYTE);
 	r->final_tex = texture2d(GL_RGBA8, r->w, r->h, GL_RGBA, GL_UNSIGNED_BYTE);
 	glGenFramebuffers(1, &r->final_fbo);
 	glBindFramebuffer(GL_FRAMEBUFFER, r->final_fbo);
@@ -283,6 +308,8 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 	glBindFramebuffer(GL_FRAMEBUFFER, 0);
 	return glGetError() == GL_NO_ERROR ? 0 : -1;
 }
+
+/* ---- the frame ----------------------------------------------------------- */
 
 static double mark(const renderer *r, double *t)
 {
@@ -293,9 +320,87 @@ static double mark(const renderer *r, double *t)
 	return d;
 }
 
-void render(renderer *r, const drape_map *map)
+/* The shadow is looked up a little off x's surface, along y's normal
+ * (facing the eye) turned into x's frame by the map's rotation, so that
+ * x's own surface does not shadow it. */
+static void lift(renderer *r)
+{
+	size_t n = (size_t)r->w * (size_t)r->h;
+	const double *eye = r->cam.eye;
+	const float bias = (float)r->bias;
+#pragma omp parallel for schedule(static)
+	for (size_t i = 0; i < n; i++) {
+		const float *y = r->pos + 4 * i, *q = r->q + 4 * i;
+		float nv[3] = {r->nrm[4 * i], r->nrm[4 * i + 1], r->nrm[4 * i + 2]};
+		float to_eye = (float)(eye[0] - y[0]) * nv[0] + (float)(eye[1] - y[1]) * nv[1] +
+		               (float)(eye[2] - y[2]) * nv[2];
+		if (to_eye < 0)
+			for (int a = 0; a < 3; a++)
+				nv[a] = -nv[a];
+		/* v' = v + 2w (u x v) + 2 u x (u x v), q = (u, w) */
+		float c[3] = {q[1] * nv[2] - q[2] * nv[1], q[2] * nv[0] - q[0] * nv[2],
+		              q[0] * nv[1] - q[1] * nv[0]};
+		float cc[3] = {q[1] * c[2] - q[2] * c[1], q[2] * c[0] - q[0] * c[2],
+		               q[0] * c[1] - q[1] * c[0]};
+		for (int a = 0; a < 3; a++)
+			r->src[3 * i + a] = r->x[3 * i + a] + bias * (nv[a] + 2 * q[3] * c[a] + 2 * cc[a]);
+	}
+}
+
+static void upload(GLuint tex, int w, int h, const float *rgb)
+{
+	glBindTexture(GL_TEXTURE_2D, tex);
+	glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGB, GL_FLOAT, rgb);
+}
+
+static void draw_marks(renderer *r, const render_scene *s, const float *vp)
+{
+	if (!s->mark_count && !s->stroke_count)
+		return;
+	glUseProgram(r->mark_prog);
+	glUniformMatrix4fv(glGetUniformLocation(r->mark_prog, "vp"), 1, GL_FALSE, vp);
+	glBindVertexArray(r->mark_vao);
+	glBindBuffer(GL_ARRAY_BUFFER, r->mark_vbo);
+	if (s->stroke_count) {
+		glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(12 * s->stroke_count * sizeof(float)),
+		             s->strokes, GL_STREAM_DRAW);
+		glUniform1i(glGetUniformLocation(r->mark_prog, "dots"), 0);
+		glUniform1f(glGetUniformLocation(r->mark_prog, "size"), 1);
+		glDrawArrays(GL_LINES, 0, (GLsizei)(2 * s->stroke_count));
+	}
+	if (s->mark_count) {
+		glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(6 * s->mark_count * sizeof(float)),
+		             s->marks, GL_STREAM_DRAW);
+		glEnable(GL_PROGRAM_POINT_SIZE);
+		glUniform1i(glGetUniformLocation(r->mark_prog, "dots"), 1);
+		glUniform1f(glGetUniformLocation(r->mark_prog, "size"), 13);
+		glDrawArrays(GL_POINTS, 0, (GLsizei)s->mark_count);
+	}
+}
+
+/* A text box at (x, y) from the top left, blended over the frame. */
+static void draw_text(renderer *r, const hud_image *img, int x, int y)
+{
+	glBindTexture(GL_TEXTURE_2D, r->hud_tex);
+	glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+	glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img->w, img->h, 0, GL_RGBA,
+	             GL_UNSIGNED_BYTE, img->rgba);
+	glViewport(x, r->h - y - img->h, img->w, img->h);
+	glUseProgram(r->hud_prog);
+	glUniform1i(glGetUniformLocation(r->hud_prog, "text"), 0);
+	glEnable(GL_BLEND);
+	glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+	glBindVertexArray(r->empty_vao);
+	glDrawArrays(GL_TRIANGLES, 0, 3);
+	glDisable(GL_BLEND);
+	glViewport(0, 0, r->w, r->h);
+}
+
+void render(renderer *r, const render_scene *s)
 {
 	double t = 1e3 * glfwGetTime();
+	float vp[16];
+	camera_matrix(&r->cam, vp);
 	glEnable(GL_DEPTH_TEST);
 	/* the light's depth */
 	glBindFramebuffer(GL_FRAMEBUFFER, r->shadow_fbo);
@@ -311,58 +416,33 @@ void render(renderer *r, const drape_map *map)
 	glClearColor(0, 0, 0, 0);
 	glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 	glUseProgram(r->surface_prog);
-	glUniformMatrix4fv(glGetUniformLocation(r->surface_prog, "vp"), 1, GL_FALSE, r->camera_vp);
+	glUniformMatrix4fv(glGetUniformLocation(r->surface_prog, "vp"), 1, GL_FALSE, vp);
 	glDrawArrays(GL_TRIANGLES, 0, (GLsizei)r->vertex_count);
 	r->stage_ms[0] = mark(r, &t);
-	/* where each pixel takes its shadow from: the inverse map */
-	size_t n = (size_t)r->w * (size_t)r->h;
 	glReadBuffer(GL_COLOR_ATTACHMENT0);
 	glReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_FLOAT, r->pos);
-	for (size_t i = 0; i < n; i++) {
-		r->sx[i] = r->pos[4 * i];
-		r->sy[i] = r->pos[4 * i + 1];
-		r->sz[i] = r->pos[4 * i + 2];
-	}
 	glReadBuffer(GL_COLOR_ATTACHMENT1);
 	glReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_FLOAT, r->nrm);
 	r->stage_ms[1] = mark(r, &t);
-	if (map)
-		drape_map_eval_batch(map, n, r->sx, r->sy, r->sz, r->sx, r->sy, r->sz, r->q, 0);
-	/* the shadow is looked up a little off x's surface, along y's normal
-	 * (facing the eye) turned into x's frame by the map's rotation */
-	for (size_t i = 0; i < n; i++) {
-		const float *y = r->pos + 4 * i;
-		float nv[3] = {r->nrm[4 * i], r->nrm[4 * i + 1], r->nrm[4 * i + 2]};
-		float to_eye = (float)(r->eye[0] - y[0]) * nv[0] + (float)(r->eye[1] - y[1]) * nv[1] +
-		               (float)(r->eye[2] - y[2]) * nv[2];
-		if (to_eye < 0)
-			for (int a = 0; a < 3; a++)
-				nv[a] = -nv[a];
-		if (map) {
-			/* v' = v + 2w (u x v) + 2 u x (u x v), q = (u, w) */
-			const float *q = r->q + 4 * i;
-			float c[3] = {q[1] * nv[2] - q[2] * nv[1], q[2] * nv[0] - q[0] * nv[2],
-			              q[0] * nv[1] - q[1] * nv[0]};
-			float cc[3] = {q[1] * c[2] - q[2] * c[1], q[2] * c[0] - q[0] * c[2],
-			               q[0] * c[1] - q[1] * c[0]};
-			for (int a = 0; a < 3; a++)
-				nv[a] += 2 * q[3] * c[a] + 2 * cc[a];
-		}
-		r->src[3 * i] = r->sx[i] + (float)r->bias * nv[0];
-		r->src[3 * i + 1] = r->sy[i] + (float)r->bias * nv[1];
-		r->src[3 * i + 2] = r->sz[i] + (float)r->bias * nv[2];
+	/* where each pixel takes its shadow and its texture from */
+	const float far = (float)(2 * r->bias);
+	screen_map_eval(&r->sm, s->shadow, r->pos, r->nrm, far, r->x, r->q);
+	lift(r);
+	upload(r->src_tex, r->w, r->h, r->src);
+	if (s->show_texture || (s->show_lines && s->lines_of_texture)) {
+		screen_map_eval(&r->sm, s->texture, r->pos, r->nrm, far, r->x, r->q);
+		upload(r->texture_src_tex, r->w, r->h, r->x);
 	}
 	r->stage_ms[2] = mark(r, &t);
-	glBindTexture(GL_TEXTURE_2D, r->src_tex);
-	glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, r->w, r->h, GL_RGB, GL_FLOAT, r->src);
 	/* shading */
 	glDisable(GL_DEPTH_TEST);
 	glBindFramebuffer(GL_FRAMEBUFFER, r->final_fbo);
-	glUseProgram(r->shade_prog);
 	GLuint p = r->shade_prog;
-	const GLuint tex[4] = {r->pos_tex, r->nrm_tex, r->src_tex, r->shadow_tex};
-	const char *names[4] = {"pos", "nrm", "src", "depth"};
-	for (int i = 0; i < 4; i++) {
+	glUseProgram(p);
+	const GLuint tex[5] = {r->pos_tex, r->nrm_tex, r->src_tex, r->texture_src_tex,
+	                       r->shadow_tex};
+	const char *names[5] = {"pos", "nrm", "src", "tsrc", "depth"};
+	for (int i = 0; i < 5; i++) {
 		glActiveTexture(GL_TEXTURE0 + (GLenum)i);
 		glBindTexture(GL_TEXTURE_2D, tex[i]);
 		glUniform1i(glGetUniformLocation(p, names[i]), i);
@@ -370,9 +450,22 @@ void render(renderer *r, const drape_map *map)
 	glActiveTexture(GL_TEXTURE0);
 	glUniformMatrix4fv(glGetUniformLocation(p, "light_vp"), 1, GL_FALSE, r->light_vp);
 	glUniform3f(glGetUniformLocation(p, "light"), (float)r->light[0], (float)r->light[1], (float)r->light[2]);
-	glUniform3f(glGetUniformLocation(p, "eye"), (float)r->eye[0], (float)r->eye[1], (float)r->eye[2]);
+	glUniform3f(glGetUniformLocation(p, "eye"), (float)r->cam.eye[0], (float)r->cam.eye[1],
+	            (float)r->cam.eye[2]);
+	glUniform1i(glGetUniformLocation(p, "show_texture"), s->show_texture);
+	glUniform1i(glGetUniformLocation(p, "show_lines"), s->show_lines);
+	glUniform1i(glGetUniformLocation(p, "lines_of_texture"), s->lines_of_texture);
+	glUniform1i(glGetUniformLocation(p, "has_region"), s->has_region);
+	glUniform4f(glGetUniformLocation(p, "region"), s->region_centre[0], s->region_centre[1],
+	            s->region_centre[2], s->region_radius);
+	glUniform1f(glGetUniformLocation(p, "cell"), (float)r->cell);
 	glBindVertexArray(r->empty_vao);
 	glDrawArrays(GL_TRIANGLES, 0, 3);
+	draw_marks(r, s, vp);
+	if (s->hud)
+		draw_text(r, s->hud, 8, 8);
+	if (s->help)
+		draw_text(r, s->help, (r->w - s->help->w) / 2, (r->h - s->help->h) / 2);
 	/* onto the window */
 	glBindFramebuffer(GL_READ_FRAMEBUFFER, r->final_fbo);
 	glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
@@ -403,4 +496,3 @@ int screenshot(const renderer *r, const char *path)
 	free(flip);
 	return rc;
 }
-

@@ -2,13 +2,19 @@
 /*
  * drape-preview's frame: the light's depth map, the surfaces the camera
  * sees (read back for picking and for the map), the inverse map over them
- * on the CPU, and the shading pass that looks each pixel's shadow up at
- * x = g^-1(y).
+ * on the CPU (screen_map.c), and the shading pass that looks each pixel's
+ * shadow up at x = g^-1(y) of the shadow edit and its solid texture at x
+ * of the texture edit; then the overlays: the region's ring and the
+ * deformation lines (drawn in the shading pass), the handles, the sketch
+ * strokes and the text.
  */
 #ifndef DRAPE_PREVIEW_RENDER_H
 #define DRAPE_PREVIEW_RENDER_H
 
+#include "camera.h"
 #include "drape.h"
+#include "hud.h"
+#include "screen_map.h"
 
 #include <epoxy/gl.h>
 #include <stddef.h>
@@ -21,19 +27,40 @@ typedef struct render_view {
 	double light[3];
 } render_view;
 
+/* What a frame shows besides the meshes. */
+typedef struct render_scene {
+	const drape_map *shadow, *texture; /* either may be NULL */
+	int show_texture;  /* the procedural solid texture on every surface */
+	int show_lines;    /* the deformation lines (paper Fig. 2) ... */
+	int lines_of_texture; /* ... of the texture edit, else the shadow's */
+	const float *marks;   /* 6 floats each: position, colour */
+	size_t mark_count;
+	const float *strokes; /* line segments: 2 vertices of 6 floats each */
+	size_t stroke_count;
+	int has_region;
+	float region_centre[3], region_radius;
+	const hud_image *hud;  /* top left, or NULL */
+	const hud_image *help; /* centred, or NULL */
+} render_scene;
+
 typedef struct renderer {
 	int w, h;
 	size_t vertex_count;
-	GLuint vao, vbo, empty_vao;
-	GLuint depth_prog, surface_prog, shade_prog;
+	camera cam;
+	double lo[3], hi[3];  /* the meshes' bounds */
+	GLuint vao, vbo, empty_vao, mark_vao, mark_vbo;
+	GLuint depth_prog, surface_prog, shade_prog, mark_prog, hud_prog;
 	GLuint shadow_fbo, shadow_tex;
 	GLuint surface_fbo, pos_tex, nrm_tex, surface_depth;
-	GLuint src_tex, final_fbo, final_tex;
-	float *pos, *nrm, *sx, *sy, *sz, *q, *src; /* read back; the map's in- and output */
-	float camera_vp[16], light_vp[16];
-	double eye[3], light[3], bias;
-	int timed;         /* finish each stage to time it (--stats) */
-	double stage_ms[4]; /* GL passes, read-back, map, shading */
+	GLuint src_tex, texture_src_tex, hud_tex, final_fbo, final_tex;
+	float *pos, *nrm, *src, *x, *q; /* read back; the map's output */
+	screen_map sm;
+	float light_vp[16];
+	double light[3], bias, cell;
+	int timed;          /* finish each stage to time it (--stats) */
+	int map_every_pixel; /* a query per pixel (--map-every-pixel); set
+	                        before renderer_init */
+	double stage_ms[4]; /* GL passes, read-back, map, shading + overlays */
 } renderer;
 
 /* vertices: 7 floats each (position, normal, object), 3 per triangle;
@@ -42,8 +69,7 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
                   const double lo[3], const double hi[3], double voxel,
                   const render_view *view);
 
-/* One frame; map: the shadow edit's inverse map, or NULL. */
-void render(renderer *r, const drape_map *map);
+void render(renderer *r, const render_scene *scene);
 
 /* The last frame as a PNG, written atomically. */
 int screenshot(const renderer *r, const char *path);

@@ -1,7 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # drape-preview under Xvfb with Mesa's llvmpipe, driven by --script: a
 # drag of the shadow-wall box's shadow from the floor onto the wall, saved,
-# and undone; the saved file, the backup and the screenshots are checked.
+# and undone; the other tools (pin, region, sketch, grabbing and deleting
+# handles), the texture component, the overlays, the camera, the HUD and
+# the key map; saving, the backup, and a kill in the middle of saving.
 set -eu
 . "${srcdir:-.}/tests/tap.sh"
 preview=${DRAPE_PREVIEW:-}
@@ -14,10 +16,11 @@ sh "$srcdir/examples/shadow-wall/generate" "$tmp"
 # the example's own camera and light, so that the preview shows what
 # povray-drape renders, and points project to pixels as in imgtool
 camera="2.6 4.6 -3.4 0 0.6 1.8 52"
-preview() { # OPTIONS...: a 640x480 run, quitting after its script
+preview() { # OPTIONS...: a 640x480 run without the HUD (whose timings
+	# change from run to run), quitting after its script
 	(cd "$tmp" && xvfb-run -a -s "-screen 0 1280x720x24" "$preview" shadow-wall.vdb \
 		room.obj box.obj --size 640x480 --camera "$(echo $camera | tr ' ' ,)" \
-		--light -1.5,5,-4 --exit "$@")
+		--light -1.5,5,-4 --exit --no-hud "$@")
 }
 pixel() { # X Y Z: its pixel in the 640x480 frame
 	# shellcheck disable=SC2086
@@ -43,7 +46,7 @@ saved_on_the_wall() {
 	cat "$tmp/edits.drape"
 	# drag <x_c>, <y_c>: y_c on the wall (z = 3), well above the floor
 	sed -n 's/^ *drag <[^>]*>, <\([^>]*\)>.*/\1/p' "$tmp/edits.drape" | tr ',' ' ' |
-		awk '{ exit !(NR == 1 && $3 > 2.99 && $2 > 1.0) }'
+		awk '{ n++; ok = $3 > 2.99 && $2 > 1.0 } END { exit !(n == 1 && ok) }'
 }
 check "the saved .drape has the drag, its target on the wall" saved_on_the_wall
 check "the saved file parses and solves (drape solve)" \
@@ -68,6 +71,192 @@ cp "$tmp/edits.drape" "$tmp/first.drape"
 run preview --edits edits.drape --script "$tmp/second.events"
 check "a second save keeps the first file as edits.drape.bak" \
 	sh -c "[ $rc -eq 0 ] && cmp -s '$tmp/first.drape' '$tmp/edits.drape.bak' && ! cmp -s '$tmp/first.drape' '$tmp/edits.drape'"
+# ---- the other tools --------------------------------------------------------
+# shadow-wall's floor is y = 0 for z < 2.4 or so, its wall z = 3
+floor_a=$(pixel 1.6 0 0.8) floor_b=$(pixel 1.2 0 1.0) floor_c=$(pixel 0.6 0 0.6)
+count_of() { # WORD FILE: lines of the saved file starting with WORD
+	grep -c "^ *$1" "$2" || true
+}
+tools() { # EVENTS NAME: runs the events from an empty file into NAME.drape
+	rm -f "$tmp/$2.drape" "$tmp/$2.drape.bak"
+	printf '%s\nkey ctrl+s\n' "$1" >"$tmp/$2.events"
+	run preview --edits "$2.drape" --script "$tmp/$2.events"
+}
+tools "key p
+press $floor_a
+release $floor_a" pin
+check "the pin tool adds a pin where it clicks" \
+	sh -c "[ $rc -eq 0 ] && [ \$(grep -c '^ *pin' '$tmp/pin.drape') -eq 1 ]"
+set -- $floor_a
+tools "key p
+press $floor_a
+release $floor_a
+move $1 $2
+key delete" deleted
+check "Delete removes the handle under the cursor" \
+	sh -c "[ $rc -eq 0 ] && ! grep -q '^ *pin' '$tmp/deleted.drape' && grep -q 'shadow' '$tmp/deleted.drape'"
+set -- $(pixel 1.2 0 1.0) $(pixel 1.8 0 1.0)
+tools "key r
+press $1 $2
+move $3 $4
+release $3 $4" region
+region_radius() {
+	cat "$tmp/region.drape"
+	# region { <centre>, radius }: the radius is the drag's length, 0.6
+	sed -n 's/^ *region { <[^>]*>, \([0-9.]*\) }.*/\1/p' "$tmp/region.drape" |
+		awk '{ n++; r = $1 } END { exit !(n == 1 && r > 0.55 && r < 0.65) }'
+}
+check "the region tool sets the centre and drags out the radius" region_radius
+set -- $(pixel 1.8 0 1.2) $(pixel 1.8 0 1.5) $(pixel 1.8 0 1.8) \
+	$(pixel 1.0 0 1.2) $(pixel 1.0 0 1.5) $(pixel 1.0 0 1.8)
+tools "key s
+press $1 $2
+move $3 $4
+move $5 $6
+release $5 $6
+press $7 $8
+move $9 ${10}
+move ${11} ${12}
+release ${11} ${12}" sketch
+sketch_saved() {
+	cat "$tmp/sketch.drape"
+	# the source curve at x = 1.8, the target at x = 1.0, three points each
+	from=$(sed -n 's/.*sketch { from <\([^,]*\),.*/\1/p' "$tmp/sketch.drape")
+	to=$(sed -n 's/.* to <\([^,]*\),.*/\1/p' "$tmp/sketch.drape")
+	echo "from x $from, to x $to"
+	[ "$rc" -eq 0 ] && awk -v f="$from" -v t="$to" \
+		'BEGIN { exit !(f > 1.75 && f < 1.85 && t > 0.95 && t < 1.05) }'
+}
+check "sketch mode turns two strokes into the two curves" sketch_saved
+set -- $floor_b $floor_c $(pixel 0.4 0 1.4)
+tools "press $1 $2
+move $3 $4
+release $3 $4
+press $3 $4
+move $5 $6
+release $5 $6" grab
+grabbed() {
+	cat "$tmp/grab.drape"
+	# one drag, from where the first press was to where the second let go
+	[ "$(count_of drag "$tmp/grab.drape")" -eq 1 ] &&
+		sed -n 's/^ *drag <\([^>]*\)>, <\([^>]*\)>.*/\1 \2/p' "$tmp/grab.drape" | tr -d ',' |
+		awk '{ n++; ok = ($1 - 1.2)^2 + ($3 - 1.0)^2 < 0.003 && ($4 - 0.4)^2 + ($6 - 1.4)^2 < 0.003 }
+			END { exit !(n == 1 && ok) }'
+}
+check "a press on a drag's target takes hold of it, and drags it on" grabbed
+tools "key tab
+press $floor_b
+move $floor_c
+release $floor_c" texture
+texture_block() {
+	cat "$tmp/texture.drape"
+	[ "$rc" -eq 0 ] && grep -q '^ *texture' "$tmp/texture.drape" &&
+		! grep -q '^ *shadow' "$tmp/texture.drape"
+}
+check "Tab switches to the texture component: the drag goes to a texture block" texture_block
+"$DRAPE" solve -q "$tmp/shadow-wall.vdb" "$tmp/texture.drape" -o "$tmp/texture.vdb" 2>/dev/null || true
+run preview --edits texture.drape --texture --screenshot "$tmp/texture-edited.png"
+cp "$tmp/texture-edited.png" "$tmp/texture-on.png"
+run preview --edits none.drape --texture --screenshot "$tmp/texture-plain.png"
+run preview --edits none.drape --screenshot "$tmp/texture-off.png"
+texture_moved() {
+	# the solid texture shows, and the texture edit moves it
+	"$IMGTOOL" diff "$tmp/texture-off.png" "$tmp/texture-plain.png" --max 255 --mean 255
+	"$IMGTOOL" diff "$tmp/texture-plain.png" "$tmp/texture-edited.png" --max 255 --mean 255
+	a=$("$IMGTOOL" diff "$tmp/texture-off.png" "$tmp/texture-plain.png" --max 255 --mean 255 | awk '{ print $6 }')
+	b=$("$IMGTOOL" diff "$tmp/texture-plain.png" "$tmp/texture-edited.png" --max 255 --mean 255 | awk '{ print $6 }')
+	[ "$a" -gt 50000 ] && [ "$b" -gt 10000 ]
+}
+check "the solid texture is drawn (key T), and the texture edit moves it" texture_moved
+
+# ---- overlays, camera, HUD, key map -------------------------------------------
+printf 'key l\nscreenshot %s\n' "$tmp/lines.png" >"$tmp/lines.events"
+run preview --edits edits.drape --script "$tmp/lines.events"
+check "L draws the deformation lines" \
+	sh -c "! '$IMGTOOL' diff '$tmp/after.png' '$tmp/lines.png' --max 0 --mean 0 >/dev/null"
+cat >"$tmp/camera.events" <<E
+press 320 240 alt
+move 380 250
+release 380 250
+screenshot $tmp/orbit-alt.png
+key a
+screenshot $tmp/framed.png
+wheel 3
+screenshot $tmp/zoomed.png
+E
+cat >"$tmp/middle.events" <<E
+press 320 240 middle
+move 380 250
+release 380 250
+screenshot $tmp/orbit-middle.png
+E
+run preview --edits none.drape --script "$tmp/camera.events" --screenshot "$tmp/camera-start.png"
+run preview --edits none.drape --script "$tmp/middle.events"
+camera_moves() {
+	"$IMGTOOL" diff "$tmp/orbit-alt.png" "$tmp/orbit-middle.png" --max 0 --mean 0 || return 1
+	for f in orbit-alt framed zoomed; do
+		if "$IMGTOOL" diff "$tmp/camera-start.png" "$tmp/$f.png" --max 0 --mean 0 >/dev/null; then
+			echo "$f.png is the first frame"
+			return 1
+		fi
+	done
+	"$IMGTOOL" diff "$tmp/framed.png" "$tmp/zoomed.png" --max 0 --mean 0 >/dev/null && return 1
+	echo "alt+left and middle orbit alike; the orbit, frame-all and the wheel each change the view"
+}
+check "Alt+left and middle drags orbit; A frames all; the wheel zooms" camera_moves
+(cd "$tmp" && xvfb-run -a -s "-screen 0 1280x720x24" "$preview" shadow-wall.vdb room.obj \
+	box.obj --size 640x480 --camera "$(echo $camera | tr ' ' ,)" --light -1.5,5,-4 --exit \
+	--edits none.drape --screenshot "$tmp/hud.png") >/dev/null 2>&1 || true
+run preview --edits none.drape --screenshot "$tmp/nohud.png"
+hud_drawn() {
+	# the HUD's box at the top left darkens the light wall, and it is all
+	# that differs
+	set -- $("$IMGTOOL" probe "$tmp/hud.png" 200 30 10) $("$IMGTOOL" probe "$tmp/nohud.png" 200 30 10)
+	echo "brightness at the HUD's box $1, without the HUD $2"
+	awk -v a="$1" -v b="$2" 'BEGIN { exit !(a < b - 60) }' &&
+		"$IMGTOOL" outside "$tmp/nohud.png" "$tmp/hud.png" 0 0 520 110
+}
+check "the HUD is drawn at the top left, and nothing else changes" hud_drawn
+printf 'key ?\nscreenshot %s\nkey ?\nscreenshot %s\n' "$tmp/help.png" "$tmp/help-off.png" >"$tmp/help.events"
+run preview --edits none.drape --script "$tmp/help.events"
+key_map_shown() {
+	set -- $("$IMGTOOL" probe "$tmp/help.png" 320 240 20) $("$IMGTOOL" probe "$tmp/nohud.png" 320 240 20)
+	echo "brightness at the middle with the key map $1, without $2"
+	awk -v a="$1" -v b="$2" 'BEGIN { exit !(a < b - 60) }' &&
+		"$IMGTOOL" diff "$tmp/nohud.png" "$tmp/help-off.png" --max 0 --mean 0
+}
+check "? shows the key map, and ? again hides it" key_map_shown
+
+# ---- saving -------------------------------------------------------------------
+# a kill -9 at any moment leaves edits.drape (and its backup) whole: saves
+# go through a temporary file and a rename
+{
+	echo "key p"
+	for k in 1 2 3 4 5 6 7 8; do
+		set -- $(pixel "1.$k" 0 0.$k)
+		echo "press $1 $2"
+		echo "release $1 $2"
+		for s in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20; do echo "key ctrl+s"; done
+	done
+} >"$tmp/saves.events"
+killed_saves() {
+	for delay in 1.5 2 2.5 3 3.5 4 5 6; do
+		rm -f "$tmp/killed.drape" "$tmp/killed.drape.bak"
+		(cd "$tmp" && xvfb-run -a -s "-screen 0 1280x720x24" timeout -s KILL "$delay" \
+			"$preview" shadow-wall.vdb room.obj box.obj --size 640x480 --exit --no-hud \
+			--camera "$(echo $camera | tr ' ' ,)" --edits killed.drape \
+			--script saves.events) >/dev/null 2>&1 || true
+		for f in killed.drape killed.drape.bak; do
+			[ -e "$tmp/$f" ] || continue
+			pins=$(grep -c '^ *pin' "$tmp/$f" || true)
+			"$DRAPE" solve -q "$tmp/shadow-wall.vdb" "$tmp/$f" -o "$tmp/killed.vdb" ||
+				{ echo "killed after ${delay}s: $f does not parse"; cat "$tmp/$f"; return 1; }
+			echo "killed after ${delay}s: $f whole, $pins pins"
+		done
+	done
+}
+check "killed in the middle of saving: the file and its backup stay whole" killed_saves
+
 printf 'press 1 2\nwiggle 3 4\n' >"$tmp/bad.events"
 run preview --edits edits.drape --script "$tmp/bad.events"
 check "a script with an unknown event fails naming its line" \

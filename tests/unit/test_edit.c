@@ -194,8 +194,37 @@ TEST(empty_input_is_an_empty_list)
 	drape_edit_list_free(l);
 }
 
+/* What an editor does to a block: the handles it adds, moves and
+ * deletes, each leaving the others as they were. */
+TEST(editing_handles)
+{
+	drape_error e;
+	drape_edit *ed = drape_edit_new();
+	const double a[3] = {0, 0, 0}, b[3] = {1, 0, 0}, c[3] = {2, 0, 0};
+	const double from[6] = {0, 0, 1, 1, 0, 1}, to[6] = {0, 1, 2, 1, 1, 2};
+	CHECK(ed && !drape_edit_add_drag(ed, a, b, NULL, &e));
+	CHECK(!drape_edit_add_pin(ed, c, NULL, &e));
+	CHECK(!drape_edit_move_target(ed, 0, c, &e));
+	CHECK(drape_edit_constraint(ed, 0)->to[0] == 2 && drape_edit_constraint(ed, 0)->from[0] == 0);
+	CHECK(drape_edit_move_target(ed, 2, c, &e) == DRAPE_E_INVALID);
+	CHECK(!drape_edit_add_sketch(ed, from, 2, to, 2, 8, NULL, &e));
+	CHECK(!drape_edit_add_sketch(ed, to, 2, from, 2, 4, NULL, &e));
+	CHECK(!drape_edit_remove_sketch(ed, 0, &e));
+	CHECK(drape_edit_sketch_count(ed) == 1 && drape_edit_sketch(ed, 0)->samples == 4 &&
+	      drape_edit_sketch(ed, 0)->from[1] == 1);
+	CHECK(drape_edit_remove_sketch(ed, 1, &e) == DRAPE_E_INVALID);
+	CHECK(!drape_edit_remove_constraint(ed, 0, &e));
+	CHECK(drape_edit_constraint_count(ed) == 1 &&
+	      drape_edit_constraint(ed, 0)->kind == DRAPE_PIN);
+	CHECK(!drape_edit_set_region(ed, a, 2, 0, NULL, &e) && drape_edit_region(ed));
+	drape_edit_clear_region(ed);
+	CHECK(drape_edit_region(ed) == NULL);
+	drape_edit_free(ed);
+}
+
 int main(void)
 {
+	RUN(editing_handles);
 	RUN(parses_every_element);
 	RUN(write_then_parse_gives_the_same_edits);
 	RUN(numbers_round_trip_exactly);
