@@ -34,7 +34,9 @@ typedef struct options {
 } options;
 
 typedef struct scene {
-	float *vertices; /* 7 per vertex: position, normal, object; 3 per triangle */
+	/* 7 per vertex: position, normal, object (negative: not baked, so
+	 * no edit moves anything on it); 3 per triangle */
+	float *vertices;
 	size_t vertex_count;
 	double lo[3], hi[3];
 	drape_bake *bake;
@@ -213,6 +215,42 @@ static int load_meshes(const options *o, scene *s)
 	return 0;
 }
 
+/* Which meshes the bake holds: by file name, as the bake records them;
+ * the edits move signals on those alone.  A box standing on a baked floor
+ * is not remapped where it touches the floor's narrow band. */
+static void mark_baked(const options *o, scene *s)
+{
+	drape_bake_summary sum;
+	drape_bake_summarize(s->bake, &sum);
+	int *baked = calloc((size_t)o->mesh_count, sizeof *baked), any = 0;
+	if (!baked)
+		return;
+	for (int i = 0; i < o->mesh_count; i++) {
+		const char *base = strrchr(o->meshes[i], '/');
+		base = base ? base + 1 : o->meshes[i];
+		for (size_t k = 0; k < sum.mesh_count; k++) {
+			const char *name;
+			drape_error e;
+			if (!drape_bake_mesh(s->bake, k, &name, NULL, NULL, NULL, &e) &&
+			    !strcmp(name, base))
+				any = baked[i] = 1;
+		}
+	}
+	if (!any) {
+		fprintf(stderr, "drape-preview: none of the meshes is named as the bake's; "
+		                "taking the first %zu as the baked ones\n",
+		        sum.mesh_count);
+		for (int i = 0; i < o->mesh_count; i++)
+			baked[i] = (size_t)i < sum.mesh_count;
+	}
+	for (size_t v = 0; v < s->vertex_count; v++) {
+		float *obj = s->vertices + 7 * v + 6;
+		if (!baked[(int)*obj])
+			*obj = -1 - *obj;
+	}
+	free(baked);
+}
+
 static int load_edits(const options *o, scene *s)
 {
 	drape_error e;
@@ -228,6 +266,7 @@ static int load_edits(const options *o, scene *s)
 	drape_bake_summary sum;
 	drape_bake_summarize(s->bake, &sum);
 	s->points = (size_t)sum.points;
+	mark_baked(o, s);
 	return 0;
 }
 
@@ -410,6 +449,7 @@ static void tool_release(app *a)
 			size_t nf = thin_stroke(a->stroke[0], a->stroke_count[0], from),
 			       nt = thin_stroke(a->stroke[1], a->stroke_count[1], to);
 			a->strokes_done = 0;
+			a->stroke_count[0] = a->stroke_count[1] = 0;
 			st = editor_add_sketch(&a->s.ed, from, nf, to, nt, &e);
 		}
 	} else {
@@ -488,6 +528,7 @@ static int on_key(app *a, const char *key)
 	} else if (strlen(key) == 1 && strchr("dprs", key[0])) {
 		a->tool = (tool)(strchr("dprs", key[0]) - "dprs");
 		a->strokes_done = a->stroking = 0;
+		a->stroke_count[0] = a->stroke_count[1] = 0;
 	} else if (!strcmp(key, "tab")) {
 		editor_set_component(&a->s.ed, !a->s.ed.active);
 		if (a->s.ed.active == COMPONENT_TEXTURE)
@@ -508,6 +549,7 @@ static int on_key(app *a, const char *key)
 	else if (!strcmp(key, "escape")) {
 		a->help_on = 0;
 		a->strokes_done = a->stroking = 0;
+		a->stroke_count[0] = a->stroke_count[1] = 0;
 	} else
 		return -1;
 	if (st)

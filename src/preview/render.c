@@ -22,7 +22,8 @@ static const char *depth_fs =
     "#version 330 core\n"
     "void main() {}\n";
 
-/* the surface buffer: world position (w = 1 on a surface) and normal */
+/* the surface buffer: world position (w = 0 off every surface) and
+ * normal, with the mesh's number */
 static const char *surface_vs =
     "#version 330 core\n"
     "layout(location = 0) in vec3 p;\n"
@@ -36,7 +37,8 @@ static const char *surface_fs =
     "in vec3 wp; in vec3 wn; flat in float obj;\n"
     "layout(location = 0) out vec4 pos;\n"
     "layout(location = 1) out vec4 nrm;\n"
-    "void main() { pos = vec4(wp, 1); nrm = vec4(normalize(wn), obj); }\n";
+    "/* pos.w: 1 on a baked mesh, 2 on one no edit reaches */\n"
+    "void main() { pos = vec4(wp, obj < 0 ? 2 : 1); nrm = vec4(normalize(wn), obj < 0 ? -1 - obj : obj); }\n";
 
 static const char *fullscreen_vs =
     "#version 330 core\n"
@@ -116,13 +118,40 @@ static const char *mark_vs =
 static const char *mark_fs =
     "#version 330 core\n"
     "in vec3 c;\n"
-    "uniform int dots;\n"
+
     "out vec4 colour;\n"
     "void main() {\n"
-    "  float r = dots != 0 ? length(gl_PointCoord - 0.5) * 2 : 0;\n"
+    "  float r = length(gl_PointCoord - 0.5) * 2;\n"
     "  if (r > 1) discard;\n"
     "  colour = vec4(r > 0.7 ? vec3(0.05) : c, 1);\n"
     "}\n";
+
+/* strokes: each segment widened to a quad a few pixels across (core
+ * profile GL draws wide lines one pixel wide) */
+static const char *stroke_gs =
+    "#version 330 core\n"
+    "layout(lines) in;\n"
+    "layout(triangle_strip, max_vertices = 4) out;\n"
+    "in vec3 c[];\n"
+    "out vec3 gc;\n"
+    "uniform vec2 viewport;\n"
+    "uniform float width; /* half, in pixels */\n"
+    "void main() {\n"
+    "  vec4 a = gl_in[0].gl_Position, b = gl_in[1].gl_Position;\n"
+    "  if (a.w <= 0 || b.w <= 0) return;\n"
+    "  vec2 d = (b.xy / b.w - a.xy / a.w) * viewport;\n"
+    "  vec2 n = length(d) > 0 ? normalize(vec2(-d.y, d.x)) * 2 * width / viewport : vec2(0);\n"
+    "  gc = c[0]; gl_Position = vec4(a.xy + n * a.w, a.zw); EmitVertex();\n"
+    "  gc = c[0]; gl_Position = vec4(a.xy - n * a.w, a.zw); EmitVertex();\n"
+    "  gc = c[1]; gl_Position = vec4(b.xy + n * b.w, b.zw); EmitVertex();\n"
+    "  gc = c[1]; gl_Position = vec4(b.xy - n * b.w, b.zw); EmitVertex();\n"
+    "  EndPrimitive();\n"
+    "}\n";
+static const char *stroke_fs =
+    "#version 330 core\n"
+    "in vec3 gc;\n"
+    "out vec4 colour;\n"
+    "void main() { colour = vec4(gc, 1); }\n";
 
 static const char *hud_fs =
     "#version 330 core\n"
@@ -146,15 +175,21 @@ static GLuint compile(GLenum kind, const char *text)
 	return s;
 }
 
-static GLuint program(const char *vs, const char *fs)
+/* gs may be NULL. */
+static GLuint program(const char *vs, const char *gs, const char *fs)
 {
 	GLuint p = glCreateProgram();
 	GLuint v = compile(GL_VERTEX_SHADER, vs), f = compile(GL_FRAGMENT_SHADER, fs);
+	GLuint g = gs ? compile(GL_GEOMETRY_SHADER, gs) : 0;
 	glAttachShader(p, v);
 	glAttachShader(p, f);
+	if (g)
+		glAttachShader(p, g);
 	glLinkProgram(p);
 	glDeleteShader(v);
 	glDeleteShader(f);
+	if (g)
+		glDeleteShader(g);
 	return p;
 }
 
@@ -270,11 +305,12 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 	glEnableVertexAttribArray(0);
 	glEnableVertexAttribArray(1);
 
-	r->depth_prog = program(depth_vs, depth_fs);
-	r->surface_prog = program(surface_vs, surface_fs);
-	r->shade_prog = program(fullscreen_vs, shade_fs);
-	r->mark_prog = program(mark_vs, mark_fs);
-	r->hud_prog = program(fullscreen_vs, hud_fs);
+	r->depth_prog = program(depth_vs, NULL, depth_fs);
+	r->surface_prog = program(surface_vs, NULL, surface_fs);
+	r->shade_prog = program(fullscreen_vs, NULL, shade_fs);
+	r->mark_prog = program(mark_vs, NULL, mark_fs);
+	r->stroke_prog = program(mark_vs, stroke_gs, stroke_fs);
+	r->hud_prog = program(fullscreen_vs, NULL, hud_fs);
 
 	r->shadow_tex = texture2d(GL_DEPTH_COMPONENT24, SHADOW_SIZE, SHADOW_SIZE,
 	                          GL_DEPTH_COMPONENT, GL_FLOAT);
@@ -357,22 +393,24 @@ static void draw_marks(renderer *r, const render_scene *s, const float *vp)
 {
 	if (!s->mark_count && !s->stroke_count)
 		return;
-	glUseProgram(r->mark_prog);
-	glUniformMatrix4fv(glGetUniformLocation(r->mark_prog, "vp"), 1, GL_FALSE, vp);
 	glBindVertexArray(r->mark_vao);
 	glBindBuffer(GL_ARRAY_BUFFER, r->mark_vbo);
 	if (s->stroke_count) {
+		GLuint p = r->stroke_prog;
+		glUseProgram(p);
+		glUniformMatrix4fv(glGetUniformLocation(p, "vp"), 1, GL_FALSE, vp);
+		glUniform2f(glGetUniformLocation(p, "viewport"), (float)r->w, (float)r->h);
+		glUniform1f(glGetUniformLocation(p, "width"), 2.0f);
 		glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(12 * s->stroke_count * sizeof(float)),
 		             s->strokes, GL_STREAM_DRAW);
-		glUniform1i(glGetUniformLocation(r->mark_prog, "dots"), 0);
-		glUniform1f(glGetUniformLocation(r->mark_prog, "size"), 1);
 		glDrawArrays(GL_LINES, 0, (GLsizei)(2 * s->stroke_count));
 	}
+	glUseProgram(r->mark_prog);
+	glUniformMatrix4fv(glGetUniformLocation(r->mark_prog, "vp"), 1, GL_FALSE, vp);
 	if (s->mark_count) {
 		glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(6 * s->mark_count * sizeof(float)),
 		             s->marks, GL_STREAM_DRAW);
 		glEnable(GL_PROGRAM_POINT_SIZE);
-		glUniform1i(glGetUniformLocation(r->mark_prog, "dots"), 1);
 		glUniform1f(glGetUniformLocation(r->mark_prog, "size"), 13);
 		glDrawArrays(GL_POINTS, 0, (GLsizei)s->mark_count);
 	}

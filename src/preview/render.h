@@ -49,7 +49,7 @@ typedef struct renderer {
 	camera cam;
 	double lo[3], hi[3];  /* the meshes' bounds */
 	GLuint vao, vbo, empty_vao, mark_vao, mark_vbo;
-	GLuint depth_prog, surface_prog, shade_prog, mark_prog, hud_prog;
+	GLuint depth_prog, surface_prog, shade_prog, mark_prog, stroke_prog, hud_prog;
 	GLuint shadow_fbo, shadow_tex;
 	GLuint surface_fbo, pos_tex, nrm_tex, surface_depth;
 	GLuint src_tex, texture_src_tex, hud_tex, final_fbo, final_tex;

@@ -83,7 +83,7 @@ void screen_map_eval(screen_map *s, const drape_map *map, const float *pos,
 				int px = B * bx + (B / 2 + (k % B)) % B,
 				    py = B * by + (B / 2 + (k / B)) % B;
 				size_t i = (size_t)py * (size_t)w + (size_t)px;
-				if (px < w && py < h && pos[4 * i + 3] != 0)
+				if (px < w && py < h && pos[4 * i + 3] == 1)
 					pick = (int32_t)i;
 			}
 			size_t b = (size_t)by * (size_t)bw + (size_t)bx;
@@ -106,7 +106,7 @@ void screen_map_eval(screen_map *s, const drape_map *map, const float *pos,
 		for (int px = 0; px < w; px++) {
 			size_t i = (size_t)py * (size_t)w + (size_t)px;
 			const float *y = pos + 4 * i, *ny = nrm + 4 * i;
-			if (y[3] == 0) {
+			if (y[3] != 1) {
 				identity(y, x + 3 * i, q + 4 * i);
 				continue;
 			}

@@ -29,9 +29,9 @@ typedef struct screen_map {
 int screen_map_init(screen_map *s, int w, int h, int block);
 void screen_map_free(screen_map *s);
 
-/* pos, nrm: 4 floats per pixel (pos.w = 0 off every surface).  Writes x
- * (3 per pixel) and q (4 per pixel, x y z w); the identity where map is
- * NULL or a pixel is off the surfaces. */
+/* pos, nrm: 4 floats per pixel (pos.w = 1 on a baked surface, else 0 or
+ * 2).  Writes x (3 per pixel) and q (4 per pixel, x y z w); the identity
+ * where map is NULL or a pixel is off the baked surfaces. */
 void screen_map_eval(screen_map *s, const drape_map *map, const float *pos,
                      const float *nrm, float far, float *x, float *q);
 
