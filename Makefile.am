@@ -54,7 +54,8 @@ bin_PROGRAMS += drape-preview
 endif
 drape_preview_SOURCES = src/preview/preview.c src/preview/editor.h src/preview/editor.c \
 	src/preview/render.h src/preview/render.c src/preview/screen_map.h src/preview/screen_map.c \
-	src/preview/camera.h src/preview/camera.c src/preview/hud.h src/preview/hud.c
+	src/preview/camera.h src/preview/camera.c src/preview/hud.h src/preview/hud.c \
+	src/preview/gpu_map.h src/preview/gpu_map.c
 drape_preview_CPPFLAGS = $(AM_CPPFLAGS) $(PREVIEW_CFLAGS)
 drape_preview_LDADD = libdrape.la $(PREVIEW_LIBS) -lm
 

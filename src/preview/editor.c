@@ -41,8 +41,9 @@ const drape_edit *editor_edit(const editor *ed)
 	return block(ed, ed->active);
 }
 
-const drape_map *editor_map(const editor *ed, int c)
+const drape_map *editor_map(const editor *ed, int c, unsigned long *generation)
 {
+	*generation = ed->comp[c].generation;
 	return ed->comp[c].map;
 }
 
@@ -105,6 +106,7 @@ static drape_status solve_component(editor *ed, int c, int vcycles, int warm,
 		ce->map = NULL;
 		ce->solution = NULL;
 		ce->owed = 0;
+		ce->generation++;
 		ed->problem[0] = 0;
 		return DRAPE_OK;
 	}
@@ -136,6 +138,7 @@ static drape_status solve_component(editor *ed, int c, int vcycles, int warm,
 		return st;
 	drape_map_free(ce->map);
 	ce->map = m;
+	ce->generation++;
 	ed->solve_ms = now_ms() - t0;
 	return DRAPE_OK;
 }

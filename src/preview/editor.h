@@ -25,6 +25,7 @@ typedef struct component_edit {
 	drape_solution *solution;
 	drape_map *map;      /* NULL while the block moves nothing */
 	int owed;            /* V-cycles still to run on it */
+	unsigned long generation; /* counts the maps it has had */
 } component_edit;
 
 /* What a grab or a delete finds under the cursor. */
@@ -55,7 +56,10 @@ void editor_close(editor *ed);
 
 /* The active component's block, or NULL while it has none. */
 const drape_edit *editor_edit(const editor *ed);
-const drape_map *editor_map(const editor *ed, int component);
+/* The component's map (NULL: the identity) and, in *generation, a number
+ * that changes whenever the map does. */
+const drape_map *editor_map(const editor *ed, int component,
+                            unsigned long *generation);
 void editor_set_component(editor *ed, int component);
 
 /* Each of these is one undo step.  A drag from x_c to y_c, dragged. */

@@ -26,10 +26,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+enum { MAP_AUTO, MAP_GPU, MAP_CPU };
+
 typedef struct options {
 	const char *bake, *edits, *screenshot, *script;
 	const char **meshes;
-	int mesh_count, exit_after, stats, no_hud, texture, every_pixel;
+	int mesh_count, exit_after, stats, no_hud, texture, every_pixel, map;
 	render_view view;
 } options;
 
@@ -86,9 +88,14 @@ static void usage(FILE *f)
 	        "  --screenshot PNG  write the first frame as a PNG\n"
 	        "  --exit            quit after the first frame (and the script)\n"
 	        "  --stats           print each frame's time by stage\n"
-	        "  --map-every-pixel query the map at every pixel, not once per "
-	        "2x2\n"
-	        "                    (slower; to compare)\n"
+	        "  --map auto|gpu|cpu  where the inverse map is evaluated: per "
+	        "fragment\n"
+	        "                    on the GPU, or on the CPU once per 2x2 pixels "
+	        "(auto:\n"
+	        "                    the CPU under a software OpenGL such as "
+	        "llvmpipe)\n"
+	        "  --map-every-pixel with the CPU map, a query per pixel (slower; "
+	        "to compare)\n"
 	        "\n"
 	        "Mouse: left drag uses the tool: drag (from a surface point to "
 	        "another;\n"
@@ -146,6 +153,16 @@ static int parse_args(int argc, char **argv, options *o)
 			o->exit_after = 1;
 		} else if (!strcmp(a, "--map-every-pixel")) {
 			o->every_pixel = 1;
+		} else if (!strcmp(a, "--map") && i + 1 < argc) {
+			const char *v = argv[++i];
+			if (!strcmp(v, "auto"))
+				o->map = MAP_AUTO;
+			else if (!strcmp(v, "gpu"))
+				o->map = MAP_GPU;
+			else if (!strcmp(v, "cpu"))
+				o->map = MAP_CPU;
+			else
+				return -1;
 		} else if (!strcmp(a, "--no-hud")) {
 			o->no_hud = 1;
 		} else if (!strcmp(a, "--texture")) {
@@ -309,15 +326,7 @@ static void report(const drape_error *e)
 /* The surface point under window pixel (x, y), from the last frame. */
 static int pick(const app *a, double x, double y, double p[3])
 {
-	int col = (int)x, row = a->r.h - 1 - (int)y;
-	if (col < 0 || row < 0 || col >= a->r.w || row >= a->r.h)
-		return 0;
-	const float *v = a->r.pos + 4 * ((size_t)row * (size_t)a->r.w + (size_t)col);
-	if (v[3] == 0)
-		return 0;
-	for (int k = 0; k < 3; k++)
-		p[k] = v[k];
-	return 1;
+	return renderer_pick(&a->r, x, y, p);
 }
 
 static double screen_distance(const app *a, const double p[3], double x, double y)
@@ -657,8 +666,8 @@ static void set_hud(app *a)
 			drags++;
 	}
 	char l0[160], l1[160], l2[200], l3[400], l4[640];
-	snprintf(l0, sizeof l0, "FRAME %.0f MS (%.1f FPS)  SOLVE %.0f MS", a->frame_ms,
-	         a->frame_ms > 0 ? 1000 / a->frame_ms : 0, ed->solve_ms);
+	snprintf(l0, sizeof l0, "FRAME %.0f MS (%.1f FPS)  SOLVE %.0f MS  MAP %s", a->frame_ms,
+	         a->frame_ms > 0 ? 1000 / a->frame_ms : 0, ed->solve_ms, a->r.gpu ? "GPU" : "CPU");
 	snprintf(l1, sizeof l1, "%zu POINTS  %s  TOOL %s%s", a->s.points,
 	         ed->active == COMPONENT_SHADOW ? "SHADOW" : "TEXTURE", tool_names[a->tool],
 	         a->tool == TOOL_SKETCH ? (a->strokes_done ? " (TARGET)" : " (SOURCE)") : "");
@@ -676,8 +685,8 @@ static void frame(app *a)
 {
 	render_scene rs;
 	memset(&rs, 0, sizeof rs);
-	rs.shadow = editor_map(&a->s.ed, COMPONENT_SHADOW);
-	rs.texture = editor_map(&a->s.ed, COMPONENT_TEXTURE);
+	rs.shadow = editor_map(&a->s.ed, COMPONENT_SHADOW, &rs.shadow_generation);
+	rs.texture = editor_map(&a->s.ed, COMPONENT_TEXTURE, &rs.texture_generation);
 	rs.show_texture = a->texture_on;
 	rs.show_lines = a->lines_on;
 	rs.lines_of_texture = a->s.ed.active == COMPONENT_TEXTURE;
@@ -762,6 +771,14 @@ static int run_script(app *a, const char *path)
 }
 
 /* ---- the window ------------------------------------------------------------ */
+
+/* An OpenGL that runs on the CPU: there the map's fragments would cost
+ * more than the CPU map's quarter of the queries. */
+static int software_gl(const char *renderer)
+{
+	return renderer && (strstr(renderer, "llvmpipe") || strstr(renderer, "softpipe") ||
+	                    strstr(renderer, "SWR"));
+}
 
 static void mouse_button(GLFWwindow *w, int button, int action, int mods)
 {
@@ -873,15 +890,15 @@ int main(int argc, char **argv)
 	int rc = 0;
 	a.r.map_every_pixel = a.o.every_pixel;
 	a.r.timed = a.o.stats;
-	drape_bake_summary sum;
-	drape_bake_summarize(a.s.bake, &sum);
-	if (renderer_init(&a.r, a.s.vertices, a.s.vertex_count, a.s.lo, a.s.hi,
-	                  sum.voxel_size, &a.o.view)) {
+	const char *gl = (const char *)glGetString(GL_RENDERER);
+	a.r.gpu = a.o.map == MAP_GPU || (a.o.map == MAP_AUTO && !software_gl(gl));
+	if (renderer_init(&a.r, a.s.vertices, a.s.vertex_count, a.s.lo, a.s.hi, a.s.bake,
+	                  &a.o.view)) {
 		fprintf(stderr, "drape-preview: OpenGL set-up failed\n");
 		rc = 1;
 	}
 	if (!rc && a.o.stats)
-		printf("renderer %s\n", (const char *)glGetString(GL_RENDERER));
+		printf("renderer %s; map on the %s\n", gl ? gl : "unknown", a.r.gpu ? "GPU" : "CPU");
 	if (!rc) {
 		frame(&a);
 		if (a.o.screenshot && screenshot(&a.r, a.o.screenshot))

@@ -259,7 +259,7 @@ static void place_light(renderer *r, const render_view *o)
 }
 
 int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
-                  const double lo[3], const double hi[3], double voxel,
+                  const double lo[3], const double hi[3], const drape_bake *bake,
                   const render_view *o)
 {
 	r->w = o->width;
@@ -278,7 +278,9 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 		return -1;
 	place_camera(r, o);
 	place_light(r, o);
-	r->bias = 2 * voxel;
+	drape_bake_summary sum;
+	drape_bake_summarize(bake, &sum);
+	r->bias = 2 * sum.voxel_size;
 
 	glGenVertexArrays(1, &r->vao);
 	glBindVertexArray(r->vao);
@@ -334,8 +336,23 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 	const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
 	glDrawBuffers(2, bufs);
 
-	r->src_tex = texture2d(GL_RGB32F, r->w, r->h, GL_RGB, GL_FLOAT);
-	r->texture_src_tex = texture2d(GL_RGB32F, r->w, r->h, GL_RGB, GL_FLOAT);
+	/* four channels: the GPU map renders into them */
+	r->src_tex = texture2d(GL_RGBA32F, r->w, r->h, GL_RGBA, GL_FLOAT);
+	r->texture_src_tex = texture2d(GL_RGBA32F, r->w, r->h, GL_RGBA, GL_FLOAT);
+	glGenFramebuffers(1, &r->map_fbo);
+	if (r->gpu) {
+		r->map_prog = gpu_map_program();
+		if (!r->map_prog || gpu_grid_init(&r->grid, bake)) {
+			fprintf(stderr, "drape-preview: no map on the GPU (see above, or it cannot "
+			                "hold the grid); "
+			                "evaluating it on the CPU\n");
+			r->gpu = 0;
+		}
+		gpu_points_init(&r->points[0]);
+		gpu_points_init(&r->points[1]);
+		/* no map uploaded yet: a first frame's generation 0 must upload */
+		r->points[0].generation = r->points[1].generation = (unsigned long)-1;
+	}
 	r->hud_tex = texture2d(GL_RGBA8, 1, 1, GL_RGBA, GL_UNSIGNED_BYTE);
 	r->final_tex = texture2d(GL_RGBA8, r->w, r->h, GL_RGBA, GL_UNSIGNED_BYTE);
 	glGenFramebuffers(1, &r->final_fbo);
@@ -387,6 +404,57 @@ static void upload(GLuint tex, int w, int h, const float *rgb)
 {
 	glBindTexture(GL_TEXTURE_2D, tex);
 	glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGB, GL_FLOAT, rgb);
+}
+
+/* The map per fragment, into the shadow's and the texture's source
+ * buffers. */
+static void gpu_map_passes(renderer *r, const render_scene *s, int want_texture)
+{
+	const drape_map *maps[2] = {s->shadow, s->texture};
+	const unsigned long gens[2] = {s->shadow_generation, s->texture_generation};
+	const GLuint out[2] = {r->src_tex, r->texture_src_tex};
+	glBindFramebuffer(GL_FRAMEBUFFER, r->map_fbo);
+	glViewport(0, 0, r->w, r->h);
+	glDisable(GL_DEPTH_TEST);
+	for (int c = 0; c < 2; c++) {
+		if (c == 1 && !want_texture)
+			break;
+		if (r->points[c].generation != gens[c]) {
+			if (gpu_points_upload(&r->points[c], maps[c]))
+				fprintf(stderr, "drape-preview: the GPU cannot hold the map's points\n");
+			r->points[c].generation = gens[c];
+		}
+		glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, out[c], 0);
+		glUseProgram(r->map_prog);
+		glActiveTexture(GL_TEXTURE0);
+		glBindTexture(GL_TEXTURE_2D, r->pos_tex);
+		glUniform1i(glGetUniformLocation(r->map_prog, "pos"), 0);
+		glActiveTexture(GL_TEXTURE1);
+		glBindTexture(GL_TEXTURE_2D, r->nrm_tex);
+		glUniform1i(glGetUniformLocation(r->map_prog, "nrm"), 1);
+		gpu_map_bind(r->map_prog, &r->grid, &r->points[c], c == 0 ? (float)r->bias : 0,
+		             r->cam.eye);
+		glBindVertexArray(r->empty_vao);
+		glDrawArrays(GL_TRIANGLES, 0, 3);
+	}
+	glEnable(GL_DEPTH_TEST);
+}
+
+int renderer_pick(const renderer *r, double x, double y, double p[3])
+{
+	int col = (int)x, row = r->h - 1 - (int)y;
+	if (col < 0 || row < 0 || col >= r->w || row >= r->h)
+		return 0;
+	float v[4];
+	glBindFramebuffer(GL_READ_FRAMEBUFFER, r->surface_fbo);
+	glReadBuffer(GL_COLOR_ATTACHMENT0);
+	glReadPixels(col, row, 1, 1, GL_RGBA, GL_FLOAT, v);
+	glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+	if (v[3] == 0)
+		return 0;
+	for (int k = 0; k < 3; k++)
+		p[k] = v[k];
+	return 1;
 }
 
 static void draw_marks(renderer *r, const render_scene *s, const float *vp)
@@ -457,19 +525,25 @@ void render(renderer *r, const render_scene *s)
 	glUniformMatrix4fv(glGetUniformLocation(r->surface_prog, "vp"), 1, GL_FALSE, vp);
 	glDrawArrays(GL_TRIANGLES, 0, (GLsizei)r->vertex_count);
 	r->stage_ms[0] = mark(r, &t);
-	glReadBuffer(GL_COLOR_ATTACHMENT0);
-	glReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_FLOAT, r->pos);
-	glReadBuffer(GL_COLOR_ATTACHMENT1);
-	glReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_FLOAT, r->nrm);
-	r->stage_ms[1] = mark(r, &t);
-	/* where each pixel takes its shadow and its texture from */
-	const float far = (float)(2 * r->bias);
-	screen_map_eval(&r->sm, s->shadow, r->pos, r->nrm, far, r->x, r->q);
-	lift(r);
-	upload(r->src_tex, r->w, r->h, r->src);
-	if (s->show_texture || (s->show_lines && s->lines_of_texture)) {
-		screen_map_eval(&r->sm, s->texture, r->pos, r->nrm, far, r->x, r->q);
-		upload(r->texture_src_tex, r->w, r->h, r->x);
+	int want_texture = s->show_texture || (s->show_lines && s->lines_of_texture);
+	if (r->gpu) {
+		r->stage_ms[1] = 0;
+		gpu_map_passes(r, s, want_texture);
+	} else {
+		glReadBuffer(GL_COLOR_ATTACHMENT0);
+		glReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_FLOAT, r->pos);
+		glReadBuffer(GL_COLOR_ATTACHMENT1);
+		glReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_FLOAT, r->nrm);
+		r->stage_ms[1] = mark(r, &t);
+		/* where each pixel takes its shadow and its texture from */
+		const float far = (float)(2 * r->bias);
+		screen_map_eval(&r->sm, s->shadow, r->pos, r->nrm, far, r->x, r->q);
+		lift(r);
+		upload(r->src_tex, r->w, r->h, r->src);
+		if (want_texture) {
+			screen_map_eval(&r->sm, s->texture, r->pos, r->nrm, far, r->x, r->q);
+			upload(r->texture_src_tex, r->w, r->h, r->x);
+		}
 	}
 	r->stage_ms[2] = mark(r, &t);
 	/* shading */

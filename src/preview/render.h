@@ -13,6 +13,7 @@
 
 #include "camera.h"
 #include "drape.h"
+#include "gpu_map.h"
 #include "hud.h"
 #include "screen_map.h"
 
@@ -30,6 +31,7 @@ typedef struct render_view {
 /* What a frame shows besides the meshes. */
 typedef struct render_scene {
 	const drape_map *shadow, *texture; /* either may be NULL */
+	unsigned long shadow_generation, texture_generation; /* change with them */
 	int show_texture;  /* the procedural solid texture on every surface */
 	int show_lines;    /* the deformation lines (paper Fig. 2) ... */
 	int lines_of_texture; /* ... of the texture edit, else the shadow's */
@@ -52,24 +54,33 @@ typedef struct renderer {
 	GLuint depth_prog, surface_prog, shade_prog, mark_prog, stroke_prog, hud_prog;
 	GLuint shadow_fbo, shadow_tex;
 	GLuint surface_fbo, pos_tex, nrm_tex, surface_depth;
-	GLuint src_tex, texture_src_tex, hud_tex, final_fbo, final_tex;
+	GLuint src_tex, texture_src_tex, hud_tex, final_fbo, final_tex, map_fbo;
 	float *pos, *nrm, *src, *x, *q; /* read back; the map's output */
 	screen_map sm;
 	float light_vp[16];
 	double light[3], bias, cell;
 	int timed;          /* finish each stage to time it (--stats) */
-	int map_every_pixel; /* a query per pixel (--map-every-pixel); set
-	                        before renderer_init */
+	/* set before renderer_init: */
+	int map_every_pixel; /* the CPU map: a query per pixel */
+	int gpu;             /* 1: the map per fragment on the GPU, else CPU;
+	                        renderer_init may turn it off */
+	gpu_grid grid;
+	gpu_points points[2]; /* shadow, texture */
+	GLuint map_prog;
 	double stage_ms[4]; /* GL passes, read-back, map, shading + overlays */
 } renderer;
 
 /* vertices: 7 floats each (position, normal, object), 3 per triangle;
- * lo, hi: their bounds; voxel: the bake's voxel size. */
+ * lo, hi: their bounds. */
 int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
-                  const double lo[3], const double hi[3], double voxel,
+                  const double lo[3], const double hi[3], const drape_bake *bake,
                   const render_view *view);
 
 void render(renderer *r, const render_scene *scene);
+
+/* The surface point under window pixel (x, y) (top-left origin) in the
+ * last frame: 0 when there is none. */
+int renderer_pick(const renderer *r, double x, double y, double p[3]);
 
 /* The last frame as a PNG, written atomically. */
 int screenshot(const renderer *r, const char *path);

@@ -71,6 +71,22 @@ cp "$tmp/edits.drape" "$tmp/first.drape"
 run preview --edits edits.drape --script "$tmp/second.events"
 check "a second save keeps the first file as edits.drape.bak" \
 	sh -c "[ $rc -eq 0 ] && cmp -s '$tmp/first.drape' '$tmp/edits.drape.bak' && ! cmp -s '$tmp/first.drape' '$tmp/edits.drape'"
+# the map per fragment on the GPU (llvmpipe runs it here, slowly) against
+# the library's map queried at every pixel on the CPU: two separate
+# implementations of the same blend and projection
+run preview --edits edits.drape --map gpu --screenshot "$tmp/map-gpu.png" --stats
+cp "$tmp/out" "$tmp/map-gpu.out"
+run preview --edits edits.drape --map cpu --map-every-pixel --screenshot "$tmp/map-cpu.png"
+run preview --edits edits.drape --map cpu --screenshot "$tmp/map-shared.png"
+maps_agree() {
+	grep -q 'map on the GPU' "$tmp/map-gpu.out" || { cat "$tmp/map-gpu.out"; return 1; }
+	echo "GPU map against the CPU map at every pixel:"
+	"$IMGTOOL" diff "$tmp/map-cpu.png" "$tmp/map-gpu.png" --max 255 --mean 0.1 || return 1
+	echo "the CPU map at one query per 2x2 pixels against every pixel:"
+	"$IMGTOOL" diff "$tmp/map-cpu.png" "$tmp/map-shared.png" --max 255 --mean 0.1
+}
+check "the GPU's map and the CPU's agree (mean difference under 0.1 of 255)" maps_agree
+
 # ---- the other tools --------------------------------------------------------
 # shadow-wall's floor is y = 0 for z < 2.4 or so, its wall z = 3
 floor_a=$(pixel 1.6 0 0.8) floor_b=$(pixel 1.2 0 1.0) floor_c=$(pixel 0.6 0 0.6)

@@ -1,0 +1,325 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/* The inverse map on the GPU (gpu_map.h). */
+#include "gpu_map.h"
+
+#include "bake_internal.h"
+#include "grid.h"
+#include "map_internal.h"
+
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Per point, six texels: (g~, moved), (g - g~), the three rows of
+ * R^T - I, and R^-1 as a quaternion. */
+#define POINT_TEXELS 6
+
+static const char *map_vs =
+    "#version 330 core\n"
+    "out vec2 uv;\n"
+    "void main() {\n"
+    "  vec2 c = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);\n"
+    "  uv = c; gl_Position = vec4(2 * c - 1, 0, 1);\n"
+    "}\n";
+
+static const char *map_fs =
+    "#version 330 core\n"
+    "in vec2 uv;\n"
+    "uniform sampler2D pos, nrm;\n"
+    "uniform usamplerBuffer start, near;\n"
+    "uniform samplerBuffer points;\n"
+    "uniform isampler3D bricks;\n"
+    "uniform sampler3D atlas;\n"
+    "uniform int present;\n"
+    "uniform ivec3 dim, brick_lo, brick_dim;\n"
+    "uniform ivec2 atlas_bricks;\n"
+    "uniform vec3 origin, eye;\n"
+    "uniform float inv_cell, inv_r2, voxel, lift;\n"
+    "layout(location = 0) out vec4 result;\n"
+    "int cell(ivec3 c) { return (c.x * dim.y + c.y) * dim.z + c.z; }\n"
+    "/* a voxel's offset to its closest point, w = 1 when active */\n"
+    "vec4 offset_at(ivec3 v) {\n"
+    "  ivec3 b = (v >> 3) - brick_lo;\n"
+    "  if (any(lessThan(b, ivec3(0))) || any(greaterThanEqual(b, brick_dim))) return vec4(0);\n"
+    "  int k = texelFetch(bricks, b, 0).r;\n"
+    "  if (k < 0) return vec4(0);\n"
+    "  ivec3 a = ivec3(k % atlas_bricks.x, (k / atlas_bricks.x) % atlas_bricks.y,\n"
+    "                  k / (atlas_bricks.x * atlas_bricks.y)) * 8 + (v & 7);\n"
+    "  return texelFetch(atlas, a, 0);\n"
+    "}\n"
+    "/* grid_closest: 0 outside the band, 1 one smooth sheet, 2 a crease */\n"
+    "int closest(vec3 p, out vec3 on) {\n"
+    "  vec3 u = p / voxel, fl = floor(u), f = u - fl;\n"
+    "  ivec3 base = ivec3(fl);\n"
+    "  vec3 acc = vec3(0), lo = vec3(1e30), hi = vec3(-1e30);\n"
+    "  float ws = 0; int corners = 0;\n"
+    "  for (int c = 0; c < 8; c++) {\n"
+    "    ivec3 d = ivec3(c >> 2 & 1, c >> 1 & 1, c & 1);\n"
+    "    vec4 o = offset_at(base + d);\n"
+    "    if (o.w == 0) continue;\n"
+    "    vec3 t = mix(1 - f, f, vec3(d));\n"
+    "    float w = t.x * t.y * t.z;\n"
+    "    vec3 cp = vec3(base + d) * voxel + o.xyz;\n"
+    "    acc += w * o.xyz; ws += w; lo = min(lo, cp); hi = max(hi, cp); corners++;\n"
+    "  }\n"
+    "  on = p;\n"
+    "  if (!(ws > 0)) return 0;\n"
+    "  on = p + acc / ws;\n"
+    "  vec3 spread = hi - lo;\n"
+    "  return corners < 8 || max(spread.x, max(spread.y, spread.z)) > 2 * voxel ? 2 : 1;\n"
+    "}\n"
+    "void main() {\n"
+    "  vec4 y = texture(pos, uv);\n"
+    "  vec3 x = y.xyz;\n"
+    "  vec4 q = vec4(0, 0, 0, 1);\n"
+    "  vec3 u = (y.xyz - origin) * inv_cell;\n"
+    "  if (present != 0 && y.w == 1 && all(greaterThanEqual(u, vec3(1))) &&\n"
+    "      all(lessThan(u, vec3(dim - 1)))) {\n"
+    "    ivec3 c = ivec3(u);\n"
+    "    if (texelFetch(near, cell(c)).r != 0u) {\n"
+    "      float W = 0, WM = 0; vec3 D = vec3(0); vec4 Q = vec4(0);\n"
+    "      for (int i = c.x - 1; i <= c.x + 1; i++)\n"
+    "        for (int j = c.y - 1; j <= c.y + 1; j++) {\n"
+    "          int a = int(texelFetch(start, cell(ivec3(i, j, c.z - 1))).r);\n"
+    "          int b = int(texelFetch(start, cell(ivec3(i, j, c.z + 2))).r);\n"
+    "          for (int k = a; k < b; k++) {\n"
+    "            vec4 g = texelFetch(points, 6 * k);\n"
+    "            vec3 e = y.xyz - g.xyz;\n"
+    "            float t = dot(e, e) * inv_r2;\n"
+    "            if (t >= 1) continue;\n"
+    "            float w = (1 - t) * (1 - t); w *= w;\n"
+    "            W += w; WM += w * g.w;\n"
+    "            vec3 r0 = texelFetch(points, 6 * k + 2).xyz, r1 = texelFetch(points, 6 * k + 3).xyz,\n"
+    "                 r2 = texelFetch(points, 6 * k + 4).xyz;\n"
+    "            D += w * (texelFetch(points, 6 * k + 1).xyz + vec3(dot(r0, e), dot(r1, e), dot(r2, e)));\n"
+    "            Q += w * texelFetch(points, 6 * k + 5);\n"
+    "          }\n"
+    "        }\n"
+    "      if (WM > 0) {\n"
+    "        vec3 blend = y.xyz + D / W, on, again;\n"
+    "        int found = closest(blend, on);\n"
+    "        if (found == 2 && closest(on, again) != 0) on = again;\n"
+    "        x = found != 0 ? on : blend;\n"
+    "        q = normalize(Q / W);\n"
+    "      }\n"
+    "    }\n"
+    "  }\n"
+    "  if (lift > 0 && y.w != 0) {\n"
+    "    /* along y's normal facing the eye, turned into x's frame */\n"
+    "    vec3 n = normalize(texture(nrm, uv).xyz);\n"
+    "    if (dot(n, eye - y.xyz) < 0) n = -n;\n"
+    "    vec3 cn = cross(q.xyz, n);\n"
+    "    x += lift * (n + 2 * q.w * cn + 2 * cross(q.xyz, cn));\n"
+    "  }\n"
+    "  result = vec4(x, 1);\n"
+    "}\n";
+
+static GLuint compile(GLenum kind, const char *text)
+{
+	GLuint s = glCreateShader(kind);
+	glShaderSource(s, 1, &text, NULL);
+	glCompileShader(s);
+	GLint ok;
+	glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+	if (!ok) {
+		char log[2000];
+		glGetShaderInfoLog(s, sizeof log, NULL, log);
+		fprintf(stderr, "drape-preview: map shader: %s\n", log);
+	}
+	return s;
+}
+
+GLuint gpu_map_program(void)
+{
+	GLuint p = glCreateProgram();
+	GLuint v = compile(GL_VERTEX_SHADER, map_vs), f = compile(GL_FRAGMENT_SHADER, map_fs);
+	glAttachShader(p, v);
+	glAttachShader(p, f);
+	glLinkProgram(p);
+	glDeleteShader(v);
+	glDeleteShader(f);
+	GLint ok;
+	glGetProgramiv(p, GL_LINK_STATUS, &ok);
+	return ok ? p : 0;
+}
+
+int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
+{
+	const offset_grid *og = &bake->grid;
+	memset(g, 0, sizeof *g);
+	g->voxel = (float)og->voxel_size;
+	size_t n = og->brick_count;
+	int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {INT_MIN, INT_MIN, INT_MIN};
+	for (size_t b = 0; b < n; b++)
+		for (int a = 0; a < 3; a++) {
+			int c = og->origin[3 * b + a] / GRID_BRICK_DIM; /* origins are multiples of 8 */
+			lo[a] = c < lo[a] ? c : lo[a];
+			hi[a] = c > hi[a] ? c : hi[a];
+		}
+	if (!n)
+		lo[0] = lo[1] = lo[2] = hi[0] = hi[1] = hi[2] = 0;
+	GLint max3d;
+	glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+	size_t cells = 1;
+	for (int a = 0; a < 3; a++) {
+		g->brick_lo[a] = lo[a];
+		g->brick_dim[a] = hi[a] - lo[a] + 1;
+		cells *= (size_t)g->brick_dim[a];
+		if (g->brick_dim[a] > max3d)
+			return -1;
+	}
+	/* the atlas: bricks side by side, atlas_bricks[0] x [1] per layer */
+	int per_side = max3d / GRID_BRICK_DIM;
+	g->atlas_bricks[0] = per_side < 32 ? per_side : 32;
+	g->atlas_bricks[1] = g->atlas_bricks[0];
+	size_t layer = (size_t)g->atlas_bricks[0] * (size_t)g->atlas_bricks[1];
+	size_t layers = n ? (n + layer - 1) / layer : 1;
+	if (layers * GRID_BRICK_DIM > (size_t)max3d)
+		return -1;
+	int32_t *index = malloc(cells * sizeof *index);
+	size_t aw = (size_t)g->atlas_bricks[0] * GRID_BRICK_DIM,
+	       ah = (size_t)g->atlas_bricks[1] * GRID_BRICK_DIM, ad = layers * GRID_BRICK_DIM;
+	float *texels = calloc(aw * ah * ad * 4, sizeof *texels);
+	if (!index || !texels) {
+		free(index);
+		free(texels);
+		return -1;
+	}
+	for (size_t c = 0; c < cells; c++)
+		index[c] = -1;
+	for (size_t b = 0; b < n; b++) {
+		const int32_t *o = og->origin + 3 * b;
+		int c[3];
+		for (int a = 0; a < 3; a++)
+			c[a] = o[a] / GRID_BRICK_DIM - lo[a];
+		/* GL's 3D texel (x, y, z) sits at x + w (y + h z) */
+		index[((size_t)c[2] * (size_t)g->brick_dim[1] + (size_t)c[1]) * (size_t)g->brick_dim[0] +
+		      (size_t)c[0]] = (int32_t)b;
+		size_t bx = b % (size_t)g->atlas_bricks[0],
+		       by = (b / (size_t)g->atlas_bricks[0]) % (size_t)g->atlas_bricks[1], bz = b / layer;
+		for (unsigned v = 0; v < GRID_BRICK_VOXELS; v++) {
+			unsigned i = v >> 6, j = (v >> 3) & 7, k = v & 7;
+			float *t = texels + 4 * (((bz * GRID_BRICK_DIM + k) * ah + by * GRID_BRICK_DIM + j) * aw +
+			                         bx * GRID_BRICK_DIM + i);
+			if (!grid_voxel_active(og->mask + 8 * b, v))
+				continue;
+			const float *cp = og->value + 3 * (GRID_BRICK_VOXELS * b + v);
+			t[0] = (float)(cp[0] - (double)(o[0] + (int)i) * og->voxel_size);
+			t[1] = (float)(cp[1] - (double)(o[1] + (int)j) * og->voxel_size);
+			t[2] = (float)(cp[2] - (double)(o[2] + (int)k) * og->voxel_size);
+			t[3] = 1;
+		}
+	}
+	glGenTextures(1, &g->bricks);
+	glBindTexture(GL_TEXTURE_3D, g->bricks);
+	glTexImage3D(GL_TEXTURE_3D, 0, GL_R32I, g->brick_dim[0], g->brick_dim[1], g->brick_dim[2],
+	             0, GL_RED_INTEGER, GL_INT, index);
+	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+	glGenTextures(1, &g->atlas);
+	glBindTexture(GL_TEXTURE_3D, g->atlas);
+	glTexImage3D(GL_TEXTURE_3D, 0, GL_RGBA32F, (GLsizei)aw, (GLsizei)ah, (GLsizei)ad, 0, GL_RGBA,
+	             GL_FLOAT, texels);
+	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+	free(index);
+	free(texels);
+	return glGetError() == GL_NO_ERROR ? 0 : -1;
+}
+
+void gpu_points_init(gpu_points *p)
+{
+	memset(p, 0, sizeof *p);
+	glGenBuffers(1, &p->start_buf);
+	glGenBuffers(1, &p->near_buf);
+	glGenBuffers(1, &p->point_buf);
+	glGenTextures(1, &p->start_tex);
+	glGenTextures(1, &p->near_tex);
+	glGenTextures(1, &p->point_tex);
+}
+
+static void buffer_texture(GLuint buf, GLuint tex, GLenum format, const void *data,
+                           size_t bytes)
+{
+	glBindBuffer(GL_TEXTURE_BUFFER, buf);
+	glBufferData(GL_TEXTURE_BUFFER, (GLsizeiptr)bytes, data, GL_DYNAMIC_DRAW);
+	glBindTexture(GL_TEXTURE_BUFFER, tex);
+	glTexBuffer(GL_TEXTURE_BUFFER, format, buf);
+}
+
+int gpu_points_upload(gpu_points *p, const drape_map *m)
+{
+	p->present = 0;
+	if (!m)
+		return 0;
+	size_t cells = (size_t)m->dim[0] * (size_t)m->dim[1] * (size_t)m->dim[2];
+	GLint max;
+	glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max);
+	if (cells + 1 > (size_t)max || POINT_TEXELS * m->count > (size_t)max)
+		return -1;
+	float *pt = malloc((m->count ? m->count : 1) * POINT_TEXELS * 4 * sizeof *pt);
+	uint8_t *near = malloc(cells);
+	if (!pt || !near) {
+		free(pt);
+		free(near);
+		return -1;
+	}
+	for (size_t k = 0; k < m->count; k++) {
+		float *t = pt + 4 * POINT_TEXELS * k;
+		const float v[4 * POINT_TEXELS] = {
+		    m->gx[k],   m->gy[k],   m->gz[k],   m->moved[k], m->t[0][k], m->t[1][k],
+		    m->t[2][k], 0,          m->m[0][k], m->m[1][k],  m->m[2][k], 0,
+		    m->m[3][k], m->m[4][k], m->m[5][k], 0,           m->m[6][k], m->m[7][k],
+		    m->m[8][k], 0,          m->q[0][k], m->q[1][k],  m->q[2][k], m->q[3][k]};
+		memcpy(t, v, sizeof v);
+	}
+	for (size_t c = 0; c < cells; c++)
+		near[c] = m->near_moved[c] != 0;
+	buffer_texture(p->start_buf, p->start_tex, GL_R32UI, m->start, (cells + 1) * sizeof *m->start);
+	buffer_texture(p->near_buf, p->near_tex, GL_R8UI, near, cells);
+	buffer_texture(p->point_buf, p->point_tex, GL_RGBA32F, pt,
+	               (m->count ? m->count : 1) * POINT_TEXELS * 4 * sizeof *pt);
+	free(pt);
+	free(near);
+	for (int a = 0; a < 3; a++) {
+		p->dim[a] = m->dim[a];
+		p->origin[a] = (float)m->origin[a];
+	}
+	p->inv_cell = (float)m->inv_cell;
+	p->inv_r2 = m->inv_r2;
+	p->present = 1;
+	return glGetError() == GL_NO_ERROR ? 0 : -1;
+}
+
+void gpu_map_bind(GLuint prog, const gpu_grid *g, const gpu_points *p, float lift,
+                  const double eye[3])
+{
+	const struct {
+		const char *name;
+		GLenum target;
+		GLuint tex;
+	} t[] = {{"start", GL_TEXTURE_BUFFER, p->start_tex},
+	         {"near", GL_TEXTURE_BUFFER, p->near_tex},
+	         {"points", GL_TEXTURE_BUFFER, p->point_tex},
+	         {"bricks", GL_TEXTURE_3D, g->bricks},
+	         {"atlas", GL_TEXTURE_3D, g->atlas}};
+	for (int i = 0; i < 5; i++) {
+		glActiveTexture(GL_TEXTURE2 + (GLenum)i);
+		glBindTexture(t[i].target, t[i].tex);
+		glUniform1i(glGetUniformLocation(prog, t[i].name), 2 + i);
+	}
+	glActiveTexture(GL_TEXTURE0);
+	glUniform1i(glGetUniformLocation(prog, "present"), p->present);
+	glUniform3i(glGetUniformLocation(prog, "dim"), p->dim[0], p->dim[1], p->dim[2]);
+	glUniform3i(glGetUniformLocation(prog, "brick_lo"), g->brick_lo[0], g->brick_lo[1], g->brick_lo[2]);
+	glUniform3i(glGetUniformLocation(prog, "brick_dim"), g->brick_dim[0], g->brick_dim[1],
+	            g->brick_dim[2]);
+	glUniform2i(glGetUniformLocation(prog, "atlas_bricks"), g->atlas_bricks[0], g->atlas_bricks[1]);
+	glUniform3f(glGetUniformLocation(prog, "origin"), p->origin[0], p->origin[1], p->origin[2]);
+	glUniform3f(glGetUniformLocation(prog, "eye"), (float)eye[0], (float)eye[1], (float)eye[2]);
+	glUniform1f(glGetUniformLocation(prog, "inv_cell"), p->inv_cell);
+	glUniform1f(glGetUniformLocation(prog, "inv_r2"), p->inv_r2);
+	glUniform1f(glGetUniformLocation(prog, "voxel"), g->voxel);
+	glUniform1f(glGetUniformLocation(prog, "lift"), lift);
+}
