@@ -454,3 +454,11 @@ drape_status editor_save(editor *ed, drape_error *err)
 		ed->dirty = 0;
 	return st;
 }
+
+drape_status editor_keep_unsaved(const editor *ed, char *kept, size_t size,
+                                 drape_error *err)
+{
+	if (snprintf(kept, size, "%s.unsaved", ed->path) >= (int)size)
+		return drape_fail(err, DRAPE_E_INVALID, "%s: path too long", ed->path);
+	return drape_edits_write(ed->list, kept, err);
+}

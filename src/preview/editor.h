@@ -90,5 +90,9 @@ drape_status editor_redo(editor *ed, drape_error *err);
 
 /* Writes the file atomically, keeping its previous version as PATH.bak. */
 drape_status editor_save(editor *ed, drape_error *err);
+/* Quitting with unsaved edits: they go, atomically, to PATH.unsaved, so
+ * that closing the window never loses an edit; its name in kept. */
+drape_status editor_keep_unsaved(const editor *ed, char *kept, size_t size,
+                                 drape_error *err);
 
 #endif

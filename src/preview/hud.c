@@ -98,16 +98,68 @@ void hud_free(hud_image *img)
 	memset(img, 0, sizeof *img);
 }
 
-int hud_set(hud_image *img, const char *const *lines, int count, int scale)
+/* The rows that line l wraps into, at most cols characters each: their
+ * starts and lengths (NULL to count them). */
+static int wrap(const char *line, size_t cols, size_t *start, size_t *len)
 {
+	size_t n = strlen(line), at = 0;
+	int rows = 0;
+	do {
+		size_t take = n - at;
+		if (take > cols) {
+			take = cols;
+			/* back to the last space, unless a word fills the row */
+			while (take > 0 && line[at + take] != ' ')
+				take--;
+			if (take == 0)
+				take = cols;
+		}
+		if (start) {
+			start[rows] = at;
+			len[rows] = take;
+		}
+		rows++;
+		at += take;
+		while (at < n && line[at] == ' ')
+			at++;
+	} while (at < n);
+	return rows;
+}
+
+int hud_set(hud_image *img, const char *const *lines, int count, int scale,
+            int max_width)
+{
+	int advance = (GLYPH_W + 1) * scale, line = (GLYPH_H + 3) * scale;
+	size_t cols = (size_t)((max_width - 2 * MARGIN) / advance);
+	if (cols < 8)
+		cols = 8;
+	int rows = 0;
 	size_t longest = 0;
 	for (int i = 0; i < count; i++)
-		longest = strlen(lines[i]) > longest ? strlen(lines[i]) : longest;
-	int advance = (GLYPH_W + 1) * scale, line = (GLYPH_H + 3) * scale;
-	int w = 2 * MARGIN + (int)longest * advance, h = 2 * MARGIN + count * line;
-	unsigned char *p = realloc(img->rgba, (size_t)w * (size_t)h * 4);
-	if (!p)
+		rows += wrap(lines[i], cols, NULL, NULL);
+	size_t *start = malloc((size_t)(rows ? rows : 1) * 2 * sizeof *start);
+	const char **text = malloc((size_t)(rows ? rows : 1) * sizeof *text);
+	if (!start || !text) {
+		free(start);
+		free(text);
 		return -1;
+	}
+	size_t *len = start + rows;
+	for (int i = 0, r = 0; i < count; i++) {
+		int k = wrap(lines[i], cols, start + r, len + r);
+		for (int j = 0; j < k; j++) {
+			text[r + j] = lines[i] + start[r + j];
+			longest = len[r + j] > longest ? len[r + j] : longest;
+		}
+		r += k;
+	}
+	int w = 2 * MARGIN + (int)longest * advance, h = 2 * MARGIN + rows * line;
+	unsigned char *p = realloc(img->rgba, (size_t)w * (size_t)h * 4);
+	if (!p) {
+		free(start);
+		free(text);
+		return -1;
+	}
 	img->rgba = p;
 	img->w = w;
 	img->h = h;
@@ -116,9 +168,9 @@ int hud_set(hud_image *img, const char *const *lines, int count, int scale)
 		p[4 * i] = p[4 * i + 1] = p[4 * i + 2] = 16;
 		p[4 * i + 3] = 190;
 	}
-	for (int l = 0; l < count; l++)
-		for (size_t k = 0; lines[l][k]; k++) {
-			const unsigned char *g = glyph(lines[l][k]);
+	for (int l = 0; l < rows; l++)
+		for (size_t k = 0; k < len[l]; k++) {
+			const unsigned char *g = glyph(text[l][k]);
 			int x0 = MARGIN + (int)k * advance, y0 = MARGIN + l * line;
 			for (int r = 0; r < GLYPH_H * scale; r++)
 				for (int c = 0; c < GLYPH_W * scale; c++) {
@@ -130,5 +182,7 @@ int hud_set(hud_image *img, const char *const *lines, int count, int scale)
 					q[3] = 255;
 				}
 		}
+	free(start);
+	free(text);
 	return 0;
 }

@@ -117,8 +117,13 @@ static void usage(FILE *f)
 	        "Script events: press X Y [left|middle|right] [alt], move X Y,\n"
 	        "release X Y, wheel STEPS, key NAME (ctrl+z, ctrl+shift+z, ctrl+s, "
 	        "d, p,\n"
-	        "r, s, tab, t, l, a, f, delete, h, ?, escape), screenshot PNG; # "
-	        "comments.\n");
+	        "r, s, tab, t, l, a, f, delete, h, ?, escape), close (as the "
+	        "window's\n"
+	        "close button), screenshot PNG; # comments.\n"
+	        "\n"
+	        "Closing with unsaved edits asks first; closing again quits and "
+	        "keeps them\n"
+	        "in FILE.unsaved, so that no edit is ever lost.\n");
 }
 
 static int parse_args(int argc, char **argv, options *o)
@@ -304,7 +309,7 @@ typedef struct app {
 	tool tool;
 	hold hold;
 	double cx, cy;         /* the cursor */
-	int redraw, close_asked, hud_on, help_on, texture_on, lines_on;
+	int redraw, close_asked, quit, hud_on, help_on, texture_on, lines_on;
 	double frame_ms;
 	/* the region being drawn */
 	int region_drawing;
@@ -470,6 +475,7 @@ static void tool_release(app *a)
 
 static void on_press(app *a, double x, double y, int button, int alt)
 {
+	a->close_asked = 0;
 	a->cx = x;
 	a->cy = y;
 	if (a->hold != HOLD_NONE)
@@ -526,6 +532,7 @@ static int on_key(app *a, const char *key)
 	drape_status st = DRAPE_OK;
 	size_t i;
 	a->redraw = 1;
+	a->close_asked = 0;
 	if (!strcmp(key, "ctrl+z"))
 		st = editor_undo(&a->s.ed, &e);
 	else if (!strcmp(key, "ctrl+shift+z"))
@@ -677,7 +684,7 @@ static void set_hud(app *a)
 	snprintf(l3, sizeof l3, "%s%s   ? KEYS", ed->path, ed->dirty ? " (UNSAVED)" : "");
 	snprintf(l4, sizeof l4, "! %s", ed->problem);
 	const char *lines[5] = {l0, l1, l2, l3, l4};
-	if (hud_set(&a->hud, lines, ed->problem[0] ? 5 : 4, 2))
+	if (hud_set(&a->hud, lines, ed->problem[0] ? 5 : 4, 2, a->r.w - 16))
 		fprintf(stderr, "drape-preview: out of memory for the HUD\n");
 }
 
@@ -697,7 +704,7 @@ static void frame(app *a)
 	}
 	if (a->help_on) {
 		if (!a->help.rgba &&
-		    hud_set(&a->help, key_map, (int)(sizeof key_map / sizeof *key_map), 2))
+		    hud_set(&a->help, key_map, (int)(sizeof key_map / sizeof *key_map), 2, a->r.w))
 			fprintf(stderr, "drape-preview: out of memory for the key map\n");
 		rs.help = a->help.rgba ? &a->help : NULL;
 	}
@@ -717,6 +724,8 @@ static void frame(app *a)
 		       a->r.stage_ms[3], a->s.ed.solve_ms, a->r.sm.exact);
 	a->redraw = 0;
 }
+
+static int on_close(app *a);
 
 /* Replays a script; each event sees the frame of the ones before it. */
 static int run_script(app *a, const char *path)
@@ -752,6 +761,10 @@ static int run_script(app *a, const char *path)
 			on_release(a);
 		else if (!strcmp(word, "wheel") && sscanf(line, "%*s %lf", &x) == 1)
 			on_wheel(a, x);
+		else if (!strcmp(word, "close")) {
+			if (on_close(a))
+				break;
+		}
 		else if (!strcmp(word, "key") && sscanf(line, "%*s %4095s", arg) == 1)
 			bad = on_key(a, arg) != 0;
 		else if (!strcmp(word, "screenshot") && sscanf(line, "%*s %4095s", arg) == 1) {
@@ -836,20 +849,29 @@ static void key(GLFWwindow *w, int k, int scancode, int action, int mods)
 		on_key(a, name);
 }
 
-/* Closing with unsaved edits asks once, in the title: close again to
- * discard them. */
-static void close_request(GLFWwindow *w)
+/* Closing with unsaved edits asks once, in the HUD and the title; closing
+ * again quits, and the edits are kept in FILE.unsaved.  Returns whether
+ * to quit. */
+static int on_close(app *a)
 {
-	app *a = glfwGetWindowUserPointer(w);
 	if (a->s.ed.dirty && !a->close_asked) {
 		a->close_asked = 1;
-		glfwSetWindowShouldClose(w, GLFW_FALSE);
-		glfwSetWindowTitle(w, "drape-preview: unsaved edits - Ctrl+S saves, "
-		                      "closing again discards them");
+		glfwSetWindowTitle(a->win, "drape-preview: unsaved edits - Ctrl+S saves, "
+		                           "closing again quits, keeping them in FILE.unsaved");
 		snprintf(a->s.ed.problem, sizeof a->s.ed.problem,
-		         "UNSAVED EDITS: CTRL+S SAVES, CLOSING AGAIN DISCARDS THEM");
+		         "UNSAVED EDITS: CTRL+S SAVES; CLOSING AGAIN QUITS AND KEEPS THEM IN %s.UNSAVED",
+		         a->s.ed.path);
 		a->redraw = 1;
+		return 0;
 	}
+	a->quit = 1;
+	return 1;
+}
+
+static void close_request(GLFWwindow *w)
+{
+	if (!on_close(glfwGetWindowUserPointer(w)))
+		glfwSetWindowShouldClose(w, GLFW_FALSE);
 }
 
 int main(int argc, char **argv)
@@ -907,7 +929,7 @@ int main(int argc, char **argv)
 	if (!rc && a.o.script && run_script(&a, a.o.script))
 		rc = 1;
 	drape_error e;
-	while (!rc && !a.o.exit_after && !glfwWindowShouldClose(a.win)) {
+	while (!rc && !a.quit && !a.o.exit_after && !glfwWindowShouldClose(a.win)) {
 		/* the V-cycles a move left owed run while the mouse rests */
 		int refined = editor_refine(&a.s.ed, &e);
 		if (refined < 0)
@@ -919,9 +941,14 @@ int main(int argc, char **argv)
 		else
 			glfwWaitEvents();
 	}
-	if (a.s.ed.dirty && a.o.exit_after)
-		fprintf(stderr, "drape-preview: quitting with unsaved edits (the script "
-		                "did not save them)\n");
+	if (a.s.ed.dirty && !rc) {
+		char kept[4200];
+		if (editor_keep_unsaved(&a.s.ed, kept, sizeof kept, &e))
+			report(&e);
+		else
+			fprintf(stderr, "drape-preview: quitting with unsaved edits; they are "
+			                "kept in %s\n", kept);
+	}
 	glfwDestroyWindow(a.win);
 	glfwTerminate();
 	editor_close(&a.s.ed);

@@ -273,6 +273,22 @@ killed_saves() {
 }
 check "killed in the middle of saving: the file and its backup stay whole" killed_saves
 
+# closing with unsaved edits asks; closing again quits, keeping them
+set -- $floor_b $floor_c
+printf 'press %s %s\nmove %s %s\nrelease %s %s\nclose\nscreenshot %s\nclose\nscreenshot %s\n' \
+	"$1" "$2" "$3" "$4" "$3" "$4" "$tmp/asked.png" "$tmp/never.png" >"$tmp/close.events"
+rm -f "$tmp/closed.drape"
+(cd "$tmp" && xvfb-run -a -s "-screen 0 1280x720x24" "$preview" shadow-wall.vdb room.obj \
+	box.obj --size 640x480 --camera "$(echo $camera | tr ' ' ,)" --light -1.5,5,-4 \
+	--edits closed.drape --script close.events) >"$tmp/close.out" 2>&1 && rc=0 || rc=$?
+closing_asks() {
+	cat "$tmp/close.out"
+	[ "$rc" -eq 0 ] && [ -e "$tmp/asked.png" ] && [ ! -e "$tmp/never.png" ] &&
+		[ ! -e "$tmp/closed.drape" ] && grep -q '^ *drag' "$tmp/closed.drape.unsaved" &&
+		grep -q 'kept in closed.drape.unsaved' "$tmp/close.out" &&
+		"$DRAPE" solve -q "$tmp/shadow-wall.vdb" "$tmp/closed.drape.unsaved" -o "$tmp/closed.vdb"
+}
+check "closing with unsaved edits asks; closing again quits and keeps them in FILE.unsaved" closing_asks
 printf 'press 1 2\nwiggle 3 4\n' >"$tmp/bad.events"
 run preview --edits edits.drape --script "$tmp/bad.events"
 check "a script with an unknown event fails naming its line" \
