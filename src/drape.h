@@ -377,6 +377,11 @@ typedef struct drape_solve_options {
 	                     points moved less than this fraction of r_M;
 	                     0: 0.1 */
 	int single_level; /* benchmark only: relax the finest level alone */
+	/* local/global steps of the coarsest level per V-cycle; 0: 12.  An
+	 * editor that re-solves on every mouse move, warm-started, may ask
+	 * for fewer: each move then costs less, and the solves after it
+	 * carry the coarse solution on */
+	int coarse_iterations;
 } drape_solve_options;
 
 DRAPE_API void drape_solve_options_init(drape_solve_options *opt);

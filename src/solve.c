@@ -26,6 +26,8 @@
  * than the tolerance ends the solve. */
 #define SETTLED_FRACTION 0.01
 #define COARSE_TOLERANCE 1e-4 /* r_M */
+/* local/global steps of the coarsest level's solve, per V-cycle */
+#define COARSE_ITERATIONS 12
 
 void drape_solve_options_init(drape_solve_options *o)
 {
@@ -372,7 +374,7 @@ static void vcycle(solve_state *s, int single_level)
 		for (int it = 0; it < DOWN_PASSES; it++)
 			relax(s, j, 0, s->solver->level[j].count);
 	lap(s, DRAPE_PHASE_RELAX, &t);
-	coarse_solve(s, &s->coarse, s->coarse_tolerance);
+	coarse_solve(s, &s->coarse, s->coarse_tolerance, s->coarse_iterations);
 	lap(s, DRAPE_PHASE_COARSE, &t);
 	for (int j = 1; j <= top; j++) {
 		const solver_level *coarse = &s->solver->level[j - 1];
@@ -525,6 +527,8 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 	/* the coarsest level is cheap: solve it tightly, so that its error
 	 * does not limit the finer levels' */
 	s.coarse_tolerance = (float)(COARSE_TOLERANCE * b->rM);
+	s.coarse_iterations = opt->coarse_iterations > 0 ? opt->coarse_iterations
+	                                                 : COARSE_ITERATIONS;
 
 	drape_solution *sol = NULL;
 	float *prev = NULL;

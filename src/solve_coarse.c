@@ -23,7 +23,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define ARAP_ITERATIONS 12
 #define CG_ITERATIONS 200
 
 static int by_u32(const void *a, const void *b)
@@ -183,7 +182,7 @@ static void conjugate_gradients(const coarse_system *c, const double *b,
 	}
 }
 
-int coarse_solve(solve_state *s, coarse_system *c, float tol)
+int coarse_solve(solve_state *s, coarse_system *c, float tol, int iterations)
 {
 	const offset_grid *g = &s->bake->grid;
 	size_t n = c->n;
@@ -191,7 +190,7 @@ int coarse_solve(solve_state *s, coarse_system *c, float tol)
 	       *q = p + 3 * n;
 	double scale = s->bake->rM;
 	int it;
-	for (it = 0; it < ARAP_ITERATIONS; it++) {
+	for (it = 0; it < iterations; it++) {
 		/* global step: L x = sum (R_i + R_j)/2 (r_i - r_j) + held */
 		for (size_t i = 0; i < n; i++) {
 			x[3 * i] = s->x[i];

@@ -53,6 +53,7 @@ typedef struct solve_state {
 	uint64_t updates;
 	double phase[DRAPE_SOLVE_PHASES]; /* seconds per phase, see drape.h */
 	float coarse_tolerance;
+	int coarse_iterations;
 	coarse_system coarse;
 } solve_state;
 
@@ -74,7 +75,8 @@ void solve_report_fill(solve_state *s, drape_solve_report *r);
 void solve_surface_step(const offset_grid *g, const float p[3], float q[3],
                         float ws);
 drape_status coarse_setup(solve_state *s, coarse_system *c, drape_error *err);
-int coarse_solve(solve_state *s, coarse_system *c, float tol);
+/* At most `iterations` local/global steps. */
+int coarse_solve(solve_state *s, coarse_system *c, float tol, int iterations);
 void coarse_free(coarse_system *c);
 
 #endif

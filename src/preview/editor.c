@@ -22,6 +22,10 @@
 
 static const unsigned component_bits[COMPONENTS] = {DRAPE_SHADOW, DRAPE_TEXTURE};
 
+/* The coarsest level's local/global steps in a move's V-cycle (of 12):
+ * measured, the drag's target then stays within 0.05 voxel of the mouse. */
+#define MOVE_COARSE_ITERATIONS 3
+
 static double now_ms(void)
 {
 	struct timespec t;
@@ -113,6 +117,9 @@ static drape_status solve_component(editor *ed, int c, int vcycles, int warm,
 	drape_solve_options so;
 	drape_solve_options_init(&so);
 	so.vcycles = vcycles;
+	/* a move's single V-cycle: a short coarse solve (the owed V-cycles
+	 * after it run the full one) */
+	so.coarse_iterations = vcycles == 1 && warm ? MOVE_COARSE_ITERATIONS : 0;
 	drape_solution *sol = NULL;
 	drape_error why;
 	if (drape_solve(ed->solver, e, ed->path, warm ? ce->solution : NULL, &so,

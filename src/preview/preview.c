@@ -719,9 +719,10 @@ static void frame(app *a)
 	glfwSetWindowTitle(a->win, title);
 	if (a->o.stats)
 		printf("frame %.1f ms: passes %.1f, read-back %.1f, map %.1f, "
-		       "shading %.1f; solve %.1f ms; exact %zu\n",
+		       "shading %.1f; solve %.1f ms; exact %zu; target error %.3f voxels\n",
 		       a->frame_ms, a->r.stage_ms[0], a->r.stage_ms[1], a->r.stage_ms[2],
-		       a->r.stage_ms[3], a->s.ed.solve_ms, a->r.sm.exact);
+		       a->r.stage_ms[3], a->s.ed.solve_ms, a->r.sm.exact,
+		       a->s.ed.report.constraint_error_max / a->r.bias * 2);
 	a->redraw = 0;
 }
 
