@@ -673,8 +673,13 @@ static void set_hud(app *a)
 			drags++;
 	}
 	char l0[160], l1[160], l2[200], l3[400], l4[640];
-	snprintf(l0, sizeof l0, "FRAME %.0f MS (%.1f FPS)  SOLVE %.0f MS  MAP %s", a->frame_ms,
-	         a->frame_ms > 0 ? 1000 / a->frame_ms : 0, ed->solve_ms, a->r.gpu ? "GPU" : "CPU");
+	char frame_ms[40] = "FRAME --", solve_ms[40] = "SOLVE --";
+	if (a->frame_ms > 0)
+		snprintf(frame_ms, sizeof frame_ms, "FRAME %.0f MS (%.1f FPS)", a->frame_ms,
+		         1000 / a->frame_ms);
+	if (ed->solve_ms > 0)
+		snprintf(solve_ms, sizeof solve_ms, "SOLVE %.0f MS", ed->solve_ms);
+	snprintf(l0, sizeof l0, "%s  %s  MAP %s", frame_ms, solve_ms, a->r.gpu ? "GPU" : "CPU");
 	snprintf(l1, sizeof l1, "%zu POINTS  %s  TOOL %s%s", a->s.points,
 	         ed->active == COMPONENT_SHADOW ? "SHADOW" : "TEXTURE", tool_names[a->tool],
 	         a->tool == TOOL_SKETCH ? (a->strokes_done ? " (TARGET)" : " (SOURCE)") : "");
@@ -719,9 +724,9 @@ static void frame(app *a)
 	glfwSetWindowTitle(a->win, title);
 	if (a->o.stats)
 		printf("frame %.1f ms: passes %.1f, read-back %.1f, map %.1f, "
-		       "shading %.1f; solve %.1f ms; exact %zu; target error %.3f voxels\n",
+		       "shading %.1f; solve %.1f ms; exact %zu; block %d; target error %.3f voxels\n",
 		       a->frame_ms, a->r.stage_ms[0], a->r.stage_ms[1], a->r.stage_ms[2],
-		       a->r.stage_ms[3], a->s.ed.solve_ms, a->r.sm.exact,
+		       a->r.stage_ms[3], a->s.ed.solve_ms, a->r.sm.exact, a->r.sm.block,
 		       a->s.ed.report.constraint_error_max / a->r.bias * 2);
 	a->redraw = 0;
 }

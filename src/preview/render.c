@@ -84,9 +84,11 @@ static const char *shade_fs =
     "  vec4 ls = light_vp * vec4(x, 1);\n"
     "  vec3 sc = ls.xyz / ls.w * 0.5 + 0.5;\n"
     "  float lit = 0;\n"
-    "  for (int i = -1; i <= 1; i++) for (int j = -1; j <= 1; j++)\n"
-    "    lit += texture(depth, vec3(sc.xy + vec2(i, j) / 2048.0, sc.z));\n"
-    "  lit /= 9;\n"
+    "  /* four bilinear comparisons a texel and a half apart: a 4x4\n"
+    "   * texel filter, for half the cost of nine taps */\n"
+    "  for (int i = 0; i < 4; i++)\n"
+    "    lit += texture(depth, vec3(sc.xy + (vec2(i & 1, i >> 1) - 0.5) * 1.5 / 2048.0, sc.z));\n"
+    "  lit /= 4;\n"
     "  /* the first mesh (the receiver) light grey, the others warm */\n"
     "  vec3 albedo = nm.w < 0.5 ? vec3(0.82, 0.8, 0.76) : vec3(0.75, 0.3, 0.18);\n"
     "  if (show_texture != 0) {\n"
@@ -274,7 +276,7 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 	r->q = malloc(4 * n * sizeof *r->q);
 	r->src = malloc(3 * n * sizeof *r->src);
 	if (!r->pos || !r->nrm || !r->x || !r->q || !r->src ||
-	    screen_map_init(&r->sm, r->w, r->h, r->map_every_pixel ? 1 : 2))
+	    screen_map_init(&r->sm, r->w, r->h))
 		return -1;
 	place_camera(r, o);
 	place_light(r, o);
@@ -404,6 +406,23 @@ static void upload(GLuint tex, int w, int h, const float *rgb)
 {
 	glBindTexture(GL_TEXTURE_2D, tex);
 	glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGB, GL_FLOAT, rgb);
+}
+
+/* How many pixels across may share a CPU query: as many as span half the
+ * map's sigma at the centre of interest's depth (the scale on which its
+ * displacement changes), from one to four.  Measured on shadow-wall at
+ * 1280x720, four against one: 3690 of 921 600 pixels differ, mean 0.03
+ * of 255. */
+static int block_size(const renderer *r, const drape_map *map)
+{
+	if (r->map_every_pixel || !map)
+		return 1;
+	double d = 0;
+	for (int a = 0; a < 3; a++)
+		d += (r->cam.eye[a] - r->cam.at[a]) * (r->cam.eye[a] - r->cam.at[a]);
+	double pixel = 2 * sqrt(d) * tan(r->cam.hfov * 3.14159265358979323846 / 360) / r->w;
+	int b = (int)(drape_map_sigma(map) / (2 * pixel));
+	return b < 1 ? 1 : b > 4 ? 4 : b;
 }
 
 /* The map per fragment, into the shadow's and the texture's source
@@ -537,11 +556,13 @@ void render(renderer *r, const render_scene *s)
 		r->stage_ms[1] = mark(r, &t);
 		/* where each pixel takes its shadow and its texture from */
 		const float far = (float)(2 * r->bias);
-		screen_map_eval(&r->sm, s->shadow, r->pos, r->nrm, far, r->x, r->q);
+		screen_map_eval(&r->sm, s->shadow, r->pos, r->nrm, block_size(r, s->shadow), far,
+		                r->x, r->q);
 		lift(r);
 		upload(r->src_tex, r->w, r->h, r->src);
 		if (want_texture) {
-			screen_map_eval(&r->sm, s->texture, r->pos, r->nrm, far, r->x, r->q);
+			screen_map_eval(&r->sm, s->texture, r->pos, r->nrm, block_size(r, s->texture),
+			                far, r->x, r->q);
 			upload(r->texture_src_tex, r->w, r->h, r->x);
 		}
 	}

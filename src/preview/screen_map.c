@@ -7,15 +7,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-int screen_map_init(screen_map *s, int w, int h, int block)
+int screen_map_init(screen_map *s, int w, int h)
 {
 	memset(s, 0, sizeof *s);
 	s->w = w;
 	s->h = h;
-	s->block = block;
-	s->bw = (w + block - 1) / block;
-	s->bh = (h + block - 1) / block;
-	size_t n = (size_t)s->bw * (size_t)s->bh;
+	/* room for blocks of one pixel */
+	size_t n = (size_t)w * (size_t)h;
 	s->sample = malloc(n * sizeof *s->sample);
 	s->yx = malloc(6 * n * sizeof *s->yx);
 	s->q = malloc(4 * n * sizeof *s->q);
@@ -63,9 +61,11 @@ static int close_to(const screen_map *s, int32_t k, const float *y,
 }
 
 void screen_map_eval(screen_map *s, const drape_map *map, const float *pos,
-                     const float *nrm, float far, float *x, float *q)
+                     const float *nrm, int block, float far, float *x, float *q)
 {
-	const int w = s->w, h = s->h, bw = s->bw, bh = s->bh, B = s->block;
+	const int w = s->w, h = s->h, B = block < 1 ? 1 : block;
+	const int bw = (w + B - 1) / B, bh = (h + B - 1) / B;
+	s->block = B;
 	if (!map) {
 		for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
 			identity(pos + 4 * i, x + 3 * i, q + 4 * i);

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 /*
- * The inverse map over a frame's visible surfaces, at one query per 2x2
- * block of pixels.  Each pixel takes its block's (or a neighbouring
+ * The inverse map over a frame's visible surfaces, at one query per block
+ * of BxB pixels.  Each pixel takes its block's (or a neighbouring
  * block's) displacement x - y and rotation, from whichever of the nine
  * blocks around it has its sample nearest in space and facing the same
  * way: on a smooth sheet the map's displacement is smooth at the scale of
@@ -18,7 +18,7 @@
 #include <stddef.h>
 
 typedef struct screen_map {
-	int w, h, block, bw, bh;  /* pixels; block size; blocks */
+	int w, h, block;          /* pixels; the last block size */
 	int32_t *sample;          /* per block: its sampled pixel, or -1 */
 	float *yx, *yy, *yz;      /* the samples' y ... */
 	float *n;                 /* ... normal (3 each) ... */
@@ -26,13 +26,13 @@ typedef struct screen_map {
 	size_t exact;             /* pixels queried on their own, last time */
 } screen_map;
 
-int screen_map_init(screen_map *s, int w, int h, int block);
+int screen_map_init(screen_map *s, int w, int h);
 void screen_map_free(screen_map *s);
 
 /* pos, nrm: 4 floats per pixel (pos.w = 1 on a baked surface, else 0 or
  * 2).  Writes x (3 per pixel) and q (4 per pixel, x y z w); the identity
  * where map is NULL or a pixel is off the baked surfaces. */
 void screen_map_eval(screen_map *s, const drape_map *map, const float *pos,
-                     const float *nrm, float far, float *x, float *q);
+                     const float *nrm, int block, float far, float *x, float *q);
 
 #endif
