@@ -49,20 +49,21 @@ typedef struct scene {
 static const char *const key_map[] = {
     "DRAPE-PREVIEW KEYS",
     "",
-    "LEFT DRAG      USE THE TOOL (ON A HANDLE: MOVE IT)",
-    "D P R S        TOOL: DRAG, PIN, REGION, SKETCH",
-    "DELETE, X      DELETE THE HANDLE UNDER THE CURSOR",
-    "TAB            COMPONENT: SHADOW / TEXTURE",
-    "T              SHOW THE SOLID TEXTURE",
-    "L              DEFORMATION LINES",
+    "LEFT DRAG          USE THE TOOL (ON A HANDLE: MOVE IT)",
+    "D  P  R  S         TOOL: DRAG, PIN, REGION, SKETCH",
+    "DELETE, X          DELETE THE HANDLE UNDER THE CURSOR",
+    "TAB                COMPONENT: SHADOW / TEXTURE",
+    "T                  SHOW THE SOLID TEXTURE",
+    "L                  DEFORMATION LINES",
     "ALT+LEFT, MIDDLE   ORBIT",
-    "ALT+MIDDLE     PAN",
+    "ALT+MIDDLE         PAN",
     "ALT+RIGHT, WHEEL   ZOOM",
-    "A, F           FRAME ALL",
-    "CTRL+Z  CTRL+SHIFT+Z   UNDO  REDO",
-    "CTRL+S         SAVE (THE OLD FILE KEPT AS .BAK)",
-    "H              HUD ON / OFF",
-    "?  ESC         THIS MAP ON / OFF",
+    "A, F               FRAME ALL",
+    "CTRL+Z             UNDO",
+    "CTRL+SHIFT+Z       REDO",
+    "CTRL+S             SAVE (THE OLD FILE KEPT AS .BAK)",
+    "H                  HUD ON / OFF",
+    "?, ESC             THIS MAP ON / OFF",
 };
 
 static void usage(FILE *f)
@@ -708,8 +709,12 @@ static void frame(app *a)
 		rs.hud = &a->hud;
 	}
 	if (a->help_on) {
-		if (!a->help.rgba &&
-		    hud_set(&a->help, key_map, (int)(sizeof key_map / sizeof *key_map), 2, a->r.w))
+		/* large letters where the widest line fits, small ones else */
+		size_t widest = 0, n = sizeof key_map / sizeof *key_map;
+		for (size_t i = 0; i < n; i++)
+			widest = strlen(key_map[i]) > widest ? strlen(key_map[i]) : widest;
+		int scale = (int)widest * 12 + 12 <= a->r.w ? 2 : 1;
+		if (!a->help.rgba && hud_set(&a->help, key_map, (int)n, scale, a->r.w))
 			fprintf(stderr, "drape-preview: out of memory for the key map\n");
 		rs.help = a->help.rgba ? &a->help : NULL;
 	}

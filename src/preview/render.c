@@ -410,9 +410,9 @@ static void upload(GLuint tex, int w, int h, const float *rgb)
 
 /* How many pixels across may share a CPU query: as many as span half the
  * map's sigma at the centre of interest's depth (the scale on which its
- * displacement changes), from one to four.  Measured on shadow-wall at
- * 1280x720, four against one: 3690 of 921 600 pixels differ, mean 0.03
- * of 255. */
+ * displacement changes), from one to four.  Three on shadow-wall at
+ * 1280x720, where 4986 of 921 600 pixels differ from a query per pixel
+ * (mean 0.045 of 255; tests/preview). */
 static int block_size(const renderer *r, const drape_map *map)
 {
 	if (r->map_every_pixel || !map)
@@ -597,8 +597,13 @@ void render(renderer *r, const render_scene *s)
 	draw_marks(r, s, vp);
 	if (s->hud)
 		draw_text(r, s->hud, 8, 8);
-	if (s->help)
-		draw_text(r, s->help, (r->w - s->help->w) / 2, (r->h - s->help->h) / 2);
+	if (s->help) {
+		/* centred, below the HUD where the frame leaves room */
+		int top = (r->h - s->help->h) / 2, below = s->hud ? 8 + s->hud->h + 8 : 0;
+		if (top < below && below + s->help->h <= r->h)
+			top = below;
+		draw_text(r, s->help, (r->w - s->help->w) / 2, top);
+	}
 	/* onto the window */
 	glBindFramebuffer(GL_READ_FRAMEBUFFER, r->final_fbo);
 	glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);

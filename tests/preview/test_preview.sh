@@ -77,15 +77,23 @@ check "a second save keeps the first file as edits.drape.bak" \
 run preview --edits edits.drape --map gpu --screenshot "$tmp/map-gpu.png" --stats
 cp "$tmp/out" "$tmp/map-gpu.out"
 run preview --edits edits.drape --map cpu --map-every-pixel --screenshot "$tmp/map-cpu.png"
-run preview --edits edits.drape --map cpu --screenshot "$tmp/map-shared.png"
 maps_agree() {
 	grep -q 'map on the GPU' "$tmp/map-gpu.out" || { cat "$tmp/map-gpu.out"; return 1; }
 	echo "GPU map against the CPU map at every pixel:"
-	"$IMGTOOL" diff "$tmp/map-cpu.png" "$tmp/map-gpu.png" --max 255 --mean 0.1 || return 1
-	echo "the CPU map at one query per 2x2 pixels against every pixel:"
-	"$IMGTOOL" diff "$tmp/map-cpu.png" "$tmp/map-shared.png" --max 255 --mean 0.1
+	"$IMGTOOL" diff "$tmp/map-cpu.png" "$tmp/map-gpu.png" --max 255 --mean 0.1
 }
 check "the GPU's map and the CPU's agree (mean difference under 0.1 of 255)" maps_agree
+# at 1280x720 pixels are small beside sigma, and the CPU map shares a
+# query between the pixels of a block
+run preview --edits edits.drape --size 1280x720 --map cpu --screenshot "$tmp/map-shared.png" --stats
+cp "$tmp/out" "$tmp/map-shared.out"
+run preview --edits edits.drape --size 1280x720 --map cpu --map-every-pixel --screenshot "$tmp/map-each.png"
+blocks_agree() {
+	block=$(sed -n 's/.*; block \([0-9]*\);.*/\1/p' "$tmp/map-shared.out" | tail -1)
+	echo "block $block pixels across"
+	[ "${block:-1}" -gt 1 ] && "$IMGTOOL" diff "$tmp/map-each.png" "$tmp/map-shared.png" --max 255 --mean 0.1
+}
+check "the CPU map's queries shared over blocks agree with a query per pixel" blocks_agree
 
 # ---- the other tools --------------------------------------------------------
 # shadow-wall's floor is y = 0 for z < 2.4 or so, its wall z = 3
