@@ -60,6 +60,9 @@ drape_preview_CPPFLAGS = $(AM_CPPFLAGS) $(PREVIEW_CFLAGS)
 drape_preview_LDADD = libdrape.la $(PREVIEW_LIBS) -lm
 
 dist_man_MANS = doc/drape.1
+if BUILD_PREVIEW
+man_MANS = doc/drape-preview.1
+endif
 
 # ---- drape-povray.so: the plug-in povray-drape loads -----------------------
 pkglib_LTLIBRARIES = drape-povray.la
@@ -134,7 +137,7 @@ PREVIEW_TESTS = tests/preview/test_preview.sh
 POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_examples.sh \
 	tests/povray/test_components.sh tests/povray/test_regression.sh
 
-EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp \
+EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
 	tests/povray/lib.sh tests/povray/test_errors.sh \

@@ -303,4 +303,10 @@ check "a script with an unknown event fails naming its line" \
 	sh -c "[ $rc -ne 0 ] && grep -q 'bad.events:2: cannot read this event' '$tmp/err'"
 run "$preview" "$tmp/shadow-wall.vdb"
 check "no mesh is a usage error" exit_is 1
+run "$preview" --help
+help_answers() {
+	[ "$rc" -eq 0 ] && has_text "$tmp/out" "--edits FILE" && has_text "$tmp/out" "Ctrl+Shift+Z redo" &&
+		has_text "$tmp/out" "Script events: press X Y" && has_text "$tmp/out" "FILE.unsaved"
+}
+check "--help names the options, the keys and the script events" help_answers
 done_testing
