@@ -55,7 +55,7 @@ endif
 drape_preview_SOURCES = src/preview/preview.c src/preview/editor.h src/preview/editor.c \
 	src/preview/render.h src/preview/render.c src/preview/screen_map.h src/preview/screen_map.c \
 	src/preview/camera.h src/preview/camera.c src/preview/hud.h src/preview/hud.c \
-	src/preview/gpu_map.h src/preview/gpu_map.c
+	src/preview/gpu_map.h src/preview/gpu_map.c src/preview/shader.h src/preview/shader.c
 drape_preview_CPPFLAGS = $(AM_CPPFLAGS) $(PREVIEW_CFLAGS)
 drape_preview_LDADD = libdrape.la $(PREVIEW_LIBS) -lm
 

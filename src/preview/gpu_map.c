@@ -2,26 +2,19 @@
 /* The inverse map on the GPU (gpu_map.h). */
 #include "gpu_map.h"
 
+#include "shader.h"
+
 #include "bake_internal.h"
 #include "grid.h"
 #include "map_internal.h"
 
 #include <limits.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 /* Per point, six texels: (g~, moved), (g - g~), the three rows of
  * R^T - I, and R^-1 as a quaternion. */
 #define POINT_TEXELS 6
-
-static const char *map_vs =
-    "#version 330 core\n"
-    "out vec2 uv;\n"
-    "void main() {\n"
-    "  vec2 c = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);\n"
-    "  uv = c; gl_Position = vec4(2 * c - 1, 0, 1);\n"
-    "}\n";
 
 static const char *map_fs =
     "#version 330 core\n"
@@ -115,33 +108,9 @@ static const char *map_fs =
     "  result = vec4(x, 1);\n"
     "}\n";
 
-static GLuint compile(GLenum kind, const char *text)
-{
-	GLuint s = glCreateShader(kind);
-	glShaderSource(s, 1, &text, NULL);
-	glCompileShader(s);
-	GLint ok;
-	glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-	if (!ok) {
-		char log[2000];
-		glGetShaderInfoLog(s, sizeof log, NULL, log);
-		fprintf(stderr, "drape-preview: map shader: %s\n", log);
-	}
-	return s;
-}
-
 GLuint gpu_map_program(void)
 {
-	GLuint p = glCreateProgram();
-	GLuint v = compile(GL_VERTEX_SHADER, map_vs), f = compile(GL_FRAGMENT_SHADER, map_fs);
-	glAttachShader(p, v);
-	glAttachShader(p, f);
-	glLinkProgram(p);
-	glDeleteShader(v);
-	glDeleteShader(f);
-	GLint ok;
-	glGetProgramiv(p, GL_LINK_STATUS, &ok);
-	return ok ? p : 0;
+	return shader_program(shader_fullscreen_vs, NULL, map_fs);
 }
 
 int gpu_grid_init(gpu_grid *g, const drape_bake *bake)

@@ -2,6 +2,8 @@
 /* drape-preview's frame (render.h). */
 #include "render.h"
 
+#include "shader.h"
+
 #include <GLFW/glfw3.h>
 
 #include <math.h>
@@ -39,14 +41,6 @@ static const char *surface_fs =
     "layout(location = 1) out vec4 nrm;\n"
     "/* pos.w: 1 on a baked mesh, 2 on one no edit reaches */\n"
     "void main() { pos = vec4(wp, obj < 0 ? 2 : 1); nrm = vec4(normalize(wn), obj < 0 ? -1 - obj : obj); }\n";
-
-static const char *fullscreen_vs =
-    "#version 330 core\n"
-    "out vec2 uv;\n"
-    "void main() {\n"
-    "  vec2 c = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);\n"
-    "  uv = c; gl_Position = vec4(2 * c - 1, 0, 1);\n"
-    "}\n";
 
 /* shading: diffuse at y, the shadow looked up at the shadow edit's x, the
  * solid texture at the texture edit's x; the region's ring and the
@@ -162,39 +156,6 @@ static const char *hud_fs =
     "out vec4 colour;\n"
     "void main() { colour = texture(text, vec2(uv.x, 1 - uv.y)); }\n";
 
-static GLuint compile(GLenum kind, const char *text)
-{
-	GLuint s = glCreateShader(kind);
-	glShaderSource(s, 1, &text, NULL);
-	glCompileShader(s);
-	GLint ok;
-	glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-	if (!ok) {
-		char log[2000];
-		glGetShaderInfoLog(s, sizeof log, NULL, log);
-		fprintf(stderr, "drape-preview: shader: %s\n", log);
-	}
-	return s;
-}
-
-/* gs may be NULL. */
-static GLuint program(const char *vs, const char *gs, const char *fs)
-{
-	GLuint p = glCreateProgram();
-	GLuint v = compile(GL_VERTEX_SHADER, vs), f = compile(GL_FRAGMENT_SHADER, fs);
-	GLuint g = gs ? compile(GL_GEOMETRY_SHADER, gs) : 0;
-	glAttachShader(p, v);
-	glAttachShader(p, f);
-	if (g)
-		glAttachShader(p, g);
-	glLinkProgram(p);
-	glDeleteShader(v);
-	glDeleteShader(f);
-	if (g)
-		glDeleteShader(g);
-	return p;
-}
-
 static GLuint texture2d(GLint internal, int w, int h, GLenum format, GLenum type)
 {
 	GLuint t;
@@ -309,12 +270,15 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 	glEnableVertexAttribArray(0);
 	glEnableVertexAttribArray(1);
 
-	r->depth_prog = program(depth_vs, NULL, depth_fs);
-	r->surface_prog = program(surface_vs, NULL, surface_fs);
-	r->shade_prog = program(fullscreen_vs, NULL, shade_fs);
-	r->mark_prog = program(mark_vs, NULL, mark_fs);
-	r->stroke_prog = program(mark_vs, stroke_gs, stroke_fs);
-	r->hud_prog = program(fullscreen_vs, NULL, hud_fs);
+	r->depth_prog = shader_program(depth_vs, NULL, depth_fs);
+	r->surface_prog = shader_program(surface_vs, NULL, surface_fs);
+	r->shade_prog = shader_program(shader_fullscreen_vs, NULL, shade_fs);
+	r->mark_prog = shader_program(mark_vs, NULL, mark_fs);
+	r->stroke_prog = shader_program(mark_vs, stroke_gs, stroke_fs);
+	r->hud_prog = shader_program(shader_fullscreen_vs, NULL, hud_fs);
+	if (!r->depth_prog || !r->surface_prog || !r->shade_prog || !r->mark_prog ||
+	    !r->stroke_prog || !r->hud_prog)
+		return -1;
 
 	r->shadow_tex = texture2d(GL_DEPTH_COMPONENT24, SHADOW_SIZE, SHADOW_SIZE,
 	                          GL_DEPTH_COMPONENT, GL_FLOAT);
