@@ -264,7 +264,8 @@ check "? shows the key map, and ? again hides it" key_map_shown
 	done
 } >"$tmp/saves.events"
 killed_saves() {
-	for delay in 1.5 2 2.5 3 3.5 4 5 6; do
+	found=0
+	for delay in 1.5 2 2.5 3 3.5 4 5 6 8 10; do
 		rm -f "$tmp/killed.drape" "$tmp/killed.drape.bak"
 		(cd "$tmp" && xvfb-run -a -s "-screen 0 1280x720x24" timeout -s KILL "$delay" \
 			"$preview" shadow-wall.vdb room.obj box.obj --size 640x480 --exit --no-hud \
@@ -276,8 +277,11 @@ killed_saves() {
 			"$DRAPE" solve -q "$tmp/shadow-wall.vdb" "$tmp/$f" -o "$tmp/killed.vdb" ||
 				{ echo "killed after ${delay}s: $f does not parse"; cat "$tmp/$f"; return 1; }
 			echo "killed after ${delay}s: $f whole, $pins pins"
+			found=$((found + 1))
 		done
 	done
+	# the kills must have come while it was saving, not all before
+	[ "$found" -ge 4 ] || { echo "only $found files to look at"; return 1; }
 }
 check "killed in the middle of saving: the file and its backup stay whole" killed_saves
 
