@@ -87,90 +87,102 @@ static drape_status active_block(editor *ed, drape_edit **out,
 			return err->code;
 		}
 		drape_status st = drape_edit_list_add(ed->list, e, err);
-		if (st)
+		if (st) {
+			drape_edit_free(e);
 			return st;
+		}
 		ce->index = (long)drape_edit_list_count(ed->list) - 1;
 	}
 	*out = block(ed, ed->active);
 	return DRAPE_OK;
 }
 
-/* Solves component c's block with up to vcycles V-cycles (0: the edit's
- * own count), warm from its last solution, and rebuilds its map.  A
- * failed solve is kept as the problem shown, not as an error. */
-static drape_status solve_component(editor *ed, int c, int vcycles, int warm,
-                                    drape_error *err)
+/* How a component is solved: a move's single V-cycle with a short coarse
+ * solve, one owed V-cycle in full, or the whole solve. */
+typedef enum { SOLVE_MOVE, SOLVE_STEP, SOLVE_FULL } solve_kind;
+
+/* Solves component c's block, warm from its last solution unless cold,
+ * and rebuilds its map.  A failed solve is kept as the problem shown (the
+ * callers clear it first), not as an error; *solved says whether a new
+ * solution came. */
+static drape_status solve_component(editor *ed, int c, solve_kind kind, int cold,
+                                    int *solved, drape_error *err)
 {
 	component_edit *ce = &ed->comp[c];
 	const drape_edit *e = block(ed, c);
 	double t0 = now_ms();
+	*solved = 0;
 	if (!e || (!drape_edit_constraint_count(e) && !drape_edit_sketch_count(e))) {
 		drape_map_free(ce->map);
 		drape_solution_free(ce->solution);
 		ce->map = NULL;
 		ce->solution = NULL;
-		ce->owed = 0;
 		ce->generation++;
-		ed->problem[0] = 0;
 		return DRAPE_OK;
 	}
 	drape_solve_options so;
 	drape_solve_options_init(&so);
-	so.vcycles = vcycles;
-	/* a move's single V-cycle: a short coarse solve (the owed V-cycles
-	 * after it run the full one) */
-	so.coarse_iterations = vcycles == 1 && warm ? MOVE_COARSE_ITERATIONS : 0;
+	so.vcycles = kind == SOLVE_FULL ? 0 : 1;
+	so.coarse_iterations = kind == SOLVE_MOVE ? MOVE_COARSE_ITERATIONS : 0;
 	drape_solution *sol = NULL;
 	drape_error why;
-	if (drape_solve(ed->solver, e, ed->path, warm ? ce->solution : NULL, &so,
-	                &sol, &ed->report, &why)) {
+	if (drape_solve(ed->solver, e, ed->path, cold ? NULL : ce->solution, &so, &sol,
+	                &ed->report, &why)) {
 		if (why.code == DRAPE_E_NOMEM)
 			return drape_fail(err, why.code, "%s", why.message);
 		if (why.line)
-			snprintf(ed->problem, sizeof ed->problem, "line %d: %s",
-			         why.line, why.message);
+			snprintf(ed->problem, sizeof ed->problem, "line %d: %s", why.line,
+			         why.message);
 		else
 			snprintf(ed->problem, sizeof ed->problem, "%s", why.message);
-		ce->owed = 0;
+		ed->problem_error = why;
 		return DRAPE_OK;
 	}
-	ed->problem[0] = 0;
-	drape_solution_free(ce->solution);
-	ce->solution = sol;
 	/* the exact map, not its table: the table costs more to build than
-	 * a frame's queries (one per 2x2 pixels, screen_map.c) save */
+	 * a frame's queries (shared over blocks of pixels, screen_map.c)
+	 * save.  The old solution goes once the new map stands. */
 	drape_map *m = NULL;
 	drape_status st = drape_map_new(ed->bake, sol, NULL, &m, err);
-	if (st)
+	if (st) {
+		drape_solution_free(sol);
 		return st;
+	}
 	drape_map_free(ce->map);
+	drape_solution_free(ce->solution);
 	ce->map = m;
+	ce->solution = sol;
 	ce->generation++;
 	ed->solve_ms = now_ms() - t0;
+	*solved = 1;
 	return DRAPE_OK;
 }
 
-/* After a change to the active block: every component it moves. */
-static drape_status resolve(editor *ed, int vcycles, drape_error *err)
+/* After a change to the active block: every component it moves.  A move
+ * leaves V-cycles owed, up to the block's count. */
+static drape_status resolve(editor *ed, solve_kind kind, drape_error *err)
 {
 	long index = ed->comp[ed->active].index;
-	for (int c = 0; c < COMPONENTS; c++)
-		if (ed->comp[c].index == index && index >= 0) {
-			int full = drape_edit_vcycles(block(ed, c));
-			drape_status st = solve_component(ed, c, vcycles, 1, err);
-			if (st)
-				return st;
-			ed->comp[c].owed = vcycles > 0 && ed->comp[c].solution
-			                       ? full - vcycles
-			                       : 0;
-		}
+	ed->problem[0] = 0;
+	for (int c = 0; c < COMPONENTS; c++) {
+		component_edit *ce = &ed->comp[c];
+		if (ce->index != index || index < 0)
+			continue;
+		int solved;
+		drape_status st = solve_component(ed, c, kind, 0, &solved, err);
+		if (st)
+			return st;
+		ce->owed = kind == SOLVE_MOVE && solved ? drape_edit_vcycles(block(ed, c)) - 1 : 0;
+	}
 	return DRAPE_OK;
 }
 
 static drape_status solve_all(editor *ed, drape_error *err)
 {
+	ed->problem[0] = 0;
 	for (int c = 0; c < COMPONENTS; c++) {
-		drape_status st = solve_component(ed, c, 0, 0, err);
+		int solved;
+		ed->comp[c].owed = 0;
+		drape_status st = solve_component(ed, c, SOLVE_FULL, 1, &solved, err);
 		if (st)
 			return st;
 	}
@@ -199,8 +211,11 @@ drape_status editor_open(editor *ed, const drape_bake *bake,
 	}
 	if (!st)
 		st = solve_all(ed, err);
-	if (!st && ed->problem[0])
-		st = drape_fail(err, DRAPE_E_INPUT, "%s: %s", path, ed->problem);
+	if (!st && ed->problem[0]) {
+		/* the file as read does not solve: say where, as drape solve does */
+		*err = ed->problem_error;
+		st = err->code;
+	}
 	if (st)
 		editor_close(ed);
 	return st;
@@ -288,14 +303,19 @@ drape_status editor_add_drag(editor *ed, const double from[3],
 	if (st)
 		return st;
 	ed->dragging = (long)drape_edit_constraint_count(e) - 1;
-	return resolve(ed, 1, err);
+	return resolve(ed, SOLVE_MOVE, err);
 }
 
 drape_status editor_grab(editor *ed, size_t i, drape_error *err)
 {
+	int was_dirty = ed->dirty;
 	drape_status st = begin(ed, err);
-	if (!st)
+	if (!st) {
 		ed->dragging = (long)i;
+		ed->grabbed = 1;
+		ed->moved = 0;
+		ed->dirty_before_grab = was_dirty;
+	}
 	return st;
 }
 
@@ -307,7 +327,11 @@ drape_status editor_add_pin(editor *ed, const double at[3], drape_error *err)
 		st = active_block(ed, &e, err);
 	if (!st)
 		st = drape_edit_add_pin(e, at, NULL, err);
-	return st ? st : resolve(ed, 0, err);
+	if (st)
+		return st;
+	/* held, so that the press that made it may carry it on */
+	ed->dragging = (long)drape_edit_constraint_count(e) - 1;
+	return resolve(ed, SOLVE_FULL, err);
 }
 
 drape_status editor_add_sketch(editor *ed, const double *from, size_t nf,
@@ -319,7 +343,7 @@ drape_status editor_add_sketch(editor *ed, const double *from, size_t nf,
 		st = active_block(ed, &e, err);
 	if (!st)
 		st = drape_edit_add_sketch(e, from, nf, to, nt, 16, NULL, err);
-	return st ? st : resolve(ed, 0, err);
+	return st ? st : resolve(ed, SOLVE_FULL, err);
 }
 
 drape_status editor_set_region(editor *ed, const double centre[3],
@@ -335,7 +359,7 @@ drape_status editor_set_region(editor *ed, const double centre[3],
 		st = drape_edit_set_region(e, centre, radius, 0, NULL, err);
 	else
 		drape_edit_clear_region(e);
-	return st ? st : resolve(ed, 0, err);
+	return st ? st : resolve(ed, SOLVE_FULL, err);
 }
 
 drape_status editor_remove(editor *ed, handle_kind kind, size_t i,
@@ -354,7 +378,7 @@ drape_status editor_remove(editor *ed, handle_kind kind, size_t i,
 	else
 		drape_edit_clear_region(e);
 	ed->dragging = -1;
-	return st ? st : resolve(ed, 0, err);
+	return st ? st : resolve(ed, SOLVE_FULL, err);
 }
 
 drape_status editor_move_target(editor *ed, const double to[3],
@@ -371,11 +395,14 @@ drape_status editor_move_target(editor *ed, const double to[3],
 		st = drape_edit_remove_constraint(e, i, err);
 		if (!st)
 			st = drape_edit_add_pin(e, to, NULL, err);
-		ed->dragging = (long)drape_edit_constraint_count(e) - 1;
+		ed->dragging = st ? -1 : (long)drape_edit_constraint_count(e) - 1;
 	} else {
 		st = drape_edit_move_target(e, i, to, err);
 	}
-	return st ? st : resolve(ed, 1, err);
+	if (st)
+		return st;
+	ed->moved = 1;
+	return resolve(ed, SOLVE_MOVE, err);
 }
 
 drape_status editor_end_drag(editor *ed, drape_error *err)
@@ -383,6 +410,12 @@ drape_status editor_end_drag(editor *ed, drape_error *err)
 	if (ed->dragging < 0)
 		return DRAPE_OK;
 	ed->dragging = -1;
+	if (ed->grabbed && !ed->moved) {
+		/* a click on a handle changed nothing: no undo step */
+		free(ed->undo[--ed->undo_count]);
+		ed->dirty = ed->dirty_before_grab;
+	}
+	ed->grabbed = 0;
 	int ran;
 	while ((ran = editor_refine(ed, err)) > 0)
 		;
@@ -396,8 +429,12 @@ int editor_refine(editor *ed, drape_error *err)
 		if (ce->owed <= 0)
 			continue;
 		ce->owed--;
-		if (solve_component(ed, c, 1, 1, err))
+		int solved;
+		ed->problem[0] = 0;
+		if (solve_component(ed, c, SOLVE_STEP, 0, &solved, err))
 			return -1;
+		if (!solved)
+			ce->owed = 0;
 		/* settled: the solve stopped moving the cloth */
 		if (ed->report.history_count == 1 && ed->report.moved[0] < 0.1)
 			ce->owed = 0;

@@ -42,9 +42,12 @@ typedef struct editor {
 	size_t undo_count, redo_count, undo_cap, redo_cap;
 	int dirty;      /* edits since the last save */
 	long dragging;  /* constraint whose target follows the mouse, or -1 */
+	int grabbed, moved, dirty_before_grab; /* an existing handle held: has
+	                                          it moved yet? */
 	double solve_ms;              /* the last solve and map build */
 	drape_solve_report report;    /* of the last solve */
 	char problem[600];            /* the last solve's error, or "" */
+	drape_error problem_error;    /* ... in full */
 } editor;
 
 /* Reads path (a missing file starts empty: blocks come with the first
@@ -67,6 +70,7 @@ drape_status editor_add_drag(editor *ed, const double from[3],
                              const double to[3], drape_error *err);
 /* Takes hold of existing constraint i (a drag's target or a pin). */
 drape_status editor_grab(editor *ed, size_t i, drape_error *err);
+/* A pin, held: moving the mouse carries it. */
 drape_status editor_add_pin(editor *ed, const double at[3], drape_error *err);
 drape_status editor_add_sketch(editor *ed, const double *from, size_t nf,
                                const double *to, size_t nt, drape_error *err);

@@ -60,7 +60,9 @@ static const char *map_fs =
     "  if (!(ws > 0)) return 0;\n"
     "  on = p + acc / ws;\n"
     "  vec3 spread = hi - lo;\n"
-    "  return corners < 8 || max(spread.x, max(spread.y, spread.z)) > 2 * voxel ? 2 : 1;\n"
+    "  /* as grid.c: a cell across a brick's seam is not known smooth */\n"
+    "  return corners < 8 || any(equal(base & 7, ivec3(7))) ||\n"
+    "         max(spread.x, max(spread.y, spread.z)) > 2 * voxel ? 2 : 1;\n"
     "}\n"
     "void main() {\n"
     "  vec4 y = texture(pos, uv);\n"
@@ -117,6 +119,8 @@ int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 {
 	const offset_grid *og = &bake->grid;
 	memset(g, 0, sizeof *g);
+	while (glGetError() != GL_NO_ERROR)
+		; /* an earlier call's error is not this one's */
 	g->voxel = (float)og->voxel_size;
 	size_t n = og->brick_count;
 	int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {INT_MIN, INT_MIN, INT_MIN};
@@ -194,7 +198,13 @@ int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 	free(index);
 	free(texels);
-	return glGetError() == GL_NO_ERROR ? 0 : -1;
+	if (glGetError() != GL_NO_ERROR) {
+		glDeleteTextures(1, &g->bricks);
+		glDeleteTextures(1, &g->atlas);
+		g->bricks = g->atlas = 0;
+		return -1;
+	}
+	return 0;
 }
 
 void gpu_points_init(gpu_points *p)
@@ -220,6 +230,8 @@ static void buffer_texture(GLuint buf, GLuint tex, GLenum format, const void *da
 int gpu_points_upload(gpu_points *p, const drape_map *m)
 {
 	p->present = 0;
+	while (glGetError() != GL_NO_ERROR)
+		;
 	if (!m)
 		return 0;
 	size_t cells = (size_t)m->dim[0] * (size_t)m->dim[1] * (size_t)m->dim[2];
@@ -257,8 +269,8 @@ int gpu_points_upload(gpu_points *p, const drape_map *m)
 	}
 	p->inv_cell = (float)m->inv_cell;
 	p->inv_r2 = m->inv_r2;
-	p->present = 1;
-	return glGetError() == GL_NO_ERROR ? 0 : -1;
+	p->present = glGetError() == GL_NO_ERROR;
+	return p->present ? 0 : -1;
 }
 
 void gpu_map_bind(GLuint prog, const gpu_grid *g, const gpu_points *p, float lift,

@@ -35,7 +35,8 @@ typedef struct gpu_points {
 /* 0, or -1 when the GL cannot hold the grid (then the CPU map is used). */
 int gpu_grid_init(gpu_grid *g, const drape_bake *bake);
 void gpu_points_init(gpu_points *p);
-/* map may be NULL (the identity).  0, or -1 when the GL cannot hold it. */
+/* map may be NULL (the identity).  0, or -1 when the GL cannot hold it
+ * (then the renderer turns to the CPU map). */
 int gpu_points_upload(gpu_points *p, const drape_map *map);
 
 /* The program's source and its binding of the uniforms. */

@@ -254,8 +254,10 @@ static void mark_baked(const options *o, scene *s)
 		for (size_t k = 0; k < sum.mesh_count; k++) {
 			const char *name;
 			drape_error e;
-			if (!drape_bake_mesh(s->bake, k, &name, NULL, NULL, NULL, &e) &&
-			    !strcmp(name, base))
+			if (drape_bake_mesh(s->bake, k, &name, NULL, NULL, NULL, &e))
+				continue;
+			const char *bare = strrchr(name, '/');
+			if (!strcmp(bare ? bare + 1 : name, base))
 				any = baked[i] = 1;
 		}
 	}
@@ -309,6 +311,7 @@ typedef struct app {
 	GLFWwindow *win;
 	tool tool;
 	hold hold;
+	int hold_button;       /* the button that started the hold */
 	double cx, cy;         /* the cursor */
 	int redraw, close_asked, quit, hud_on, help_on, texture_on, lines_on;
 	double frame_ms;
@@ -399,8 +402,8 @@ static void tool_press(app *a, double x, double y)
 			return;
 		else if (a->tool == TOOL_DRAG)
 			st = editor_add_drag(&a->s.ed, p, p, &e);
-		else if (!(st = editor_add_pin(&a->s.ed, p, &e)))
-			st = editor_grab(&a->s.ed, drape_edit_constraint_count(editor_edit(&a->s.ed)) - 1, &e);
+		else
+			st = editor_add_pin(&a->s.ed, p, &e);
 	} else if (a->tool == TOOL_REGION) {
 		if (!pick(a, x, y, a->region_centre))
 			return;
@@ -481,6 +484,7 @@ static void on_press(app *a, double x, double y, int button, int alt)
 	a->cy = y;
 	if (a->hold != HOLD_NONE)
 		return;
+	a->hold_button = button;
 	if (button == 0 && !alt)
 		tool_press(a, x, y);
 	else
@@ -512,8 +516,11 @@ static void on_move(app *a, double x, double y)
 	a->redraw = 1;
 }
 
-static void on_release(app *a)
+/* button: the one released; another than the one held changes nothing */
+static void on_release(app *a, int button)
 {
+	if (a->hold == HOLD_NONE || button != a->hold_button)
+		return;
 	if (a->hold == HOLD_TOOL)
 		tool_release(a);
 	a->hold = HOLD_NONE;
@@ -544,7 +551,7 @@ static int on_key(app *a, const char *key)
 			fprintf(stderr, "drape-preview: saved %s\n", a->s.ed.path);
 	} else if (strlen(key) == 1 && strchr("dprs", key[0])) {
 		a->tool = (tool)(strchr("dprs", key[0]) - "dprs");
-		a->strokes_done = a->stroking = 0;
+		a->strokes_done = a->stroking = a->region_drawing = 0;
 		a->stroke_count[0] = a->stroke_count[1] = 0;
 	} else if (!strcmp(key, "tab")) {
 		editor_set_component(&a->s.ed, !a->s.ed.active);
@@ -688,9 +695,17 @@ static void set_hud(app *a)
 	         e ? drape_edit_sketch_count(e) : 0,
 	         e && drape_edit_region(e) ? "  REGION" : "");
 	snprintf(l3, sizeof l3, "%s%s   ? KEYS", ed->path, ed->dirty ? " (UNSAVED)" : "");
+	char l5[4300];
 	snprintf(l4, sizeof l4, "! %s", ed->problem);
-	const char *lines[5] = {l0, l1, l2, l3, l4};
-	if (hud_set(&a->hud, lines, ed->problem[0] ? 5 : 4, 2, a->r.w - 16))
+	snprintf(l5, sizeof l5, "UNSAVED EDITS: CTRL+S SAVES; CLOSING AGAIN QUITS AND KEEPS THEM IN %s.UNSAVED",
+	         ed->path);
+	const char *lines[6] = {l0, l1, l2, l3};
+	int n = 4;
+	if (ed->problem[0])
+		lines[n++] = l4;
+	if (a->close_asked)
+		lines[n++] = l5;
+	if (hud_set(&a->hud, lines, n, 2, a->r.w - 16))
 		fprintf(stderr, "drape-preview: out of memory for the HUD\n");
 }
 
@@ -724,8 +739,13 @@ static void frame(app *a)
 	a->frame_ms = 1e3 * (glfwGetTime() - t0);
 	glfwSwapBuffers(a->win);
 	char title[600];
-	snprintf(title, sizeof title, "drape-preview  %s%s", a->s.ed.path,
-	         a->s.ed.dirty ? " (unsaved)" : "");
+	if (a->close_asked)
+		snprintf(title, sizeof title, "drape-preview: unsaved edits - Ctrl+S saves, "
+		                              "closing again quits, keeping them in %s.unsaved",
+		         a->s.ed.path);
+	else
+		snprintf(title, sizeof title, "drape-preview  %s%s", a->s.ed.path,
+		         a->s.ed.dirty ? " (unsaved)" : "");
 	glfwSetWindowTitle(a->win, title);
 	if (a->o.stats)
 		printf("frame %.1f ms: passes %.1f, read-back %.1f, map %.1f, "
@@ -752,7 +772,7 @@ static int run_script(app *a, const char *path)
 		n++;
 		double x, y;
 		int got;
-		if (line[0] == '#' || sscanf(line, "%31s", word) != 1)
+		if (sscanf(line, "%31s", word) != 1 || word[0] == '#')
 			continue;
 		if (a->redraw)
 			frame(a);
@@ -769,7 +789,7 @@ static int run_script(app *a, const char *path)
 		} else if (!strcmp(word, "move") && sscanf(line, "%*s %lf %lf", &x, &y) == 2)
 			on_move(a, x, y);
 		else if (!strcmp(word, "release"))
-			on_release(a);
+			on_release(a, a->hold_button);
 		else if (!strcmp(word, "wheel") && sscanf(line, "%*s %lf", &x) == 1)
 			on_wheel(a, x);
 		else if (!strcmp(word, "close")) {
@@ -815,12 +835,13 @@ static void mouse_button(GLFWwindow *w, int button, int action, int mods)
 	if (action == GLFW_PRESS)
 		on_press(a, x, y, b, (mods & GLFW_MOD_ALT) != 0);
 	else
-		on_release(a);
+		on_release(a, b);
 }
 
 static void cursor(GLFWwindow *w, double x, double y)
 {
-	on_move(glfwGetWindowUserPointer(w), x, y);
+	app *a = glfwGetWindowUserPointer(w);
+	on_move(a, x, y);
 }
 
 static void scroll(GLFWwindow *w, double dx, double dy)
@@ -866,12 +887,9 @@ static void key(GLFWwindow *w, int k, int scancode, int action, int mods)
 static int on_close(app *a)
 {
 	if (a->s.ed.dirty && !a->close_asked) {
+		/* asked in the title and in the HUD, which it turns on */
 		a->close_asked = 1;
-		glfwSetWindowTitle(a->win, "drape-preview: unsaved edits - Ctrl+S saves, "
-		                           "closing again quits, keeping them in FILE.unsaved");
-		snprintf(a->s.ed.problem, sizeof a->s.ed.problem,
-		         "UNSAVED EDITS: CTRL+S SAVES; CLOSING AGAIN QUITS AND KEEPS THEM IN %s.UNSAVED",
-		         a->s.ed.path);
+		a->hud_on = 1;
 		a->redraw = 1;
 		return 0;
 	}
@@ -914,6 +932,9 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	glfwMakeContextCurrent(a.win);
+	/* the frame is rendered at the window's size in its coordinates,
+	 * which the cursor uses; a HiDPI framebuffer gets it scaled up */
+	glfwGetFramebufferSize(a.win, &a.r.window_w, &a.r.window_h);
 	glfwSetWindowUserPointer(a.win, &a);
 	glfwSetMouseButtonCallback(a.win, mouse_button);
 	glfwSetCursorPosCallback(a.win, cursor);
@@ -952,7 +973,7 @@ int main(int argc, char **argv)
 		else
 			glfwWaitEvents();
 	}
-	if (a.s.ed.dirty && !rc) {
+	if (a.s.ed.dirty) {
 		char kept[4200];
 		if (editor_keep_unsaved(&a.s.ed, kept, sizeof kept, &e))
 			report(&e);

@@ -390,8 +390,8 @@ static int block_size(const renderer *r, const drape_map *map)
 }
 
 /* The map per fragment, into the shadow's and the texture's source
- * buffers. */
-static void gpu_map_passes(renderer *r, const render_scene *s, int want_texture)
+ * buffers.  -1 when a map does not fit the GL's buffers. */
+static int gpu_map_passes(renderer *r, const render_scene *s, int want_texture)
 {
 	const drape_map *maps[2] = {s->shadow, s->texture};
 	const unsigned long gens[2] = {s->shadow_generation, s->texture_generation};
@@ -403,8 +403,12 @@ static void gpu_map_passes(renderer *r, const render_scene *s, int want_texture)
 		if (c == 1 && !want_texture)
 			break;
 		if (r->points[c].generation != gens[c]) {
-			if (gpu_points_upload(&r->points[c], maps[c]))
-				fprintf(stderr, "drape-preview: the GPU cannot hold the map's points\n");
+			if (gpu_points_upload(&r->points[c], maps[c])) {
+				fprintf(stderr, "drape-preview: the GPU cannot hold the map's points; "
+				                "evaluating it on the CPU\n");
+				glEnable(GL_DEPTH_TEST);
+				return -1;
+			}
 			r->points[c].generation = gens[c];
 		}
 		glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, out[c], 0);
@@ -421,6 +425,7 @@ static void gpu_map_passes(renderer *r, const render_scene *s, int want_texture)
 		glDrawArrays(GL_TRIANGLES, 0, 3);
 	}
 	glEnable(GL_DEPTH_TEST);
+	return 0;
 }
 
 int renderer_pick(const renderer *r, double x, double y, double p[3])
@@ -509,9 +514,10 @@ void render(renderer *r, const render_scene *s)
 	glDrawArrays(GL_TRIANGLES, 0, (GLsizei)r->vertex_count);
 	r->stage_ms[0] = mark(r, &t);
 	int want_texture = s->show_texture || (s->show_lines && s->lines_of_texture);
+	if (r->gpu && gpu_map_passes(r, s, want_texture))
+		r->gpu = 0;
 	if (r->gpu) {
 		r->stage_ms[1] = 0;
-		gpu_map_passes(r, s, want_texture);
 	} else {
 		glReadBuffer(GL_COLOR_ATTACHMENT0);
 		glReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_FLOAT, r->pos);
@@ -571,7 +577,9 @@ void render(renderer *r, const render_scene *s)
 	/* onto the window */
 	glBindFramebuffer(GL_READ_FRAMEBUFFER, r->final_fbo);
 	glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-	glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+	int ow = r->window_w > 0 ? r->window_w : r->w, oh = r->window_h > 0 ? r->window_h : r->h;
+	glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, ow, oh, GL_COLOR_BUFFER_BIT,
+	                  ow == r->w && oh == r->h ? GL_NEAREST : GL_LINEAR);
 	glBindFramebuffer(GL_FRAMEBUFFER, 0);
 	r->stage_ms[3] = mark(r, &t);
 }

@@ -62,6 +62,7 @@ typedef struct renderer {
 	int timed;          /* finish each stage to time it (--stats) */
 	/* set before renderer_init: */
 	int map_every_pixel; /* the CPU map: a query per pixel */
+	int window_w, window_h; /* the window's framebuffer, in pixels */
 	int gpu;             /* 1: the map per fragment on the GPU, else CPU;
 	                        renderer_init may turn it off */
 	gpu_grid grid;

@@ -168,6 +168,15 @@ grabbed() {
 			END { exit !(n == 1 && ok) }'
 }
 check "a press on a drag's target takes hold of it, and drags it on" grabbed
+set -- $floor_b $floor_c
+tools "press $1 $2
+move $3 $4
+release $3 $4
+press $3 $4
+release $3 $4
+key ctrl+z" clicked
+check "a click on a handle that moves nothing is no undo step: one undo removes the drag" \
+	sh -c "[ $rc -eq 0 ] && ! grep -q '^ *drag' '$tmp/clicked.drape'"
 tools "key tab
 press $floor_b
 move $floor_c
@@ -307,6 +316,10 @@ check "a script with an unknown event fails naming its line" \
 	sh -c "[ $rc -ne 0 ] && grep -q 'bad.events:2: cannot read this event' '$tmp/err'"
 run "$preview" "$tmp/shadow-wall.vdb"
 check "no mesh is a usage error" exit_is 1
+printf 'drape {\n  bake "shadow-wall.vdb"\n  shadow\n  drag <0.8, 0, 1.35>, <0.8, 50, 1.35>\n}\n' >"$tmp/far.drape"
+run preview --edits far.drape
+check "a file whose edit does not solve is refused at its line, as drape solve does" \
+	sh -c "[ $rc -eq 1 ] && grep -q '^far.drape:4:3: the drag.s target .* farther than 3 voxels' '$tmp/err'"
 run "$preview" --help
 help_answers() {
 	[ "$rc" -eq 0 ] && has_text "$tmp/out" "--edits FILE" && has_text "$tmp/out" "Ctrl+Shift+Z redo" &&
