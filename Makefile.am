@@ -24,7 +24,7 @@ libdrape_la_SOURCES = \
 	src/sample.h src/sample.c \
 	src/bake_internal.h src/bake.c \
 	src/edit_internal.h src/edit.c src/edit_parse.c src/edit_write.c \
-	src/knn.h src/knn.c src/rotation.h \
+	src/knn.h src/knn.c src/rotation.h src/vec3.h \
 	src/solver_internal.h src/solver_build.c \
 	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_coarse.c \
 	src/solve_report.c \

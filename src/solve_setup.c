@@ -9,6 +9,7 @@
 #include "error_internal.h"
 #include "grid.h"
 #include "rotation.h"
+#include "vec3.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -316,26 +317,16 @@ static void normal_near(const solve_state *s, const double p[3], double n[3])
 		n[a] = len > 0 ? face[a] / len : (a == 2);
 }
 
-static void cross(const double a[3], const double b[3], double o[3])
-{
-	o[0] = a[1] * b[2] - a[2] * b[1];
-	o[1] = a[2] * b[0] - a[0] * b[2];
-	o[2] = a[0] * b[1] - a[1] * b[0];
-}
 
-static double dot(const double a[3], const double b[3])
-{
-	return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
 
 /* v minus its component along unit n, normalised; 0 if too short. */
 static int tangent(const double v[3], const double n[3], double t[3])
 {
-	double d = dot(v, n);
+	double d = vec3_dot(v, n);
 	for (int a = 0; a < 3; a++)
 		t[a] = v[a] - d * n[a];
-	double len = sqrt(dot(t, t));
-	if (!(len > 1e-9 * sqrt(dot(v, v))) || !(len > 0))
+	double len = sqrt(vec3_dot(t, t));
+	if (!(len > 1e-9 * sqrt(vec3_dot(v, v))) || !(len > 0))
 		return 0;
 	for (int a = 0; a < 3; a++)
 		t[a] /= len;
@@ -366,20 +357,20 @@ static void drag_rotation(const solve_state *s, solve_constraint *c)
 	/* sign of the arrival normal: the one the departure normal turns
 	 * into when a turns into b by the shortest rotation */
 	double axis[3], tn[3];
-	cross(a, b, axis);
-	double sn = sqrt(dot(axis, axis)), cs = dot(a, b);
+	vec3_cross(a, b, axis);
+	double sn = sqrt(vec3_dot(axis, axis)), cs = vec3_dot(a, b);
 	if (sn > 1e-12) {
 		for (int k = 0; k < 3; k++)
 			axis[k] /= sn;
 		double kxn[3];
-		cross(axis, nx, kxn);
-		double kd = dot(axis, nx);
+		vec3_cross(axis, nx, kxn);
+		double kd = vec3_dot(axis, nx);
 		for (int k = 0; k < 3; k++)
 			tn[k] = nx[k] * cs + kxn[k] * sn + axis[k] * kd * (1 - cs);
 	} else {
 		memcpy(tn, nx, sizeof tn);
 	}
-	if (dot(tn, ny) < 0)
+	if (vec3_dot(tn, ny) < 0)
 		for (int k = 0; k < 3; k++)
 			ny[k] = -ny[k];
 	/* frames (a, n, a x n) -> (b, n', b x n'), n' = ny made normal to b */
@@ -389,10 +380,10 @@ static void drag_rotation(const solve_state *s, solve_constraint *c)
 	double fx[3][3], fy[3][3];
 	memcpy(fx[0], a, sizeof a);
 	memcpy(fx[1], nx, sizeof nx);
-	cross(a, nx, fx[2]);
+	vec3_cross(a, nx, fx[2]);
 	memcpy(fy[0], b, sizeof b);
 	memcpy(fy[1], nyo, sizeof nyo);
-	cross(b, nyo, fy[2]);
+	vec3_cross(b, nyo, fy[2]);
 	float r[9];
 	for (int u = 0; u < 3; u++)
 		for (int w = 0; w < 3; w++)

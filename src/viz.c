@@ -9,6 +9,7 @@
 #include "bake_internal.h"
 #include "error_internal.h"
 #include "solver_internal.h"
+#include "vec3.h"
 
 #include <float.h>
 #include <math.h>
@@ -36,28 +37,8 @@ void drape_viz_options_init(drape_viz_options *o)
 	memset(o, 0, sizeof *o);
 }
 
-static double dot3(const double a[3], const double b[3])
-{
-	return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
 
-static void cross3(const double a[3], const double b[3], double o[3])
-{
-	o[0] = a[1] * b[2] - a[2] * b[1];
-	o[1] = a[2] * b[0] - a[0] * b[2];
-	o[2] = a[0] * b[1] - a[1] * b[0];
-}
 
-static int normalize3(double v[3])
-{
-	double l = sqrt(dot3(v, v));
-	if (!(l > 1e-300))
-		return 0;
-	v[0] /= l;
-	v[1] /= l;
-	v[2] /= l;
-	return 1;
-}
 
 static int is_moved(const drape_solution *s, size_t i)
 {
@@ -85,20 +66,20 @@ static drape_status make_camera(camera *c, const double eye[3],
 	memcpy(c->eye, eye, sizeof c->eye);
 	for (int a = 0; a < 3; a++)
 		c->fwd[a] = target[a] - eye[a];
-	if (!normalize3(c->fwd))
+	if (!vec3_normalize(c->fwd))
 		return drape_fail(err, DRAPE_E_INVALID,
 		                  "the camera's eye and target are the same point");
 	double u[3] = {up[0], up[1], up[2]};
-	if (!normalize3(u) || fabs(dot3(u, c->fwd)) > 0.999) {
+	if (!vec3_normalize(u) || fabs(vec3_dot(u, c->fwd)) > 0.999) {
 		/* the axis least along the view */
 		double f[3] = {fabs(c->fwd[0]), fabs(c->fwd[1]), fabs(c->fwd[2])};
 		int k = f[0] <= f[1] && f[0] <= f[2] ? 0 : f[1] <= f[2] ? 1 : 2;
 		u[0] = u[1] = u[2] = 0;
 		u[k] = 1;
 	}
-	cross3(c->fwd, u, c->right);
-	normalize3(c->right);
-	cross3(c->right, c->fwd, c->up);
+	vec3_cross(c->fwd, u, c->right);
+	vec3_normalize(c->right);
+	vec3_cross(c->right, c->fwd, c->up);
 	c->focal = 0.5 * h / tan(0.5 * fov * M_PI / 180);
 	c->width = w;
 	c->height = h;
@@ -109,11 +90,11 @@ static drape_status make_camera(camera *c, const double eye[3],
 static int project(const camera *c, const double p[3], double px[3])
 {
 	double d[3] = {p[0] - c->eye[0], p[1] - c->eye[1], p[2] - c->eye[2]};
-	double z = dot3(d, c->fwd);
+	double z = vec3_dot(d, c->fwd);
 	if (!(z > 1e-9))
 		return 0;
-	px[0] = 0.5 * c->width + c->focal * dot3(d, c->right) / z;
-	px[1] = 0.5 * c->height - c->focal * dot3(d, c->up) / z;
+	px[0] = 0.5 * c->width + c->focal * vec3_dot(d, c->right) / z;
+	px[1] = 0.5 * c->height - c->focal * vec3_dot(d, c->up) / z;
 	px[2] = z;
 	return 1;
 }
@@ -145,12 +126,12 @@ static void splat(canvas *cv, const camera *c, const double p[3],
 	x1 = x1 >= cv->width ? cv->width - 1 : x1;
 	y1 = y1 >= cv->height ? cv->height - 1 : y1;
 	double pe[3] = {p[0] - c->eye[0], p[1] - c->eye[1], p[2] - c->eye[2]};
-	double pn = dot3(pe, n);
+	double pn = vec3_dot(pe, n);
 	for (int y = y0; y <= y1; y++)
 		for (int x = x0; x <= x1; x++) {
 			double d[3];
 			pixel_ray(c, x + 0.5, y + 0.5, d);
-			double dn = dot3(d, n);
+			double dn = vec3_dot(d, n);
 			if (fabs(dn) < 1e-6)
 				continue;
 			double t = pn / dn; /* depth along fwd, as d.fwd = 1 */
@@ -158,18 +139,18 @@ static void splat(canvas *cv, const camera *c, const double p[3],
 				continue;
 			double h[3] = {t * d[0] - pe[0], t * d[1] - pe[1],
 			               t * d[2] - pe[2]};
-			if (dot3(h, h) > rho * rho)
+			if (vec3_dot(h, h) > rho * rho)
 				continue;
 			size_t k = (size_t)y * (size_t)cv->width + (size_t)x;
 			if (!(t < cv->depth[k]))
 				continue;
 			cv->depth[k] = (float)t;
 			/* a headlight and a light from above the camera */
-			double len = sqrt(dot3(d, d));
+			double len = sqrt(vec3_dot(d, d));
 			double lam = fabs(dn) / len;
 			double l2[3] = {c->up[0] - c->fwd[0], c->up[1] - c->fwd[1],
 			                c->up[2] - c->fwd[2]};
-			double key = fabs(dot3(l2, n)) / sqrt(dot3(l2, l2));
+			double key = fabs(vec3_dot(l2, n)) / sqrt(vec3_dot(l2, l2));
 			double shade = 0.30 + 0.45 * lam + 0.30 * key;
 			for (int a = 0; a < 3; a++) {
 				double v = base[a] * shade;
@@ -188,7 +169,7 @@ static void draw_surfaces(canvas *cv, const camera *c,
 	for (size_t i = 0; i < b->point_count; i++) {
 		double p[3] = {b->px[i], b->py[i], b->pz[i]},
 		       n[3] = {b->nx[i], b->ny[i], b->nz[i]};
-		if (!normalize3(n))
+		if (!vec3_normalize(n))
 			continue;
 		unsigned obj = b->object ? (unsigned)b->object[i] : 0;
 		splat(cv, c, p, n, rho, colour ? colour : palette[obj % 6]);
@@ -313,7 +294,7 @@ static void auto_camera(const struct drape_bake *b, const drape_solution *s,
 		if (i < b->point_count) {
 			/* normals may face either way: count them towards up */
 			double m[3] = {b->nx[i], b->ny[i], b->nz[i]};
-			double sg = dot3(m, upv) < 0 ? -1 : 1;
+			double sg = vec3_dot(m, upv) < 0 ? -1 : 1;
 			for (int a = 0; a < 3; a++)
 				n[a] += sg * m[a];
 		}
@@ -337,7 +318,7 @@ static void auto_camera(const struct drape_bake *b, const drape_solution *s,
 	/* a three-quarter view: the surfaces' normal, up a little and to
 	 * the side, so neither a floor nor a wall is seen edge-on */
 	double side[3], d[3];
-	if (!normalize3(n) || fabs(dot3(n, upv)) > 0.999) {
+	if (!vec3_normalize(n) || fabs(vec3_dot(n, upv)) > 0.999) {
 		double a1[3] = {0, 0, 0};
 		a1[(ax + 1) % 3] = 1;
 		double a2[3] = {0, 0, 0};
@@ -346,11 +327,11 @@ static void auto_camera(const struct drape_bake *b, const drape_solution *s,
 			d[a] = (moved ? 1.1 : 0.8) * upv[a] + 0.6 * a1[a] + 0.5 * a2[a];
 	} else {
 		/* the normal's part across up: its sign is what is unknown */
-		double along = dot3(n, upv), across[3];
+		double along = vec3_dot(n, upv), across[3];
 		for (int a = 0; a < 3; a++)
 			across[a] = n[a] - along * upv[a];
-		normalize3(across);
-		cross3(upv, across, side);
+		vec3_normalize(across);
+		vec3_cross(upv, across, side);
 		double best_eye[3] = {0, 0, 0};
 		size_t best = 0;
 		for (int flip = 0; flip < 2; flip++) {
@@ -358,7 +339,7 @@ static void auto_camera(const struct drape_bake *b, const drape_solution *s,
 			for (int a = 0; a < 3; a++)
 				d[a] = sg * across[a] + (0.6 + fabs(along)) * upv[a] +
 				       0.45 * side[a];
-			normalize3(d);
+			vec3_normalize(d);
 			double dist = r / sin(0.5 * fov * M_PI / 180);
 			for (int a = 0; a < 3; a++)
 				e[a] = target[a] + dist * d[a];
@@ -372,7 +353,7 @@ static void auto_camera(const struct drape_bake *b, const drape_solution *s,
 		memcpy(up, upv, sizeof upv);
 		return;
 	}
-	normalize3(d);
+	vec3_normalize(d);
 	double dist = r / sin(0.5 * fov * M_PI / 180);
 	for (int a = 0; a < 3; a++)
 		eye[a] = target[a] + dist * d[a];

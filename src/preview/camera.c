@@ -2,30 +2,15 @@
 /* drape-preview's camera (camera.h). */
 #include "camera.h"
 
+#include "vec3.h"
+
 #include <math.h>
 #include <string.h>
 
 #define PI 3.14159265358979323846
 
-static double dot(const double a[3], const double b[3])
-{
-	return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
 
-static void cross(const double a[3], const double b[3], double out[3])
-{
-	out[0] = a[1] * b[2] - a[2] * b[1];
-	out[1] = a[2] * b[0] - a[0] * b[2];
-	out[2] = a[0] * b[1] - a[1] * b[0];
-}
 
-static void normalize(double v[3])
-{
-	double l = sqrt(dot(v, v));
-	if (l > 0)
-		for (int a = 0; a < 3; a++)
-			v[a] /= l;
-}
 
 /* The view's frame: forward f, right s, up t. */
 static void frame_of(const double eye[3], const double at[3], double f[3],
@@ -34,15 +19,15 @@ static void frame_of(const double eye[3], const double at[3], double f[3],
 	double u[3] = {0, 1, 0};
 	for (int a = 0; a < 3; a++)
 		f[a] = at[a] - eye[a];
-	normalize(f);
+	vec3_normalize(f);
 	if (fabs(f[1]) > 0.99) {
 		u[1] = 0;
 		u[2] = 1;
 	}
 	/* POV-Ray's handedness: right = sky x direction */
-	cross(u, f, s);
-	normalize(s);
-	cross(f, s, t);
+	vec3_cross(u, f, s);
+	vec3_normalize(s);
+	vec3_cross(f, s, t);
 }
 
 void camera_look(const double eye[3], const double at[3], float m[16])
@@ -55,9 +40,9 @@ void camera_look(const double eye[3], const double at[3], float m[16])
 		m[4 * a + 1] = (float)t[a];
 		m[4 * a + 2] = (float)-f[a];
 	}
-	m[12] = (float)-dot(s, eye);
-	m[13] = (float)-dot(t, eye);
-	m[14] = (float)dot(f, eye);
+	m[12] = (float)-vec3_dot(s, eye);
+	m[13] = (float)-vec3_dot(t, eye);
+	m[14] = (float)vec3_dot(f, eye);
 	m[15] = 1;
 }
 
@@ -103,7 +88,7 @@ void camera_orbit(camera *c, double dx, double dy)
 	double v[3], r;
 	for (int a = 0; a < 3; a++)
 		v[a] = c->eye[a] - c->at[a];
-	r = sqrt(dot(v, v));
+	r = sqrt(vec3_dot(v, v));
 	double yaw = atan2(v[0], v[2]) - dx * PI / c->width;
 	double pitch = asin(fmax(-1, fmin(1, v[1] / r))) + dy * PI / c->height;
 	/* short of the poles, where the up vector would flip */
@@ -120,7 +105,7 @@ void camera_pan(camera *c, double dx, double dy)
 	for (int a = 0; a < 3; a++)
 		v[a] = c->eye[a] - c->at[a];
 	/* a pixel at the centre of interest's depth */
-	double px = 2 * sqrt(dot(v, v)) * tan(c->hfov * PI / 360) / c->width;
+	double px = 2 * sqrt(vec3_dot(v, v)) * tan(c->hfov * PI / 360) / c->width;
 	for (int a = 0; a < 3; a++) {
 		double m = (-dx * s[a] + dy * t[a]) * px;
 		c->eye[a] += m;
