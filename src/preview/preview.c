@@ -332,12 +332,6 @@ static void report(const drape_error *e)
 	fprintf(stderr, "drape-preview: %s\n", e->message);
 }
 
-/* The surface point under window pixel (x, y), from the last frame. */
-static int pick(const app *a, double x, double y, double p[3])
-{
-	return renderer_pick(&a->r, x, y, p);
-}
-
 static double screen_distance(const app *a, const double p[3], double x, double y)
 {
 	double px, py;
@@ -398,18 +392,18 @@ static void tool_press(app *a, double x, double y)
 	if (a->tool == TOOL_DRAG || a->tool == TOOL_PIN) {
 		if (handle_at(a, x, y, 1, &i) == HANDLE_CONSTRAINT)
 			st = editor_grab(&a->s.ed, i, &e);
-		else if (!pick(a, x, y, p))
+		else if (!renderer_pick(&a->r, x, y, p))
 			return;
 		else if (a->tool == TOOL_DRAG)
 			st = editor_add_drag(&a->s.ed, p, p, &e);
 		else
 			st = editor_add_pin(&a->s.ed, p, &e);
 	} else if (a->tool == TOOL_REGION) {
-		if (!pick(a, x, y, a->region_centre))
+		if (!renderer_pick(&a->r, x, y, a->region_centre))
 			return;
 		a->region_drawing = 1;
 		a->region_radius = 0;
-	} else if (pick(a, x, y, p)) {
+	} else if (renderer_pick(&a->r, x, y, p)) {
 		int k = a->strokes_done;
 		a->stroking = 1;
 		a->stroke_count[k] = 0;
@@ -425,7 +419,7 @@ static void tool_move(app *a, double x, double y)
 {
 	double p[3];
 	drape_error e;
-	if (!pick(a, x, y, p))
+	if (!renderer_pick(&a->r, x, y, p))
 		return;
 	if (a->region_drawing) {
 		a->region_radius = sqrt((p[0] - a->region_centre[0]) * (p[0] - a->region_centre[0]) +

@@ -50,14 +50,18 @@ static void identity(const float *y, float *x, float *q)
  * surfaces (the mesh is flat-shaded). */
 #define SAME_FACING 0.9f
 
-/* Whether sample k lies within sqrt(r2) of y and faces as y does. */
-static int close_to(const screen_map *s, int32_t k, const float *y,
-                    const float *ny, float r2)
+/* Squared distance from y to sample k, or infinity when there is no
+ * sample (k < 0) or it faces another way (another sheet). */
+static float sample_distance2(const screen_map *s, int32_t k, const float *y,
+                              const float *ny)
 {
+	if (k < 0)
+		return INFINITY;
 	const float *nk = s->n + 3 * (size_t)k;
+	if (fabsf(nk[0] * ny[0] + nk[1] * ny[1] + nk[2] * ny[2]) < SAME_FACING)
+		return INFINITY;
 	float ex = s->yx[k] - y[0], ey = s->yy[k] - y[1], ez = s->yz[k] - y[2];
-	return ex * ex + ey * ey + ez * ez <= r2 &&
-	       fabsf(nk[0] * ny[0] + nk[1] * ny[1] + nk[2] * ny[2]) >= SAME_FACING;
+	return ex * ex + ey * ey + ez * ez;
 }
 
 void screen_map_eval(screen_map *s, const drape_map *map, const float *pos,
@@ -111,38 +115,31 @@ void screen_map_eval(screen_map *s, const drape_map *map, const float *pos,
 				continue;
 			}
 			int bx = px / B, by = py / B;
-			int32_t best = -1;
-			float best2 = far2;
 			/* most pixels: their own block's sample, on the same
-			 * sheet a voxel or less away, will do */
-			int32_t own = s->sample[(size_t)by * (size_t)bw + (size_t)bx];
-			if (own >= 0 && close_to(s, own, y, ny, near2)) {
-				best = own;
-				goto found;
-			}
-			for (int dy = -1; dy <= 1; dy++)
-				for (int dx = -1; dx <= 1; dx++) {
-					int cx = bx + dx, cy = by + dy;
-					if (cx < 0 || cy < 0 || cx >= bw || cy >= bh)
-						continue;
-					int32_t k = s->sample[(size_t)cy * (size_t)bw + (size_t)cx];
-					const float *nk = s->n + 3 * (size_t)(k < 0 ? 0 : k);
-					if (k < 0 || fabsf(nk[0] * ny[0] + nk[1] * ny[1] + nk[2] * ny[2]) < SAME_FACING)
-						continue;
-					float ex = s->yx[k] - y[0], ey = s->yy[k] - y[1],
-					      ez = s->yz[k] - y[2];
-					float d2 = ex * ex + ey * ey + ez * ez;
-					if (d2 <= best2) {
-						best2 = d2;
-						best = k;
+			 * sheet a voxel or less away, will do; else the nearest
+			 * of the nine around */
+			int32_t best = s->sample[(size_t)by * (size_t)bw + (size_t)bx];
+			if (!(sample_distance2(s, best, y, ny) <= near2)) {
+				float best2 = far2;
+				best = -1;
+				for (int dy = -1; dy <= 1; dy++)
+					for (int dx = -1; dx <= 1; dx++) {
+						int cx = bx + dx, cy = by + dy;
+						if (cx < 0 || cy < 0 || cx >= bw || cy >= bh)
+							continue;
+						int32_t k = s->sample[(size_t)cy * (size_t)bw + (size_t)cx];
+						float d2 = sample_distance2(s, k, y, ny);
+						if (d2 <= best2) {
+							best2 = d2;
+							best = k;
+						}
 					}
-				}
+			}
 			if (best < 0) {
 				drape_map_eval(map, y, x + 3 * i, q + 4 * i);
 				exact++;
 				continue;
 			}
-		found:
 			x[3 * i] = y[0] + (s->xx[best] - s->yx[best]);
 			x[3 * i + 1] = y[1] + (s->xy[best] - s->yy[best]);
 			x[3 * i + 2] = y[2] + (s->xz[best] - s->yz[best]);
