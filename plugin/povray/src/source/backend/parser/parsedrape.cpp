@@ -1,0 +1,271 @@
+/*******************************************************************************
+ * parsedrape.cpp
+ *
+ * Drape: the drape { } block.  The block's grammar is libdrape's (one
+ * grammar for .drape files and scenes); here POV-Ray's parser serves it as
+ * a drape_reader: the next token, and numbers, vectors and strings read by
+ * POV-Ray itself, so they may be expressions, identifiers, macro results
+ * or depend on clock.  Errors are reported at the token they name.
+ *
+ * POV-Ray's own errors (a malformed expression) are exceptions; they
+ * must not cross the plug-in's C code, so the reader catches them, tells
+ * the grammar to stop, and the exception is thrown again here, as POV-Ray
+ * would have thrown it.
+ *
+ * Only "drape" is a reserved word: the words inside the block are
+ * recognised by the grammar alone, so scenes using them as identifiers
+ * still parse.
+ *
+ * ---------------------------------------------------------------------------
+ * Part of povray-drape, a patched POV-Ray 3.7 (AGPL-3.0-or-later, like
+ * POV-Ray itself).
+ * SPDX-License-Identifier: AGPL-3.0-or-later
+ *******************************************************************************/
+
+#include <ctype.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <exception>
+
+// frame.h must always be the first POV file included (pulls in platform config)
+#include "backend/frame.h"
+#include "backend/parser/parse.h"
+#include "backend/scene/scene.h"
+#include "backend/scene/drape.h"
+
+#include "drape.h"
+#include "pov_mem.h"
+
+// this must be the last file included
+#include "base/povdebug.h"
+
+namespace pov
+{
+
+/// POV-Ray's parser as a drape_reader (drape.h).
+struct DrapeReader
+{
+	Parser& parser;
+	std::vector<DrapeSourcePos>& positions; ///< of each token peeked
+	std::exception_ptr failure;             ///< POV-Ray's own error
+	TOKEN peeked;
+
+	DrapeReader(Parser& p, std::vector<DrapeSourcePos>& pos) : parser(p), positions(pos), peeked(END_OF_FILE_TOKEN) {}
+
+	drape_reader Interface()
+	{
+		drape_reader r = { this, Peek, Skip, Number, Vector, String };
+		return r;
+	}
+
+	static DrapeSourcePos Here(const Parser& p)
+	{
+		DrapeSourcePos pos;
+		if(p.Token.FileHandle != NULL)
+		{
+			pos.file = p.Token.FileHandle->name();
+			pos.offset = p.Token.FileHandle->tellg().offset;
+		}
+		else
+			pos.offset = 0;
+		pos.line = p.Token.Token_File_Pos.lineno;
+		pos.column = p.Token.Token_Col_No;
+		return pos;
+	}
+
+	static void ErrorAt(Parser& p, const DrapeSourcePos& pos, const std::string& message)
+	{
+		std::string text = "drape: " + message;
+		p.messageFactory.ErrorAt(POV_EXCEPTION(kParseErr, text.c_str()), pos.file.c_str(), pos.line, pos.column,
+		                         pos.offset, "%s", text.c_str());
+	}
+
+	static void WarningAt(Parser& p, const DrapeSourcePos& pos, const std::string& message)
+	{
+		std::string text = "drape: " + message;
+		p.messageFactory.WarningAt(0, pos.file.c_str(), pos.line, pos.column, pos.offset, "%s", text.c_str());
+	}
+
+	// Any word counts, declared or not: a scene may #declare pin and
+	// still write pin in a block.
+	static bool IsWord(Parser& p)
+	{
+		TOKEN id = p.Token.Function_Id;
+		if((id == FLOAT_TOKEN) || (id == STRING_LITERAL_TOKEN) || (p.Token.Token_String == NULL))
+			return false;
+		const char *name = (id == IDENTIFIER_TOKEN) ? "identifier" : p.Get_Token_String(id);
+		return isalpha((unsigned char)name[0]) != 0;
+	}
+
+	static void Text(drape_token *tok, const char *text)
+	{
+		strncpy(tok->text, (text != NULL) ? text : "", DRAPE_TOKEN_TEXT - 1);
+		tok->text[DRAPE_TOKEN_TEXT - 1] = '\0';
+	}
+
+	drape_status Failed(drape_error *err)
+	{
+		failure = std::current_exception();
+		if(err != NULL)
+		{
+			err->code = DRAPE_E_INPUT;
+			strcpy(err->message, "POV-Ray's parser failed");
+		}
+		return DRAPE_E_INPUT;
+	}
+
+	static drape_status Peek(void *user, drape_token *tok, drape_error *err)
+	{
+		DrapeReader& r = *(DrapeReader *)user;
+		Parser& p = r.parser;
+		try
+		{
+			p.Get_Token();
+			DrapeSourcePos here = Here(p);
+			r.positions.push_back(here);
+			tok->pos.line = (int)here.line;
+			tok->pos.column = (int)here.column;
+			r.peeked = p.Token.Token_Id;
+			switch(p.Token.Token_Id)
+			{
+				case END_OF_FILE_TOKEN:
+					tok->kind = DRAPE_TOKEN_END;
+					Text(tok, "");
+					break;
+				case LEFT_CURLY_TOKEN:
+				case RIGHT_CURLY_TOKEN:
+				case COMMA_TOKEN:
+					tok->kind = DRAPE_TOKEN_PUNCT;
+					Text(tok, p.Get_Token_String(p.Token.Token_Id));
+					break;
+				default:
+					tok->kind = IsWord(p) ? DRAPE_TOKEN_WORD : DRAPE_TOKEN_OTHER;
+					Text(tok, (p.Token.Token_String != NULL) ? p.Token.Token_String
+					                                         : p.Get_Token_String(p.Token.Token_Id));
+					break;
+			}
+			p.Unget_Token();
+			return DRAPE_OK;
+		}
+		catch(...)
+		{
+			return r.Failed(err);
+		}
+	}
+
+	// Braces go through Parse_Begin and Parse_End, which keep POV-Ray's
+	// count of open braces.
+	static drape_status Skip(void *user, drape_error *err)
+	{
+		DrapeReader& r = *(DrapeReader *)user;
+		try
+		{
+			if(r.peeked == LEFT_CURLY_TOKEN)
+				r.parser.Parse_Begin();
+			else if(r.peeked == RIGHT_CURLY_TOKEN)
+				r.parser.Parse_End();
+			else
+				r.parser.Get_Token();
+			return DRAPE_OK;
+		}
+		catch(...)
+		{
+			return r.Failed(err);
+		}
+	}
+
+	static drape_status Number(void *user, const char *, double *out, drape_error *err)
+	{
+		DrapeReader& r = *(DrapeReader *)user;
+		try
+		{
+			*out = r.parser.Parse_Float();
+			return DRAPE_OK;
+		}
+		catch(...)
+		{
+			return r.Failed(err);
+		}
+	}
+
+	static drape_status Vector(void *user, const char *, double out[3], drape_error *err)
+	{
+		DrapeReader& r = *(DrapeReader *)user;
+		try
+		{
+			VECTOR v;
+			r.parser.Parse_Vector(v);
+			out[0] = v[X];
+			out[1] = v[Y];
+			out[2] = v[Z];
+			return DRAPE_OK;
+		}
+		catch(...)
+		{
+			return r.Failed(err);
+		}
+	}
+
+	static drape_status String(void *user, const char *, char **out, drape_error *err)
+	{
+		DrapeReader& r = *(DrapeReader *)user;
+		try
+		{
+			char *text = r.parser.Parse_C_String(true);
+			*out = (char *)malloc(strlen(text) + 1);
+			if(*out != NULL)
+				strcpy(*out, text);
+			POV_FREE(text);
+			if(*out == NULL)
+				throw std::bad_alloc();
+			return DRAPE_OK;
+		}
+		catch(...)
+		{
+			return r.Failed(err);
+		}
+	}
+};
+
+void Parser::Parse_Drape()
+{
+	DrapeSourcePos at = DrapeReader::Here(*this); // the word 'drape'
+	std::string message;
+	if(sceneData->drape == NULL)
+	{
+		sceneData->drape = new DrapeEdits();
+		if(!sceneData->drape->Load(message))
+			DrapeReader::ErrorAt(*this, at, message);
+	}
+	std::string file = UCS2toASCIIString(at.file), dir;
+	if(file.rfind('/') != std::string::npos)
+		dir = file.substr(0, file.rfind('/'));
+	DrapeReader reader(*this, sceneData->drape->NewBlock(at));
+	DrapeSourcePos where;
+	if(!sceneData->drape->ReadBlock(reader.Interface(), dir, message, where))
+	{
+		if(reader.failure)
+			std::rethrow_exception(reader.failure);
+		DrapeReader::ErrorAt(*this, where, message);
+	}
+}
+
+// After the whole frame is parsed, when the lights are known: solve.
+void Parser::Drape_Solve()
+{
+	if(sceneData->drape == NULL)
+		return;
+	std::string message;
+	DrapeSourcePos where;
+	if(!sceneData->drape->Solve((int)sceneData->lightSources.size(), sceneData->photonSettings.photonsEnabled,
+	                            sceneData->radiositySettings.radiosityEnabled, message, where))
+		DrapeReader::ErrorAt(*this, where, message);
+	for(size_t i = 0; i < sceneData->drape->WarningCount(); i++)
+	{
+		std::string warning = sceneData->drape->Warning(i, where);
+		DrapeReader::WarningAt(*this, where, warning);
+	}
+}
+
+}

@@ -1,0 +1,210 @@
+/*******************************************************************************
+ * drape.cpp
+ *
+ * Drape: the drape { } blocks of a scene and the remapping of shading
+ * queries.  The grammar, the solver, the binding and the inverse map live
+ * in the plug-in drape-povray.so (C, linking libdrape), loaded on the
+ * first block through the small versioned C ABI of drape_povray.h; a
+ * scene without a block never loads it and never reaches this code from
+ * the trace loops.  This file only carries POV-Ray's types across.
+ *
+ * ---------------------------------------------------------------------------
+ * Part of povray-drape, a patched POV-Ray 3.7 (AGPL-3.0-or-later, like
+ * POV-Ray itself).
+ * SPDX-License-Identifier: AGPL-3.0-or-later
+ *******************************************************************************/
+
+#include <dlfcn.h>
+#include <unistd.h>
+#include <limits.h>
+#include <stdlib.h>
+
+// frame.h must always be the first POV file included (pulls in platform config)
+#include "backend/frame.h"
+#include "backend/scene/drape.h"
+
+#include "drape_povray.h"
+
+// this must be the last file included
+#include "base/povdebug.h"
+
+namespace pov
+{
+
+DrapeEdits::DrapeEdits() : handle(NULL), api(NULL), scene(NULL), textureBlock(-1), reflectionBlock(-1),
+                           refractionBlock(-1), causticBlock(-1), indirectBlock(-1)
+{
+}
+
+DrapeEdits::~DrapeEdits()
+{
+	if(scene != NULL)
+		api->scene_free(scene);
+	// the plug-in stays loaded: libraries it pulls in (OpenMP, TBB) keep
+	// threads and atexit handlers that must not outlive their code
+}
+
+// The plug-in: $DRAPE_POVRAY_PLUGIN, else beside the executable, else in
+// ../lib/drape/ (where `make install` puts it).
+bool DrapeEdits::Load(std::string& message)
+{
+	std::vector<std::string> tried;
+	const char *env = getenv("DRAPE_POVRAY_PLUGIN");
+	if((env != NULL) && (env[0] != '\0'))
+		tried.push_back(env);
+	else
+	{
+		char exe[PATH_MAX];
+		ssize_t n = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
+		if(n > 0)
+		{
+			exe[n] = '\0';
+			std::string dir(exe);
+			dir = dir.substr(0, dir.rfind('/'));
+			tried.push_back(dir + "/drape-povray.so");
+			tried.push_back(dir + "/../lib/drape/drape-povray.so");
+		}
+	}
+	std::string why;
+	for(size_t i = 0; i < tried.size(); i++)
+	{
+		handle = dlopen(tried[i].c_str(), RTLD_NOW | RTLD_LOCAL);
+		if(handle != NULL)
+		{
+			drape_povray_api_fn entry = (drape_povray_api_fn)dlsym(handle, DRAPE_POVRAY_ENTRY);
+			api = (entry != NULL) ? entry(DRAPE_POVRAY_ABI) : NULL;
+			if(api == NULL)
+			{
+				message = "the Drape plug-in " + tried[i] + " does not serve this renderer's ABI";
+				return false;
+			}
+			scene = api->scene_new();
+			if(scene == NULL)
+			{
+				message = "out of memory";
+				return false;
+			}
+			return true;
+		}
+		why += std::string("\n  ") + dlerror();
+	}
+	message = "cannot load the Drape plug-in drape-povray.so (set DRAPE_POVRAY_PLUGIN to its path):" + why;
+	return false;
+}
+
+std::vector<DrapeSourcePos>& DrapeEdits::NewBlock(const DrapeSourcePos& at)
+{
+	blockPos.push_back(std::vector<DrapeSourcePos>(1, at));
+	return blockPos.back();
+}
+
+// The position the reader recorded for (line, column) of a block; the
+// block itself for line 0 (a failure of the block as a whole).
+DrapeSourcePos DrapeEdits::Where(int block, int line, int column) const
+{
+	if((block < 0) || (block >= (int)blockPos.size()))
+		block = (int)blockPos.size() - 1;
+	const std::vector<DrapeSourcePos>& pos = blockPos[block];
+	for(size_t i = 0; (line > 0) && (i < pos.size()); i++)
+		if((pos[i].line == line) && (pos[i].column == column))
+			return pos[i];
+	DrapeSourcePos at = pos[0];
+	if(line > 0)
+	{
+		at.line = line;
+		at.column = column;
+	}
+	return at;
+}
+
+bool DrapeEdits::ReadBlock(const drape_reader& reader, const std::string& dir, std::string& message,
+                           DrapeSourcePos& where)
+{
+	drape_povray_failure failure;
+	const DrapeSourcePos& at = blockPos.back()[0];
+	drape_source_pos start = { (int)at.line, (int)at.column };
+	if(api->read_block(scene, &reader, start, dir.c_str(), &failure) < 0)
+	{
+		message = failure.message;
+		where = Where((int)blockPos.size() - 1, failure.line, failure.column);
+		return false;
+	}
+	return true;
+}
+
+bool DrapeEdits::Solve(int light_count, bool photons, bool radiosity, std::string& message, DrapeSourcePos& where)
+{
+	drape_povray_failure failure;
+	if((api->solve(scene, 0, &failure) < 0) ||
+	   (api->bind(scene, light_count, photons ? 1 : 0, radiosity ? 1 : 0, &failure) < 0))
+	{
+		message = failure.message;
+		where = Where(failure.block, failure.line, failure.column);
+		return false;
+	}
+	shadowBlock.resize(light_count);
+	for(int l = 0; l < light_count; l++)
+		shadowBlock[l] = api->block_of(scene, DRAPE_SHADOW, l);
+	textureBlock = api->block_of(scene, DRAPE_TEXTURE, 0);
+	reflectionBlock = api->block_of(scene, DRAPE_REFLECTION, 0);
+	refractionBlock = api->block_of(scene, DRAPE_REFRACTION, 0);
+	causticBlock = api->block_of(scene, DRAPE_CAUSTIC, 0);
+	indirectBlock = api->block_of(scene, DRAPE_INDIRECT, 0);
+	return true;
+}
+
+size_t DrapeEdits::WarningCount() const
+{
+	return api->warnings(scene, NULL);
+}
+
+std::string DrapeEdits::Warning(size_t i, DrapeSourcePos& where) const
+{
+	const drape_povray_failure *list = NULL;
+	api->warnings(scene, &list);
+	where = Where(list[i].block, list[i].line, list[i].column);
+	return list[i].message;
+}
+
+bool DrapeEdits::MapPoint(int block, const Vector3d& p, const Vector3d *n, Vector3d& x) const
+{
+	double y[3] = { p[X], p[Y], p[Z] }, out[3];
+	double normal[3] = { 0.0, 0.0, 0.0 };
+	if(n != NULL)
+	{
+		normal[X] = (*n)[X];
+		normal[Y] = (*n)[Y];
+		normal[Z] = (*n)[Z];
+	}
+	if(!api->map_point(scene, block, y, (n != NULL) ? normal : NULL, out))
+		return false;
+	x = Vector3d(out[X], out[Y], out[Z]);
+	return true;
+}
+
+bool DrapeEdits::GatherPoint(int block, bool lift, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const
+{
+	double y[3] = { p[X], p[Y], p[Z] }, out[3];
+	double a[3] = { n1[X], n1[Y], n1[Z] }, b[3] = { n2[X], n2[Y], n2[Z] };
+	if(!api->gather_point(scene, block, lift ? 1 : 0, y, out, a, b))
+		return false;
+	x = Vector3d(out[X], out[Y], out[Z]);
+	n1 = Vector3d(a[X], a[Y], a[Z]);
+	n2 = Vector3d(b[X], b[Y], b[Z]);
+	return true;
+}
+
+bool DrapeEdits::TurnRay(int block, double ior, const Vector3d& from, const Vector3d& incoming, const Vector3d& normal,
+                         Vector3d& origin, Vector3d& direction) const
+{
+	double eye[3] = { from[X], from[Y], from[Z] }, in[3] = { incoming[X], incoming[Y], incoming[Z] };
+	double n[3] = { normal[X], normal[Y], normal[Z] };
+	double o[3] = { origin[X], origin[Y], origin[Z] }, d[3] = { direction[X], direction[Y], direction[Z] };
+	if(!api->turn_ray(scene, block, ior, eye, in, n, o, d))
+		return false;
+	origin = Vector3d(o[X], o[Y], o[Z]);
+	direction = Vector3d(d[X], d[Y], d[Z]);
+	return true;
+}
+
+}

@@ -1,0 +1,134 @@
+/*******************************************************************************
+ * drape.h
+ *
+ * Drape: on-surface signal deformation.  The drape { } blocks of a scene,
+ * read, solved and bound once per frame by the plug-in drape-povray.so,
+ * and the remapping of shading queries (x = g^-1(y)) that the trace code
+ * asks for.  What needs no POV-Ray type (the block's grammar, the binding
+ * of components and lights, the lifts and turned rays) lives in the
+ * plug-in; this class carries POV-Ray's vectors and positions across.
+ *
+ * ---------------------------------------------------------------------------
+ * Part of povray-drape, a patched POV-Ray 3.7 (AGPL-3.0-or-later, like
+ * POV-Ray itself).
+ * SPDX-License-Identifier: AGPL-3.0-or-later
+ *******************************************************************************/
+
+#ifndef POVRAY_BACKEND_DRAPE_H
+#define POVRAY_BACKEND_DRAPE_H
+
+#include <string>
+#include <vector>
+
+#include "backend/math/vector.h"
+
+struct drape_povray_api;
+struct drape_povray_scene;
+struct drape_reader;
+
+namespace pov
+{
+
+/// Where in the scene an element of a drape { } block was written.
+struct DrapeSourcePos
+{
+	UCS2String file;
+	POV_LONG line, column, offset;
+};
+
+class DrapeEdits
+{
+	public:
+		DrapeEdits();
+		~DrapeEdits();
+
+		/// Loads the plug-in; false with a message when it cannot.
+		bool Load(std::string& message);
+
+		/// A new block whose 'drape' word is at at: the list where its
+		/// reader records the position of each token it reads.
+		std::vector<DrapeSourcePos>& NewBlock(const DrapeSourcePos& at);
+
+		/// Reads the block NewBlock began through reader (the plug-in's
+		/// grammar over POV-Ray's parser).  dir: the scene file's folder.
+		/// False with a message and where.
+		bool ReadBlock(const drape_reader& reader, const std::string& dir, std::string& message,
+		               DrapeSourcePos& where);
+
+		/// Solves every block, then binds each component (and each of
+		/// light_count lights' shadow) to the one block that moves it.
+		/// photons, radiosity: whether the scene computes them.
+		bool Solve(int light_count, bool photons, bool radiosity, std::string& message, DrapeSourcePos& where);
+
+		/// What Solve found that changes nothing: count, and each one.
+		size_t WarningCount() const;
+		std::string Warning(size_t i, DrapeSourcePos& where) const;
+
+		/// True when the shadow of light light_index (0-based, in scene
+		/// order) is moved at p: then x is where its shadow ray leaves,
+		/// lifted off the surface along the remapped normal n.
+		bool ShadowPoint(int light_index, const Vector3d& p, const Vector3d& n, Vector3d& x) const
+		{
+			if(light_index < 0 || light_index >= (int)shadowBlock.size() || shadowBlock[light_index] < 0)
+				return false;
+			return MapPoint(shadowBlock[light_index], p, &n, x);
+		}
+
+		/// True when the solid texture at p is taken from x instead.
+		bool TexturePoint(const Vector3d& p, Vector3d& x) const
+		{
+			if(textureBlock < 0)
+				return false;
+			return MapPoint(textureBlock, p, NULL, x);
+		}
+
+		/// True when the reflection (ior 0) or refraction (relative ior;
+		/// 1 for a plain transmission) leaving origin is moved: origin
+		/// and direction become the ray that x = g^-1(origin) sends
+		/// instead, for the eye at from (looking along incoming), so
+		/// what the eye saw reflected at x is seen at origin.
+		bool TurnRay(double ior, const Vector3d& from, const Vector3d& incoming, const Vector3d& normal,
+		             Vector3d& origin, Vector3d& direction) const
+		{
+			int block = (ior == 0.0) ? reflectionBlock : refractionBlock;
+			if(block < 0)
+				return false;
+			return TurnRay(block, ior, from, incoming, normal, origin, direction);
+		}
+		/// True when the photons (caustic) or the radiosity (indirect)
+		/// gathered at p are gathered at x instead: then the two normals
+		/// are turned by the map's rotation into x's frame.  Indirect
+		/// light is gathered a voxel off x's surface, as shadow rays
+		/// leave; photons lie on the surface and are gathered at x.
+		bool CausticPoint(const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const
+		{
+			if(causticBlock < 0)
+				return false;
+			return GatherPoint(causticBlock, false, p, x, n1, n2);
+		}
+		bool IndirectPoint(const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const
+		{
+			if(indirectBlock < 0)
+				return false;
+			return GatherPoint(indirectBlock, true, p, x, n1, n2);
+		}
+
+	private:
+		bool MapPoint(int block, const Vector3d& p, const Vector3d *n, Vector3d& x) const;
+		bool TurnRay(int block, double ior, const Vector3d& from, const Vector3d& incoming, const Vector3d& normal,
+		             Vector3d& origin, Vector3d& direction) const;
+		bool GatherPoint(int block, bool lift, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const;
+		DrapeSourcePos Where(int block, int line, int column) const;
+
+		void *handle;
+		const drape_povray_api *api;
+		drape_povray_scene *scene;
+		/// per block: the 'drape' word first, then each token read
+		std::vector< std::vector<DrapeSourcePos> > blockPos;
+		std::vector<int> shadowBlock; // per light: the block, or -1
+		int textureBlock, reflectionBlock, refractionBlock, causticBlock, indirectBlock;
+};
+
+}
+
+#endif
