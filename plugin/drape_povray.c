@@ -4,9 +4,14 @@
  *
  * One scene holds the blocks of one frame.  Blocks that name the same
  * bake share it (and its solver): a bake is read once per frame however
- * many components are edited on it.
+ * many components are edited on it.  Everything that does not need
+ * POV-Ray's types is here, behind the ABI, and unit-tested: reading a
+ * block (libdrape's grammar through POV-Ray's reader), binding the
+ * components and lights to blocks, the warnings, the lifts and the turned
+ * rays (ray_turn.c).
  */
 #include "drape_povray.h"
+#include "ray_turn.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -24,33 +29,48 @@ typedef struct loaded_bake {
 } loaded_bake;
 
 typedef struct block {
-	drape_edit_list *list; /* holds the one edit */
-	const drape_edit *edit;
+	drape_edit *edit;
 	char *bake_path;       /* resolved against dir when relative */
-	int bake_line;         /* of the bake element in the text */
 	size_t bake;           /* index into scene->bakes once solved */
 	drape_solution *solution;
 	drape_map *map;
 } block;
+
+/* bind can warn of two things per block: no photons, no radiosity */
+#define WARNINGS_PER_BLOCK 2
 
 struct drape_povray_scene {
 	block *blocks;
 	size_t block_count;
 	loaded_bake *bakes;
 	size_t bake_count;
+	/* after bind: the block of each component (-1: none), of each
+	 * light's shadow, and what bind warned of */
+	int component_block[DRAPE_COMPONENT_COUNT];
+	int *shadow_block;
+	int light_count;
+	drape_povray_failure *warnings;
+	size_t warning_count;
 };
 
-static void fail(drape_povray_failure *f, int blk, int line, const char *msg)
+static void fail_at(drape_povray_failure *f, int blk, drape_source_pos at,
+                    const char *msg)
 {
 	if (!f)
 		return;
 	f->block = blk;
-	f->line = line;
+	f->line = at.line;
+	f->column = at.column;
 	size_t n = strlen(msg);
 	if (n >= sizeof f->message)
 		n = sizeof f->message - 1;
 	memcpy(f->message, msg, n);
 	f->message[n] = '\0';
+}
+
+static void fail(drape_povray_failure *f, int blk, const char *msg)
+{
+	fail_at(f, blk, (drape_source_pos){0, 0}, msg);
 }
 
 static drape_povray_scene *scene_new(void)
@@ -66,7 +86,7 @@ static void scene_free(drape_povray_scene *s)
 		block *b = &s->blocks[i];
 		drape_map_free(b->map);
 		drape_solution_free(b->solution);
-		drape_edit_list_free(b->list);
+		drape_edit_free(b->edit);
 		free(b->bake_path);
 	}
 	for (size_t i = 0; i < s->bake_count; i++) {
@@ -76,26 +96,9 @@ static void scene_free(drape_povray_scene *s)
 	}
 	free(s->blocks);
 	free(s->bakes);
+	free(s->shadow_block);
+	free(s->warnings);
 	free(s);
-}
-
-/* The 1-based line of the canonical text that holds the bake element. */
-static int bake_line_of(const char *text)
-{
-	int line = 1;
-	for (const char *p = text; *p; p++) {
-		if (p == text || p[-1] == '\n') {
-			const char *q = p;
-			while (*q == ' ' || *q == '\t')
-				q++;
-			if (strncmp(q, "bake", 4) == 0 &&
-			    (q[4] == ' ' || q[4] == '"'))
-				return line;
-		}
-		if (*p == '\n')
-			line++;
-	}
-	return 1;
 }
 
 /* path as given when it opens from the working folder or is absolute,
@@ -111,26 +114,23 @@ static char *resolve(const char *path, const char *dir)
 	return r;
 }
 
-static int add_block(drape_povray_scene *s, const char *text,
-                     const char *dir, drape_povray_failure *f)
+static int read_block(drape_povray_scene *s, const drape_reader *reader,
+                      drape_source_pos at, const char *dir,
+                      drape_povray_failure *f)
 {
 	int index = (int)s->block_count;
 	drape_error err;
-	drape_edit_list *list = NULL;
-	if (drape_edits_parse(text, strlen(text), "drape", &list, &err)) {
-		fail(f, index, err.line, err.message);
+	drape_edit *e = NULL;
+	drape_status st = drape_edit_read(reader, "drape", at, &e, &err);
+	if (st) {
+		fail_at(f, index, (drape_source_pos){err.line, err.column},
+		        err.message);
 		return -1;
 	}
-	if (drape_edit_list_count(list) != 1) {
-		drape_edit_list_free(list);
-		fail(f, index, 1, "expected exactly one drape block");
-		return -1;
-	}
-	const drape_edit *e = drape_edit_list_get(list, 0);
 	if (!drape_edit_bake(e)) {
-		drape_edit_list_free(list);
-		fail(f, index, 1,
-		     "the block names no bake (add: bake \"scene.vdb\")");
+		drape_edit_free(e);
+		fail_at(f, index, at,
+		        "the block names no bake (add: bake \"scene.vdb\")");
 		return -1;
 	}
 	block *grown = realloc(s->blocks, (s->block_count + 1) * sizeof *grown);
@@ -139,16 +139,14 @@ static int add_block(drape_povray_scene *s, const char *text,
 		s->blocks = grown;
 	if (!grown || !path) {
 		free(path);
-		drape_edit_list_free(list);
-		fail(f, index, 0, "out of memory");
+		drape_edit_free(e);
+		fail_at(f, index, at, "out of memory");
 		return -1;
 	}
 	block *b = &s->blocks[s->block_count++];
 	memset(b, 0, sizeof *b);
-	b->list = list;
 	b->edit = e;
 	b->bake_path = path;
-	b->bake_line = bake_line_of(text);
 	return index;
 }
 
@@ -163,7 +161,7 @@ static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
 		}
 	loaded_bake *grown = realloc(s->bakes, (s->bake_count + 1) * sizeof *grown);
 	if (!grown) {
-		fail(f, index, b->bake_line, "out of memory");
+		fail_at(f, index, drape_edit_bake_pos(b->edit), "out of memory");
 		return -1;
 	}
 	s->bakes = grown;
@@ -173,12 +171,12 @@ static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
 	if (drape_bake_read(b->bake_path, &lb.bake, &err)) {
 		snprintf(msg, sizeof msg, "cannot read the bake \"%s\": %s",
 		         b->bake_path, err.message);
-		fail(f, index, b->bake_line, msg);
+		fail_at(f, index, drape_edit_bake_pos(b->edit), msg);
 		return -1;
 	}
 	if (drape_solver_new(lb.bake, threads, &lb.solver, &err)) {
 		drape_bake_free(lb.bake);
-		fail(f, index, b->bake_line, err.message);
+		fail_at(f, index, drape_edit_bake_pos(b->edit), err.message);
 		return -1;
 	}
 	drape_bake_summary sum;
@@ -188,7 +186,7 @@ static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
 	if (!lb.path) {
 		drape_solver_free(lb.solver);
 		drape_bake_free(lb.bake);
-		fail(f, index, b->bake_line, "out of memory");
+		fail_at(f, index, drape_edit_bake_pos(b->edit), "out of memory");
 		return -1;
 	}
 	b->bake = s->bake_count;
@@ -211,7 +209,9 @@ static int solve(drape_povray_scene *s, int threads, drape_povray_failure *f)
 		drape_error err;
 		if (drape_solve(lb->solver, b->edit, "drape", NULL, &opt,
 		                &b->solution, NULL, &err)) {
-			fail(f, (int)i, err.line, err.message);
+			fail_at(f, (int)i,
+			        (drape_source_pos){err.line, err.column},
+			        err.message);
 			return -1;
 		}
 		/* the renderer queries the map inside an edit at every
@@ -221,29 +221,167 @@ static int solve(drape_povray_scene *s, int threads, drape_povray_failure *f)
 		mo.tabulate = 1;
 		mo.threads = threads;
 		if (drape_map_new(lb->bake, b->solution, &mo, &b->map, &err)) {
-			fail(f, (int)i, b->bake_line, err.message);
+			fail_at(f, (int)i, drape_edit_bake_pos(b->edit),
+			        err.message);
 			return -1;
 		}
 	}
 	return 0;
 }
 
-static unsigned components(const drape_povray_scene *s, int blk)
+/* ---- binding: which block moves what ---------------------------------- */
+
+static int component_index(unsigned component)
 {
-	return drape_edit_components(s->blocks[blk].edit);
+	for (int i = 0; i < DRAPE_COMPONENT_COUNT; i++)
+		if (component == 1u << i)
+			return i;
+	return -1;
 }
 
-static size_t shadow_lights(const drape_povray_scene *s, int blk,
-                            const int **lights)
+/* One block per component: bound to the first that names it. */
+static int bind_component(drape_povray_scene *s, int blk, unsigned component,
+                          drape_povray_failure *f)
 {
-	return drape_edit_shadow_lights(s->blocks[blk].edit, lights);
+	const drape_edit *e = s->blocks[blk].edit;
+	int *bound = &s->component_block[component_index(component)];
+	if (!(drape_edit_components(e) & component))
+		return 0;
+	if (*bound >= 0) {
+		char msg[160];
+		snprintf(msg, sizeof msg,
+		         "the %s is already moved by an earlier drape block",
+		         drape_component_name(component));
+		fail_at(f, blk, drape_edit_component_pos(e, component, 0), msg);
+		return -1;
+	}
+	*bound = blk;
+	return 0;
 }
 
-static double voxel(const drape_povray_scene *s, int blk)
+/* The shadow of light (1-based) to block blk. */
+static int bind_light(drape_povray_scene *s, int blk, int light,
+                      drape_source_pos at, drape_povray_failure *f)
 {
-	return s->bakes[s->blocks[blk].bake].voxel;
+	char msg[160];
+	if (light > s->light_count) {
+		snprintf(msg, sizeof msg,
+		         "shadow light %d: the scene has %d light source%s", light,
+		         s->light_count, s->light_count == 1 ? "" : "s");
+		fail_at(f, blk, at, msg);
+		return -1;
+	}
+	if (s->shadow_block[light - 1] >= 0) {
+		snprintf(msg, sizeof msg,
+		         "the shadow of light %d is already moved by an earlier "
+		         "drape block",
+		         light);
+		fail_at(f, blk, at, msg);
+		return -1;
+	}
+	s->shadow_block[light - 1] = blk;
+	return 0;
 }
 
+/* Each light a block names, or every light when it names none. */
+static int bind_shadows(drape_povray_scene *s, int blk,
+                        drape_povray_failure *f)
+{
+	const drape_edit *e = s->blocks[blk].edit;
+	if (!(drape_edit_components(e) & DRAPE_SHADOW))
+		return 0;
+	const int *lights = NULL;
+	size_t count = drape_edit_shadow_lights(e, &lights);
+	if (count == 0) {
+		drape_source_pos at = drape_edit_component_pos(e, DRAPE_SHADOW, 0);
+		for (int l = 1; l <= s->light_count; l++)
+			if (bind_light(s, blk, l, at, f))
+				return -1;
+		return 0;
+	}
+	for (size_t i = 0; i < count; i++)
+		if (bind_light(s, blk, lights[i],
+		               drape_edit_component_pos(e, DRAPE_SHADOW, lights[i]),
+		               f))
+			return -1;
+	return 0;
+}
+
+/* An edit of light the scene does not compute changes nothing: a
+ * warning at the element that asks for it. */
+static void warn_uncomputed(drape_povray_scene *s, int blk, unsigned component,
+                            int computed, const char *what,
+                            const char *setting)
+{
+	const drape_edit *e = s->blocks[blk].edit;
+	if (computed || !(drape_edit_components(e) & component))
+		return;
+	char msg[256];
+	snprintf(msg, sizeof msg,
+	         "a%s %s edit, but the scene has no %s (global_settings { %s { "
+	         "... } }): it changes nothing",
+	         component == DRAPE_INDIRECT ? "n" : "",
+	         drape_component_name(component), what, setting);
+	fail_at(&s->warnings[s->warning_count++], blk,
+	        drape_edit_component_pos(e, component, 0), msg);
+}
+
+static int bind(drape_povray_scene *s, int light_count, int photons,
+                int radiosity, drape_povray_failure *f)
+{
+	static const unsigned one_block_each[] = {
+	    DRAPE_TEXTURE, DRAPE_REFLECTION, DRAPE_REFRACTION, DRAPE_CAUSTIC,
+	    DRAPE_INDIRECT};
+	for (int i = 0; i < DRAPE_COMPONENT_COUNT; i++)
+		s->component_block[i] = -1;
+	free(s->shadow_block);
+	free(s->warnings);
+	s->warning_count = 0;
+	s->light_count = light_count > 0 ? light_count : 0;
+	s->shadow_block = malloc(((size_t)s->light_count + 1) * sizeof(int));
+	s->warnings = calloc(WARNINGS_PER_BLOCK * s->block_count + 1,
+	                     sizeof *s->warnings);
+	if (!s->shadow_block || !s->warnings) {
+		fail(f, -1, "out of memory");
+		return -1;
+	}
+	for (int l = 0; l < s->light_count; l++)
+		s->shadow_block[l] = -1;
+	for (int b = 0; b < (int)s->block_count; b++) {
+		for (size_t c = 0; c < sizeof one_block_each / sizeof *one_block_each; c++)
+			if (bind_component(s, b, one_block_each[c], f))
+				return -1;
+		warn_uncomputed(s, b, DRAPE_CAUSTIC, photons, "photons", "photons");
+		warn_uncomputed(s, b, DRAPE_INDIRECT, radiosity, "radiosity",
+		                "radiosity");
+		if (bind_shadows(s, b, f))
+			return -1;
+	}
+	return 0;
+}
+
+static size_t warnings(const drape_povray_scene *s,
+                       const drape_povray_failure **list)
+{
+	if (list)
+		*list = s->warnings;
+	return s->warning_count;
+}
+
+static int block_of(const drape_povray_scene *s, unsigned component,
+                    int light)
+{
+	if (component == DRAPE_SHADOW)
+		return light >= 0 && light < s->light_count && s->shadow_block
+		           ? s->shadow_block[light]
+		           : -1;
+	int i = component_index(component);
+	return i >= 0 ? s->component_block[i] : -1;
+}
+
+/* ---- the queries of the render threads ---------------------------------- */
+
+/* x = g^-1(y) and R^-1 (q not NULL), or 0 where the map leaves y. */
 static int map(const drape_povray_scene *s, int blk, const double y[3],
                double x[3], double q[4])
 {
@@ -274,13 +412,70 @@ static int map(const drape_povray_scene *s, int blk, const double y[3],
 	return 1;
 }
 
+static double voxel_of(const drape_povray_scene *s, int blk)
+{
+	return s->bakes[s->blocks[blk].bake].voxel;
+}
+
+static int map_point(const drape_povray_scene *s, int blk, const double y[3],
+                     const double n[3], double x[3])
+{
+	double q[4];
+	if (!map(s, blk, y, x, n ? q : NULL))
+		return 0;
+	if (n) {
+		/* the remapped point is on the surface up to the offset grid's
+		 * interpolation; a shadow ray leaving from just below it would
+		 * hit its own surface */
+		double up[3];
+		ray_rotate(q, n, up);
+		ray_lift(x, up, voxel_of(s, blk));
+	}
+	return 1;
+}
+
+static int gather_point(const drape_povray_scene *s, int blk, int lift,
+                        const double y[3], double x[3], double n1[3],
+                        double n2[3])
+{
+	double q[4];
+	if (!map(s, blk, y, x, q))
+		return 0;
+	ray_rotate(q, n1, n1);
+	ray_rotate(q, n2, n2);
+	if (lift)
+		ray_lift(x, n1, voxel_of(s, blk));
+	return 1;
+}
+
+static int turn_ray(const drape_povray_scene *s, int blk, double ior,
+                    const double from[3], const double incoming[3],
+                    const double normal[3], double origin[3],
+                    double direction[3])
+{
+	double x[3], q[4];
+	if (!map(s, blk, origin, x, q))
+		return 0;
+	return ray_turn(x, q, ior, from, incoming, normal, voxel_of(s, blk),
+	                origin, direction);
+}
+
 #define TEXT_OF(x) #x
 #define VERSION_OF(a, b, c) TEXT_OF(a) "." TEXT_OF(b) "." TEXT_OF(c)
 
 static const drape_povray_api api = {
     DRAPE_POVRAY_ABI,
-    VERSION_OF(DRAPE_VERSION_MAJOR, DRAPE_VERSION_MINOR, DRAPE_VERSION_PATCH), scene_new, scene_free, add_block,
-    solve, components, shadow_lights, voxel, map};
+    VERSION_OF(DRAPE_VERSION_MAJOR, DRAPE_VERSION_MINOR, DRAPE_VERSION_PATCH),
+    scene_new,
+    scene_free,
+    read_block,
+    solve,
+    bind,
+    warnings,
+    block_of,
+    map_point,
+    gather_point,
+    turn_ray};
 
 __attribute__((visibility("default"))) const drape_povray_api *
 drape_povray_entry(unsigned abi)

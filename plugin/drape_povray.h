@@ -2,36 +2,44 @@
 /*
  * The C ABI between povray-drape and drape-povray.so.
  *
- * POV-Ray parses each drape { } block of a scene with its own parser
- * (expressions, #declare, macros, clock), evaluates it and hands the
- * plug-in the block in Drape's canonical literal form, one element per
- * line.  The plug-in loads the bakes, solves every block once per frame
- * and answers the render threads' queries x = g^-1(y).
+ * POV-Ray owns the scene's tokens; libdrape owns the drape { } block's
+ * grammar.  So POV-Ray hands the plug-in a drape_reader (drape.h) over its
+ * own parser (expressions, #declare, macros, clock) and libdrape reads the
+ * block through it; positions in errors are the scene's.  After parsing,
+ * the plug-in loads the bakes, solves every block, binds each component
+ * (each light's shadow) to the block that moves it, and then answers the
+ * render threads' shading queries: where a shading point takes its signal
+ * from, lifted off its surface, or which ray a remapped reflection sends.
+ * POV-Ray keeps only what needs its own types.
  *
- * The renderer asks for the table with drape_povray_api(ABI) and refuses a
- * plug-in whose abi differs: any change to this struct bumps the number.
- * Queries (map) are read-only and may come from any number of threads.
+ * The renderer asks for the table with drape_povray_entry(ABI) and refuses
+ * a plug-in whose abi differs: any change to this struct, or to drape.h's
+ * drape_reader, bumps the number.  The queries are read-only and may come
+ * from any number of threads.
  */
 #ifndef DRAPE_POVRAY_H
 #define DRAPE_POVRAY_H
 
 #include <stddef.h>
 
+#include "drape.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define DRAPE_POVRAY_ABI 2
+#define DRAPE_POVRAY_ABI 3
 #define DRAPE_POVRAY_ENTRY "drape_povray_entry"
 
 /* All drape { } blocks of one frame. */
 typedef struct drape_povray_scene drape_povray_scene;
 
-/* Why a call failed: the block (0-based) and the line of its canonical
- * text (1-based; 0 when no one element is at fault) and a message. */
+/* A failure or a warning: the block (0-based; -1 when none), the
+ * position in the scene the reader reported for the element at fault
+ * (line 0: the block as a whole), and a message. */
 typedef struct drape_povray_failure {
 	int block;
-	int line;
+	int line, column;
 	char message[512];
 } drape_povray_failure;
 
@@ -42,35 +50,58 @@ typedef struct drape_povray_api {
 	drape_povray_scene *(*scene_new)(void);
 	void (*scene_free)(drape_povray_scene *scene);
 
-	/* Adds one block.  dir: the folder of the scene file that holds it,
-	 * where a relative bake path is looked up when it is not found from
-	 * the working folder.  Returns the block's index, or -1. */
-	int (*add_block)(drape_povray_scene *scene, const char *text,
-	                 const char *dir, drape_povray_failure *failure);
+	/* Reads one block through reader, from its '{' (the word "drape" was
+	 * at `at`).  dir: the folder of the scene file that holds it, where a
+	 * relative bake path is looked up when it is not found from the
+	 * working folder.  Returns the block's index, or -1 (a reader that
+	 * failed on its own gets its own status back: its failure, not the
+	 * plug-in's, is the one to report). */
+	int (*read_block)(drape_povray_scene *scene, const drape_reader *reader,
+	                  drape_source_pos at, const char *dir,
+	                  drape_povray_failure *failure);
 
 	/* Loads the bakes and solves every block (threads: 0 for all cores;
 	 * the result does not depend on it).  Returns 0, or -1. */
 	int (*solve)(drape_povray_scene *scene, int threads,
 	             drape_povray_failure *failure);
 
-	/* What a block moves: a bit set of drape_component (drape.h), and
-	 * the lights whose shadow it moves (1-based; count 0 with the shadow
-	 * bit set: every light). */
-	unsigned (*components)(const drape_povray_scene *scene, int block);
-	size_t (*shadow_lights)(const drape_povray_scene *scene, int block,
-	                        const int **lights);
+	/* Binds each component, and the shadow of each of the scene's
+	 * light_count lights, to the one block that moves it; an edit of
+	 * light the scene does not compute (photons, radiosity: 0 when it
+	 * has none) is a warning.  Returns 0, or -1. */
+	int (*bind)(drape_povray_scene *scene, int light_count, int photons,
+	            int radiosity, drape_povray_failure *failure);
+	/* What bind warned of, each at its element: count, and the list. */
+	size_t (*warnings)(const drape_povray_scene *scene,
+	                   const drape_povray_failure **list);
 
-	/* The bake's voxel size: how far a remapped point is lifted off its
-	 * surface before a shadow ray leaves it. */
-	double (*voxel)(const drape_povray_scene *scene, int block);
+	/* The block that moves a component after bind, or -1; for
+	 * DRAPE_SHADOW the shadow of light (0-based, in scene order). */
+	int (*block_of)(const drape_povray_scene *scene, unsigned component,
+	                int light);
 
-	/* x = g^-1(y) for the block's solution, and (q not NULL) R^-1 as a
-	 * unit quaternion (x, y, z, w): it turns a direction at y (a normal,
-	 * a ray) into the matching one at x.  Returns 1 where the map moves
-	 * y; 0 where it is the identity or y is not on a baked surface (x, q
-	 * untouched). */
-	int (*map)(const drape_povray_scene *scene, int block,
-	           const double y[3], double x[3], double q[4]);
+	/* x = g^-1(y) for the block; with a normal n (not NULL) at y, x is
+	 * lifted one voxel along R^-1 n, off its surface, where a shadow ray
+	 * may leave it.  Returns 1 where the map moves y; 0 where it is the
+	 * identity or y is not on a baked surface (x untouched). */
+	int (*map_point)(const drape_povray_scene *scene, int block,
+	                 const double y[3], const double n[3], double x[3]);
+
+	/* As map_point for photons (lift 0) and radiosity (lift 1: gathered
+	 * a voxel off x, as shadow rays leave): x, and the two normals at y
+	 * turned by R^-1 into x's frame. */
+	int (*gather_point)(const drape_povray_scene *scene, int block,
+	                    int lift, const double y[3], double x[3],
+	                    double n1[3], double n2[3]);
+
+	/* A reflected (ior 0) or refracted (relative ior; 1: a plain
+	 * transmission) ray leaving origin, for the eye at from looking along
+	 * incoming, about normal: replaced by the ray x = g^-1(origin) sends
+	 * for the same eye (plugin/ray_turn.h).  Returns 1 when it did. */
+	int (*turn_ray)(const drape_povray_scene *scene, int block, double ior,
+	                const double from[3], const double incoming[3],
+	                const double normal[3], double origin[3],
+	                double direction[3]);
 } drape_povray_api;
 
 typedef const drape_povray_api *(*drape_povray_api_fn)(unsigned abi);

@@ -99,6 +99,13 @@ typedef struct drape_progress {
 
 typedef struct drape_bake drape_bake;
 
+/* The ranges drape_bake_options accept. */
+#define DRAPE_RESOLUTION_MIN 8
+#define DRAPE_RESOLUTION_MAX 16384
+#define DRAPE_BAND_MIN 1
+#define DRAPE_BAND_MAX 64
+#define DRAPE_LEVELS_MAX 16
+
 typedef struct drape_bake_options {
 	int resolution;     /* voxels across the longest scene axis (256) */
 	double band;        /* narrow band half-width in voxels (3) */
@@ -112,9 +119,60 @@ typedef struct drape_bake_options {
 DRAPE_API void drape_bake_options_init(drape_bake_options *opt);
 
 /*
- * Bakes the meshes (OBJ, PLY, OFF, STL; object id = position in paths) into
- * a bake: the closest-point grid and the deformation point hierarchy.
- * Progress phases: "read", "topology", "grid", "sampling".
+ * Triangles in memory, the bake's one way in: pointers, counts and a
+ * stride, as a program holds them (a renderer's scene, a DCC's export).
+ * Each triangle belongs to an object: the cloth is never tied across
+ * objects, and an edge is open when no other triangle of the same object
+ * shares it.  Degenerate triangles (a repeated vertex, zero area) are left
+ * out and counted.
+ */
+typedef struct drape_object_info {
+	const char *name;    /* for `drape info`; NULL: "object N" */
+	uint64_t checksum;   /* of the source (a file's bytes); 0: FNV-1a 64
+	                        of the object's triangles as given */
+	uint64_t degenerate; /* faces the source already left out */
+} drape_object_info;
+
+typedef struct drape_triangles {
+	const double *positions; /* x, y, z of vertex i at byte offset
+	                            i * position_stride */
+	size_t position_stride;  /* bytes; 0: 3 doubles */
+	size_t vertex_count;
+	const uint32_t *indices; /* 3 per triangle, < vertex_count */
+	size_t triangle_count;
+	const uint32_t *objects; /* per triangle, < object_count; NULL: 0 */
+	size_t object_count;     /* 0: 1 */
+	const drape_object_info *info; /* object_count of them, or NULL */
+} drape_triangles;
+
+/*
+ * Bakes triangles into a bake: the closest-point grid and the deformation
+ * point hierarchy.  Progress phases: "topology", "grid", "sampling".
+ */
+DRAPE_API drape_status drape_bake_triangles(const drape_triangles *tri,
+                                            const drape_bake_options *opt,
+                                            const drape_progress *progress,
+                                            drape_bake **out,
+                                            drape_error *err);
+
+/*
+ * Mesh files (OBJ, PLY, OFF, STL, by extension) as triangles: object i is
+ * file i, named by its path, with the checksum of its bytes.  Errors name
+ * the file and, for text formats, the line.
+ */
+typedef struct drape_mesh drape_mesh;
+
+DRAPE_API drape_status drape_mesh_read(const char *const *paths, size_t count,
+                                       const drape_progress *progress,
+                                       drape_mesh **out, drape_error *err);
+/* A view of the mesh's arrays, valid while the mesh lives. */
+DRAPE_API void drape_mesh_triangles(const drape_mesh *mesh,
+                                    drape_triangles *out);
+DRAPE_API void drape_mesh_free(drape_mesh *mesh);
+
+/*
+ * drape_mesh_read, then drape_bake_triangles.  Progress phases: "read",
+ * "topology", "grid", "sampling".
  */
 DRAPE_API drape_status drape_bake_meshes(const char *const *paths,
                                          size_t count,
@@ -151,30 +209,19 @@ typedef struct drape_bake_summary {
 DRAPE_API void drape_bake_summarize(const drape_bake *bake,
                                     drape_bake_summary *out);
 
-/* Name, checksum and triangle count of input mesh i (< mesh_count). */
-DRAPE_API drape_status drape_bake_mesh(const drape_bake *bake, size_t i,
-                                       const char **name,
-                                       uint64_t *checksum,
-                                       uint64_t *triangles,
-                                       uint64_t *degenerate,
-                                       drape_error *err);
+/* Name, checksum, triangle and degenerate-face counts of the bake's
+ * object i (< mesh_count): a mesh file, or an object given in memory. */
+DRAPE_API drape_status drape_bake_object_info(const drape_bake *bake,
+                                              size_t i, const char **name,
+                                              uint64_t *checksum,
+                                              uint64_t *triangles,
+                                              uint64_t *degenerate,
+                                              drape_error *err);
 
 /* The smallest distance between two points of level j (measured). */
 DRAPE_API drape_status drape_bake_min_distance(const drape_bake *bake,
                                                int level, double *out,
                                                drape_error *err);
-
-/* Read-only views of the deformation points, level-major: the points of
- * level j are [0, level_points[j]).  Arrays of length `points`. */
-typedef struct drape_bake_points {
-	size_t count;
-	const float *x, *y, *z;
-	const float *nx, *ny, *nz;
-	const int32_t *object;
-} drape_bake_points;
-
-DRAPE_API void drape_bake_get_points(const drape_bake *bake,
-                                     drape_bake_points *out);
 
 /* Closest surface point to p from the offset grid (trilinear); returns 0
  * when p is outside the narrow band. */
@@ -215,6 +262,9 @@ typedef enum drape_component {
 	DRAPE_CAUSTIC = 1 << 4,
 	DRAPE_INDIRECT = 1 << 5
 } drape_component;
+
+/* How many components there are: bits 1 << 0 .. 1 << (COUNT - 1). */
+#define DRAPE_COMPONENT_COUNT 6
 
 /* Keyword of a single component bit ("shadow", ...), NULL otherwise. */
 DRAPE_API const char *drape_component_name(unsigned component);
@@ -259,11 +309,13 @@ DRAPE_API void drape_edit_free(drape_edit *edit);
 /* Builders, for programs (the POV-Ray plug-in, the preview).  pos may be
  * NULL.  Fail only on bad arguments or memory. */
 DRAPE_API drape_status drape_edit_set_bake(drape_edit *e, const char *path,
+                                           const drape_source_pos *pos,
                                            drape_error *err);
 /* light: 1-based light number for shadows, 0 = every light. */
 DRAPE_API drape_status drape_edit_add_component(drape_edit *e,
                                                 unsigned component,
                                                 int light,
+                                                const drape_source_pos *pos,
                                                 drape_error *err);
 DRAPE_API drape_status drape_edit_add_drag(drape_edit *e,
                                            const double from[3],
@@ -316,9 +368,69 @@ DRAPE_API void drape_edit_weights(const drape_edit *e, double *distance,
                                   double *surface);
 DRAPE_API int drape_edit_vcycles(const drape_edit *e);
 DRAPE_API drape_source_pos drape_edit_pos(const drape_edit *e);
+DRAPE_API drape_source_pos drape_edit_bake_pos(const drape_edit *e);
+/* Where a component was first named; with light > 0 (shadows), where
+ * that light was.  {0, 0} when the edit does not name it. */
+DRAPE_API drape_source_pos drape_edit_component_pos(const drape_edit *e,
+                                                    unsigned component,
+                                                    int light);
 
 /* Equal content (positions in the source are not compared). */
 DRAPE_API int drape_edit_equal(const drape_edit *a, const drape_edit *b);
+
+/*
+ * The block's grammar lives here alone.  A program with a parser of its
+ * own reads a block through a drape_reader: libdrape asks it for the next
+ * token, and for a number, a vector or a string where the grammar wants
+ * one, which the program's parser reads as it likes (povray-drape:
+ * expressions, #declare'd names, macros, clock).  drape_edits_parse is
+ * the same grammar over a reader of the literal text form.
+ */
+typedef enum drape_token_kind {
+	DRAPE_TOKEN_END,   /* the end of the input */
+	DRAPE_TOKEN_WORD,  /* a name */
+	DRAPE_TOKEN_PUNCT, /* one character of { } , < > */
+	DRAPE_TOKEN_OTHER  /* anything else (a number, a string, ...) */
+} drape_token_kind;
+
+#define DRAPE_TOKEN_TEXT 64
+
+typedef struct drape_token {
+	drape_token_kind kind;
+	char text[DRAPE_TOKEN_TEXT]; /* the token as written, cut to fit */
+	drape_source_pos pos;
+} drape_token;
+
+/*
+ * Each call returns DRAPE_OK or fills err (the reader's own message and
+ * position; a reader that reports errors its own way may return
+ * DRAPE_E_INPUT with any message, and the parse then stops there).
+ * what names the thing the grammar expects, for messages: "the region's
+ * radius" (number), "after 'drag'" (vector), "a file name in quotes after
+ * 'bake'" (string).
+ */
+typedef struct drape_reader {
+	void *user;
+	/* the next token, left unread */
+	drape_status (*peek)(void *user, drape_token *tok, drape_error *err);
+	/* reads the token peek showed */
+	drape_status (*skip)(void *user, drape_error *err);
+	drape_status (*number)(void *user, const char *what, double *out,
+	                       drape_error *err);
+	drape_status (*vector)(void *user, const char *what, double out[3],
+	                       drape_error *err);
+	/* *out is malloc'ed, NUL-terminated */
+	drape_status (*string)(void *user, const char *what, char **out,
+	                       drape_error *err);
+} drape_reader;
+
+/*
+ * Reads one block from its '{' to its '}' (the word "drape" already read,
+ * at `at`).  name is the file name for the errors the grammar reports.
+ */
+DRAPE_API drape_status drape_edit_read(const drape_reader *reader,
+                                       const char *name, drape_source_pos at,
+                                       drape_edit **out, drape_error *err);
 
 /* A parsed file: zero or more blocks. */
 typedef struct drape_edit_list drape_edit_list;
@@ -351,6 +463,12 @@ DRAPE_API drape_status drape_edits_format(const drape_edit_list *l,
 /* Writes the canonical form atomically. */
 DRAPE_API drape_status drape_edits_write(const drape_edit_list *l,
                                          const char *path, drape_error *err);
+/* As drape_edits_write, keeping what was at path first as backup (its
+ * bytes, also written atomically): an interrupted save leaves the old or
+ * the new file at path, and the old one at backup. */
+DRAPE_API drape_status drape_edits_save(const drape_edit_list *l,
+                                        const char *path, const char *backup,
+                                        drape_error *err);
 
 /* ---- solving: constraints -> deformed deformation points ---------------- */
 
@@ -527,6 +645,56 @@ DRAPE_API void drape_map_eval_batch(const drape_map *map, size_t n,
                                     const float *yx, const float *yy,
                                     const float *yz, float *xx, float *xy,
                                     float *xz, float *q, int threads);
+
+/* ---- the arrays beneath, for programs that sample on their own ---------- */
+
+/*
+ * A GPU renderer (or any port of the lookups) reads the offset grid and
+ * the map as they are laid out here, read-only, valid while the bake or
+ * the map lives; drape-preview's GPU map is one such program.
+ */
+#define DRAPE_BRICK_DIM 8      /* voxels along a brick's side */
+#define DRAPE_BRICK_VOXELS 512 /* voxel (i, j, k) of a brick: i*64 + j*8 + k */
+
+typedef struct drape_grid_view {
+	double voxel_size;     /* voxel (i, j, k) is centred at
+	                          (i, j, k) * voxel_size */
+	size_t brick_count;
+	const int32_t *origin; /* 3 per brick: its voxel (0, 0, 0), in voxels
+	                          (multiples of DRAPE_BRICK_DIM) */
+	const uint64_t *mask;  /* 8 per brick: bit v % 64 of word v / 64 is
+	                          set where voxel v is in the narrow band */
+	const float *closest;  /* 3 per voxel, DRAPE_BRICK_VOXELS per brick:
+	                          the voxel's closest surface point (world) */
+} drape_grid_view;
+
+DRAPE_API void drape_bake_grid(const drape_bake *bake, drape_grid_view *out);
+
+/*
+ * The map's points sorted into cells of its weight's support: cell (i, j,
+ * k) covers origin + [i, i + 1) / inv_cell on each axis and has index
+ * (i * dim[1] + j) * dim[2] + k; a query scans its cell's 3 x 3 x 3
+ * neighbourhood (drape_map_eval).  Each point's attributes are separate
+ * arrays of count floats.
+ */
+typedef struct drape_map_view {
+	double sigma;             /* the weight's width */
+	float inv_r2;             /* 1 / (3 sigma)^2 */
+	double origin[3], inv_cell;
+	int32_t dim[3];
+	const uint32_t *start;    /* per cell, and one more: cell c's points
+	                             are [start[c], start[c + 1]) */
+	const uint8_t *near_moved; /* per cell: a moved point in it or in a
+	                              neighbour */
+	size_t count;
+	const float *g[3];        /* deformed position g~ */
+	const float *t[3];        /* g - g~ */
+	const float *m[9];        /* R^T - I (R^-1 - I), row-major */
+	const float *q[4];        /* R^-1 as a quaternion (x, y, z, w) */
+	const float *moved;       /* 1, or 0 for a point that stayed */
+} drape_map_view;
+
+DRAPE_API void drape_map_get_view(const drape_map *map, drape_map_view *out);
 
 /* ---- pictures of an edit (no GL needed) --------------------------------- */
 

@@ -8,15 +8,30 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const component_names[] = {
+/* The one list of the components' names: the grammar, the writer and
+ * the messages all come here.  Index i names bit 1 << i. */
+static const char *const component_names[DRAPE_COMPONENT_COUNT] = {
     "shadow", "reflection", "refraction", "texture", "caustic", "indirect"};
 
 const char *drape_component_name(unsigned component)
 {
-	for (unsigned i = 0; i < 6; i++)
+	for (unsigned i = 0; i < DRAPE_COMPONENT_COUNT; i++)
 		if (component == 1u << i)
 			return component_names[i];
 	return NULL;
+}
+
+static int component_index(unsigned component)
+{
+	for (int i = 0; i < DRAPE_COMPONENT_COUNT; i++)
+		if (component == 1u << i)
+			return i;
+	return -1;
+}
+
+static drape_source_pos pos_or_unknown(const drape_source_pos *pos)
+{
+	return pos ? *pos : (drape_source_pos){0, 0};
 }
 
 drape_edit *drape_edit_new(void)
@@ -36,6 +51,7 @@ void drape_edit_free(drape_edit *e)
 		return;
 	free(e->bake);
 	free(e->lights);
+	free(e->light_pos);
 	free(e->constraints);
 	for (size_t i = 0; i < e->sketch_count; i++) {
 		free((void *)e->sketches[i].from);
@@ -57,37 +73,55 @@ static int finite3(const double v[3])
 }
 
 drape_status drape_edit_set_bake(drape_edit *e, const char *path,
+                                 const drape_source_pos *pos,
                                  drape_error *err)
 {
 	if (!e || !path || !path[0])
-		return drape_fail(err, DRAPE_E_INVALID, "empty bake path");
+		return err_fail(err, DRAPE_E_INVALID, "empty bake path");
 	char *copy = strdup(path);
 	if (!copy)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	free(e->bake);
 	e->bake = copy;
+	e->bake_pos = pos_or_unknown(pos);
+	return DRAPE_OK;
+}
+
+static drape_status add_light(drape_edit *e, int light,
+                              const drape_source_pos *pos, drape_error *err)
+{
+	for (size_t i = 0; i < e->light_count; i++)
+		if (e->lights[i] == light)
+			return DRAPE_OK;
+	int *l = realloc(e->lights, (e->light_count + 1) * sizeof *l);
+	if (!l)
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
+	e->lights = l;
+	drape_source_pos *p =
+	    realloc(e->light_pos, (e->light_count + 1) * sizeof *p);
+	if (!p)
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
+	e->light_pos = p;
+	e->lights[e->light_count] = light;
+	e->light_pos[e->light_count++] = pos_or_unknown(pos);
 	return DRAPE_OK;
 }
 
 drape_status drape_edit_add_component(drape_edit *e, unsigned component,
-                                      int light, drape_error *err)
+                                      int light, const drape_source_pos *pos,
+                                      drape_error *err)
 {
-	if (!e || !drape_component_name(component))
-		return drape_fail(err, DRAPE_E_INVALID, "unknown component");
+	int i = component_index(component);
+	if (!e || i < 0)
+		return err_fail(err, DRAPE_E_INVALID, "unknown component");
 	if (light < 0 || (light > 0 && component != DRAPE_SHADOW))
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "a light number goes with 'shadow' only");
+	if (light > 0 && add_light(e, light, pos, err))
+		return err ? err->code : DRAPE_E_NOMEM;
+	if (!(e->components & component))
+		e->component_pos[i] = pos_or_unknown(pos);
 	e->components |= component;
-	if (light > 0) {
-		for (size_t i = 0; i < e->light_count; i++)
-			if (e->lights[i] == light)
-				return DRAPE_OK;
-		int *l = realloc(e->lights, (e->light_count + 1) * sizeof *l);
-		if (!l)
-			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
-		e->lights = l;
-		e->lights[e->light_count++] = light;
-	}
 	return DRAPE_OK;
 }
 
@@ -97,7 +131,7 @@ static drape_status add_constraint(drape_edit *e, drape_constraint_kind kind,
                                    drape_error *err)
 {
 	if (!e || !finite3(from) || !finite3(to))
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "constraint points must be finite");
 	if (e->constraint_count == e->constraint_capacity) {
 		size_t cap = e->constraint_capacity ? 2 * e->constraint_capacity
@@ -105,7 +139,7 @@ static drape_status add_constraint(drape_edit *e, drape_constraint_kind kind,
 		drape_constraint *c =
 		    realloc(e->constraints, cap * sizeof *c);
 		if (!c)
-			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+			return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 		e->constraints = c;
 		e->constraint_capacity = cap;
 	}
@@ -113,7 +147,7 @@ static drape_status add_constraint(drape_edit *e, drape_constraint_kind kind,
 	c->kind = kind;
 	memcpy(c->from, from, sizeof c->from);
 	memcpy(c->to, to, sizeof c->to);
-	c->pos = pos ? *pos : (drape_source_pos){0, 0};
+	c->pos = pos_or_unknown(pos);
 	return DRAPE_OK;
 }
 
@@ -130,7 +164,7 @@ drape_status drape_edit_move_target(drape_edit *e, size_t i,
 {
 	if (!e || i >= e->constraint_count || !finite3(to) ||
 	    e->constraints[i].kind != DRAPE_DRAG)
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "no drag %zu, or a target that is not finite", i);
 	memcpy(e->constraints[i].to, to, sizeof e->constraints[i].to);
 	return DRAPE_OK;
@@ -140,7 +174,7 @@ drape_status drape_edit_remove_constraint(drape_edit *e, size_t i,
                                           drape_error *err)
 {
 	if (!e || i >= e->constraint_count)
-		return drape_fail(err, DRAPE_E_INVALID, "no constraint %zu", i);
+		return err_fail(err, DRAPE_E_INVALID, "no constraint %zu", i);
 	memmove(e->constraints + i, e->constraints + i + 1,
 	        (e->constraint_count - i - 1) * sizeof *e->constraints);
 	e->constraint_count--;
@@ -160,14 +194,14 @@ drape_status drape_edit_set_region(drape_edit *e, const double center[3],
                                    drape_error *err)
 {
 	if (!e || !finite3(center) || !(radius > 0) || !isfinite(radius))
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "a region needs a finite centre and a positive "
 		                  "radius");
 	e->region.present = 1;
 	memcpy(e->region.center, center, sizeof e->region.center);
 	e->region.radius = radius;
 	e->region.geodesic = geodesic != 0;
-	e->region.pos = pos ? *pos : (drape_source_pos){0, 0};
+	e->region.pos = pos_or_unknown(pos);
 	return DRAPE_OK;
 }
 
@@ -178,37 +212,37 @@ drape_status drape_edit_add_sketch(drape_edit *e, const double *from,
                                    drape_error *err)
 {
 	if (!e || from_count < 2 || to_count < 2)
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "a sketch needs at least two control points "
 		                  "per curve");
 	if (from_count > EDIT_MAX_SKETCH_POINTS ||
 	    to_count > EDIT_MAX_SKETCH_POINTS)
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "a sketch curve has at most %d control points",
 		                  EDIT_MAX_SKETCH_POINTS);
 	if (samples < 2 || samples > EDIT_MAX_SKETCH_SAMPLES)
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "sketch samples must be in 2..%d",
 		                  EDIT_MAX_SKETCH_SAMPLES);
 	for (size_t i = 0; i < from_count; i++)
 		if (!finite3(from + 3 * i))
-			return drape_fail(err, DRAPE_E_INVALID,
+			return err_fail(err, DRAPE_E_INVALID,
 			                  "sketch points must be finite");
 	for (size_t i = 0; i < to_count; i++)
 		if (!finite3(to + 3 * i))
-			return drape_fail(err, DRAPE_E_INVALID,
+			return err_fail(err, DRAPE_E_INVALID,
 			                  "sketch points must be finite");
 	drape_sketch *s =
 	    realloc(e->sketches, (e->sketch_count + 1) * sizeof *s);
 	if (!s)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	e->sketches = s;
 	double *f = malloc(3 * from_count * sizeof *f);
 	double *t = malloc(3 * to_count * sizeof *t);
 	if (!f || !t) {
 		free(f);
 		free(t);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	}
 	memcpy(f, from, 3 * from_count * sizeof *f);
 	memcpy(t, to, 3 * to_count * sizeof *t);
@@ -218,7 +252,7 @@ drape_status drape_edit_add_sketch(drape_edit *e, const double *from,
 	k->from_count = from_count;
 	k->to_count = to_count;
 	k->samples = samples;
-	k->pos = pos ? *pos : (drape_source_pos){0, 0};
+	k->pos = pos_or_unknown(pos);
 	return DRAPE_OK;
 }
 
@@ -226,7 +260,7 @@ drape_status drape_edit_remove_sketch(drape_edit *e, size_t i,
                                       drape_error *err)
 {
 	if (!e || i >= e->sketch_count)
-		return drape_fail(err, DRAPE_E_INVALID, "no sketch %zu", i);
+		return err_fail(err, DRAPE_E_INVALID, "no sketch %zu", i);
 	free((void *)e->sketches[i].from);
 	free((void *)e->sketches[i].to);
 	memmove(e->sketches + i, e->sketches + i + 1,
@@ -246,7 +280,7 @@ drape_status drape_edit_set_weights(drape_edit *e, double distance,
 {
 	if (!e || !(distance >= 0 && distance <= 1) ||
 	    !(surface >= 0 && surface <= 1))
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "weights must be in [0, 1]");
 	e->w_distance = distance;
 	e->w_surface = surface;
@@ -257,7 +291,7 @@ drape_status drape_edit_set_vcycles(drape_edit *e, int vcycles,
                                     drape_error *err)
 {
 	if (!e || vcycles < 1 || vcycles > 1000)
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "vcycles must be in 1..1000");
 	e->vcycles = vcycles;
 	return DRAPE_OK;
@@ -306,6 +340,25 @@ void drape_edit_weights(const drape_edit *e, double *distance,
 
 int drape_edit_vcycles(const drape_edit *e) { return e->vcycles; }
 drape_source_pos drape_edit_pos(const drape_edit *e) { return e->pos; }
+drape_source_pos drape_edit_bake_pos(const drape_edit *e)
+{
+	return e->bake_pos;
+}
+
+drape_source_pos drape_edit_component_pos(const drape_edit *e,
+                                          unsigned component, int light)
+{
+	if (light > 0 && component == DRAPE_SHADOW) {
+		for (size_t i = 0; i < e->light_count; i++)
+			if (e->lights[i] == light)
+				return e->light_pos[i];
+		return (drape_source_pos){0, 0};
+	}
+	int i = component_index(component);
+	if (i < 0 || !(e->components & component))
+		return (drape_source_pos){0, 0};
+	return e->component_pos[i];
+}
 
 /* Equal values (so -0 equals 0, which the writer prints as 0). */
 static int same3(const double *a, const double *b, size_t n)
@@ -364,12 +417,12 @@ drape_status drape_edit_list_add(drape_edit_list *l, drape_edit *e,
                                  drape_error *err)
 {
 	if (!l || !e)
-		return drape_fail(err, DRAPE_E_INVALID, "no list or edit");
+		return err_fail(err, DRAPE_E_INVALID, "no list or edit");
 	if (l->count == l->capacity) {
 		size_t cap = l->capacity ? 2 * l->capacity : 4;
 		drape_edit **p = realloc(l->edits, cap * sizeof *p);
 		if (!p)
-			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+			return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 		l->edits = p;
 		l->capacity = cap;
 	}

@@ -13,9 +13,12 @@
 
 struct drape_edit {
 	char *bake;
+	drape_source_pos bake_pos;
 	unsigned components;
+	drape_source_pos component_pos[DRAPE_COMPONENT_COUNT]; /* first named */
 	size_t light_count;
 	int *lights;
+	drape_source_pos *light_pos; /* where each light was first named */
 	size_t constraint_count, constraint_capacity;
 	drape_constraint *constraints;
 	size_t sketch_count;

@@ -20,11 +20,13 @@ scene() { # NAME: writes $tmp/NAME.pov from stdin after a camera and a light
 	  cat; } >"$tmp/$1.pov"
 }
 # fails_at NAME LINE TEXT: the render failed cleanly (no signal) with a
-# parse error at LINE of NAME.pov whose message contains TEXT
+# parse error at LINE of NAME.pov (or of NAME, when it has an extension)
+# whose message contains TEXT
 fails_at() {
 	[ "$rc" -ne 0 ] && [ "$rc" -lt 128 ] || { echo "exit status $rc"; cat "$tmp/err"; return 1; }
 	tr '\n' ' ' <"$tmp/err" | sed 's/  */ /g' >"$tmp/err1"
-	has_text "$tmp/err1" "File '$1.pov' line $2: Parse Error: $3"
+	case $1 in *.*) file=$1 ;; *) file=$1.pov ;; esac
+	has_text "$tmp/err1" "File '$file' line $2: Parse Error: $3"
 }
 
 scene good <<'E'
@@ -209,6 +211,42 @@ E
 run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +Inoradiosity.pov +W16 +H12 -D -P +FN +Onoradiosity.png +WT1"
 check "an indirect edit in a scene without radiosity renders with a warning at its line" \
 	sh -c "[ $rc -eq 0 ] && tr '\n' ' ' < '$tmp/err' | sed 's/  */ /g' | grep -qF \"File 'noradiosity.pov' line 3: Parse Warning: drape: an indirect edit, but the scene has no radiosity\""
+
+# both warnings survive, each at its element, when the block also moves
+# a shadow (which binds as usual)
+scene bothwarnings <<'E'
+drape {
+  bake "plane.vdb"
+  shadow
+  caustic
+  indirect
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+}
+E
+run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +Ibothwarnings.pov +W16 +H12 -D -P +FN +Obothwarnings.png +WT1"
+both_warned() {
+	[ "$rc" -eq 0 ] || { cat "$tmp/err"; return 1; }
+	tr '\n' ' ' <"$tmp/err" | sed 's/  */ /g' >"$tmp/err1"
+	has_text "$tmp/err1" "File 'bothwarnings.pov' line 6: Parse Warning: drape: a caustic edit, but the scene has no photons" &&
+		has_text "$tmp/err1" "File 'bothwarnings.pov' line 7: Parse Warning: drape: an indirect edit, but the scene has no radiosity"
+}
+check "a caustic and an indirect edit beside a shadow: two warnings, each at its line" both_warned
+
+# an error in an #include'd file is reported in that file, at its line
+cat >"$tmp/edits.drape" <<'E'
+drape {
+  bake "plane.vdb"
+  shadow
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+  drag <9, 9, 9>, <9, 9, 9.1>
+}
+E
+scene included <<'E'
+#include "edits.drape"
+E
+pov included
+check "an error inside an #include'd .drape file names that file and line" \
+	fails_at edits.drape 5 "drape: the drag's source <9, 9, 9> is farther than 3 voxels"
 
 scene badplugin <<'E'
 drape { bake "plane.vdb" shadow drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }

@@ -97,7 +97,7 @@ TEST(numbers_round_trip_exactly)
 {
 	drape_edit *ed = drape_edit_new();
 	double a[3] = {0.1, 1.0 / 3.0, -2.5e-300}, b[3] = {1e300, -0.0, 123456789.125};
-	CHECK(drape_edit_add_component(ed, DRAPE_TEXTURE, 0, NULL) == DRAPE_OK);
+	CHECK(drape_edit_add_component(ed, DRAPE_TEXTURE, 0, NULL, NULL) == DRAPE_OK);
 	CHECK(drape_edit_add_drag(ed, a, b, NULL, NULL) == DRAPE_OK);
 	drape_edit_list *l = drape_edit_list_new();
 	drape_edit_list_add(l, ed, NULL);
@@ -145,8 +145,11 @@ TEST(errors_name_line_and_column)
 	expect_error("drape { texture ", 1, 1, "not closed");
 	expect_error("drape texture }", 1, 7, "expected '{' after 'drape'");
 	expect_error("drap { }", 1, 1, "expected 'drape {'");
+	/* the one grammar's wording, in .drape files and in scenes alike */
 	expect_error("drape { texture frobnicate }", 1, 17,
-	             "unexpected 'frobnicate' in a drape block");
+	             "unknown element 'frobnicate' in a drape block");
+	expect_error("drape { texture < }", 1, 17,
+	             "unexpected '<' in a drape block");
 	expect_error("drape { bake \"x.vdb }", 1, 14, "unterminated string");
 	expect_error("drape { texture /* open", 1, 17, "unterminated comment");
 	expect_error("drape { shadow light 1.5 }", 1, 22,

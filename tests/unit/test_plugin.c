@@ -1,10 +1,16 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* drape-povray.so's C ABI, called as povray-drape calls it. */
+/* drape-povray.so's C ABI, called as povray-drape calls it: blocks read
+ * through a reader that, like POV-Ray's parser, reads whole vectors and
+ * numbers itself and reports its own failures; then bound, queried, and
+ * the lifts and turned rays checked on their own. */
 #include "harness.h"
 #include "mesh_fixture.h"
 
 #include "drape.h"
 #include "drape_povray.h"
+#include "ray_turn.h"
+
+#include <stdlib.h>
 
 static char bake_path[400];
 
@@ -36,6 +42,135 @@ static char *block(const char *body)
 	return text;
 }
 
+
+/* ---- a reader that stands in for POV-Ray's parser ----------------------- */
+
+typedef struct mock {
+	const char *p;
+	int line, column;
+	drape_token tok;
+	const char *after; /* where the peeked token ends */
+	int failed;        /* the reader's own failure, as POV-Ray's */
+} mock;
+
+static void mock_scan(mock *m)
+{
+	while (*m->p == ' ' || *m->p == '\n') {
+		if (*m->p == '\n') {
+			m->line++;
+			m->column = 1;
+		} else {
+			m->column++;
+		}
+		m->p++;
+	}
+	const char *q = m->p;
+	m->tok.pos = (drape_source_pos){m->line, m->column};
+	if (!*q)
+		m->tok.kind = DRAPE_TOKEN_END;
+	else if ((*q >= 'a' && *q <= 'z') || *q == '_') {
+		while ((*q >= 'a' && *q <= 'z') || *q == '_')
+			q++;
+		m->tok.kind = DRAPE_TOKEN_WORD;
+	} else if (*q == '{' || *q == '}' || *q == ',') {
+		q++;
+		m->tok.kind = DRAPE_TOKEN_PUNCT;
+	} else if (*q == '"') {
+		q = strchr(q + 1, '"') + 1;
+		m->tok.kind = DRAPE_TOKEN_OTHER;
+	} else {
+		while (*q && *q != ' ' && *q != '\n' && *q != ',' && *q != '}')
+			q++;
+		if (*m->p == '<')
+			q = strchr(m->p, '>') + 1;
+		m->tok.kind = DRAPE_TOKEN_OTHER;
+	}
+	snprintf(m->tok.text, sizeof m->tok.text, "%.*s", (int)(q - m->p), m->p);
+	m->after = q;
+}
+
+static void mock_take(mock *m)
+{
+	m->column += (int)(m->after - m->p);
+	m->p = m->after;
+	mock_scan(m);
+}
+
+static drape_status mock_peek(void *u, drape_token *t, drape_error *e)
+{
+	(void)e;
+	*t = ((mock *)u)->tok;
+	return DRAPE_OK;
+}
+
+static drape_status mock_skip(void *u, drape_error *e)
+{
+	(void)e;
+	mock_take(u);
+	return DRAPE_OK;
+}
+
+static drape_status mock_fail(mock *m, drape_error *e)
+{
+	m->failed = 1;
+	snprintf(e->message, sizeof e->message, "the mock parser failed");
+	return DRAPE_E_INPUT;
+}
+
+static drape_status mock_number(void *u, const char *what, double *out,
+                                drape_error *e)
+{
+	mock *m = u;
+	char *end;
+	(void)what;
+	*out = strtod(m->tok.text, &end);
+	if (end == m->tok.text)
+		return mock_fail(m, e);
+	mock_take(m);
+	return DRAPE_OK;
+}
+
+static drape_status mock_vector(void *u, const char *what, double v[3],
+                                drape_error *e)
+{
+	mock *m = u;
+	(void)what;
+	if (sscanf(m->tok.text, "<%lf ,%lf ,%lf>", &v[0], &v[1], &v[2]) != 3)
+		return mock_fail(m, e);
+	mock_take(m);
+	return DRAPE_OK;
+}
+
+static drape_status mock_string(void *u, const char *what, char **out,
+                                drape_error *e)
+{
+	mock *m = u;
+	(void)what;
+	size_t n = strlen(m->tok.text);
+	if (m->tok.text[0] != '"' || n < 2)
+		return mock_fail(m, e);
+	*out = malloc(n - 1);
+	snprintf(*out, n - 1, "%s", m->tok.text + 1);
+	mock_take(m);
+	return DRAPE_OK;
+}
+
+/* Reads the block in text ("drape { ... }") as povray-drape does. */
+static int read_text(drape_povray_scene *s, const char *text, const char *dir,
+                     drape_povray_failure *f, int *reader_failed)
+{
+	mock m = {.p = text, .line = 1, .column = 1};
+	mock_scan(&m);
+	drape_source_pos at = m.tok.pos; /* the word "drape" */
+	mock_take(&m);
+	drape_reader r = {&m,         mock_peek,   mock_skip,
+	                  mock_number, mock_vector, mock_string};
+	int b = api()->read_block(s, &r, at, dir, f);
+	if (reader_failed)
+		*reader_failed = m.failed;
+	return b;
+}
+
 TEST(abi_is_versioned)
 {
 	CHECK(api() != NULL);
@@ -49,31 +184,64 @@ TEST(a_solved_block_maps_the_target_to_the_source)
 	const drape_povray_api *a = api();
 	drape_povray_scene *s = a->scene_new();
 	drape_povray_failure f;
-	int b = a->add_block(s, block("  shadow light 2\n  texture\n"
-	                              "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"
-	                              "  region { <0.5, 0.5, 0>, 0.3 }\n"),
-	                     "", &f);
+	int b = read_text(s, block("  shadow light 2\n  texture\n"
+	                           "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"
+	                           "  region { <0.5, 0.5, 0>, 0.3 }\n"),
+	                  "", &f, NULL);
 	CHECK(b == 0);
 	CHECK(a->solve(s, 2, &f) == 0);
-	CHECK(a->components(s, 0) == (DRAPE_SHADOW | DRAPE_TEXTURE));
-	const int *lights = NULL;
-	CHECK(a->shadow_lights(s, 0, &lights) == 1 && lights[0] == 2);
-	CHECK(a->voxel(s, 0) > 0);
-	double y[3] = {0.6, 0.5, 0}, x[3], q[4];
-	CHECK(a->map(s, 0, y, x, q) == 1);
+	CHECK(a->bind(s, 2, 0, 0, &f) == 0);
+	CHECK(a->block_of(s, DRAPE_SHADOW, 1) == 0);
+	CHECK(a->block_of(s, DRAPE_SHADOW, 0) == -1);
+	CHECK(a->block_of(s, DRAPE_TEXTURE, 0) == 0);
+	CHECK(a->block_of(s, DRAPE_REFLECTION, 0) == -1);
+	CHECK(a->warnings(s, NULL) == 0);
+	double y[3] = {0.6, 0.5, 0}, x[3];
+	CHECK(a->map_point(s, 0, y, NULL, x) == 1);
 	CHECK_NEAR(x[0], 0.5, 0.01);
 	CHECK_NEAR(x[1], 0.5, 0.01);
-	/* on a plane the cloth turns about the plane's normal only, so the
-	 * normal stays (0, 0, 1) */
-	CHECK_NEAR(q[0], 0, 1e-3);
-	CHECK_NEAR(q[1], 0, 1e-3);
-	CHECK_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1, 1e-5);
+	/* on a plane the cloth turns about the plane's normal only: the
+	 * normals come back still (0, 0, 1) */
+	double n1[3] = {0, 0, 1}, n2[3] = {0, 0, 2}, g[3];
+	CHECK(a->gather_point(s, 0, 0, y, g, n1, n2) == 1);
+	CHECK_NEAR(n1[0], 0, 1e-3);
+	CHECK_NEAR(n1[1], 0, 1e-3);
+	CHECK_NEAR(n1[2], 1, 1e-5);
+	CHECK_NEAR(n2[2], 2, 1e-5);
+	/* photons are gathered on the surface, radiosity a voxel off it */
+	CHECK(g[0] == x[0] && g[1] == x[1] && g[2] == x[2]);
+	double voxel = 1.0 / 64; /* the plane is 1 wide at resolution 64 */
+	n1[0] = n1[1] = 0, n1[2] = 3;
+	CHECK(a->gather_point(s, 0, 1, y, g, n1, n2) == 1);
+	CHECK_NEAR(g[2] - x[2], voxel, voxel * 0.05);
 	/* far from the edit, and off the baked surface: untouched */
 	double far[3] = {0.05, 0.05, 0}, off[3] = {0.6, 0.5, 0.2};
 	x[0] = 42;
-	CHECK(a->map(s, 0, far, x, NULL) == 0);
-	CHECK(a->map(s, 0, off, x, NULL) == 0);
+	CHECK(a->map_point(s, 0, far, NULL, x) == 0);
+	CHECK(a->map_point(s, 0, off, NULL, x) == 0);
 	CHECK(x[0] == 42);
+	a->scene_free(s);
+}
+
+TEST(a_shadow_point_is_lifted_a_voxel_along_the_turned_normal)
+{
+	const drape_povray_api *a = api();
+	drape_povray_scene *s = a->scene_new();
+	drape_povray_failure f;
+	CHECK(read_text(s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
+	                "", &f, NULL) == 0);
+	CHECK(a->solve(s, 1, &f) == 0);
+	double y[3] = {0.6, 0.5, 0}, on[3], lifted[3], n[3] = {0, 0, 5};
+	CHECK(a->map_point(s, 0, y, NULL, on) == 1);
+	CHECK(a->map_point(s, 0, y, n, lifted) == 1);
+	double voxel = 1.0 / 64;
+	CHECK_NEAR(lifted[0], on[0], 1e-6);
+	CHECK_NEAR(lifted[1], on[1], 1e-6);
+	CHECK_NEAR(lifted[2] - on[2], voxel, voxel * 0.05);
+	/* a normal on the other side lifts to the other side */
+	n[2] = -1;
+	CHECK(a->map_point(s, 0, y, n, lifted) == 1);
+	CHECK_NEAR(lifted[2] - on[2], -voxel, voxel * 0.05);
 	a->scene_free(s);
 }
 
@@ -82,40 +250,130 @@ TEST(blocks_on_one_bake_share_it)
 	const drape_povray_api *a = api();
 	drape_povray_scene *s = a->scene_new();
 	drape_povray_failure f;
-	CHECK(a->add_block(s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
-	                   "", &f) == 0);
-	CHECK(a->add_block(s, block("  texture\n  drag <0.3, 0.3, 0>, <0.3, 0.4, 0>\n"),
-	                   "", &f) == 1);
+	CHECK(read_text(s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
+	                "", &f, NULL) == 0);
+	CHECK(read_text(s, block("  texture\n  drag <0.3, 0.3, 0>, <0.3, 0.4, 0>\n"),
+	                "", &f, NULL) == 1);
 	CHECK(a->solve(s, 1, &f) == 0);
 	double y[3] = {0.3, 0.4, 0}, x[3];
-	CHECK(a->map(s, 1, y, x, NULL) == 1);
+	CHECK(a->map_point(s, 1, y, NULL, x) == 1);
 	CHECK_NEAR(x[1], 0.3, 0.02);
 	a->scene_free(s);
 }
 
-TEST(failures_name_the_block_and_line)
+TEST(failures_name_the_block_and_position)
 {
 	const drape_povray_api *a = api();
 	drape_povray_scene *s = a->scene_new();
 	drape_povray_failure f;
-	/* the canonical text is one element per line */
-	CHECK(a->add_block(s, "drape {\n  shadow\n  drag <0.5, 0.5 0>, <1, 1, 0>\n}\n",
-	                   "", &f) == -1);
-	CHECK(f.line == 3);
-	CHECK(a->add_block(s, "drape {\n  shadow\n}\n", "", &f) == -1);
+	int reader_failed = 0;
+	/* the reader's own failure (a malformed vector) stops the grammar
+	 * and is reported as the reader's */
+	CHECK(read_text(s, "drape {\n  shadow\n  drag <0.5, 0.5 0>, <1, 1, 0>\n}\n",
+	                "", &f, &reader_failed) == -1);
+	CHECK(reader_failed == 1);
+	/* the grammar's errors are at the reader's positions */
+	CHECK(read_text(s, "drape {\n  shadow\n  drag <0.5, 0.5, 0> <1, 1, 0>\n}\n",
+	                "", &f, &reader_failed) == -1);
+	CHECK(reader_failed == 0);
+	CHECK(f.line == 3 && f.column == 22);
+	CHECK_STR_CONTAINS(f.message, "expected ',' between the drag's two points");
+	CHECK(read_text(s, "drape {\n  shadows\n}\n", "", &f, NULL) == -1);
+	CHECK(f.line == 2 && f.column == 3);
+	CHECK_STR_CONTAINS(f.message, "unknown element 'shadows'");
+	CHECK(read_text(s, "drape {\n  shadow\n}\n", "", &f, NULL) == -1);
 	CHECK_STR_CONTAINS(f.message, "no bake");
-	CHECK(a->add_block(s, "drape {\n  shadow\n  bake \"/no/such.vdb\"\n}\n", "", &f) == 0);
+	CHECK(f.line == 1);
+	CHECK(read_text(s, "drape {\n  shadow\n  bake \"/no/such.vdb\"\n}\n", "",
+	                &f, NULL) == 0);
 	CHECK(a->solve(s, 1, &f) == -1);
-	CHECK(f.block == 0 && f.line == 3);
+	CHECK(f.block == 0 && f.line == 3 && f.column == 3);
 	CHECK_STR_CONTAINS(f.message, "/no/such.vdb");
 	a->scene_free(s);
 
 	s = a->scene_new();
-	CHECK(a->add_block(s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"
-	                            "  pin <5, 5, 5>\n"), "", &f) == 0);
+	CHECK(read_text(s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"
+	                         "  pin <5, 5, 5>\n"), "", &f, NULL) == 0);
 	CHECK(a->solve(s, 1, &f) == -1);
 	CHECK(f.line == 5);
 	CHECK_STR_CONTAINS(f.message, "farther than 3 voxels");
+	a->scene_free(s);
+}
+
+/* A scene of the blocks in texts (NULL-terminated), solved. */
+static drape_povray_scene *solved(const char *const *texts)
+{
+	drape_povray_failure f;
+	drape_povray_scene *s = api()->scene_new();
+	for (int i = 0; texts[i]; i++)
+		if (read_text(s, texts[i], "", &f, NULL) != i)
+			printf("# %s\n", f.message);
+	if (api()->solve(s, 1, &f))
+		printf("# %s\n", f.message);
+	return s;
+}
+
+TEST(binding_errors_name_the_element_at_fault)
+{
+	const drape_povray_api *a = api();
+	drape_povray_failure f;
+	char one[2000];
+	snprintf(one, sizeof one, "%s", block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"));
+	const char *light3[] = {block("  texture\n  shadow light 3\n"
+	                              "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
+	                        NULL};
+	drape_povray_scene *s = solved(light3);
+	CHECK(a->bind(s, 1, 1, 1, &f) == -1);
+	CHECK(f.block == 0 && f.line == 4 && f.column == 3);
+	CHECK_STR_CONTAINS(f.message, "shadow light 3: the scene has 1 light source");
+	CHECK(a->bind(s, 3, 1, 1, &f) == 0);
+	CHECK(a->block_of(s, DRAPE_SHADOW, 2) == 0);
+	CHECK(a->block_of(s, DRAPE_SHADOW, 0) == -1);
+	CHECK(a->block_of(s, DRAPE_SHADOW, 3) == -1);
+	a->scene_free(s);
+
+	const char *twice[] = {one, block("  reflection\n  shadow light 1\n"
+	                                  "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
+	                       NULL};
+	s = solved(twice);
+	CHECK(a->bind(s, 2, 1, 1, &f) == -1);
+	CHECK(f.block == 1 && f.line == 4);
+	CHECK_STR_CONTAINS(f.message, "the shadow of light 1 is already moved by an earlier drape block");
+	a->scene_free(s);
+
+	char tex[2000];
+	snprintf(tex, sizeof tex, "%s", block("  texture\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"));
+	const char *textures[] = {tex, block("  shadow\n  texture\n"
+	                                     "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
+	                          NULL};
+	s = solved(textures);
+	CHECK(a->bind(s, 1, 1, 1, &f) == -1);
+	CHECK(f.block == 1 && f.line == 4);
+	CHECK_STR_CONTAINS(f.message, "the texture is already moved by an earlier drape block");
+	a->scene_free(s);
+}
+
+TEST(every_uncomputed_edit_is_warned_of_at_its_element)
+{
+	const drape_povray_api *a = api();
+	drape_povray_failure f;
+	const char *texts[] = {block("  shadow\n  caustic\n  indirect\n"
+	                             "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
+	                       NULL};
+	drape_povray_scene *s = solved(texts);
+	const drape_povray_failure *w = NULL;
+	CHECK(a->bind(s, 1, 0, 0, &f) == 0);
+	CHECK(a->warnings(s, &w) == 2);
+	CHECK(w[0].block == 0 && w[0].line == 4 && w[0].column == 3);
+	CHECK_STR_CONTAINS(w[0].message, "a caustic edit, but the scene has no photons");
+	CHECK(w[1].line == 5);
+	CHECK_STR_CONTAINS(w[1].message, "an indirect edit, but the scene has no radiosity");
+	/* the shadow is bound all the same */
+	CHECK(a->block_of(s, DRAPE_SHADOW, 0) == 0);
+	CHECK(a->bind(s, 1, 1, 0, &f) == 0);
+	CHECK(a->warnings(s, &w) == 1 && w[0].line == 5);
+	CHECK(a->bind(s, 1, 1, 1, &f) == 0);
+	CHECK(a->warnings(s, NULL) == 0);
 	a->scene_free(s);
 }
 
@@ -124,11 +382,96 @@ TEST(a_relative_bake_is_found_beside_the_scene)
 	const drape_povray_api *a = api();
 	drape_povray_scene *s = a->scene_new();
 	drape_povray_failure f;
-	CHECK(a->add_block(s, "drape {\n  bake \"plane.vdb\"\n  shadow\n"
-	                      "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n}\n",
-	                   fixture_dir, &f) == 0);
+	CHECK(read_text(s, "drape {\n  bake \"plane.vdb\"\n  shadow\n"
+	                   "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n}\n",
+	                fixture_dir, &f, NULL) == 0);
 	CHECK(a->solve(s, 1, &f) == 0);
 	a->scene_free(s);
+}
+
+/* ---- the turned rays and lifts, on their own ---------------------------- */
+
+static const double still[4] = {0, 0, 0, 1};
+
+TEST(a_rotation_turns_a_vector)
+{
+	/* 90 degrees about z: x goes to y */
+	double h = sqrt(0.5), q[4] = {0, 0, h, h}, v[3] = {2, 0, 0}, r[3];
+	ray_rotate(q, v, r);
+	CHECK_NEAR(r[0], 0, 1e-12);
+	CHECK_NEAR(r[1], 2, 1e-12);
+	CHECK_NEAR(r[2], 0, 1e-12);
+	ray_rotate(still, v, v);
+	CHECK(v[0] == 2 && v[1] == 0 && v[2] == 0);
+	double x[3] = {1, 1, 1}, n[3] = {0, 0, 4}, zero[3] = {0, 0, 0};
+	ray_lift(x, n, 0.25);
+	CHECK(x[0] == 1 && x[1] == 1 && x[2] == 1.25);
+	ray_lift(x, zero, 0.25);
+	CHECK(x[2] == 1.25);
+}
+
+TEST(a_reflection_leaves_x_about_the_turned_normal)
+{
+	/* the eye above x = (1, 0, 0) on the plane z = 0, looking down at 45
+	 * degrees; the map's rotation is still: the mirrored direction */
+	double x[3] = {1, 0, 0}, from[3] = {0, 0, 1}, in[3] = {1, 0, -1};
+	double n[3] = {0, 0, 1}, o[3] = {2, 0, 0}, d[3] = {9, 9, 9};
+	CHECK(ray_turn(x, still, 0.0, from, in, n, 0.01, o, d) == 1);
+	double h = sqrt(0.5);
+	CHECK_NEAR(d[0], h, 1e-12);
+	CHECK_NEAR(d[1], 0, 1e-12);
+	CHECK_NEAR(d[2], h, 1e-12);
+	CHECK_NEAR(o[0], 1, 1e-12);
+	CHECK_NEAR(o[2], 0.01, 1e-12); /* a voxel up: the side it leaves to */
+	/* the normal turned 90 degrees about y, to +x: the eye's ray is
+	 * mirrored about the turned normal instead */
+	double q[4] = {0, h, 0, h};
+	o[0] = 2, o[1] = 0, o[2] = 0;
+	CHECK(ray_turn(x, q, 0.0, from, in, n, 0.01, o, d) == 1);
+	CHECK_NEAR(d[0], -h, 1e-12);
+	CHECK_NEAR(d[2], -h, 1e-12);
+	CHECK_NEAR(o[0], 1 - 0.01, 1e-12); /* off x towards -x: it leaves that way */
+	/* a zero normal: nothing to reflect about, the ray is kept */
+	double zero[3] = {0, 0, 0};
+	o[0] = 7;
+	CHECK(ray_turn(x, still, 0.0, from, in, zero, 0.01, o, d) == 0);
+	CHECK(o[0] == 7);
+}
+
+TEST(a_refraction_bends_by_snell_and_falls_back_on_total_reflection)
+{
+	/* into glass (relative ior 1/1.5) at 45 degrees: sin t = sin i / 1.5 */
+	double x[3] = {0, 0, 0}, from[3] = {-1, 0, 1}, in[3] = {1, 0, -1};
+	double n[3] = {0, 0, 1}, o[3], d[3] = {0, 0, -1};
+	CHECK(ray_turn(x, still, 1 / 1.5, from, in, n, 0.01, o, d) == 1);
+	CHECK_NEAR(d[0], sqrt(0.5) / 1.5, 1e-12);
+	CHECK(d[2] < 0);
+	CHECK_NEAR(d[0] * d[0] + d[2] * d[2], 1, 1e-12);
+	CHECK_NEAR(o[2], -0.01, 1e-12); /* below: the side it leaves to */
+	/* out of glass at a grazing angle: total internal reflection at x; the
+	 * ray at origin is kept, turned by the map's rotation (still: as is,
+	 * normalized) */
+	double graze_from[3] = {-1, 0, 0.1}, dir[3] = {0, 3, 4};
+	CHECK(ray_turn(x, still, 1.5, graze_from, in, n, 0.01, o, dir) == 1);
+	CHECK_NEAR(dir[0], 0, 1e-12);
+	CHECK_NEAR(dir[1], 0.6, 1e-12);
+	CHECK_NEAR(dir[2], 0.8, 1e-12);
+	/* a plain transmission (ior 1) goes straight on from x */
+	double t[3];
+	CHECK(ray_turn(x, still, 1.0, from, in, n, 0.01, o, t) == 1);
+	CHECK_NEAR(t[0], sqrt(0.5), 1e-12);
+	CHECK_NEAR(t[2], -sqrt(0.5), 1e-12);
+}
+
+TEST(an_eye_on_the_surface_keeps_its_own_direction_turned)
+{
+	/* the eye at x itself has no direction to x: the incoming direction,
+	 * turned, is reflected instead */
+	double x[3] = {0.5, 0.5, 0}, in[3] = {0, 1, -1}, n[3] = {0, 0, 1};
+	double o[3], d[3];
+	CHECK(ray_turn(x, still, 0.0, x, in, n, 0.01, o, d) == 1);
+	CHECK_NEAR(d[1], sqrt(0.5), 1e-12);
+	CHECK_NEAR(d[2], sqrt(0.5), 1e-12);
 }
 
 int main(void)
@@ -144,8 +487,15 @@ int main(void)
 	RUN(abi_is_versioned);
 	RUN(a_solved_block_maps_the_target_to_the_source);
 	RUN(blocks_on_one_bake_share_it);
-	RUN(failures_name_the_block_and_line);
+	RUN(a_shadow_point_is_lifted_a_voxel_along_the_turned_normal);
+	RUN(failures_name_the_block_and_position);
+	RUN(binding_errors_name_the_element_at_fault);
+	RUN(every_uncomputed_edit_is_warned_of_at_its_element);
 	RUN(a_relative_bake_is_found_beside_the_scene);
+	RUN(a_rotation_turns_a_vector);
+	RUN(a_reflection_leaves_x_about_the_turned_normal);
+	RUN(a_refraction_bends_by_snell_and_falls_back_on_total_reflection);
+	RUN(an_eye_on_the_surface_keeps_its_own_direction_turned);
 	fixture_cleanup();
 	return harness_done();
 }
