@@ -13,30 +13,36 @@ include_HEADERS = src/drape.h
 pkgconfigdir = $(libdir)/pkgconfig
 pkgconfig_DATA = drape.pc
 
-libdrape_la_SOURCES = \
+# The library is built as a convenience library of hidden symbols, so
+# that libdrape.so exports only what drape.h declares (DRAPE_API); the
+# unit tests link the convenience library itself, to reach the internals.
+libdrape_la_SOURCES =
+libdrapecore_la_SOURCES = \
 	src/drape.h src/error_internal.h src/hash.h \
 	src/error.c src/version.c \
 	src/atomic_file.h src/atomic_file.c \
-	src/mesh.h src/mesh_read.c src/mesh_obj.c src/mesh_off.c \
-	src/mesh_ply.c src/mesh_stl.c src/mesh_topology.c \
+	src/mesh.h src/mesh.c src/text_cursor.c src/mesh_read.c src/mesh_obj.c src/mesh_off.c \
+	src/mesh_ply.c src/mesh_stl.c src/mesh_topology.c src/mesh_files.c \
 	src/grid.h src/grid.c \
 	src/point_hash.h src/point_hash.c \
 	src/sample.h src/sample.c \
-	src/bake_internal.h src/bake.c \
-	src/edit_internal.h src/edit.c src/edit_parse.c src/edit_write.c \
+	src/bake_internal.h src/bake_data.c src/bake.c \
+	src/edit_internal.h src/edit.c src/edit_parse.c src/edit_grammar.c src/edit_write.c \
 	src/knn.h src/knn.c src/rotation.h src/vec3.h \
 	src/solver_internal.h src/solver_build.c \
 	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_coarse.c \
 	src/solve_report.c \
-	src/solution.c \
-	src/map_internal.h src/map.c src/map_table.c \
+	src/solution.c src/solution_file.c \
+	src/map_internal.h src/map.c src/map_blend.c src/map_eval.c src/map_table.c \
 	src/viz.c src/png_write.c src/mesh_pov.c
-libdrape_la_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
-libdrape_la_LIBADD = libdrapevdb.la $(PNG_LIBS)
-libdrape_la_LDFLAGS = -version-info 0:0:0 $(OPENMP_CFLAGS) $(SANITIZE_FLAGS)
+libdrapecore_la_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
+libdrapecore_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden
+libdrapecore_la_LIBADD = libdrapevdb.la $(PNG_LIBS)
+libdrape_la_LIBADD = libdrapecore.la
+libdrape_la_LDFLAGS = -version-info 0:0:0 -export-symbols-regex '^drape_' $(OPENMP_CFLAGS) $(SANITIZE_FLAGS)
 
 # The only code that sees OpenVDB or CGAL; heavy headers, so few files.
-noinst_LTLIBRARIES = libdrapevdb.la
+noinst_LTLIBRARIES = libdrapecore.la libdrapevdb.la
 libdrapevdb_la_SOURCES = vdb/drape_vdb.h vdb/closest_grid.cpp vdb/vdb_file.cpp
 libdrapevdb_la_LIBADD = $(OPENVDB_LIBS) $(CGAL_LIBS)
 
@@ -66,7 +72,8 @@ endif
 
 # ---- drape-povray.so: the plug-in povray-drape loads -----------------------
 pkglib_LTLIBRARIES = drape-povray.la
-drape_povray_la_SOURCES = plugin/drape_povray.h plugin/drape_povray.c
+drape_povray_la_SOURCES = plugin/drape_povray.h plugin/drape_povray.c \
+	plugin/ray_turn.h plugin/ray_turn.c
 drape_povray_la_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/plugin
 drape_povray_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden
 drape_povray_la_LIBADD = libdrape.la -lm
@@ -101,7 +108,8 @@ tests_imgtool_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
 tests_imgtool_LDADD = $(PNG_LIBS) -lm
 tests_mkmesh_SOURCES = tests/mkmesh.c
 tests_mkmesh_LDADD = -lm
-UNIT_LDADD = libdrape.la -lm
+# the C++ adapter is linked statically here: its runtime is named
+UNIT_LDADD = libdrapecore.la -lstdc++ -lm
 tests_unit_test_error_SOURCES = tests/unit/harness.h tests/unit/test_error.c
 tests_unit_test_error_LDADD = $(UNIT_LDADD)
 tests_unit_test_mesh_SOURCES = tests/unit/harness.h tests/unit/test_mesh.c
@@ -118,7 +126,8 @@ tests_unit_test_map_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tes
 tests_unit_test_map_LDADD = $(UNIT_LDADD)
 tests_unit_test_viz_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_viz.c
 tests_unit_test_viz_LDADD = $(UNIT_LDADD)
-tests_unit_test_plugin_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/test_plugin.c plugin/drape_povray.c plugin/drape_povray.h
+tests_unit_test_plugin_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/test_plugin.c \
+	plugin/drape_povray.c plugin/drape_povray.h plugin/ray_turn.c plugin/ray_turn.h
 tests_unit_test_plugin_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/plugin
 tests_unit_test_plugin_LDADD = $(UNIT_LDADD)
 
@@ -127,6 +136,7 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
+	tests/test_library.sh \
 	$(POVRAY_TESTS) $(PREVIEW_TESTS)
 # renders by povray-drape (skipped until `make povray` built it); the
 # sanitizer run leaves them out: they test the same plug-in code that
@@ -138,7 +148,7 @@ POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_examples.sh \
 	tests/povray/test_components.sh tests/povray/test_regression.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 \
-	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
+	tests/test_library.sh tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
 	tests/povray/lib.sh tests/povray/test_errors.sh \
 	tests/povray/test_examples.sh tests/povray/test_components.sh \
@@ -147,7 +157,7 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 
 	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md doc/povray.md doc/preview.md doc/images .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo scripts/povray \
 	scripts/example \
-	.ci/run plugin/povray/patches plugin/povray/README.md examples \
+	.ci/run plugin/povray/patches plugin/povray/src plugin/povray/README.md examples \
 	bench/render bench/preview \
 	bench/bake bench/bake_bench.c bench/solve bench/solve_bench.c \
 	bench/map bench/map_bench.c \
@@ -158,7 +168,7 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 
 EXTRA_PROGRAMS = bench/bake_bench bench/solve_bench bench/map_bench
 bench_bake_bench_SOURCES = bench/bake_bench.c
 bench_bake_bench_CPPFLAGS = $(AM_CPPFLAGS)
-bench_bake_bench_LDADD = libdrape.la -lm
+bench_bake_bench_LDADD = libdrapecore.la -lstdc++ -lm
 bench_solve_bench_SOURCES = bench/solve_bench.c
 bench_solve_bench_LDADD = libdrape.la -lm
 bench_map_bench_SOURCES = bench/map_bench.c
@@ -183,7 +193,8 @@ clean-local:
 
 # ---- povray-drape: POV-Ray patched (built on demand: make povray) -----------
 # Fetches Debian's povray source package and builds it with Drape's patches
-# into povray/ (about 10 minutes; cached until the patches change).
+# and POV-Ray-side files into povray/ (about 10 minutes from scratch;
+# cached, and incremental after a change to Drape's files).
 # The plug-in is linked beside it, where povray-drape looks first.
 povray: drape-povray.la
 	sh $(top_srcdir)/scripts/povray $(abs_top_builddir)

@@ -51,7 +51,7 @@ static void subdivide(mesh *m)
 			uint32_t a = v[k], b = v[(k + 1) % 3];
 			uint64_t key = a < b ? (uint64_t)a << 32 | b
 			                     : (uint64_t)b << 32 | a;
-			size_t h = (size_t)drape_mix64(key) & (size - 1);
+			size_t h = (size_t)hash_mix64(key) & (size - 1);
 			while (keys[h] != UINT64_MAX && keys[h] != key)
 				h = (h + 1) & (size - 1);
 			if (keys[h] != key) {

@@ -11,20 +11,20 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-drape_status drape_write_file_atomic(const char *path, const void *data,
+drape_status file_write_atomic(const char *path, const void *data,
                                      size_t size, drape_error *err)
 {
 	size_t len = strlen(path);
 	char *tmp = malloc(len + 16);
 	if (!tmp)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	memcpy(tmp, path, len);
 	memcpy(tmp + len, ".tmp.XXXXXX", 12);
 	int fd = mkstemp(tmp);
 	if (fd < 0) {
 		int e = errno;
 		free(tmp);
-		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
+		return err_fail_at(err, DRAPE_E_IO, path, 0, 0,
 		                     "cannot create a file there: %s",
 		                     strerror(e));
 	}
@@ -56,19 +56,19 @@ drape_status drape_write_file_atomic(const char *path, const void *data,
 	if (e) {
 		unlink(tmp);
 		free(tmp);
-		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
+		return err_fail_at(err, DRAPE_E_IO, path, 0, 0,
 		                     "cannot write: %s", strerror(e));
 	}
 	free(tmp);
 	return DRAPE_OK;
 }
 
-drape_status drape_read_file(const char *path, char **data, size_t *size,
+drape_status file_read_all(const char *path, char **data, size_t *size,
                              drape_error *err)
 {
 	FILE *f = fopen(path, "rb");
 	if (!f)
-		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
+		return err_fail_at(err, DRAPE_E_IO, path, 0, 0,
 		                     "cannot open: %s", strerror(errno));
 	char *buf = NULL;
 	size_t len = 0, cap = 0;
@@ -79,7 +79,7 @@ drape_status drape_read_file(const char *path, char **data, size_t *size,
 			if (!nb) {
 				free(buf);
 				fclose(f);
-				return drape_fail(err, DRAPE_E_NOMEM,
+				return err_fail(err, DRAPE_E_NOMEM,
 				                  "out of memory reading %s", path);
 			}
 			buf = nb;
@@ -94,7 +94,7 @@ drape_status drape_read_file(const char *path, char **data, size_t *size,
 	fclose(f);
 	if (failed) {
 		free(buf);
-		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0,
+		return err_fail_at(err, DRAPE_E_IO, path, 0, 0,
 		                     "read error (is it a directory?)");
 	}
 	buf[len] = '\0';

@@ -5,10 +5,12 @@
 #include "../vdb/drape_vdb.h"
 #include "atomic_file.h"
 #include "error_internal.h"
+#include "hash.h"
 #include "mesh.h"
 #include "sample.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -23,68 +25,27 @@ void drape_bake_options_init(drape_bake_options *opt)
 	opt->seed = 1;
 }
 
-drape_status bake_alloc_points(struct drape_bake *b, size_t n,
-                               drape_error *err)
-{
-	size_t m = n ? n : 1;
-	b->px = malloc(m * sizeof(float));
-	b->py = malloc(m * sizeof(float));
-	b->pz = malloc(m * sizeof(float));
-	b->nx = malloc(m * sizeof(float));
-	b->ny = malloc(m * sizeof(float));
-	b->nz = malloc(m * sizeof(float));
-	b->object = malloc(m * sizeof(int32_t));
-	if (!b->px || !b->py || !b->pz || !b->nx || !b->ny || !b->nz ||
-	    !b->object)
-		return drape_fail(err, DRAPE_E_NOMEM,
-		                  "out of memory for %zu points", n);
-	b->point_count = n;
-	return DRAPE_OK;
-}
-
-double bake_level_radius(const struct drape_bake *b, int level)
-{
-	return b->r0 / (double)(1u << level);
-}
-
-void drape_bake_free(drape_bake *b)
-{
-	if (!b)
-		return;
-	for (size_t i = 0; i < b->mesh_count; i++)
-		free(b->meshes[i].name);
-	free(b->meshes);
-	free(b->px);
-	free(b->py);
-	free(b->pz);
-	free(b->nx);
-	free(b->ny);
-	free(b->nz);
-	free(b->object);
-	grid_free(&b->grid);
-	free(b);
-}
-
 static drape_status check_options(const drape_bake_options *o,
                                   drape_error *err)
 {
-	if (o->resolution < 8 || o->resolution > 16384)
-		return drape_fail(err, DRAPE_E_INVALID,
-		                  "resolution %d: must be in 8..16384",
-		                  o->resolution);
-	if (!(o->band >= 1 && o->band <= 64))
-		return drape_fail(err, DRAPE_E_INVALID,
-		                  "band %g: must be in 1..64 voxels", o->band);
+	if (o->resolution < DRAPE_RESOLUTION_MIN ||
+	    o->resolution > DRAPE_RESOLUTION_MAX)
+		return err_fail(err, DRAPE_E_INVALID,
+		                "resolution %d: must be in %d..%d", o->resolution,
+		                DRAPE_RESOLUTION_MIN, DRAPE_RESOLUTION_MAX);
+	if (!(o->band >= DRAPE_BAND_MIN && o->band <= DRAPE_BAND_MAX))
+		return err_fail(err, DRAPE_E_INVALID,
+		                "band %g: must be in %d..%d voxels", o->band,
+		                DRAPE_BAND_MIN, DRAPE_BAND_MAX);
 	if (!(o->r0 >= 0 && isfinite(o->r0)))
-		return drape_fail(err, DRAPE_E_INVALID,
-		                  "r0 %g: must be positive", o->r0);
+		return err_fail(err, DRAPE_E_INVALID, "r0 %g: must be positive",
+		                o->r0);
 	if (o->levels < 0 || o->levels > DRAPE_MAX_LEVELS)
-		return drape_fail(err, DRAPE_E_INVALID,
-		                  "levels %d: must be in 1..%d", o->levels,
-		                  DRAPE_MAX_LEVELS);
+		return err_fail(err, DRAPE_E_INVALID, "levels %d: must be in 1..%d",
+		                o->levels, DRAPE_MAX_LEVELS);
 	if (o->points && o->r0 > 0 && o->levels > 0)
-		return drape_fail(err, DRAPE_E_INVALID,
-		                  "give at most two of r0, levels and points");
+		return err_fail(err, DRAPE_E_INVALID,
+		                "give at most two of r0, levels and points");
 	return DRAPE_OK;
 }
 
@@ -107,7 +68,7 @@ static drape_status choose_spacing(struct drape_bake *b,
 		r0 = rM * (double)(1u << (levels - 1));
 	}
 	if (!(r0 > 0) || !isfinite(r0))
-		return drape_fail(err, DRAPE_E_INPUT,
+		return err_fail(err, DRAPE_E_INPUT,
 		                  "cannot choose a point spacing for this scene");
 	b->r0 = r0;
 	b->levels = levels;
@@ -115,66 +76,126 @@ static drape_status choose_spacing(struct drape_bake *b,
 	return DRAPE_OK;
 }
 
-drape_status drape_bake_meshes(const char *const *paths, size_t count,
-                               const drape_bake_options *opt,
-                               const drape_progress *progress,
-                               drape_bake **out, drape_error *err)
+/* ---- triangles in, copied into the bake's mesh --------------------------- */
+
+static drape_status copy_vertices(const drape_triangles *t, mesh *m,
+                                  drape_error *err)
 {
-	drape_error_clear(err);
-	if (!paths || count == 0 || !out)
-		return drape_fail(err, DRAPE_E_INVALID, "no meshes to bake");
-	*out = NULL;
-	drape_bake_options defaults;
-	if (!opt) {
-		drape_bake_options_init(&defaults);
-		opt = &defaults;
+	size_t stride = t->position_stride ? t->position_stride
+	                                   : 3 * sizeof(double);
+	if (stride < 3 * sizeof(double))
+		return err_fail(err, DRAPE_E_INVALID,
+		                  "a position stride of %zu bytes: at least %zu",
+		                  stride, 3 * sizeof(double));
+	if (t->vertex_count >= UINT32_MAX)
+		return err_fail(err, DRAPE_E_INPUT, "more than 2^32 vertices");
+	m->xyz = malloc((t->vertex_count ? t->vertex_count : 1) * 3 *
+	                sizeof(double));
+	if (!m->xyz)
+		return err_fail(err, DRAPE_E_NOMEM,
+		                  "out of memory for %zu vertices",
+		                  t->vertex_count);
+	m->vertex_capacity = m->vertex_count = t->vertex_count;
+	const char *p = (const char *)t->positions;
+	for (size_t i = 0; i < t->vertex_count; i++) {
+		double *v = m->xyz + 3 * i;
+		memcpy(v, p + i * stride, 3 * sizeof(double));
+		if (!isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2]))
+			return err_fail(err, DRAPE_E_INPUT,
+			                  "vertex %zu has a NaN or infinite "
+			                  "coordinate",
+			                  i + 1);
 	}
-	drape_status st = check_options(opt, err);
-	if (st)
-		return st;
+	return DRAPE_OK;
+}
 
-	struct drape_bake *b = calloc(1, sizeof *b);
-	mesh m;
-	mesh_init(&m);
-	if (!b || !(b->meshes = calloc(count, sizeof *b->meshes))) {
-		free(b);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
-	}
-	b->resolution = opt->resolution;
-	b->band = opt->band;
-	b->seed = opt->seed;
-
-	for (size_t i = 0; i < count && !st; i++) {
-		if (drape_report(progress, "read", i, count)) {
-			st = drape_fail(err, DRAPE_E_CANCELLED, "cancelled");
-			break;
+/* The kept triangles, and each object's triangle and degenerate count. */
+static drape_status copy_triangles(const drape_triangles *t,
+                                   size_t objects, mesh *m,
+                                   bake_mesh_info *info, drape_error *err)
+{
+	size_t n = t->triangle_count ? t->triangle_count : 1;
+	m->tri = malloc(3 * n * sizeof(uint32_t));
+	m->object = malloc(n * sizeof(uint32_t));
+	if (!m->tri || !m->object)
+		return err_fail(err, DRAPE_E_NOMEM,
+		                  "out of memory for %zu triangles",
+		                  t->triangle_count);
+	m->triangle_capacity = n;
+	for (size_t i = 0; i < t->triangle_count; i++) {
+		const uint32_t *v = t->indices + 3 * i;
+		uint32_t o = t->objects ? t->objects[i] : 0;
+		for (int k = 0; k < 3; k++)
+			if (v[k] >= t->vertex_count)
+				return err_fail(err, DRAPE_E_INPUT,
+				                  "triangle %zu refers to vertex %u, "
+				                  "beyond the %zu vertices",
+				                  i + 1, v[k], t->vertex_count);
+		if (o >= objects)
+			return err_fail(err, DRAPE_E_INPUT,
+			                  "triangle %zu belongs to object %u of %zu",
+			                  i + 1, o, objects);
+		if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2] ||
+		    mesh_triangle_degenerate(m->xyz + 3 * v[0], m->xyz + 3 * v[1],
+		                             m->xyz + 3 * v[2])) {
+			info[o].degenerate++;
+			m->degenerate++;
+			continue;
 		}
-		mesh_file_stats fs;
-		st = mesh_read_file(&m, paths[i], (uint32_t)i, &fs, err);
-		if (st)
-			break;
-		b->meshes[i].name = strdup(paths[i]);
-		if (!b->meshes[i].name) {
-			st = drape_fail(err, DRAPE_E_NOMEM, "out of memory");
-			break;
-		}
-		b->mesh_count = i + 1;
-		b->meshes[i].checksum = fs.checksum;
-		b->meshes[i].triangles = fs.triangles;
-		b->meshes[i].degenerate = fs.degenerate;
+		memcpy(m->tri + 3 * m->triangle_count, v, 3 * sizeof *v);
+		m->object[m->triangle_count++] = o;
+		info[o].triangles++;
 	}
-	if (st)
-		goto fail;
-	drape_report(progress, "read", count, count);
+	return DRAPE_OK;
+}
 
-	/* bounds over the vertices of kept triangles */
+/* FNV-1a 64 of an object's triangles, their vertices' positions in order. */
+static uint64_t object_checksum(const mesh *m, uint32_t object)
+{
+	uint64_t h = HASH_FNV1A64_START;
+	for (size_t i = 0; i < m->triangle_count; i++)
+		if (m->object[i] == object)
+			for (int k = 0; k < 3; k++)
+				h = hash_fnv1a64_update(h, m->xyz + 3 * m->tri[3 * i + k],
+				                        3 * sizeof(double));
+	return h;
+}
+
+static drape_status name_objects(const drape_triangles *t, size_t objects,
+                                 const mesh *m, bake_mesh_info *info,
+                                 drape_error *err)
+{
+	for (size_t i = 0; i < objects; i++) {
+		const drape_object_info *given = t->info ? &t->info[i] : NULL;
+		char fallback[32];
+		snprintf(fallback, sizeof fallback, "object %zu", i);
+		info[i].name =
+		    strdup(given && given->name ? given->name : fallback);
+		if (!info[i].name)
+			return err_fail(err, DRAPE_E_NOMEM, "out of memory");
+		info[i].checksum = given && given->checksum
+		                       ? given->checksum
+		                       : object_checksum(m, (uint32_t)i);
+		if (given)
+			info[i].degenerate += given->degenerate;
+	}
+	return DRAPE_OK;
+}
+
+/* ---- the bake proper ----------------------------------------------------- */
+
+/* Bounds over the vertices of kept triangles, the voxel and the spacing. */
+static drape_status measure(struct drape_bake *b, const mesh *m,
+                            const drape_bake_options *opt, double *voxel,
+                            drape_error *err)
+{
 	for (int a = 0; a < 3; a++) {
 		b->bounds_min[a] = INFINITY;
 		b->bounds_max[a] = -INFINITY;
 	}
-	for (size_t t = 0; t < 3 * m.triangle_count; t++)
+	for (size_t t = 0; t < 3 * m->triangle_count; t++)
 		for (int a = 0; a < 3; a++) {
-			double v = m.xyz[3 * m.tri[t] + a];
+			double v = m->xyz[3 * m->tri[t] + a];
 			if (v < b->bounds_min[a])
 				b->bounds_min[a] = v;
 			if (v > b->bounds_max[a])
@@ -186,45 +207,117 @@ drape_status drape_bake_meshes(const char *const *paths, size_t count,
 		longest = e > longest ? e : longest;
 		diag2 += e * e;
 	}
-	if (!(longest > 0) || !isfinite(longest)) {
-		st = drape_fail(err, DRAPE_E_INPUT,
-		                "the scene has no extent (all vertices in one "
-		                "point)");
-		goto fail;
+	if (!(longest > 0) || !isfinite(longest))
+		return err_fail(err, DRAPE_E_INPUT,
+		                  "the scene has no extent (all vertices in one "
+		                  "point)");
+	*voxel = longest / opt->resolution;
+	return choose_spacing(b, opt, sample_surface_area(m), sqrt(diag2), err);
+}
+
+static drape_status cancelled(const drape_progress *progress,
+                              const char *phase, drape_error *err)
+{
+	if (progress_report(progress, phase, 0, 1))
+		return err_fail(err, DRAPE_E_CANCELLED, "cancelled");
+	return DRAPE_OK;
+}
+
+/* The surfaces of m into b: the closest-point grid and the points.  The
+ * steps a surface source must serve: its extent and area (measure), its
+ * open edges, a closest-point grid, and samples on it. */
+static drape_status bake_surfaces(struct drape_bake *b, mesh *m,
+                                  const drape_bake_options *opt,
+                                  const drape_progress *progress,
+                                  drape_error *err)
+{
+	double voxel = 0;
+	drape_status st = measure(b, m, opt, &voxel, err);
+	if (!st)
+		st = cancelled(progress, "topology", err);
+	if (!st)
+		st = mesh_find_open_edges(m, err);
+	if (!st)
+		st = cancelled(progress, "grid", err);
+	if (!st)
+		st = dvdb_build_closest_grid(m, voxel, opt->band, opt->threads,
+		                             &b->grid, err);
+	if (st)
+		return st;
+	progress_report(progress, "grid", 1, 1);
+	return sample_hierarchy(m, b, opt->threads, progress, err);
+}
+
+drape_status drape_bake_triangles(const drape_triangles *tri,
+                                  const drape_bake_options *opt,
+                                  const drape_progress *progress,
+                                  drape_bake **out, drape_error *err)
+{
+	drape_error_clear(err);
+	if (!tri || !out || (tri->triangle_count && !tri->indices) ||
+	    (tri->vertex_count && !tri->positions))
+		return err_fail(err, DRAPE_E_INVALID, "no triangles to bake");
+	*out = NULL;
+	drape_bake_options defaults;
+	if (!opt) {
+		drape_bake_options_init(&defaults);
+		opt = &defaults;
 	}
-	double voxel = longest / opt->resolution;
-
-	st = choose_spacing(b, opt, sample_surface_area(&m), sqrt(diag2), err);
+	drape_status st = check_options(opt, err);
 	if (st)
-		goto fail;
-
-	if (drape_report(progress, "topology", 0, 1)) {
-		st = drape_fail(err, DRAPE_E_CANCELLED, "cancelled");
-		goto fail;
+		return st;
+	size_t objects = tri->object_count ? tri->object_count : 1;
+	struct drape_bake *b = calloc(1, sizeof *b);
+	if (!b || !(b->meshes = calloc(objects, sizeof *b->meshes))) {
+		free(b);
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	}
-	st = mesh_find_open_edges(&m, err);
-	if (st)
-		goto fail;
-
-	if (drape_report(progress, "grid", 0, 1)) {
-		st = drape_fail(err, DRAPE_E_CANCELLED, "cancelled");
-		goto fail;
-	}
-	st = dvdb_build_closest_grid(&m, voxel, opt->band, opt->threads,
-	                             &b->grid, err);
-	if (st)
-		goto fail;
-	drape_report(progress, "grid", 1, 1);
-
-	st = sample_hierarchy(&m, b, opt->threads, progress, err);
-	if (st)
-		goto fail;
+	b->mesh_count = objects;
+	b->resolution = opt->resolution;
+	b->band = opt->band;
+	b->seed = opt->seed;
+	mesh m;
+	mesh_init(&m);
+	st = copy_vertices(tri, &m, err);
+	if (!st)
+		st = copy_triangles(tri, objects, &m, b->meshes, err);
+	if (!st)
+		st = name_objects(tri, objects, &m, b->meshes, err);
+	if (!st && m.triangle_count == 0)
+		st = err_fail(err, DRAPE_E_INPUT,
+		                "no triangles (%zu given, all degenerate)",
+		                tri->triangle_count);
+	if (!st)
+		st = bake_surfaces(b, &m, opt, progress, err);
 	mesh_free(&m);
+	if (st) {
+		drape_bake_free(b);
+		return st;
+	}
 	*out = b;
 	return DRAPE_OK;
-fail:
-	mesh_free(&m);
-	drape_bake_free(b);
+}
+
+drape_status drape_bake_meshes(const char *const *paths, size_t count,
+                               const drape_bake_options *opt,
+                               const drape_progress *progress,
+                               drape_bake **out, drape_error *err)
+{
+	drape_error_clear(err);
+	if (!paths || count == 0 || !out)
+		return err_fail(err, DRAPE_E_INVALID, "no meshes to bake");
+	*out = NULL;
+	drape_status st = opt ? check_options(opt, err) : DRAPE_OK;
+	if (st)
+		return st;
+	drape_mesh *mesh = NULL;
+	st = drape_mesh_read(paths, count, progress, &mesh, err);
+	if (st)
+		return st;
+	drape_triangles tri;
+	drape_mesh_triangles(mesh, &tri);
+	st = drape_bake_triangles(&tri, opt, progress, out, err);
+	drape_mesh_free(mesh);
 	return st;
 }
 
@@ -233,12 +326,12 @@ drape_status drape_bake_write(const drape_bake *b, const char *path,
 {
 	drape_error_clear(err);
 	if (!b || !path)
-		return drape_fail(err, DRAPE_E_INVALID, "no bake or path");
+		return err_fail(err, DRAPE_E_INVALID, "no bake or path");
 	void *bytes = NULL;
 	size_t size = 0;
 	drape_status st = dvdb_encode_bake(b, &bytes, &size, err);
 	if (!st)
-		st = drape_write_file_atomic(path, bytes, size, err);
+		st = file_write_atomic(path, bytes, size, err);
 	free(bytes);
 	return st;
 }
@@ -248,11 +341,11 @@ drape_status drape_bake_read(const char *path, drape_bake **out,
 {
 	drape_error_clear(err);
 	if (!path || !out)
-		return drape_fail(err, DRAPE_E_INVALID, "no path");
+		return err_fail(err, DRAPE_E_INVALID, "no path");
 	*out = NULL;
 	struct drape_bake *b = calloc(1, sizeof *b);
 	if (!b)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	drape_status st = dvdb_decode_bake(path, b, err);
 	if (st) {
 		drape_bake_free(b);
@@ -289,12 +382,13 @@ void drape_bake_summarize(const drape_bake *b, drape_bake_summary *s)
 	s->mesh_count = b->mesh_count;
 }
 
-drape_status drape_bake_mesh(const drape_bake *b, size_t i, const char **name,
-                             uint64_t *checksum, uint64_t *triangles,
-                             uint64_t *degenerate, drape_error *err)
+drape_status drape_bake_object_info(const drape_bake *b, size_t i,
+                                    const char **name, uint64_t *checksum,
+                                    uint64_t *triangles, uint64_t *degenerate,
+                                    drape_error *err)
 {
 	if (!b || i >= b->mesh_count)
-		return drape_fail(err, DRAPE_E_INVALID, "no mesh %zu", i);
+		return err_fail(err, DRAPE_E_INVALID, "no object %zu", i);
 	if (name)
 		*name = b->meshes[i].name;
 	if (checksum)
@@ -310,7 +404,7 @@ drape_status drape_bake_min_distance(const drape_bake *b, int level,
                                      double *out, drape_error *err)
 {
 	if (!b || level < 0 || level >= b->levels)
-		return drape_fail(err, DRAPE_E_INVALID, "no level %d", level);
+		return err_fail(err, DRAPE_E_INVALID, "no level %d", level);
 	double d = sample_min_distance(b, level, err);
 	if (isnan(d))
 		return err ? err->code : DRAPE_E_NOMEM;
@@ -318,19 +412,16 @@ drape_status drape_bake_min_distance(const drape_bake *b, int level,
 	return DRAPE_OK;
 }
 
-void drape_bake_get_points(const drape_bake *b, drape_bake_points *out)
-{
-	out->count = b->point_count;
-	out->x = b->px;
-	out->y = b->py;
-	out->z = b->pz;
-	out->nx = b->nx;
-	out->ny = b->ny;
-	out->nz = b->nz;
-	out->object = b->object;
-}
-
 int drape_bake_closest(const drape_bake *b, const float p[3], float out[3])
 {
 	return grid_closest(&b->grid, p, out);
+}
+
+void drape_bake_grid(const drape_bake *b, drape_grid_view *out)
+{
+	out->voxel_size = b->grid.voxel_size;
+	out->brick_count = b->grid.brick_count;
+	out->origin = b->grid.origin;
+	out->mask = b->grid.mask;
+	out->closest = b->grid.value;
 }

@@ -11,7 +11,7 @@ extern "C" {
 #endif
 
 #define DRAPE_FORMAT_VERSION 1
-#define DRAPE_MAX_LEVELS 16
+#define DRAPE_MAX_LEVELS DRAPE_LEVELS_MAX
 
 typedef struct bake_mesh_info {
 	char *name;     /* as given on the command line */

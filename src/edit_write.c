@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 typedef struct out {
 	char *buf;
@@ -155,7 +156,7 @@ drape_status drape_edits_format(const drape_edit_list *l, char **text,
 {
 	drape_error_clear(err);
 	if (!l || !text)
-		return drape_fail(err, DRAPE_E_INVALID, "no edits");
+		return err_fail(err, DRAPE_E_INVALID, "no edits");
 	out o = {0};
 	put(&o, "// drape edits (canonical form; valid in povray-drape scenes)\n");
 	for (size_t i = 0; i < l->count; i++) {
@@ -165,7 +166,7 @@ drape_status drape_edits_format(const drape_edit_list *l, char **text,
 	}
 	if (o.failed) {
 		free(o.buf);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	}
 	*text = o.buf;
 	return DRAPE_OK;
@@ -178,7 +179,27 @@ drape_status drape_edits_write(const drape_edit_list *l, const char *path,
 	drape_status st = drape_edits_format(l, &text, err);
 	if (st)
 		return st;
-	st = drape_write_file_atomic(path, text, strlen(text), err);
+	st = file_write_atomic(path, text, strlen(text), err);
 	free(text);
 	return st;
+}
+
+drape_status drape_edits_save(const drape_edit_list *l, const char *path,
+                              const char *backup, drape_error *err)
+{
+	drape_error_clear(err);
+	if (!l || !path)
+		return err_fail(err, DRAPE_E_INVALID, "no edits or path");
+	struct stat sb;
+	if (backup && stat(path, &sb) == 0) {
+		char *old = NULL;
+		size_t size = 0;
+		drape_status st = file_read_all(path, &old, &size, err);
+		if (!st)
+			st = file_write_atomic(backup, old, size, err);
+		free(old);
+		if (st)
+			return st;
+	}
+	return drape_edits_write(l, path, err);
 }

@@ -35,7 +35,7 @@ static void set_message(drape_error *err, const char *fmt, va_list ap)
 	vsnprintf(err->message, sizeof err->message, fmt, ap);
 }
 
-drape_status drape_fail(drape_error *err, drape_status code, const char *fmt,
+drape_status err_fail(drape_error *err, drape_status code, const char *fmt,
                         ...)
 {
 	if (!err)
@@ -49,7 +49,7 @@ drape_status drape_fail(drape_error *err, drape_status code, const char *fmt,
 	return code;
 }
 
-drape_status drape_fail_at(drape_error *err, drape_status code,
+drape_status err_fail_at(drape_error *err, drape_status code,
                            const char *file, int line, int column,
                            const char *fmt, ...)
 {
@@ -94,7 +94,7 @@ size_t drape_error_format(const drape_error *err, char *buf, size_t size)
 	return n < 0 ? 0 : (size_t)n;
 }
 
-int drape_report(const drape_progress *progress, const char *phase,
+int progress_report(const drape_progress *progress, const char *phase,
                  uint64_t done, uint64_t total)
 {
 	if (!progress || !progress->fn)

@@ -16,18 +16,18 @@ extern "C" {
 #endif
 
 /* Sets code and message; keeps no position.  Returns code, so that callers
- * can write `return drape_fail(err, DRAPE_E_IO, "...")`.  err may be NULL. */
-drape_status drape_fail(drape_error *err, drape_status code, const char *fmt,
+ * can write `return err_fail(err, DRAPE_E_IO, "...")`.  err may be NULL. */
+drape_status err_fail(drape_error *err, drape_status code, const char *fmt,
                         ...) DRAPE_PRINTF(3, 4);
 
-/* As drape_fail, naming a file and a position in it (line/column 0 when
+/* As err_fail, naming a file and a position in it (line/column 0 when
  * unknown). */
-drape_status drape_fail_at(drape_error *err, drape_status code,
+drape_status err_fail_at(drape_error *err, drape_status code,
                            const char *file, int line, int column,
                            const char *fmt, ...) DRAPE_PRINTF(6, 7);
 
 /* Reports progress; returns nonzero when the callback asked to cancel. */
-int drape_report(const drape_progress *progress, const char *phase,
+int progress_report(const drape_progress *progress, const char *phase,
                  uint64_t done, uint64_t total);
 
 #ifdef __cplusplus

@@ -26,7 +26,7 @@ drape_status grid_alloc(offset_grid *g, size_t n, drape_error *err)
 {
 	grid_free(g);
 	if (n >= UINT32_MAX / 2)
-		return drape_fail(err, DRAPE_E_INPUT,
+		return err_fail(err, DRAPE_E_INPUT,
 		                  "offset grid too large (%zu bricks)", n);
 	size_t m = n ? n : 1;
 	g->origin = malloc(3 * m * sizeof *g->origin);
@@ -34,7 +34,7 @@ drape_status grid_alloc(offset_grid *g, size_t n, drape_error *err)
 	g->value = calloc(3 * GRID_BRICK_VOXELS * m, sizeof *g->value);
 	if (!g->origin || !g->mask || !g->value) {
 		grid_free(g);
-		return drape_fail(err, DRAPE_E_NOMEM,
+		return err_fail(err, DRAPE_E_NOMEM,
 		                  "out of memory for %zu grid bricks", n);
 	}
 	g->brick_count = n;
@@ -66,7 +66,7 @@ static size_t slot_of(int32_t i, int32_t j, int32_t k, size_t size)
 	uint64_t key = (uint64_t)(uint32_t)i * 0x9e3779b97f4a7c15ull ^
 	               (uint64_t)(uint32_t)j * 0xc2b2ae3d27d4eb4full ^
 	               (uint64_t)(uint32_t)k * 0x165667b19e3779f9ull;
-	return (size_t)(drape_mix64(key) & (size - 1));
+	return (size_t)(hash_mix64(key) & (size - 1));
 }
 
 drape_status grid_index(offset_grid *g, drape_error *err)
@@ -77,14 +77,14 @@ drape_status grid_index(offset_grid *g, drape_error *err)
 	free(g->table);
 	g->table = malloc(size * sizeof *g->table);
 	if (!g->table)
-		return drape_fail(err, DRAPE_E_NOMEM,
+		return err_fail(err, DRAPE_E_NOMEM,
 		                  "out of memory indexing the grid");
 	memset(g->table, 0xff, size * sizeof *g->table);
 	g->table_size = size;
 	for (size_t b = 0; b < g->brick_count; b++) {
 		const int32_t *o = g->origin + 3 * b;
 		if ((o[0] | o[1] | o[2]) & (GRID_BRICK_DIM - 1))
-			return drape_fail(err, DRAPE_E_INPUT,
+			return err_fail(err, DRAPE_E_INPUT,
 			                  "grid brick origin (%d, %d, %d) is not "
 			                  "a multiple of %d",
 			                  o[0], o[1], o[2], GRID_BRICK_DIM);
@@ -92,7 +92,7 @@ drape_status grid_index(offset_grid *g, drape_error *err)
 		while (g->table[s] != UINT32_MAX) {
 			const int32_t *q = g->origin + 3 * g->table[s];
 			if (q[0] == o[0] && q[1] == o[1] && q[2] == o[2])
-				return drape_fail(err, DRAPE_E_INPUT,
+				return err_fail(err, DRAPE_E_INPUT,
 				                  "duplicate grid brick");
 			s = (s + 1) & (size - 1);
 		}
@@ -235,4 +235,73 @@ int grid_project(const offset_grid *g, const float p[3], float out[3])
 	if (found == GRID_CREASE && grid_closest(g, out, again))
 		memcpy(out, again, sizeof again);
 	return found != GRID_OUTSIDE;
+}
+
+/*
+ * The surface step for a point moving from p to q (paper Eq. 3 relaxed by
+ * projection): q onto the surface, blended by weight ws.  A large step can
+ * leave the narrow band, where the grid knows no closest point; then the
+ * point where the step leaves the band (found by bisection) gives the
+ * local tangent plane, and q goes onto that plane, and from there onto the
+ * surface.  So points slide along the surface instead of flying off it.
+ * Where that plane leads on past the band (along the floor and through the
+ * wall, at a crease) the step is retried towards the plane's point, which
+ * meets the wall's far side; a point never ends off the band unless, as
+ * beyond an open edge, the step runs in the plane of the surface it leaves:
+ * then it keeps floating in that plane (paper 4.5).
+ */
+void grid_surface_step(const offset_grid *g, const float p[3], float q[3],
+                       float ws)
+{
+	float c[3];
+	if (grid_project(g, q, c)) {
+		q[0] += ws * (c[0] - q[0]);
+		q[1] += ws * (c[1] - q[1]);
+		q[2] += ws * (c[2] - q[2]);
+		return;
+	}
+	if (!grid_closest(g, p, c))
+		return; /* p itself is off the band (floating): move freely */
+	float target[3] = {q[0], q[1], q[2]}, m[3];
+	for (int round = 0; round < 3; round++) {
+		float d[3] = {target[0] - p[0], target[1] - p[1],
+		              target[2] - p[2]};
+		float in = 0, out = 1;
+		for (int k = 0; k < 6; k++) {
+			float f = 0.5f * (in + out);
+			m[0] = p[0] + f * d[0];
+			m[1] = p[1] + f * d[1];
+			m[2] = p[2] + f * d[2];
+			if (grid_closest(g, m, c))
+				in = f;
+			else
+				out = f;
+		}
+		m[0] = p[0] + in * d[0];
+		m[1] = p[1] + in * d[1];
+		m[2] = p[2] + in * d[2];
+		grid_closest(g, m, c);
+		float n[3] = {m[0] - c[0], m[1] - c[1], m[2] - c[2]};
+		float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+		if (!(len > 1e-3f * (float)g->voxel_size))
+			return; /* the step runs along the surface: q floats on
+			           in its plane, as past an open edge */
+		float h = ((target[0] - c[0]) * n[0] + (target[1] - c[1]) * n[1] +
+		           (target[2] - c[2]) * n[2]) /
+		          (len * len);
+		for (int a = 0; a < 3; a++)
+			target[a] -= h * n[a];
+		/* the plane of the first exit can lead on past the band (along
+		 * the floor and through the wall at a crease): then try again
+		 * from that plane, whose step meets the next sheet */
+		float t[3];
+		if (grid_project(g, target, t)) {
+			memcpy(target, t, sizeof t);
+			break;
+		}
+		if (round == 2)
+			memcpy(target, c, sizeof c); /* the last surface point seen */
+	}
+	for (int a = 0; a < 3; a++)
+		q[a] += ws * (target[a] - q[a]);
 }

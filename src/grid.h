@@ -18,8 +18,8 @@ extern "C" {
 #endif
 
 #define GRID_BRICK_LOG2 3
-#define GRID_BRICK_DIM 8
-#define GRID_BRICK_VOXELS 512
+#define GRID_BRICK_DIM DRAPE_BRICK_DIM
+#define GRID_BRICK_VOXELS DRAPE_BRICK_VOXELS
 
 /* Voxel (x, y, z) of a brick sits at offset x*64 + y*8 + z, as in OpenVDB. */
 typedef struct offset_grid {
@@ -74,6 +74,10 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3]);
  * Returns 0 outside the band.
  */
 int grid_project(const offset_grid *g, const float p[3], float out[3]);
+
+/* The surface step from p to q (solve.c). */
+void grid_surface_step(const offset_grid *g, const float p[3], float q[3],
+                       float ws);
 
 static inline int grid_voxel_active(const uint64_t *mask, unsigned offset)
 {

@@ -13,7 +13,7 @@ static size_t slot_for(const knn_index *ix, int64_t i, int64_t j, int64_t k)
 	uint64_t key = (uint64_t)i * 0x9e3779b97f4a7c15ull ^
 	               (uint64_t)j * 0xc2b2ae3d27d4eb4full ^
 	               (uint64_t)k * 0x165667b19e3779f9ull;
-	size_t s = (size_t)drape_mix64(key) & (ix->table_size - 1);
+	size_t s = (size_t)hash_mix64(key) & (ix->table_size - 1);
 	while (ix->length[s]) {
 		const int64_t *c = ix->cell_key + 3 * s;
 		if (c[0] == i && c[1] == j && c[2] == k)
@@ -57,7 +57,7 @@ drape_status knn_build(knn_index *ix, const float *x, const float *y,
 	    !slot_of) {
 		free(slot_of);
 		knn_free(ix);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory (kNN)");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory (kNN)");
 	}
 	/* count per cell, then place ids in id order (a stable bucket sort) */
 	for (size_t p = 0; p < count; p++) {
@@ -82,7 +82,7 @@ drape_status knn_build(knn_index *ix, const float *x, const float *y,
 	if (!fill) {
 		free(slot_of);
 		knn_free(ix);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory (kNN)");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory (kNN)");
 	}
 	for (size_t p = 0; p < count; p++) {
 		size_t s = slot_of[p];

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 /*
- * The inverse map's insides, shared by its exact evaluation (map.c) and
- * its table (map_table.c).
+ * The inverse map's insides, shared by its build (map.c), its blend
+ * (map_blend.c), its table (map_table.c) and its queries (map_eval.c).
  */
 #ifndef DRAPE_MAP_INTERNAL_H
 #define DRAPE_MAP_INTERNAL_H
@@ -41,6 +41,37 @@ struct drape_map {
 	float *moved;         /* 1 or 0 */
 	map_table table;      /* empty unless opt->tabulate */
 };
+
+/* Points a scan step weighs at once; the point arrays carry this many
+ * minus one zeros of padding after the last point. */
+#define MAP_SCAN_LANES 4
+
+/* Cell (i, j, k) in the cell arrays, k fastest. */
+static inline size_t map_cell_index(const struct drape_map *m, int32_t i,
+                                    int32_t j, int32_t k)
+{
+	return ((size_t)i * (size_t)m->dim[1] + (size_t)j) * (size_t)m->dim[2] +
+	       (size_t)k;
+}
+
+/* The cell of p, or 0 when p lies in the outer ring of cells, out of
+ * every point's reach. */
+static inline int map_inner_cell(const struct drape_map *m, const float p[3],
+                                 int32_t c[3])
+{
+	for (int a = 0; a < 3; a++) {
+		double u = ((double)p[a] - m->origin[a]) * m->inv_cell;
+		if (!(u >= 1 && u < m->dim[a] - 1))
+			return 0;
+		c[a] = (int32_t)u;
+	}
+	return 1;
+}
+
+/* The blend at p, whose cell c (map_inner_cell) is near a moved point;
+ * 0 when no moved point weighs in (map_blend_exact's contract). */
+int map_blend_in_cell(const struct drape_map *m, const float p[3],
+                      const int32_t c[3], float d[3], float qs[4]);
 
 /* The blend at p before its projection onto the surface: displacement
  * d = x~ - p and the rotation sum qs (unnormalised).  0 where the map is

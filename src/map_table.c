@@ -74,7 +74,7 @@ drape_status map_table_build(drape_map *m, int threads, drape_error *err)
 	size_t bricks = g->brick_count;
 	t->slot = malloc((bricks ? bricks : 1) * sizeof *t->slot);
 	if (!t->slot)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory for the map's table");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory for the map's table");
 	int nt = threads > 0 ? threads : omp_get_max_threads();
 	/* which bricks: in parallel, then numbered in brick order */
 #pragma omp parallel for schedule(dynamic, 16) num_threads(nt)
@@ -90,7 +90,7 @@ drape_status map_table_build(drape_map *m, int threads, drape_error *err)
 	t->moved = calloc(count * 8, sizeof(uint64_t));
 	if (!t->value || !t->moved) {
 		map_table_free(t);
-		return drape_fail(err, DRAPE_E_NOMEM,
+		return err_fail(err, DRAPE_E_NOMEM,
 		                  "out of memory for the map's table (%zu bricks)",
 		                  count);
 	}

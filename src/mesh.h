@@ -47,6 +47,10 @@ void mesh_free(mesh *m);
 drape_status mesh_read_file(mesh *m, const char *path, uint32_t object,
                             mesh_file_stats *stats, drape_error *err);
 
+/* Whether a triangle has zero area (its edges' cross product is zero). */
+int mesh_triangle_degenerate(const double *a, const double *b,
+                             const double *c);
+
 /* Triangle t's normal scaled by twice its area (edge 1 x edge 2). */
 void mesh_triangle_cross(const mesh *m, size_t t, double out[3]);
 

@@ -40,7 +40,7 @@ drape_status mesh_read_obj(mesh_source *src, drape_error *err)
 	text_init(&c, src->data, src->size);
 	uint32_t *idx = malloc(MAX_POLYGON * sizeof *idx);
 	if (!idx)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	drape_status st = DRAPE_OK;
 	while (!st && c.p < c.end) {
 		char key[8];
@@ -51,7 +51,7 @@ drape_status mesh_read_obj(mesh_source *src, drape_error *err)
 			double x, y, z;
 			if (!text_double(&c, &x) || !text_double(&c, &y) ||
 			    !text_double(&c, &z)) {
-				st = drape_fail_at(err, DRAPE_E_INPUT, src->path,
+				st = err_fail_at(err, DRAPE_E_INPUT, src->path,
 				                   c.line, text_column(&c),
 				                   "expected three numbers after "
 				                   "'v'");
@@ -67,7 +67,7 @@ drape_status mesh_read_obj(mesh_source *src, drape_error *err)
 					break;
 				int ccol = text_column(&c);
 				if (n == MAX_POLYGON) {
-					st = drape_fail_at(
+					st = err_fail_at(
 					    err, DRAPE_E_INPUT, src->path, c.line,
 					    ccol, "face has more than %d vertices",
 					    MAX_POLYGON);
@@ -75,13 +75,13 @@ drape_status mesh_read_obj(mesh_source *src, drape_error *err)
 				}
 				int r = parse_corner(&c, nv, &idx[n]);
 				if (r == -1) {
-					st = drape_fail_at(
+					st = err_fail_at(
 					    err, DRAPE_E_INPUT, src->path, c.line,
 					    ccol, "expected a vertex index");
 					break;
 				}
 				if (r == -2) {
-					st = drape_fail_at(
+					st = err_fail_at(
 					    err, DRAPE_E_INPUT, src->path, c.line,
 					    ccol,
 					    "vertex index out of range (%ld "

@@ -12,7 +12,7 @@ enum { MAX_POLYGON = 4096 };
 static drape_status expected(mesh_source *src, text_cursor *c,
                              const char *what, drape_error *err)
 {
-	return drape_fail_at(err, DRAPE_E_INPUT, src->path, c->line,
+	return err_fail_at(err, DRAPE_E_INPUT, src->path, c->line,
 	                     text_column(c), "expected %s", what);
 }
 
@@ -25,7 +25,7 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 	text_word(&c, word, sizeof word);
 	size_t wl = strlen(word);
 	if (wl < 3 || strcmp(word + wl - 3, "OFF") != 0)
-		return drape_fail_at(err, DRAPE_E_INPUT, src->path, c.line, 1,
+		return err_fail_at(err, DRAPE_E_INPUT, src->path, c.line, 1,
 		                     "not an OFF file: it must start with "
 		                     "'OFF'");
 	unsigned long nv, nf, ne;
@@ -39,7 +39,7 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 	if (!text_ulong(&c, &ne))
 		return expected(src, &c, "the edge count", err);
 	if (nv > src->size || nf > src->size)
-		return drape_fail_at(err, DRAPE_E_INPUT, src->path, c.line, 0,
+		return err_fail_at(err, DRAPE_E_INPUT, src->path, c.line, 0,
 		                     "counts (%lu vertices, %lu faces) exceed "
 		                     "what the file can hold",
 		                     nv, nf);
@@ -49,7 +49,7 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 		double x, y, z;
 		text_skip_space(&c);
 		if (c.p >= c.end)
-			return drape_fail_at(err, DRAPE_E_INPUT, src->path,
+			return err_fail_at(err, DRAPE_E_INPUT, src->path,
 			                     c.line, 0,
 			                     "file ends after %lu of %lu "
 			                     "vertices",
@@ -63,12 +63,12 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 	}
 	uint32_t *idx = malloc(MAX_POLYGON * sizeof *idx);
 	if (!idx)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	for (unsigned long i = 0; i < nf && !st; i++) {
 		unsigned long n, v;
 		text_skip_space(&c);
 		if (c.p >= c.end) {
-			st = drape_fail_at(err, DRAPE_E_INPUT, src->path, c.line,
+			st = err_fail_at(err, DRAPE_E_INPUT, src->path, c.line,
 			                   0, "file ends after %lu of %lu faces",
 			                   i, nf);
 			break;
@@ -78,7 +78,7 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 			break;
 		}
 		if (n > MAX_POLYGON) {
-			st = drape_fail_at(err, DRAPE_E_INPUT, src->path, c.line,
+			st = err_fail_at(err, DRAPE_E_INPUT, src->path, c.line,
 			                   0, "face has %lu vertices (at most %d)",
 			                   n, MAX_POLYGON);
 			break;
@@ -87,7 +87,7 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 			if (!text_ulong(&c, &v))
 				st = expected(src, &c, "a vertex index", err);
 			else if (v >= nv)
-				st = drape_fail_at(
+				st = err_fail_at(
 				    err, DRAPE_E_INPUT, src->path, c.line,
 				    text_column(&c),
 				    "vertex index %lu out of range (%lu "

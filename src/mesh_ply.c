@@ -66,10 +66,10 @@ typedef struct ply_reader {
 static drape_status truncated(ply_reader *r)
 {
 	if (r->format == F_ASCII)
-		return drape_fail_at(r->err, DRAPE_E_INPUT, r->src->path,
+		return err_fail_at(r->err, DRAPE_E_INPUT, r->src->path,
 		                     r->text.line, text_column(&r->text),
 		                     "expected a number");
-	return drape_fail_at(r->err, DRAPE_E_INPUT, r->src->path, 0, 0,
+	return err_fail_at(r->err, DRAPE_E_INPUT, r->src->path, 0, 0,
 	                     "binary body ends early (byte %zu)",
 	                     (size_t)(r->p - (const unsigned char *)r->src->data));
 }
@@ -111,188 +111,214 @@ static drape_status read_value(ply_reader *r, ply_type t, double *out)
 static drape_status header_error(mesh_source *src, text_cursor *c,
                                  const char *msg, drape_error *err)
 {
-	return drape_fail_at(err, DRAPE_E_INPUT, src->path, c->line, 0,
+	return err_fail_at(err, DRAPE_E_INPUT, src->path, c->line, 0,
 	                     "PLY header: %s", msg);
+}
+
+/* A "property [list COUNT] TYPE NAME" line of the header, for e. */
+static drape_status header_property(mesh_source *src, text_cursor *c,
+                                    ply_element *e, drape_error *err)
+{
+	char w[64];
+	if (e->nprops == MAX_PROPS)
+		return header_error(src, c, "too many properties", err);
+	ply_property *pr = &e->props[e->nprops++];
+	memset(pr, 0, sizeof *pr);
+	text_word(c, w, sizeof w);
+	if (strcmp(w, "list") == 0) {
+		text_word(c, w, sizeof w);
+		pr->count_type = type_of(w);
+		text_word(c, w, sizeof w);
+		pr->type = type_of(w);
+		if (!pr->count_type || !pr->type || pr->count_type == T_F32 ||
+		    pr->count_type == T_F64)
+			return header_error(src, c, "bad list property type", err);
+	} else {
+		pr->type = type_of(w);
+		if (!pr->type)
+			return header_error(src, c, "unknown property type", err);
+	}
+	text_word(c, pr->name, sizeof pr->name);
+	return DRAPE_OK;
+}
+
+/* The header up to end_header: the format and the elements.  c is left at
+ * the first byte of the body. */
+static drape_status read_header(mesh_source *src, text_cursor *c,
+                                ply_element *el, int *nel, ply_format *format,
+                                drape_error *err)
+{
+	char w[64];
+	int have_format = 0;
+	text_word(c, w, sizeof w);
+	if (strcmp(w, "ply") != 0)
+		return header_error(src, c, "the file must start with 'ply'", err);
+	for (;;) {
+		text_next_line(c);
+		if (c->p >= c->end)
+			return header_error(src, c, "no 'end_header'", err);
+		text_word(c, w, sizeof w);
+		if (strcmp(w, "format") == 0) {
+			text_word(c, w, sizeof w);
+			if (strcmp(w, "ascii") == 0)
+				*format = F_ASCII;
+			else if (strcmp(w, "binary_little_endian") == 0)
+				*format = F_LE;
+			else if (strcmp(w, "binary_big_endian") == 0)
+				*format = F_BE;
+			else
+				return header_error(src, c, "unknown format", err);
+			have_format = 1;
+		} else if (strcmp(w, "element") == 0) {
+			if (*nel == MAX_ELEMENTS)
+				return header_error(src, c, "too many elements", err);
+			ply_element *e = &el[(*nel)++];
+			memset(e, 0, sizeof *e);
+			text_word(c, e->name, sizeof e->name);
+			if (!text_ulong(c, &e->count))
+				return header_error(src, c, "expected an element count",
+				                    err);
+		} else if (strcmp(w, "property") == 0) {
+			if (*nel == 0)
+				return header_error(src, c, "property before any element",
+				                    err);
+			drape_status st = header_property(src, c, &el[*nel - 1], err);
+			if (st)
+				return st;
+		} else if (strcmp(w, "end_header") == 0) {
+			text_next_line(c);
+			break;
+		} else if (strcmp(w, "comment") && strcmp(w, "obj_info") && w[0]) {
+			return header_error(src, c, "unknown header line", err);
+		}
+	}
+	if (!have_format)
+		return header_error(src, c, "no 'format' line", err);
+	return DRAPE_OK;
+}
+
+/* Which properties of an element the mesh uses: x, y, z of a vertex, the
+ * index list of a face (-1: none). */
+typedef struct ply_roles {
+	int is_vertex, is_face;
+	int x, y, z, list;
+} ply_roles;
+
+static ply_roles roles_of(const ply_element *e)
+{
+	ply_roles ro = {strcmp(e->name, "vertex") == 0,
+	                strcmp(e->name, "face") == 0, -1, -1, -1, -1};
+	for (int k = 0; k < e->nprops; k++) {
+		const ply_property *pr = &e->props[k];
+		if (ro.is_vertex && !pr->count_type) {
+			if (!strcmp(pr->name, "x")) ro.x = k;
+			if (!strcmp(pr->name, "y")) ro.y = k;
+			if (!strcmp(pr->name, "z")) ro.z = k;
+		}
+		if (ro.is_face && pr->count_type &&
+		    (!strcmp(pr->name, "vertex_indices") ||
+		     !strcmp(pr->name, "vertex_index")))
+			ro.list = k;
+	}
+	return ro;
+}
+
+/* One list property of record i: its length, then its values (kept in
+ * idx when it is the face's index list). */
+static drape_status read_list(ply_reader *r, const ply_element *e,
+                              const ply_property *pr, int keep,
+                              unsigned long i, int line, uint32_t *idx,
+                              size_t *n)
+{
+	double v;
+	drape_status st = read_value(r, pr->count_type, &v);
+	if (st)
+		return st;
+	if (v < 0 || v > MAX_POLYGON)
+		return err_fail_at(r->err, DRAPE_E_INPUT, r->src->path, line, 0,
+		                   "bad list length %g in %s %lu", v, e->name, i);
+	size_t len = (size_t)v;
+	for (size_t j = 0; j < len; j++) {
+		st = read_value(r, pr->type, &v);
+		if (st)
+			return st;
+		if (!keep)
+			continue;
+		if (v < 0 || v != (double)(uint32_t)v)
+			return err_fail_at(r->err, DRAPE_E_INPUT, r->src->path, line,
+			                   0, "face %lu has a bad vertex index %g", i,
+			                   v);
+		idx[j] = (uint32_t)v;
+	}
+	if (keep)
+		*n = len;
+	return DRAPE_OK;
+}
+
+/* Record i of element e, added to the mesh when it is a vertex or face. */
+static drape_status read_record(ply_reader *r, const ply_element *e,
+                                const ply_roles *ro, unsigned long i,
+                                uint32_t *idx)
+{
+	double xyz[3] = {0, 0, 0};
+	size_t n = 0;
+	if (r->format == F_ASCII)
+		text_skip_space(&r->text);
+	int line = r->format == F_ASCII ? r->text.line : 0;
+	drape_status st = DRAPE_OK;
+	for (int k = 0; k < e->nprops && !st; k++) {
+		const ply_property *pr = &e->props[k];
+		if (pr->count_type) {
+			st = read_list(r, e, pr, k == ro->list, i, line, idx, &n);
+			continue;
+		}
+		double v;
+		st = read_value(r, pr->type, &v);
+		if (k == ro->x) xyz[0] = v;
+		if (k == ro->y) xyz[1] = v;
+		if (k == ro->z) xyz[2] = v;
+	}
+	if (st)
+		return st;
+	if (ro->is_vertex)
+		return mesh_add_vertex(r->src, xyz[0], xyz[1], xyz[2], line, r->err);
+	if (ro->is_face)
+		return mesh_add_polygon(r->src, idx, n, line, r->err);
+	return DRAPE_OK;
 }
 
 drape_status mesh_read_ply(mesh_source *src, drape_error *err)
 {
 	text_cursor c;
 	text_init(&c, src->data, src->size);
-	char w[64];
-	text_word(&c, w, sizeof w);
-	if (strcmp(w, "ply") != 0)
-		return header_error(src, &c, "the file must start with 'ply'",
-		                    err);
 	ply_element el[MAX_ELEMENTS];
-	int nel = 0, have_format = 0;
+	int nel = 0;
 	ply_format format = F_ASCII;
-	for (;;) {
-		text_next_line(&c);
-		if (c.p >= c.end)
-			return header_error(src, &c, "no 'end_header'", err);
-		text_word(&c, w, sizeof w);
-		if (strcmp(w, "format") == 0) {
-			text_word(&c, w, sizeof w);
-			if (strcmp(w, "ascii") == 0)
-				format = F_ASCII;
-			else if (strcmp(w, "binary_little_endian") == 0)
-				format = F_LE;
-			else if (strcmp(w, "binary_big_endian") == 0)
-				format = F_BE;
-			else
-				return header_error(src, &c, "unknown format",
-				                    err);
-			have_format = 1;
-		} else if (strcmp(w, "element") == 0) {
-			if (nel == MAX_ELEMENTS)
-				return header_error(src, &c, "too many elements",
-				                    err);
-			ply_element *e = &el[nel++];
-			memset(e, 0, sizeof *e);
-			text_word(&c, e->name, sizeof e->name);
-			if (!text_ulong(&c, &e->count))
-				return header_error(src, &c,
-				                    "expected an element count", err);
-		} else if (strcmp(w, "property") == 0) {
-			if (nel == 0)
-				return header_error(
-				    src, &c, "property before any element", err);
-			ply_element *e = &el[nel - 1];
-			if (e->nprops == MAX_PROPS)
-				return header_error(src, &c, "too many properties",
-				                    err);
-			ply_property *pr = &e->props[e->nprops++];
-			memset(pr, 0, sizeof *pr);
-			text_word(&c, w, sizeof w);
-			if (strcmp(w, "list") == 0) {
-				text_word(&c, w, sizeof w);
-				pr->count_type = type_of(w);
-				text_word(&c, w, sizeof w);
-				pr->type = type_of(w);
-				if (!pr->count_type || !pr->type ||
-				    pr->count_type == T_F32 ||
-				    pr->count_type == T_F64)
-					return header_error(
-					    src, &c, "bad list property type", err);
-			} else {
-				pr->type = type_of(w);
-				if (!pr->type)
-					return header_error(
-					    src, &c, "unknown property type", err);
-			}
-			text_word(&c, pr->name, sizeof pr->name);
-		} else if (strcmp(w, "end_header") == 0) {
-			text_next_line(&c);
-			break;
-		} else if (strcmp(w, "comment") && strcmp(w, "obj_info") &&
-		           w[0]) {
-			return header_error(src, &c, "unknown header line", err);
-		}
-	}
-	if (!have_format)
-		return header_error(src, &c, "no 'format' line", err);
-
+	drape_status st = read_header(src, &c, el, &nel, &format, err);
+	if (st)
+		return st;
 	ply_reader r = {.src = src, .format = format, .text = c, .err = err,
 	                .p = (const unsigned char *)c.p,
 	                .end = (const unsigned char *)src->data + src->size};
 	uint32_t *idx = malloc(MAX_POLYGON * sizeof *idx);
 	if (!idx)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
-	drape_status st = DRAPE_OK;
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	int seen_vertex = 0;
 	for (int ei = 0; ei < nel && !st; ei++) {
-		ply_element *e = &el[ei];
-		int is_vertex = strcmp(e->name, "vertex") == 0;
-		int is_face = strcmp(e->name, "face") == 0;
-		int ix = -1, iy = -1, iz = -1, ilist = -1;
-		for (int k = 0; k < e->nprops; k++) {
-			const ply_property *pr = &e->props[k];
-			if (is_vertex && !pr->count_type) {
-				if (!strcmp(pr->name, "x")) ix = k;
-				if (!strcmp(pr->name, "y")) iy = k;
-				if (!strcmp(pr->name, "z")) iz = k;
-			}
-			if (is_face && pr->count_type &&
-			    (!strcmp(pr->name, "vertex_indices") ||
-			     !strcmp(pr->name, "vertex_index")))
-				ilist = k;
-		}
-		if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) {
-			st = header_error(src, &c,
-			                  "vertex element lacks x, y or z", err);
-			break;
-		}
-		if (is_face && ilist < 0) {
-			st = header_error(src, &c,
-			                  "face element lacks vertex_indices", err);
-			break;
-		}
-		if (is_face && !seen_vertex) {
-			st = header_error(src, &c,
-			                  "face element before vertex element",
+		const ply_element *e = &el[ei];
+		ply_roles ro = roles_of(e);
+		if (ro.is_vertex && (ro.x < 0 || ro.y < 0 || ro.z < 0))
+			st = header_error(src, &c, "vertex element lacks x, y or z",
 			                  err);
-			break;
-		}
-		seen_vertex |= is_vertex;
-		for (unsigned long i = 0; i < e->count && !st; i++) {
-			double xyz[3] = {0, 0, 0};
-			size_t n = 0;
-			if (format == F_ASCII)
-				text_skip_space(&r.text);
-			int line = r.text.line;
-			for (int k = 0; k < e->nprops && !st; k++) {
-				const ply_property *pr = &e->props[k];
-				double v;
-				if (!pr->count_type) {
-					st = read_value(&r, pr->type, &v);
-					if (k == ix) xyz[0] = v;
-					if (k == iy) xyz[1] = v;
-					if (k == iz) xyz[2] = v;
-					continue;
-				}
-				st = read_value(&r, pr->count_type, &v);
-				if (st)
-					break;
-				if (v < 0 || v > MAX_POLYGON) {
-					st = drape_fail_at(
-					    err, DRAPE_E_INPUT, src->path,
-					    format == F_ASCII ? line : 0, 0,
-					    "bad list length %g in %s %lu", v,
-					    e->name, i);
-					break;
-				}
-				size_t len = (size_t)v;
-				for (size_t j = 0; j < len && !st; j++) {
-					st = read_value(&r, pr->type, &v);
-					if (st || k != ilist)
-						continue;
-					if (v < 0 || v != (double)(uint32_t)v) {
-						st = drape_fail_at(
-						    err, DRAPE_E_INPUT, src->path,
-						    format == F_ASCII ? line : 0,
-						    0,
-						    "face %lu has a bad vertex "
-						    "index %g",
-						    i, v);
-						break;
-					}
-					idx[j] = (uint32_t)v;
-				}
-				if (k == ilist)
-					n = len;
-			}
-			if (st)
-				break;
-			if (is_vertex)
-				st = mesh_add_vertex(src, xyz[0], xyz[1], xyz[2],
-				                     format == F_ASCII ? line : 0,
-				                     err);
-			else if (is_face)
-				st = mesh_add_polygon(src, idx, n,
-				                      format == F_ASCII ? line : 0,
-				                      err);
-		}
+		else if (ro.is_face && ro.list < 0)
+			st = header_error(src, &c, "face element lacks vertex_indices",
+			                  err);
+		else if (ro.is_face && !seen_vertex)
+			st = header_error(src, &c, "face element before vertex element",
+			                  err);
+		seen_vertex |= ro.is_vertex;
+		for (unsigned long i = 0; i < e->count && !st; i++)
+			st = read_record(&r, e, &ro, i, idx);
 	}
 	free(idx);
 	return st;

@@ -128,11 +128,11 @@ drape_status drape_mesh_pov(const char *path,
 		opt = &defaults;
 	}
 	if (!path || !text || !size)
-		return drape_fail(err, DRAPE_E_INVALID, "drape_mesh_pov: NULL");
+		return err_fail(err, DRAPE_E_INVALID, "drape_mesh_pov: NULL");
 	char name[128];
 	if (opt->name) {
 		if (!valid_name(opt->name) || strlen(opt->name) >= sizeof name)
-			return drape_fail(err, DRAPE_E_INPUT,
+			return err_fail(err, DRAPE_E_INPUT,
 			                  "'%s' is not a POV-Ray identifier "
 			                  "(letters, digits and _, a letter first)",
 			                  opt->name);
@@ -140,7 +140,7 @@ drape_status drape_mesh_pov(const char *path,
 	} else
 		name_from_path(path, name, sizeof name);
 	if (!(opt->crease_degrees >= 0 && opt->crease_degrees <= 180))
-		return drape_fail(err, DRAPE_E_INPUT,
+		return err_fail(err, DRAPE_E_INPUT,
 		                  "the crease angle must be within 0..180 "
 		                  "degrees");
 
@@ -154,7 +154,7 @@ drape_status drape_mesh_pov(const char *path,
 	}
 	if (m.triangle_count == 0) {
 		mesh_free(&m);
-		return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 		                     "the mesh has no triangles");
 	}
 	double *normals = corner_normals(&m, opt->crease_degrees);
@@ -164,7 +164,7 @@ drape_status drape_mesh_pov(const char *path,
 	if (!f) {
 		free(normals);
 		mesh_free(&m);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	}
 	size_t nv = m.vertex_count, nt = m.triangle_count;
 	const char *base = strrchr(path, '/');
@@ -195,7 +195,7 @@ drape_status drape_mesh_pov(const char *path,
 	mesh_free(&m);
 	if (bad) {
 		free(buf);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	}
 	*text = buf;
 	*size = len;

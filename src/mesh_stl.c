@@ -26,7 +26,7 @@ static drape_status read_binary(mesh_source *src, size_t n, drape_error *err)
 			    src, le_float(v), le_float(v + 4), le_float(v + 8),
 			    0, err);
 			if (st)
-				return drape_fail_at(
+				return err_fail_at(
 				    err, st, src->path, 0, 0,
 				    "facet %zu: %s", i + 1,
 				    st == DRAPE_E_INPUT
@@ -55,7 +55,7 @@ static drape_status read_ascii(mesh_source *src, drape_error *err)
 			double x, y, z;
 			if (!text_double(&c, &x) || !text_double(&c, &y) ||
 			    !text_double(&c, &z))
-				return drape_fail_at(
+				return err_fail_at(
 				    err, DRAPE_E_INPUT, src->path, c.line,
 				    text_column(&c),
 				    "expected three numbers after 'vertex'");
@@ -66,7 +66,7 @@ static drape_status read_ascii(mesh_source *src, drape_error *err)
 			corners++;
 		} else if (strcmp(w, "endloop") == 0) {
 			if (corners != 3)
-				return drape_fail_at(
+				return err_fail_at(
 				    err, DRAPE_E_INPUT, src->path, c.line, 0,
 				    "facet has %zu vertices, STL needs 3",
 				    corners);
@@ -96,7 +96,7 @@ drape_status mesh_read_stl(mesh_source *src, drape_error *err)
 	}
 	if (src->size >= 5 && memcmp(src->data, "solid", 5) == 0)
 		return read_ascii(src, err);
-	return drape_fail_at(err, DRAPE_E_INPUT, src->path, 0, 0,
+	return err_fail_at(err, DRAPE_E_INPUT, src->path, 0, 0,
 	                     "not an STL file: neither binary (size 84 + 50 "
 	                     "per facet) nor ASCII ('solid ...')");
 }

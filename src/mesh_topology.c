@@ -45,7 +45,7 @@ uint32_t *mesh_weld(const mesh *m)
 		const double *p = m->xyz + 3 * i;
 		/* +0.0 so that -0 and 0 weld together */
 		double q[3] = {p[0] + 0.0, p[1] + 0.0, p[2] + 0.0};
-		size_t h = (size_t)drape_fnv1a64(q, sizeof q) & (size - 1);
+		size_t h = (size_t)hash_fnv1a64(q, sizeof q) & (size - 1);
 		for (;; h = (h + 1) & (size - 1)) {
 			uint32_t s = slot[h];
 			if (s == UINT32_MAX) {
@@ -81,7 +81,7 @@ drape_status mesh_find_open_edges(mesh *m, drape_error *err)
 	if (!m->open_edges || !m->open_vertex || !canon || !table) {
 		free(canon);
 		free(table);
-		return drape_fail(err, DRAPE_E_NOMEM,
+		return err_fail(err, DRAPE_E_NOMEM,
 		                  "out of memory finding open edges");
 	}
 	for (size_t i = 0; i < size; i++)
@@ -95,9 +95,9 @@ drape_status mesh_find_open_edges(mesh *m, drape_error *err)
 				uint32_t b = canon[m->tri[3 * t + (k + 1) % 3]];
 				edge_slot key = {m->object[t], a < b ? a : b,
 				                 a < b ? b : a, 0};
-				uint64_t h64 = drape_mix64(
+				uint64_t h64 = hash_mix64(
 				    ((uint64_t)key.lo << 32 | key.hi) ^
-				    drape_mix64(key.object));
+				    hash_mix64(key.object));
 				size_t h = (size_t)h64 & (size - 1);
 				for (;; h = (h + 1) & (size - 1)) {
 					edge_slot *s = &table[h];

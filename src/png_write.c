@@ -77,7 +77,7 @@ drape_status drape_png_write(const char *path, const unsigned char *rgb,
 {
 	drape_error_clear(err);
 	if (!path || !rgb || width <= 0 || height <= 0)
-		return drape_fail(err, DRAPE_E_INVALID, "no image to write");
+		return err_fail(err, DRAPE_E_INVALID, "no image to write");
 	char message[DRAPE_ERROR_TEXT] = "";
 	png_buffer buf = {NULL, 0, 0, 0};
 	png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING,
@@ -85,18 +85,18 @@ drape_status drape_png_write(const char *path, const unsigned char *rgb,
 	png_infop info = png ? png_create_info_struct(png) : NULL;
 	if (!png || !info) {
 		png_destroy_write_struct(&png, NULL);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory for a PNG");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory for a PNG");
 	}
 	png_set_write_fn(png, &buf, buffer_write, buffer_flush);
 	int bad = encode(png, info, rgb, width, height);
 	png_destroy_write_struct(&png, &info);
 	drape_status st = DRAPE_OK;
 	if (bad || buf.failed)
-		st = drape_fail(err, buf.failed ? DRAPE_E_NOMEM : DRAPE_E_INTERNAL,
+		st = err_fail(err, buf.failed ? DRAPE_E_NOMEM : DRAPE_E_INTERNAL,
 		                "encoding %s: %s", path,
 		                message[0] ? message : "out of memory");
 	else
-		st = drape_write_file_atomic(path, buf.data, buf.size, err);
+		st = file_write_atomic(path, buf.data, buf.size, err);
 	free(buf.data);
 	return st;
 }

@@ -26,7 +26,7 @@ drape_status point_hash_init(point_hash *h, double cell, size_t max_points,
 	h->z = z;
 	if (!h->cell_i || !h->head || !h->next) {
 		point_hash_free(h);
-		return drape_fail(err, DRAPE_E_NOMEM,
+		return err_fail(err, DRAPE_E_NOMEM,
 		                  "out of memory for a point hash");
 	}
 	memset(h->head, 0xff, size * sizeof *h->head);
@@ -46,7 +46,7 @@ static size_t find_slot(const point_hash *h, int64_t i, int64_t j, int64_t k)
 	uint64_t key = (uint64_t)i * 0x9e3779b97f4a7c15ull ^
 	               (uint64_t)j * 0xc2b2ae3d27d4eb4full ^
 	               (uint64_t)k * 0x165667b19e3779f9ull;
-	size_t s = (size_t)drape_mix64(key) & (h->size - 1);
+	size_t s = (size_t)hash_mix64(key) & (h->size - 1);
 	while (h->head[s] != UINT32_MAX) {
 		const int64_t *c = h->cell_i + 3 * s;
 		if (c[0] == i && c[1] == j && c[2] == k)

@@ -95,18 +95,18 @@ static drape_status make_candidates(const mesh *m, double density,
 	size_t nt = m->triangle_count;
 	size_t *first = malloc((nt + 1) * sizeof *first);
 	if (!first)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
 	/* stochastic rounding of each triangle's expected count */
 	first[0] = 0;
 	for (size_t t = 0; t < nt; t++) {
 		double e = triangle_area(m, t, NULL) * density;
 		double whole = floor(e);
 		size_t n = (size_t)whole +
-		           (drape_unit(seed ^ drape_mix64(2 * t)) < e - whole);
+		           (hash_unit(seed ^ hash_mix64(2 * t)) < e - whole);
 		first[t + 1] = first[t] + n;
 		if (first[t + 1] > MAX_CANDIDATES) {
 			free(first);
-			return drape_fail(err, DRAPE_E_INPUT,
+			return err_fail(err, DRAPE_E_INPUT,
 			                  "too many deformation points for this "
 			                  "surface area: increase --r0 or lower "
 			                  "--points");
@@ -125,7 +125,7 @@ static drape_status make_candidates(const mesh *m, double density,
 		free(first);
 		free(key);
 		candidates_free(c);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
 	}
 	/* Counter-based randomness: the same points for any thread count. */
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -134,15 +134,15 @@ static drape_status make_candidates(const mesh *m, double density,
 		const double *b = m->xyz + 3 * m->tri[3 * t + 1];
 		const double *cc = m->xyz + 3 * m->tri[3 * t + 2];
 		for (size_t i = first[t]; i < first[t + 1]; i++) {
-			uint64_t h = drape_mix64(seed ^ drape_mix64(2 * i + 1));
-			double r1 = sqrt(drape_unit(h)),
-			       r2 = drape_unit(h ^ 0x5851f42d4c957f2dull);
+			uint64_t h = hash_mix64(seed ^ hash_mix64(2 * i + 1));
+			double r1 = sqrt(hash_unit(h)),
+			       r2 = hash_unit(h ^ 0x5851f42d4c957f2dull);
 			double wa = 1 - r1, wb = r1 * (1 - r2), wc = r1 * r2;
 			c->x[i] = (float)(wa * a[0] + wb * b[0] + wc * cc[0]);
 			c->y[i] = (float)(wa * a[1] + wb * b[1] + wc * cc[1]);
 			c->z[i] = (float)(wa * a[2] + wb * b[2] + wc * cc[2]);
 			c->tri[i] = (uint32_t)t;
-			key[i] = (uint32_t)(drape_mix64(h) >> 32);
+			key[i] = (uint32_t)(hash_mix64(h) >> 32);
 		}
 	}
 	free(first);
@@ -150,7 +150,7 @@ static drape_status make_candidates(const mesh *m, double density,
 	free(key);
 	if (failed) {
 		candidates_free(c);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
 	}
 	return DRAPE_OK;
 }
@@ -234,7 +234,7 @@ static drape_status morton_sort_levels(const mesh *m, const float *x,
 	size_t n = level_end[levels - 1];
 	keyed *k = malloc((n ? n : 1) * sizeof *k);
 	if (!k)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
 	size_t start = 0;
 	for (int j = 0; j < levels; j++) {
 		size_t end = level_end[j];
@@ -261,14 +261,14 @@ drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
 {
 	const int L = b->levels;
 	if (L < 1 || L > DRAPE_MAX_LEVELS || !(b->rM > 0))
-		return drape_fail(err, DRAPE_E_INVALID, "bad sampling settings");
+		return err_fail(err, DRAPE_E_INVALID, "bad sampling settings");
 	if (threads <= 0)
 		threads = omp_get_max_threads();
 	double density = CANDIDATES_PER_AREA / (b->rM * b->rM);
 	candidates c;
 	memset(&c, 0, sizeof c);
-	if (drape_report(progress, "sampling", 0, (uint64_t)L + 1))
-		return drape_fail(err, DRAPE_E_CANCELLED, "cancelled");
+	if (progress_report(progress, "sampling", 0, (uint64_t)L + 1))
+		return err_fail(err, DRAPE_E_CANCELLED, "cancelled");
 	drape_status st = make_candidates(m, density, b->seed, threads, &c, err);
 	if (st)
 		return st;
@@ -280,15 +280,15 @@ drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
 	int8_t *level_of = malloc(c.count ? c.count : 1);
 	size_t ng = 0, nprev = 0;
 	if (!g || !level_ids || !prev || !level_of) {
-		st = drape_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+		st = err_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
 		goto done;
 	}
 	st = greedy(c.x, c.y, c.z, c.count, NULL, 0, c.order, c.count, b->rM,
 	            g, &ng, err);
 	if (st)
 		goto done;
-	if (drape_report(progress, "sampling", 1, (uint64_t)L + 1)) {
-		st = drape_fail(err, DRAPE_E_CANCELLED, "cancelled");
+	if (progress_report(progress, "sampling", 1, (uint64_t)L + 1)) {
+		st = err_fail(err, DRAPE_E_CANCELLED, "cancelled");
 		goto done;
 	}
 	memset(level_of, -1, c.count);
@@ -313,9 +313,9 @@ drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
 		b->level_end[j] = n;
 		memcpy(prev, level_ids, n * sizeof *prev);
 		nprev = n;
-		if (drape_report(progress, "sampling", (uint64_t)j + 2,
+		if (progress_report(progress, "sampling", (uint64_t)j + 2,
 		                 (uint64_t)L + 1)) {
-			st = drape_fail(err, DRAPE_E_CANCELLED, "cancelled");
+			st = err_fail(err, DRAPE_E_CANCELLED, "cancelled");
 			goto done;
 		}
 	}

@@ -1,9 +1,7 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
+/* A solution's data and its lifetime: the solver (solve.c) and the file
+ * reader (vdb/vdb_file.cpp) fill what solution_alloc made. */
 #include "solver_internal.h"
-
-#include "../vdb/drape_vdb.h"
-#include "atomic_file.h"
-#include "error_internal.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -60,30 +58,4 @@ void drape_solution_get_points(const drape_solution *s,
 	o->level = s->level;
 	o->components = s->components;
 	o->r_M = s->r_M;
-}
-
-drape_status drape_solutions_write(const drape_solution *const *solutions,
-                                   size_t count, const char *path,
-                                   drape_error *err)
-{
-	drape_error_clear(err);
-	if (!solutions || !path)
-		return drape_fail(err, DRAPE_E_INVALID, "no solutions or path");
-	void *bytes = NULL;
-	size_t size = 0;
-	drape_status st =
-	    dvdb_encode_solutions(solutions, count, &bytes, &size, err);
-	if (!st)
-		st = drape_write_file_atomic(path, bytes, size, err);
-	free(bytes);
-	return st;
-}
-
-drape_status drape_solutions_read(const char *path, drape_solution ***out,
-                                  size_t *count, drape_error *err)
-{
-	drape_error_clear(err);
-	if (!path || !out || !count)
-		return drape_fail(err, DRAPE_E_INVALID, "no path");
-	return dvdb_decode_solutions(path, out, count, err);
 }

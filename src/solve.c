@@ -17,8 +17,10 @@
 #include <string.h>
 #include <time.h>
 
-/* Relaxation passes per level in one V-cycle. */
-#define DOWN_PASSES 0
+/* Relaxation passes per level on a V-cycle's way up.  None on the way
+ * down: the coarsest level is solved outright (as-rigid-as-possible) and
+ * every finer level is rebuilt from it by the transfer (Eq. 6), which
+ * replaces whatever a pass down there had done. */
 #define UP_PASSES 2
 #define ROTATION_STEPS 16
 #define FINAL_ROTATION_STEPS 24
@@ -58,75 +60,6 @@ static inline void spring_pull(const solver_level *l, const float *x,
 	a[2] = az * l->inv_count[i];
 }
 
-/*
- * The surface step for a point moving from p to q (paper Eq. 3 relaxed by
- * projection): q onto the surface, blended by weight ws.  A large step can
- * leave the narrow band, where the grid knows no closest point; then the
- * point where the step leaves the band (found by bisection) gives the
- * local tangent plane, and q goes onto that plane, and from there onto the
- * surface.  So points slide along the surface instead of flying off it.
- * Where that plane leads on past the band (along the floor and through the
- * wall, at a crease) the step is retried towards the plane's point, which
- * meets the wall's far side; a point never ends off the band unless, as
- * beyond an open edge, the step runs in the plane of the surface it leaves:
- * then it keeps floating in that plane (paper 4.5).
- */
-void solve_surface_step(const offset_grid *g, const float p[3], float q[3],
-                        float ws)
-{
-	float c[3];
-	if (grid_project(g, q, c)) {
-		q[0] += ws * (c[0] - q[0]);
-		q[1] += ws * (c[1] - q[1]);
-		q[2] += ws * (c[2] - q[2]);
-		return;
-	}
-	if (!grid_closest(g, p, c))
-		return; /* p itself is off the band (floating): move freely */
-	float target[3] = {q[0], q[1], q[2]}, m[3];
-	for (int round = 0; round < 3; round++) {
-		float d[3] = {target[0] - p[0], target[1] - p[1],
-		              target[2] - p[2]};
-		float in = 0, out = 1;
-		for (int k = 0; k < 6; k++) {
-			float f = 0.5f * (in + out);
-			m[0] = p[0] + f * d[0];
-			m[1] = p[1] + f * d[1];
-			m[2] = p[2] + f * d[2];
-			if (grid_closest(g, m, c))
-				in = f;
-			else
-				out = f;
-		}
-		m[0] = p[0] + in * d[0];
-		m[1] = p[1] + in * d[1];
-		m[2] = p[2] + in * d[2];
-		grid_closest(g, m, c);
-		float n[3] = {m[0] - c[0], m[1] - c[1], m[2] - c[2]};
-		float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-		if (!(len > 1e-3f * (float)g->voxel_size))
-			return; /* the step runs along the surface: q floats on
-			           in its plane, as past an open edge */
-		float h = ((target[0] - c[0]) * n[0] + (target[1] - c[1]) * n[1] +
-		           (target[2] - c[2]) * n[2]) /
-		          (len * len);
-		for (int a = 0; a < 3; a++)
-			target[a] -= h * n[a];
-		/* the plane of the first exit can lead on past the band (along
-		 * the floor and through the wall at a crease): then try again
-		 * from that plane, whose step meets the next sheet */
-		float t[3];
-		if (grid_project(g, target, t)) {
-			memcpy(target, t, sizeof t);
-			break;
-		}
-		if (round == 2)
-			memcpy(target, c, sizeof c); /* the last surface point seen */
-	}
-	for (int a = 0; a < 3; a++)
-		q[a] += ws * (target[a] - q[a]);
-}
-
 /* One Jacobi pass over points [a, b) of level j: distance step, then the
  * surface step. */
 static void relax(solve_state *s, int j, size_t a, size_t b)
@@ -150,7 +83,7 @@ static void relax(solve_state *s, int j, size_t a, size_t b)
 		float p[3] = {x[i], y[i], z[i]};
 		float q[3] = {p[0] + wd * f[0], p[1] + wd * f[1],
 		              p[2] + wd * f[2]};
-		solve_surface_step(g, p, q, ws);
+		grid_surface_step(g, p, q, ws);
 		nx[i] = q[0];
 		ny[i] = q[1];
 		nz[i] = q[2];
@@ -248,7 +181,7 @@ static void apply_constraints(solve_state *s)
 		if (!is_rest && !grid_closest(g, p, q)) {
 			/* past the band: slide from the point's rest place */
 			float from[3] = {s->rx[i], s->ry[i], s->rz[i]};
-			solve_surface_step(g, from, p, 1.0f);
+			grid_surface_step(g, from, p, 1.0f);
 		} else if (!is_rest) {
 			memcpy(p, q, sizeof p);
 		}
@@ -285,7 +218,7 @@ static void transfer(solve_state *s, int j)
 		 * there from the nearest parent, which is on the surface */
 		uint32_t m0 = l->parent[t * SOLVER_PARENTS];
 		float from[3] = {s->x[m0], s->y[m0], s->z[m0]};
-		solve_surface_step(g, from, p, 1.0f);
+		grid_surface_step(g, from, p, 1.0f);
 		s->x[i] = p[0];
 		s->y[i] = p[1];
 		s->z[i] = p[2];
@@ -365,15 +298,11 @@ static void vcycle(solve_state *s, int single_level)
 {
 	int top = s->solver->levels - 1;
 	if (single_level) {
-		for (int it = 0; it < DOWN_PASSES + UP_PASSES; it++)
+		for (int it = 0; it < UP_PASSES; it++)
 			relax(s, top, 0, s->solver->level[top].count);
 		return;
 	}
 	double t = seconds_now();
-	for (int j = top; j >= 1; j--)
-		for (int it = 0; it < DOWN_PASSES; it++)
-			relax(s, j, 0, s->solver->level[j].count);
-	lap(s, DRAPE_PHASE_RELAX, &t);
 	coarse_solve(s, &s->coarse, s->coarse_tolerance, s->coarse_iterations);
 	lap(s, DRAPE_PHASE_COARSE, &t);
 	for (int j = 1; j <= top; j++) {
@@ -492,6 +421,170 @@ static void init_points(solve_state *s, drape_solution *sol,
 	}
 }
 
+/* Point i back at rest, unturned. */
+static void reset_to_rest(solve_state *s, size_t i)
+{
+	s->x[i] = s->rx[i];
+	s->y[i] = s->ry[i];
+	s->z[i] = s->rz[i];
+	s->q[4 * i] = s->q[4 * i + 1] = s->q[4 * i + 2] = 0;
+	s->q[4 * i + 3] = 1;
+}
+
+static void init_state(solve_state *s, drape_solver *solver,
+                       const drape_edit *edit, const char *edit_name,
+                       const drape_solve_options *opt)
+{
+	const struct drape_bake *b = solver->bake;
+	memset(s, 0, sizeof *s);
+	s->solver = solver;
+	s->bake = b;
+	s->edit = edit;
+	s->edit_name = edit_name ? edit_name : "";
+	s->threads = opt->threads > 0 ? opt->threads : omp_get_max_threads();
+	double wd, wsurf;
+	drape_edit_weights(edit, &wd, &wsurf);
+	s->w_distance = (float)wd;
+	s->w_surface = (float)wsurf;
+	s->n = b->point_count;
+	/* the coarsest level is cheap: solve it tightly, so that its error
+	 * does not limit the finer levels' */
+	s->coarse_tolerance = (float)(COARSE_TOLERANCE * b->rM);
+	s->coarse_iterations = opt->coarse_iterations > 0 ? opt->coarse_iterations
+	                                                  : COARSE_ITERATIONS;
+}
+
+/* The solution and the per-point work arrays, once the constraints are
+ * known; prev holds the positions before a V-cycle. */
+static drape_status alloc_work(solve_state *s, drape_solution **sol,
+                               float **prev, drape_error *err)
+{
+	const struct drape_bake *b = s->bake;
+	s->total = s->n + s->c;
+	*sol = solution_alloc(s->total);
+	s->fixed = calloc(s->total, 1);
+	s->outside = calloc(s->total, 1);
+	s->nx = malloc(s->total * sizeof(float));
+	s->ny = malloc(s->total * sizeof(float));
+	s->nz = malloc(s->total * sizeof(float));
+	*prev = malloc(3 * s->n * sizeof **prev);
+	if (!*sol || !s->fixed || !s->outside || !s->nx || !s->ny || !s->nz ||
+	    !*prev)
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
+	(*sol)->n = s->n;
+	(*sol)->components = drape_edit_components(s->edit);
+	(*sol)->r_M = b->rM;
+	(*sol)->bake_seed = b->seed;
+	(*sol)->bake_points = b->point_count;
+	return DRAPE_OK;
+}
+
+/* An edit whose drags all end where they start (a key-framed drag at its
+ * first frame, pins alone) moves nothing, bitwise: relaxing would move
+ * points by the offset grid's interpolation error. */
+static int drags_all_still(const solve_state *s)
+{
+	for (size_t c = 0; c < s->c; c++)
+		if (memcmp(s->constraints[c].from, s->constraints[c].to,
+		           sizeof s->constraints[c].from))
+			return 0;
+	return 1;
+}
+
+/* How many points moved more than tol in the last V-cycle, and the
+ * largest move (squared). */
+static size_t points_moving(const solve_state *s, const float *prev, float tol2,
+                            float *moved)
+{
+	size_t moving = 0;
+	*moved = 0;
+	for (size_t i = 0; i < s->n; i++) {
+		float dx = s->x[i] - prev[i], dy = s->y[i] - prev[s->n + i],
+		      dz = s->z[i] - prev[2 * s->n + i];
+		float d = dx * dx + dy * dy + dz * dz;
+		*moved = d > *moved ? d : *moved;
+		moving += d > tol2;
+	}
+	return moving;
+}
+
+/* V-cycles until the edit's count or until the points settle: converged
+ * once all but a few points have come to rest (at a crease a handful of
+ * points can keep hopping between the two sheets, see doc/solve.md, and
+ * waiting for them would run every V-cycle).  Returns the count run. */
+static int run_vcycles(solve_state *s, const drape_solve_options *opt,
+                       int vcycles, double tol, float *prev,
+                       drape_solve_report *rep)
+{
+	const solver_level *fine = &s->solver->level[s->solver->levels - 1];
+	int ran = 0;
+	while (ran < vcycles) {
+		memcpy(prev, s->x, s->n * sizeof *prev);
+		memcpy(prev + s->n, s->y, s->n * sizeof *prev);
+		memcpy(prev + 2 * s->n, s->z, s->n * sizeof *prev);
+		vcycle(s, opt->single_level);
+		ran++;
+		refit_drag_rotations(s);
+		apply_constraints(s);
+		if (rep && ran <= DRAPE_MAX_HISTORY) {
+			for (size_t k = 0; k < s->c * SOLVER_K; k++)
+				rotation_of(s, fine, s->constraint_nbr[k],
+				            ROTATION_STEPS);
+			rep->history[rep->history_count++] = max_constraint_error(s);
+		}
+		float moved;
+		size_t moving = points_moving(s, prev, (float)(tol * tol), &moved);
+		if (rep && ran <= DRAPE_MAX_HISTORY)
+			rep->moved[ran - 1] = sqrtf(moved) / s->bake->rM;
+		if ((double)moving <= SETTLED_FRACTION * (double)s->free_count)
+			break;
+	}
+	return ran;
+}
+
+static void finish_report(solve_state *s, drape_solve_report *rep, int ran,
+                          double t0)
+{
+	solve_report_fill(s, rep);
+	rep->vcycles = ran;
+	rep->seconds = seconds_now() - t0;
+	double known = 0;
+	for (int k = 0; k < DRAPE_PHASE_OTHER; k++)
+		known += s->phase[k];
+	s->phase[DRAPE_PHASE_OTHER] = rep->seconds - known;
+	memcpy(rep->phase_seconds, s->phase, sizeof s->phase);
+}
+
+/* Constraints, binding, the start (warm or at rest, pinned outside the
+ * region), and whether the edit moves anything at all. */
+static drape_status set_up(solve_state *s, const drape_solution *warm,
+                           drape_solution **sol, float **prev, int *still,
+                           drape_error *err)
+{
+	drape_status st = solve_setup_constraints(s, err);
+	if (!st)
+		st = solve_setup_binding(s, err);
+	if (!st)
+		st = alloc_work(s, sol, prev, err);
+	if (st)
+		return st;
+	init_points(s, *sol, warm);
+	st = solve_setup_region(s, err);
+	if (st)
+		return st;
+	/* outside the region nothing moves, whatever the warm start says */
+	for (size_t i = 0; i < s->n; i++) {
+		s->fixed[i] = s->outside[i];
+		if (s->outside[i])
+			reset_to_rest(s, i);
+	}
+	*still = drags_all_still(s);
+	if (*still)
+		for (size_t i = 0; i < s->total; i++)
+			reset_to_rest(s, i);
+	return DRAPE_OK;
+}
+
 drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
                          const char *edit_name, const drape_solution *warm,
                          const drape_solve_options *opt, drape_solution **out,
@@ -499,7 +592,7 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 {
 	drape_error_clear(err);
 	if (!solver || !edit || !out)
-		return drape_fail(err, DRAPE_E_INVALID, "no solver or edit");
+		return err_fail(err, DRAPE_E_INVALID, "no solver or edit");
 	*out = NULL;
 	double t0 = seconds_now();
 	drape_solve_options defaults;
@@ -509,87 +602,19 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 	}
 	const struct drape_bake *b = solver->bake;
 	if (warm && (warm->n != b->point_count || warm->bake_seed != b->seed))
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "the warm start comes from another bake");
 	solve_state s;
-	memset(&s, 0, sizeof s);
-	s.solver = solver;
-	s.bake = b;
-	s.edit = edit;
-	s.edit_name = edit_name ? edit_name : "";
-	s.threads = opt->threads > 0 ? opt->threads : omp_get_max_threads();
-	double wd, wsurf;
-	drape_edit_weights(edit, &wd, &wsurf);
-	s.w_distance = (float)wd;
-	s.w_surface = (float)wsurf;
-	s.n = b->point_count;
+	init_state(&s, solver, edit, edit_name, opt);
 	double tol = (opt->tolerance > 0 ? opt->tolerance : 0.1) * b->rM;
-	/* the coarsest level is cheap: solve it tightly, so that its error
-	 * does not limit the finer levels' */
-	s.coarse_tolerance = (float)(COARSE_TOLERANCE * b->rM);
-	s.coarse_iterations = opt->coarse_iterations > 0 ? opt->coarse_iterations
-	                                                 : COARSE_ITERATIONS;
-
 	drape_solution *sol = NULL;
 	float *prev = NULL;
-	drape_status st = solve_setup_constraints(&s, err);
-	if (!st)
-		st = solve_setup_binding(&s, err);
+	int still = 0, ran = 0;
+	drape_status st = set_up(&s, warm, &sol, &prev, &still, err);
 	if (st)
 		goto done;
-	s.total = s.n + s.c;
-	sol = solution_alloc(s.total);
-	s.fixed = calloc(s.total, 1);
-	s.outside = calloc(s.total, 1);
-	s.nx = malloc(s.total * sizeof(float));
-	s.ny = malloc(s.total * sizeof(float));
-	s.nz = malloc(s.total * sizeof(float));
-	prev = malloc(3 * s.n * sizeof *prev);
-	if (!sol || !s.fixed || !s.outside || !s.nx || !s.ny || !s.nz || !prev) {
-		st = drape_fail(err, DRAPE_E_NOMEM, "out of memory");
-		goto done;
-	}
-	sol->n = s.n;
-	sol->components = drape_edit_components(edit);
-	sol->r_M = b->rM;
-	sol->bake_seed = b->seed;
-	sol->bake_points = b->point_count;
-	init_points(&s, sol, warm);
-	st = solve_setup_region(&s, err);
-	if (st)
-		goto done;
-	/* outside the region nothing moves, whatever the warm start says */
-	for (size_t i = 0; i < s.n; i++) {
-		s.fixed[i] = s.outside[i];
-		if (s.outside[i]) {
-			s.x[i] = s.rx[i];
-			s.y[i] = s.ry[i];
-			s.z[i] = s.rz[i];
-			s.q[4 * i] = s.q[4 * i + 1] = s.q[4 * i + 2] = 0;
-			s.q[4 * i + 3] = 1;
-		}
-	}
-
-	/* an edit whose drags all end where they start (a key-framed drag at
-	 * its first frame, pins alone) moves nothing, bitwise: relaxing would
-	 * move points by the offset grid's interpolation error */
-	int still = 1;
-	for (size_t c = 0; c < s.c; c++)
-		if (memcmp(s.constraints[c].from, s.constraints[c].to,
-		           sizeof s.constraints[c].from))
-			still = 0;
-	if (still)
-		for (size_t i = 0; i < s.total; i++) {
-			s.x[i] = s.rx[i];
-			s.y[i] = s.ry[i];
-			s.z[i] = s.rz[i];
-			s.q[4 * i] = s.q[4 * i + 1] = s.q[4 * i + 2] = 0;
-			s.q[4 * i + 3] = 1;
-		}
-
 	s.phase[DRAPE_PHASE_SETUP] = seconds_now() - t0;
 	int vcycles = opt->vcycles > 0 ? opt->vcycles : drape_edit_vcycles(edit);
-	int ran = 0;
 	drape_solve_report rep;
 	memset(&rep, 0, sizeof rep);
 	if (!still && s.c > 0 && s.free_count > 0) {
@@ -599,54 +624,13 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 		st = coarse_setup(&s, &s.coarse, err);
 		if (st)
 			goto done;
-		const solver_level *fine = &solver->level[solver->levels - 1];
-		while (ran < vcycles) {
-			memcpy(prev, s.x, s.n * sizeof *prev);
-			memcpy(prev + s.n, s.y, s.n * sizeof *prev);
-			memcpy(prev + 2 * s.n, s.z, s.n * sizeof *prev);
-			vcycle(&s, opt->single_level);
-			ran++;
-			refit_drag_rotations(&s);
-			apply_constraints(&s);
-			if (report && ran <= DRAPE_MAX_HISTORY) {
-				for (size_t k = 0; k < s.c * SOLVER_K; k++)
-					rotation_of(&s, fine, s.constraint_nbr[k],
-					            ROTATION_STEPS);
-				rep.history[rep.history_count++] =
-				    max_constraint_error(&s);
-			}
-			/* converged once all but a few points have come to
-			 * rest: at a crease a handful of points can keep
-			 * hopping between the two sheets (see doc/solve.md),
-			 * and waiting for them would run every V-cycle */
-			float moved = 0, tol2 = (float)(tol * tol);
-			size_t moving = 0;
-			for (size_t i = 0; i < s.n; i++) {
-				float dx = s.x[i] - prev[i],
-				      dy = s.y[i] - prev[s.n + i],
-				      dz = s.z[i] - prev[2 * s.n + i];
-				float d = dx * dx + dy * dy + dz * dz;
-				moved = d > moved ? d : moved;
-				moving += d > tol2;
-			}
-			if (report && ran <= DRAPE_MAX_HISTORY)
-				rep.moved[ran - 1] = sqrtf(moved) / b->rM;
-			if ((double)moving <= SETTLED_FRACTION * (double)s.free_count)
-				break;
-		}
+		ran = run_vcycles(&s, opt, vcycles, tol, prev, report ? &rep : NULL);
 	}
 	if (!still)
 		solve_rotations(&s, solver->levels - 1, 0, s.n,
 		                FINAL_ROTATION_STEPS);
 	if (report) {
-		solve_report_fill(&s, &rep);
-		rep.vcycles = ran;
-		rep.seconds = seconds_now() - t0;
-		double known = 0;
-		for (int k = 0; k < DRAPE_PHASE_OTHER; k++)
-			known += s.phase[k];
-		s.phase[DRAPE_PHASE_OTHER] = rep.seconds - known;
-		memcpy(rep.phase_seconds, s.phase, sizeof s.phase);
+		finish_report(&s, &rep, ran, t0);
 		*report = rep;
 	}
 done:

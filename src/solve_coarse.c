@@ -55,7 +55,7 @@ drape_status coarse_setup(solve_state *s, coarse_system *c, drape_error *err)
 	c->work = malloc(7 * 3 * (n ? n : 1) * sizeof *c->work);
 	if (!deg || !c->row || !c->active || !c->work) {
 		free(deg);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	}
 	for (size_t i = 0; i < n; i++)
 		for (int k = 0; k < SOLVER_K; k++) {
@@ -70,7 +70,7 @@ drape_status coarse_setup(solve_state *s, coarse_system *c, drape_error *err)
 	c->col = malloc((c->row[n] ? c->row[n] : 1) * sizeof *c->col);
 	if (!c->col) {
 		free(deg);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	}
 	memset(deg, 0, (n + 1) * sizeof *deg);
 	for (size_t i = 0; i < n; i++)
@@ -100,7 +100,7 @@ drape_status coarse_setup(solve_state *s, coarse_system *c, drape_error *err)
 	if (!queue || !seen) {
 		free(queue);
 		free(seen);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	}
 	size_t head = 0, tail = 0;
 	for (size_t i = 0; i < n; i++)
@@ -228,7 +228,7 @@ int coarse_solve(solve_state *s, coarse_system *c, float tol, int iterations)
 			float from[3] = {s->x[i], s->y[i], s->z[i]};
 			float to[3] = {(float)x[3 * i], (float)x[3 * i + 1],
 			               (float)x[3 * i + 2]};
-			solve_surface_step(g, from, to, s->w_surface);
+			grid_surface_step(g, from, to, s->w_surface);
 			float dx = to[0] - from[0], dy = to[1] - from[1],
 			      dz = to[2] - from[2];
 			float d2 = dx * dx + dy * dy + dz * dz;

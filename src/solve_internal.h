@@ -71,9 +71,6 @@ void solve_constraint_image(const solve_state *s, size_t c, double out[3]);
 double solve_constraint_error(const solve_state *s, size_t c);
 void solve_report_fill(solve_state *s, drape_solve_report *r);
 
-/* The surface step from p to q (solve.c). */
-void solve_surface_step(const offset_grid *g, const float p[3], float q[3],
-                        float ws);
 drape_status coarse_setup(solve_state *s, coarse_system *c, drape_error *err);
 /* At most `iterations` local/global steps. */
 int coarse_solve(solve_state *s, coarse_system *c, float tol, int iterations);

@@ -110,7 +110,7 @@ static drape_status snap_error(const solve_state *s, const solve_constraint *c,
                                const char *what, const double *p,
                                drape_error *err)
 {
-	return drape_fail_at(err, DRAPE_E_INPUT, s->edit_name, c->pos.line,
+	return err_fail_at(err, DRAPE_E_INPUT, s->edit_name, c->pos.line,
 	                     c->pos.column,
 	                     "the %s <%g, %g, %g> is farther than %g voxels "
 	                     "from any surface of the bake",
@@ -125,7 +125,7 @@ drape_status solve_setup_constraints(solve_state *s, drape_error *err)
 		nc += (size_t)drape_edit_sketch(e, i)->samples;
 	s->constraints = calloc(nc ? nc : 1, sizeof *s->constraints);
 	if (!s->constraints)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	size_t k = 0;
 	for (size_t i = 0; i < drape_edit_constraint_count(e); i++, k++) {
 		const drape_constraint *c = drape_edit_constraint(e, i);
@@ -140,7 +140,7 @@ drape_status solve_setup_constraints(solve_state *s, drape_error *err)
 		const drape_sketch *sk = drape_edit_sketch(e, i);
 		double *a = malloc(6 * (size_t)sk->samples * sizeof *a);
 		if (!a)
-			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+			return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 		double *b = a + 3 * sk->samples;
 		sample_by_arc_length(sk->from, sk->from_count, sk->samples, a);
 		sample_by_arc_length(sk->to, sk->to_count, sk->samples, b);
@@ -197,14 +197,14 @@ drape_status solve_setup_constraints(solve_state *s, drape_error *err)
 			if (p->is_pin || q->is_pin) {
 				const solve_constraint *pin = p->is_pin ? p : q,
 				                       *other = p->is_pin ? q : p;
-				return drape_fail_at(
+				return err_fail_at(
 				    err, DRAPE_E_INPUT, s->edit_name,
 				    other->pos.line, other->pos.column,
 				    "this drag moves a point that the pin at "
 				    "line %d holds in place",
 				    pin->pos.line);
 			}
-			return drape_fail_at(err, DRAPE_E_INPUT, s->edit_name,
+			return err_fail_at(err, DRAPE_E_INPUT, s->edit_name,
 			                     q->pos.line, q->pos.column,
 			                     "the same point is dragged to two "
 			                     "places (also at line %d)",
@@ -402,7 +402,7 @@ drape_status solve_setup_binding(solve_state *s, drape_error *err)
 	                  sizeof *s->bound);
 	s->target = calloc(4 * s->n, sizeof *s->target);
 	if (!s->constraint_nbr || !s->bound || !s->target)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	for (size_t c = 0; c < s->c; c++) {
 		solve_constraint *sc = &s->constraints[c];
 		drag_rotation(s, sc);
@@ -482,7 +482,7 @@ static drape_status geodesic_inside(solve_state *s, const drape_region *r,
 	if (!dist || !h) {
 		free(dist);
 		free(h);
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	}
 	for (size_t i = 0; i < n; i++)
 		dist[i] = INFINITY;
@@ -534,7 +534,7 @@ drape_status solve_setup_region(solve_state *s, drape_error *err)
 	for (size_t i = 0; i < s->n; i++)
 		s->free_count += !s->outside[i];
 	if (s->free_count == 0)
-		return drape_fail_at(err, DRAPE_E_INPUT, s->edit_name, r->pos.line,
+		return err_fail_at(err, DRAPE_E_INPUT, s->edit_name, r->pos.line,
 		                     r->pos.column,
 		                     "the region contains no deformation point "
 		                     "(radius %g; the finest spacing is %g)",
@@ -548,7 +548,7 @@ drape_status solve_setup_region(solve_state *s, drape_error *err)
 		if (knn_query(&fine->index, sc->from, 1, UINT32_MAX, -1, &id,
 		              NULL) &&
 		    s->outside[id])
-			return drape_fail_at(err, DRAPE_E_INPUT, s->edit_name,
+			return err_fail_at(err, DRAPE_E_INPUT, s->edit_name,
 			                     sc->pos.line, sc->pos.column,
 			                     "this drag starts outside the region "
 			                     "given at line %d, where nothing may "

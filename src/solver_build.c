@@ -40,7 +40,7 @@ static drape_status build_springs(const struct drape_bake *b, solver_level *l,
 	l->rest = malloc(n * SOLVER_K * sizeof *l->rest);
 	l->inv_count = malloc(n * sizeof *l->inv_count);
 	if (!l->nbr || !l->rest || !l->inv_count)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory (springs)");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory (springs)");
 	drape_status st = knn_build(&l->index, b->px, b->py, b->pz, b->object,
 	                            n, 2 * r, err);
 	if (st)
@@ -71,7 +71,7 @@ static drape_status build_transfer(const struct drape_bake *b,
 	l->weight = malloc((m ? m : 1) * SOLVER_PARENTS * sizeof *l->weight);
 	l->diff = malloc((m ? m : 1) * SOLVER_PARENTS * 3 * sizeof *l->diff);
 	if (!l->parent || !l->weight || !l->diff)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory (transfer)");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory (transfer)");
 #pragma omp parallel for schedule(static) num_threads(threads)
 	for (size_t t = 0; t < m; t++) {
 		size_t i = l->first_new + t;
@@ -106,15 +106,15 @@ drape_status drape_solver_new(const drape_bake *bake, int threads,
 {
 	drape_error_clear(err);
 	if (!bake || !out)
-		return drape_fail(err, DRAPE_E_INVALID, "no bake");
+		return err_fail(err, DRAPE_E_INVALID, "no bake");
 	*out = NULL;
 	if (bake->point_count == 0 || bake->levels < 1)
-		return drape_fail(err, DRAPE_E_INPUT, "the bake has no points");
+		return err_fail(err, DRAPE_E_INPUT, "the bake has no points");
 	if (threads <= 0)
 		threads = omp_get_max_threads();
 	drape_solver *s = calloc(1, sizeof *s);
 	if (!s)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	s->bake = bake;
 	s->n = bake->point_count;
 	s->levels = bake->levels;

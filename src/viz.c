@@ -67,7 +67,7 @@ static drape_status make_camera(camera *c, const double eye[3],
 	for (int a = 0; a < 3; a++)
 		c->fwd[a] = target[a] - eye[a];
 	if (!vec3_normalize(c->fwd))
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "the camera's eye and target are the same point");
 	double u[3] = {up[0], up[1], up[2]};
 	if (!vec3_normalize(u) || fabs(vec3_dot(u, c->fwd)) > 0.999) {
@@ -367,7 +367,7 @@ drape_status drape_viz_render(const drape_bake *b, const drape_solution *s,
 {
 	drape_error_clear(err);
 	if (!b || !rgb || !width || !height)
-		return drape_fail(err, DRAPE_E_INVALID, "no bake to draw");
+		return err_fail(err, DRAPE_E_INVALID, "no bake to draw");
 	*rgb = NULL;
 	drape_viz_options o;
 	if (opt)
@@ -376,13 +376,13 @@ drape_status drape_viz_render(const drape_bake *b, const drape_solution *s,
 		drape_viz_options_init(&o);
 	int w = o.width > 0 ? o.width : 960, h = o.height > 0 ? o.height : 720;
 	if (w > 16384 || h > 16384)
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "image %d x %d is larger than 16384 x 16384", w,
 		                  h);
 	double fov = o.fov_degrees > 0 && o.fov_degrees < 170 ? o.fov_degrees
 	                                                       : 40;
 	if (s && (s->bake_seed != b->seed || s->n != b->point_count))
-		return drape_fail(err, DRAPE_E_INPUT,
+		return err_fail(err, DRAPE_E_INPUT,
 		                  "the solution belongs to another bake");
 	double eye[3], target[3], up[3];
 	if (o.has_camera) {
@@ -403,7 +403,7 @@ drape_status drape_viz_render(const drape_bake *b, const drape_solution *s,
 	if (!cv.rgb || !cv.depth) {
 		free(cv.rgb);
 		free(cv.depth);
-		return drape_fail(err, DRAPE_E_NOMEM,
+		return err_fail(err, DRAPE_E_NOMEM,
 		                  "out of memory for a %d x %d image", w, h);
 	}
 	for (int y = 0; y < h; y++)

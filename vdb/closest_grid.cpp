@@ -114,10 +114,10 @@ template <typename F> drape_status guarded(drape_error *err, F &&f)
 	try {
 		return f();
 	} catch (const std::bad_alloc &) {
-		return drape_fail(err, DRAPE_E_NOMEM,
+		return err_fail(err, DRAPE_E_NOMEM,
 		                  "out of memory building the offset grid");
 	} catch (const std::exception &e) {
-		return drape_fail(err, DRAPE_E_INTERNAL, "offset grid: %s",
+		return err_fail(err, DRAPE_E_INTERNAL, "offset grid: %s",
 		                  e.what());
 	}
 }
@@ -130,7 +130,7 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
                                                 offset_grid *g, drape_error *err)
 {
 	if (!m->open_edges || m->triangle_count == 0 || !(voxel_size > 0))
-		return drape_fail(err, DRAPE_E_INVALID,
+		return err_fail(err, DRAPE_E_INVALID,
 		                  "closest grid: bad arguments");
 	return guarded(err, [&]() -> drape_status {
 		tbb::task_arena arena(threads > 0 ? threads

@@ -160,7 +160,7 @@ void make_uuid_deterministic(std::string &bytes)
 	const size_t at = 8 + 4 + 4 + 4 + 1; // magic, versions, offsets flag
 	if (bytes.size() < at + 36 || bytes[at + 8] != '-')
 		return;
-	const uint64_t h1 = drape_fnv1a64(bytes.data() + at + 36,
+	const uint64_t h1 = hash_fnv1a64(bytes.data() + at + 36,
 	                                  bytes.size() - at - 36);
 	const uint64_t h2 = h1 * 0x9e3779b97f4a7c15ull ^ (h1 >> 29);
 	char uuid[37];
@@ -183,7 +183,7 @@ drape_status encode(const openvdb::GridPtrVec &grids,
 	make_uuid_deterministic(s);
 	void *p = malloc(s.size());
 	if (!p)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	memcpy(p, s.data(), s.size());
 	*bytes = p;
 	*size = s.size();
@@ -196,14 +196,14 @@ drape_status guarded(drape_error *err, const char *path, F &&f)
 	try {
 		return f();
 	} catch (const std::bad_alloc &) {
-		return drape_fail_at(err, DRAPE_E_NOMEM, path, 0, 0,
+		return err_fail_at(err, DRAPE_E_NOMEM, path, 0, 0,
 		                     "out of memory");
 	} catch (const openvdb::IoError &e) {
-		return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 		                     "not a readable OpenVDB file (%s)",
 		                     e.what());
 	} catch (const std::exception &e) {
-		return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0, "%s",
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0, "%s",
 		                     e.what());
 	}
 }
@@ -221,7 +221,7 @@ drape_status open_vdb(const char *path, VdbInput &f, drape_error *err)
 	openvdb::initialize();
 	f.in.open(path, std::ios_base::binary);
 	if (!f.in)
-		return drape_fail_at(err, DRAPE_E_IO, path, 0, 0, "cannot open: %s",
+		return err_fail_at(err, DRAPE_E_IO, path, 0, 0, "cannot open: %s",
 		                     strerror(errno));
 	f.stream.reset(new openvdb::io::Stream(f.in, false));
 	f.meta = f.stream->getMetadata();
@@ -260,7 +260,7 @@ static drape_status read_points(const openvdb::points::PointDataGrid &pg,
 	namespace pts = openvdb::points;
 	const size_t n = size_t(pts::pointCount(pg.tree()));
 	if (n != b->level_end[b->levels - 1])
-		return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 		                     "'%s' holds %zu points, the metadata says "
 		                     "%zu",
 		                     kPointsName, n, b->level_end[b->levels - 1]);
@@ -272,7 +272,7 @@ static drape_status read_points(const openvdb::points::PointDataGrid &pg,
 		for (const char *name : {"rest", "N", "level", "object", "id"})
 			if (leaf->attributeSet().find(name) ==
 			    pts::AttributeSet::INVALID_POS)
-				return drape_fail_at(
+				return err_fail_at(
 				    err, DRAPE_E_INPUT, path, 0, 0,
 				    "'%s' lacks the attribute '%s'", kPointsName,
 				    name);
@@ -288,7 +288,7 @@ static drape_status read_points(const openvdb::points::PointDataGrid &pg,
 		for (auto it = leaf->beginIndexOn(); it; ++it) {
 			const int32_t i = id.get(*it);
 			if (i < 0 || size_t(i) >= n || seen[size_t(i)])
-				return drape_fail_at(err, DRAPE_E_INPUT, path, 0,
+				return err_fail_at(err, DRAPE_E_INPUT, path, 0,
 				                     0, "bad point id %d", int(i));
 			seen[size_t(i)] = 1;
 			const int32_t lv = level.get(*it);
@@ -297,7 +297,7 @@ static drape_status read_points(const openvdb::points::PointDataGrid &pg,
 			    size_t(i) < b->level_end[lv] &&
 			    (lv == 0 || size_t(i) >= b->level_end[lv - 1]);
 			if (!level_ok)
-				return drape_fail_at(
+				return err_fail_at(
 				    err, DRAPE_E_INPUT, path, 0, 0,
 				    "point %d has level %d, inconsistent with the "
 				    "level sizes",
@@ -321,7 +321,7 @@ static drape_status read_grid(const openvdb::Vec3SGrid &vg, drape_bake *b,
 	const openvdb::Vec3d vs = vg.voxelSize();
 	if (!vg.transform().isLinear() || vs.x() != vs.y() ||
 	    vs.x() != vs.z() || !(vs.x() > 0))
-		return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 		                     "'%s' must have a uniform linear transform",
 		                     kGridName);
 	drape_status st = grid_alloc(&b->grid, vg.tree().leafCount(), err);
@@ -360,16 +360,16 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 		auto &meta = file.meta;
 		int32_t format = 0;
 		if (!meta || !get_meta(*meta, "drape_format", format))
-			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                     "not a Drape bake (no drape_format "
 			                     "metadata)");
 		std::string kind;
 		if (get_meta(*meta, "drape_kind", kind) && kind == "solution")
-			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                     "this is a solution (from drape "
 			                     "solve), not a bake");
 		if (format != DRAPE_FORMAT_VERSION)
-			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                     "bake format %d, this drape reads %d; "
 			                     "bake again",
 			                     int(format), DRAPE_FORMAT_VERSION);
@@ -387,7 +387,7 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 		     get_meta(*meta, "bounds_max", hi);
 		if (!ok || b->levels < 1 || b->levels > DRAPE_MAX_LEVELS ||
 		    meshes < 0 || meshes > 1 << 20)
-			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                     "incomplete or bad Drape metadata");
 		b->seed = uint64_t(seed);
 		for (int k = 0; k < 3; k++) {
@@ -400,7 +400,7 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 			if (!get_meta(*meta, key("level_", size_t(j), "_points"),
 			              c) ||
 			    c < int64_t(prev) || c > (int64_t(1) << 31))
-				return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+				return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 				                     "bad level sizes in the "
 				                     "metadata");
 			b->level_end[j] = size_t(c);
@@ -409,7 +409,7 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 		b->meshes = static_cast<bake_mesh_info *>(
 		    calloc(size_t(meshes) + 1, sizeof *b->meshes));
 		if (!b->meshes)
-			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+			return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 		b->mesh_count = size_t(meshes);
 		for (size_t i = 0; i < b->mesh_count; i++) {
 			std::string name, sum;
@@ -420,7 +420,7 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 			get_meta(*meta, key("mesh_", i, "_degenerate"), degen);
 			b->meshes[i].name = strdup(name.c_str());
 			if (!b->meshes[i].name)
-				return drape_fail(err, DRAPE_E_NOMEM,
+				return err_fail(err, DRAPE_E_NOMEM,
 				                  "out of memory");
 			b->meshes[i].checksum =
 			    strtoull(sum.c_str(), nullptr, 16);
@@ -439,10 +439,10 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 				    openvdb::points::PointDataGrid>(g);
 		}
 		if (!vg)
-			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                     "no Vec3SGrid named '%s'", kGridName);
 		if (!pg)
-			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                     "no PointDataGrid named '%s'",
 			                     kPointsName);
 		drape_status st = read_grid(*vg, b, path, err);
@@ -512,12 +512,12 @@ static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
 	if (!meta("components", components) || !meta("rM", rM) ||
 	    !meta("bake_seed", seed) || !meta("bake_points", bake_points) ||
 	    bake_points < 0 || size_t(bake_points) > n)
-		return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 		                     "'%s' lacks the solution metadata",
 		                     pg.getName().c_str());
 	drape_solution *s = solution_alloc(n);
 	if (!s)
-		return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	s->n = size_t(bake_points);
 	s->components = unsigned(components);
 	s->r_M = rM;
@@ -529,7 +529,7 @@ static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
 			if (leaf->attributeSet().find(name) ==
 			    pts::AttributeSet::INVALID_POS) {
 				drape_solution_free(s);
-				return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+				return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 				                     "'%s' lacks the attribute '%s'",
 				                     pg.getName().c_str(), name);
 			}
@@ -544,7 +544,7 @@ static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
 			const int32_t i = id.get(*it);
 			if (i < 0 || size_t(i) >= n || seen[size_t(i)]) {
 				drape_solution_free(s);
-				return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+				return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 				                     "bad point id %d", int(i));
 			}
 			seen[size_t(i)] = 1;
@@ -588,14 +588,14 @@ extern "C" drape_status dvdb_decode_solutions(const char *path,
 		if (!meta || !get_meta(*meta, "drape_kind", kind) ||
 		    kind != "solution" || !get_meta(*meta, "solutions", n) ||
 		    n < 0 || n > 1 << 16)
-			return drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                     "not a Drape solution (from 'drape "
 			                     "solve')");
 		auto grids = file.stream->getGrids();
 		auto **list = static_cast<drape_solution **>(
 		    calloc(size_t(n) + 1, sizeof(drape_solution *)));
 		if (!list)
-			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+			return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 		for (int32_t k = 0; k < n; k++) {
 			openvdb::points::PointDataGrid::Ptr pg;
 			for (auto &g : *grids)
@@ -604,7 +604,7 @@ extern "C" drape_status dvdb_decode_solutions(const char *path,
 					    openvdb::points::PointDataGrid>(g);
 			drape_status st =
 			    pg ? read_solution(*pg, &list[k], path, err)
-			       : drape_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			       : err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                       "no PointDataGrid 'solution_%d'",
 			                       int(k));
 			if (st) {

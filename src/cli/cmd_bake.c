@@ -35,7 +35,13 @@ static void usage(FILE *out)
 	        "  -h, --help            this text\n");
 }
 
-int cli_bake(int argc, char **argv)
+/* parse_options showed --help: nothing more to do. */
+enum { HELP_SHOWN = -1 };
+
+/* The options into opt; CLI_EXIT_OK to go on, HELP_SHOWN, or the exit
+ * code. */
+static int parse_options(int argc, char **argv, drape_bake_options *opt,
+                         const char **output, int *quiet)
 {
 	static const struct option longopts[] = {
 	    {"output", required_argument, NULL, 'o'},
@@ -49,88 +55,119 @@ int cli_bake(int argc, char **argv)
 	    {"quiet", no_argument, NULL, 'q'},
 	    {"help", no_argument, NULL, 'h'},
 	    {NULL, 0, NULL, 0}};
-	drape_bake_options opt;
-	drape_bake_options_init(&opt);
-	const char *output = NULL;
-	int quiet = 0, c;
+	int c;
 	long v;
 	optind = 1;
 	opterr = 0;
-	while ((c = getopt_long(argc, argv, ":o:r:j:qh", longopts, NULL)) !=
-	       -1) {
+	while ((c = getopt_long(argc, argv, ":o:r:j:qh", longopts, NULL)) != -1) {
 		switch (c) {
-		case 'o': output = optarg; break;
+		case 'o': *output = optarg; break;
 		case 'r':
-			if (cli_parse_long(optarg, 8, 16384, &v))
+			if (cli_parse_long(optarg, DRAPE_RESOLUTION_MIN,
+			                   DRAPE_RESOLUTION_MAX, &v))
 				return cli_usage("bake",
-				                 "--resolution wants an integer "
-				                 "in 8..16384, not '%s'",
+				                 "--resolution wants an integer in %d..%d, "
+				                 "not '%s'",
+				                 DRAPE_RESOLUTION_MIN, DRAPE_RESOLUTION_MAX,
 				                 optarg);
-			opt.resolution = (int)v;
+			opt->resolution = (int)v;
 			break;
 		case 'b':
-			if (cli_parse_double(optarg, 1, 64, &opt.band))
+			if (cli_parse_double(optarg, DRAPE_BAND_MIN, DRAPE_BAND_MAX,
+			                     &opt->band))
 				return cli_usage("bake",
-				                 "--band wants a number of voxels "
-				                 "in 1..64, not '%s'",
-				                 optarg);
+				                 "--band wants a number of voxels in "
+				                 "%d..%d, not '%s'",
+				                 DRAPE_BAND_MIN, DRAPE_BAND_MAX, optarg);
 			break;
 		case '0':
-			if (cli_parse_double(optarg, 1e-300, 1e300, &opt.r0))
+			if (cli_parse_double(optarg, 1e-300, 1e300, &opt->r0))
 				return cli_usage("bake",
-				                 "--r0 wants a positive length, "
-				                 "not '%s'",
+				                 "--r0 wants a positive length, not '%s'",
 				                 optarg);
 			break;
 		case 'l':
-			if (cli_parse_long(optarg, 1, 16, &v))
+			if (cli_parse_long(optarg, 1, DRAPE_LEVELS_MAX, &v))
 				return cli_usage("bake",
-				                 "--levels wants an integer in "
-				                 "1..16, not '%s'",
-				                 optarg);
-			opt.levels = (int)v;
+				                 "--levels wants an integer in 1..%d, not "
+				                 "'%s'",
+				                 DRAPE_LEVELS_MAX, optarg);
+			opt->levels = (int)v;
 			break;
 		case 'p':
 			if (cli_parse_long(optarg, 1, 100000000, &v))
 				return cli_usage("bake",
-				                 "--points wants a count in "
-				                 "1..100000000, not '%s'",
+				                 "--points wants a count in 1..100000000, "
+				                 "not '%s'",
 				                 optarg);
-			opt.points = (uint64_t)v;
+			opt->points = (uint64_t)v;
 			break;
 		case 's':
 			if (cli_parse_long(optarg, 0, INT64_MAX, &v))
 				return cli_usage("bake",
-				                 "--seed wants a non-negative "
-				                 "integer, not '%s'",
+				                 "--seed wants a non-negative integer, not "
+				                 "'%s'",
 				                 optarg);
-			opt.seed = (uint64_t)v;
+			opt->seed = (uint64_t)v;
 			break;
 		case 'j':
 			if (cli_parse_long(optarg, 1, 1024, &v))
 				return cli_usage("bake",
-				                 "--threads wants a count in "
-				                 "1..1024, not '%s'",
+				                 "--threads wants a count in 1..1024, not "
+				                 "'%s'",
 				                 optarg);
-			opt.threads = (int)v;
+			opt->threads = (int)v;
 			break;
-		case 'q': quiet = 1; break;
-		case 'h': usage(stdout); return CLI_EXIT_OK;
+		case 'q': *quiet = 1; break;
+		case 'h': usage(stdout); return HELP_SHOWN;
 		case ':':
 			return cli_usage("bake", "option '%s' needs a value",
 			                 argv[optind - 1]);
 		default:
-			return cli_usage("bake", "unknown option '%s'",
-			                 argv[optind - 1]);
+			return cli_usage("bake", "unknown option '%s'", argv[optind - 1]);
 		}
 	}
-	if (!output)
+	if (!*output)
 		return cli_usage("bake", "no output file: give -o SCENE.vdb");
 	if (optind >= argc)
 		return cli_usage("bake", "no meshes to bake");
-	if (opt.points && opt.r0 > 0 && opt.levels > 0)
-		return cli_usage("bake",
-		                 "give at most two of --r0, --levels, --points");
+	if (opt->points && opt->r0 > 0 && opt->levels > 0)
+		return cli_usage("bake", "give at most two of --r0, --levels, --points");
+	return CLI_EXIT_OK;
+}
+
+static void print_summary(const drape_bake *bake, const char *output)
+{
+	drape_bake_summary s;
+	drape_bake_summarize(bake, &s);
+	uint64_t degenerate = 0;
+	for (size_t i = 0; i < s.mesh_count; i++) {
+		uint64_t d = 0;
+		drape_bake_object_info(bake, i, NULL, NULL, NULL, &d, NULL);
+		degenerate += d;
+	}
+	fprintf(stderr,
+	        "drape: wrote %s: %llu active voxels (voxel %.6g), "
+	        "%llu points in %d levels (r0 %.6g, rM %.6g)",
+	        output, (unsigned long long)s.active_voxels, s.voxel_size,
+	        (unsigned long long)s.points, s.levels, s.r0, s.rM);
+	if (degenerate)
+		fprintf(stderr, ", %llu degenerate faces skipped",
+		        (unsigned long long)degenerate);
+	fputc('\n', stderr);
+}
+
+int cli_bake(int argc, char **argv)
+{
+	drape_bake_options opt;
+	drape_bake_options_init(&opt);
+	const char *output = NULL;
+	int quiet = 0;
+	int code = parse_options(argc, argv, &opt, &output, &quiet);
+	if (code == HELP_SHOWN)
+		return CLI_EXIT_OK;
+	if (code != CLI_EXIT_OK)
+		return code;
 
 	cli_progress bar;
 	cli_progress_init(&bar, quiet);
@@ -152,26 +189,8 @@ int cli_bake(int argc, char **argv)
 		drape_bake_free(bake);
 		return cli_fail(&err);
 	}
-	if (!quiet) {
-		drape_bake_summary s;
-		drape_bake_summarize(bake, &s);
-		uint64_t degenerate = 0;
-		for (size_t i = 0; i < s.mesh_count; i++) {
-			uint64_t d = 0;
-			drape_bake_mesh(bake, i, NULL, NULL, NULL, &d, NULL);
-			degenerate += d;
-		}
-		fprintf(stderr,
-		        "drape: wrote %s: %llu active voxels (voxel %.6g), "
-		        "%llu points in %d levels (r0 %.6g, rM %.6g)",
-		        output, (unsigned long long)s.active_voxels,
-		        s.voxel_size, (unsigned long long)s.points, s.levels,
-		        s.r0, s.rM);
-		if (degenerate)
-			fprintf(stderr, ", %llu degenerate faces skipped",
-			        (unsigned long long)degenerate);
-		fputc('\n', stderr);
-	}
+	if (!quiet)
+		print_summary(bake, output);
 	drape_bake_free(bake);
 	return CLI_EXIT_OK;
 }

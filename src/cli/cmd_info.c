@@ -122,7 +122,7 @@ int cli_info(int argc, char **argv)
 		for (size_t i = 0; i < s.mesh_count; i++) {
 			const char *name;
 			uint64_t sum, tris, degen;
-			drape_bake_mesh(bake, i, &name, &sum, &tris, &degen,
+			drape_bake_object_info(bake, i, &name, &sum, &tris, &degen,
 			                NULL);
 			printf("%s{\"object\":%zu,\"name\":", i ? "," : "", i);
 			json_string(name);
@@ -157,7 +157,7 @@ int cli_info(int argc, char **argv)
 		for (size_t i = 0; i < s.mesh_count; i++) {
 			const char *name;
 			uint64_t sum, tris, degen;
-			drape_bake_mesh(bake, i, &name, &sum, &tris, &degen,
+			drape_bake_object_info(bake, i, &name, &sum, &tris, &degen,
 			                NULL);
 			printf("  %zu  %s  %" PRIu64 " triangles", i, name, tris);
 			if (degen)

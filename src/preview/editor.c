@@ -11,14 +11,30 @@
  */
 #include "editor.h"
 
-#include "atomic_file.h"
-#include "error_internal.h"
 
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+
+/* Fills err as libdrape's calls do, for the editor's own failures. */
+static drape_status fail(drape_error *err, drape_status code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+static drape_status fail(drape_error *err, drape_status code, const char *fmt, ...)
+{
+	if (err) {
+		drape_error_clear(err);
+		err->code = code;
+		va_list ap;
+		va_start(ap, fmt);
+		vsnprintf(err->message, sizeof err->message, fmt, ap);
+		va_end(ap);
+	}
+	return code;
+}
 
 static const unsigned component_bits[COMPONENTS] = {DRAPE_SHADOW, DRAPE_TEXTURE};
 
@@ -80,9 +96,9 @@ static drape_status active_block(editor *ed, drape_edit **out,
 	if (ce->index < 0) {
 		drape_edit *e = drape_edit_new();
 		if (!e)
-			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
-		if (drape_edit_set_bake(e, ed->bake_path, err) ||
-		    drape_edit_add_component(e, ce->component, 0, err)) {
+			return fail(err, DRAPE_E_NOMEM, "out of memory");
+		if (drape_edit_set_bake(e, ed->bake_path, NULL, err) ||
+		    drape_edit_add_component(e, ce->component, 0, NULL, err)) {
 			drape_edit_free(e);
 			return err->code;
 		}
@@ -129,7 +145,7 @@ static drape_status solve_component(editor *ed, int c, solve_kind kind, int cold
 	if (drape_solve(ed->solver, e, ed->path, cold ? NULL : ce->solution, &so, &sol,
 	                &ed->report, &why)) {
 		if (why.code == DRAPE_E_NOMEM)
-			return drape_fail(err, why.code, "%s", why.message);
+			return fail(err, why.code, "%s", why.message);
 		if (why.line)
 			snprintf(ed->problem, sizeof ed->problem, "line %d: %s", why.line,
 			         why.message);
@@ -204,7 +220,7 @@ drape_status editor_open(editor *ed, const drape_bake *bake,
 		st = drape_edits_read(path, &ed->list, err);
 	else
 		st = (ed->list = drape_edit_list_new()) ? DRAPE_OK
-		                                         : drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+		                                         : fail(err, DRAPE_E_NOMEM, "out of memory");
 	if (!st) {
 		find_blocks(ed);
 		st = drape_solver_new(bake, 0, &ed->solver, err);
@@ -250,7 +266,7 @@ static drape_status push(char ***stack, size_t *count, size_t *cap,
 		char **s = realloc(*stack, n * sizeof *s);
 		if (!s) {
 			free(text);
-			return drape_fail(err, DRAPE_E_NOMEM, "out of memory");
+			return fail(err, DRAPE_E_NOMEM, "out of memory");
 		}
 		*stack = s;
 		*cap = n;
@@ -476,24 +492,10 @@ drape_status editor_redo(editor *ed, drape_error *err)
 
 drape_status editor_save(editor *ed, drape_error *err)
 {
-	/* the previous version first, itself written atomically: an
-	 * interrupted save leaves the old file or the new one at path, and
-	 * the old one at path.bak */
-	struct stat sb;
-	if (stat(ed->path, &sb) == 0) {
-		char bak[4096], *old = NULL;
-		size_t size = 0;
-		if (snprintf(bak, sizeof bak, "%s.bak", ed->path) >= (int)sizeof bak)
-			return drape_fail(err, DRAPE_E_INVALID, "%s: path too long",
-			                  ed->path);
-		drape_status st = drape_read_file(ed->path, &old, &size, err);
-		if (!st)
-			st = drape_write_file_atomic(bak, old, size, err);
-		free(old);
-		if (st)
-			return st;
-	}
-	drape_status st = drape_edits_write(ed->list, ed->path, err);
+	char bak[4096];
+	if (snprintf(bak, sizeof bak, "%s.bak", ed->path) >= (int)sizeof bak)
+		return fail(err, DRAPE_E_INVALID, "%s: path too long", ed->path);
+	drape_status st = drape_edits_save(ed->list, ed->path, bak, err);
 	if (!st)
 		ed->dirty = 0;
 	return st;
@@ -503,6 +505,6 @@ drape_status editor_keep_unsaved(const editor *ed, char *kept, size_t size,
                                  drape_error *err)
 {
 	if (snprintf(kept, size, "%s.unsaved", ed->path) >= (int)size)
-		return drape_fail(err, DRAPE_E_INVALID, "%s: path too long", ed->path);
+		return fail(err, DRAPE_E_INVALID, "%s: path too long", ed->path);
 	return drape_edits_write(ed->list, kept, err);
 }

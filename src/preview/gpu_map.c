@@ -4,10 +4,6 @@
 
 #include "shader.h"
 
-#include "bake_internal.h"
-#include "grid.h"
-#include "map_internal.h"
-
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
@@ -117,16 +113,17 @@ GLuint gpu_map_program(void)
 
 int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 {
-	const offset_grid *og = &bake->grid;
+	drape_grid_view og;
+	drape_bake_grid(bake, &og);
 	memset(g, 0, sizeof *g);
 	while (glGetError() != GL_NO_ERROR)
 		; /* an earlier call's error is not this one's */
-	g->voxel = (float)og->voxel_size;
-	size_t n = og->brick_count;
+	g->voxel = (float)og.voxel_size;
+	size_t n = og.brick_count;
 	int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {INT_MIN, INT_MIN, INT_MIN};
 	for (size_t b = 0; b < n; b++)
 		for (int a = 0; a < 3; a++) {
-			int c = og->origin[3 * b + a] / GRID_BRICK_DIM; /* origins are multiples of 8 */
+			int c = og.origin[3 * b + a] / DRAPE_BRICK_DIM; /* origins are multiples of 8 */
 			lo[a] = c < lo[a] ? c : lo[a];
 			hi[a] = c > hi[a] ? c : hi[a];
 		}
@@ -143,16 +140,16 @@ int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 			return -1;
 	}
 	/* the atlas: bricks side by side, atlas_bricks[0] x [1] per layer */
-	int per_side = max3d / GRID_BRICK_DIM;
+	int per_side = max3d / DRAPE_BRICK_DIM;
 	g->atlas_bricks[0] = per_side < 32 ? per_side : 32;
 	g->atlas_bricks[1] = g->atlas_bricks[0];
 	size_t layer = (size_t)g->atlas_bricks[0] * (size_t)g->atlas_bricks[1];
 	size_t layers = n ? (n + layer - 1) / layer : 1;
-	if (layers * GRID_BRICK_DIM > (size_t)max3d)
+	if (layers * DRAPE_BRICK_DIM > (size_t)max3d)
 		return -1;
 	int32_t *index = malloc(cells * sizeof *index);
-	size_t aw = (size_t)g->atlas_bricks[0] * GRID_BRICK_DIM,
-	       ah = (size_t)g->atlas_bricks[1] * GRID_BRICK_DIM, ad = layers * GRID_BRICK_DIM;
+	size_t aw = (size_t)g->atlas_bricks[0] * DRAPE_BRICK_DIM,
+	       ah = (size_t)g->atlas_bricks[1] * DRAPE_BRICK_DIM, ad = layers * DRAPE_BRICK_DIM;
 	float *texels = calloc(aw * ah * ad * 4, sizeof *texels);
 	if (!index || !texels) {
 		free(index);
@@ -162,25 +159,25 @@ int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 	for (size_t c = 0; c < cells; c++)
 		index[c] = -1;
 	for (size_t b = 0; b < n; b++) {
-		const int32_t *o = og->origin + 3 * b;
+		const int32_t *o = og.origin + 3 * b;
 		int c[3];
 		for (int a = 0; a < 3; a++)
-			c[a] = o[a] / GRID_BRICK_DIM - lo[a];
+			c[a] = o[a] / DRAPE_BRICK_DIM - lo[a];
 		/* GL's 3D texel (x, y, z) sits at x + w (y + h z) */
 		index[((size_t)c[2] * (size_t)g->brick_dim[1] + (size_t)c[1]) * (size_t)g->brick_dim[0] +
 		      (size_t)c[0]] = (int32_t)b;
 		size_t bx = b % (size_t)g->atlas_bricks[0],
 		       by = (b / (size_t)g->atlas_bricks[0]) % (size_t)g->atlas_bricks[1], bz = b / layer;
-		for (unsigned v = 0; v < GRID_BRICK_VOXELS; v++) {
+		for (unsigned v = 0; v < DRAPE_BRICK_VOXELS; v++) {
 			unsigned i = v >> 6, j = (v >> 3) & 7, k = v & 7;
-			float *t = texels + 4 * (((bz * GRID_BRICK_DIM + k) * ah + by * GRID_BRICK_DIM + j) * aw +
-			                         bx * GRID_BRICK_DIM + i);
-			if (!grid_voxel_active(og->mask + 8 * b, v))
+			float *t = texels + 4 * (((bz * DRAPE_BRICK_DIM + k) * ah + by * DRAPE_BRICK_DIM + j) * aw +
+			                         bx * DRAPE_BRICK_DIM + i);
+			if (!((og.mask[8 * b + (v >> 6)] >> (v & 63)) & 1u))
 				continue;
-			const float *cp = og->value + 3 * (GRID_BRICK_VOXELS * b + v);
-			t[0] = (float)(cp[0] - (double)(o[0] + (int)i) * og->voxel_size);
-			t[1] = (float)(cp[1] - (double)(o[1] + (int)j) * og->voxel_size);
-			t[2] = (float)(cp[2] - (double)(o[2] + (int)k) * og->voxel_size);
+			const float *cp = og.closest + 3 * (DRAPE_BRICK_VOXELS * b + v);
+			t[0] = (float)(cp[0] - (double)(o[0] + (int)i) * og.voxel_size);
+			t[1] = (float)(cp[1] - (double)(o[1] + (int)j) * og.voxel_size);
+			t[2] = (float)(cp[2] - (double)(o[2] + (int)k) * og.voxel_size);
 			t[3] = 1;
 		}
 	}
@@ -227,13 +224,15 @@ static void buffer_texture(GLuint buf, GLuint tex, GLenum format, const void *da
 	glTexBuffer(GL_TEXTURE_BUFFER, format, buf);
 }
 
-int gpu_points_upload(gpu_points *p, const drape_map *m)
+int gpu_points_upload(gpu_points *p, const drape_map *map)
 {
 	p->present = 0;
 	while (glGetError() != GL_NO_ERROR)
 		;
-	if (!m)
+	if (!map)
 		return 0;
+	drape_map_view view, *m = &view;
+	drape_map_get_view(map, &view);
 	size_t cells = (size_t)m->dim[0] * (size_t)m->dim[1] * (size_t)m->dim[2];
 	GLint max;
 	glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max);
@@ -249,7 +248,7 @@ int gpu_points_upload(gpu_points *p, const drape_map *m)
 	for (size_t k = 0; k < m->count; k++) {
 		float *t = pt + 4 * POINT_TEXELS * k;
 		const float v[4 * POINT_TEXELS] = {
-		    m->gx[k],   m->gy[k],   m->gz[k],   m->moved[k], m->t[0][k], m->t[1][k],
+		    m->g[0][k], m->g[1][k], m->g[2][k],   m->moved[k], m->t[0][k], m->t[1][k],
 		    m->t[2][k], 0,          m->m[0][k], m->m[1][k],  m->m[2][k], 0,
 		    m->m[3][k], m->m[4][k], m->m[5][k], 0,           m->m[6][k], m->m[7][k],
 		    m->m[8][k], 0,          m->q[0][k], m->q[1][k],  m->q[2][k], m->q[3][k]};

@@ -15,7 +15,7 @@
 #include "drape.h"
 #include "editor.h"
 #include "hud.h"
-#include "mesh.h"
+#include "vec3.h"
 #include "render.h"
 
 #include <epoxy/gl.h>
@@ -199,42 +199,47 @@ static int parse_args(int argc, char **argv, options *o)
 /* The meshes as flat-shaded triangles. */
 static int load_meshes(const options *o, scene *s)
 {
-	mesh m;
-	mesh_init(&m);
+	drape_mesh *m = NULL;
 	drape_error e;
-	for (int i = 0; i < o->mesh_count; i++)
-		if (mesh_read_file(&m, o->meshes[i], (uint32_t)i, NULL, &e)) {
-			fprintf(stderr, "drape-preview: %s\n", e.message);
-			mesh_free(&m);
-			return -1;
-		}
-	s->vertex_count = 3 * m.triangle_count;
+	if (drape_mesh_read((const char *const *)o->meshes, (size_t)o->mesh_count, NULL, &m, &e)) {
+		fprintf(stderr, "drape-preview: %s\n", e.message);
+		return -1;
+	}
+	drape_triangles tri;
+	drape_mesh_triangles(m, &tri);
+	s->vertex_count = 3 * tri.triangle_count;
 	s->vertices = malloc(7 * (s->vertex_count ? s->vertex_count : 1) * sizeof *s->vertices);
 	if (!s->vertices) {
-		mesh_free(&m);
+		drape_mesh_free(m);
 		return -1;
 	}
 	for (int a = 0; a < 3; a++) {
 		s->lo[a] = INFINITY;
 		s->hi[a] = -INFINITY;
 	}
-	for (size_t t = 0; t < m.triangle_count; t++) {
-		double n[3];
-		mesh_triangle_cross(&m, t, n);
-		double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+	for (size_t t = 0; t < tri.triangle_count; t++) {
+		const double *p[3];
+		for (int c = 0; c < 3; c++)
+			p[c] = tri.positions + 3 * tri.indices[3 * t + c];
+		double u[3], w[3], n[3];
+		for (int a = 0; a < 3; a++) {
+			u[a] = p[1][a] - p[0][a];
+			w[a] = p[2][a] - p[0][a];
+		}
+		vec3_cross(u, w, n);
+		double len = sqrt(vec3_dot(n, n));
 		for (int c = 0; c < 3; c++) {
-			const double *p = m.xyz + 3 * m.tri[3 * t + c];
 			float *v = s->vertices + 7 * (3 * t + c);
-			v[6] = (float)m.object[t];
+			v[6] = (float)tri.objects[t];
 			for (int a = 0; a < 3; a++) {
-				v[a] = (float)p[a];
+				v[a] = (float)p[c][a];
 				v[3 + a] = len > 0 ? (float)(n[a] / len) : 0;
-				s->lo[a] = p[a] < s->lo[a] ? p[a] : s->lo[a];
-				s->hi[a] = p[a] > s->hi[a] ? p[a] : s->hi[a];
+				s->lo[a] = p[c][a] < s->lo[a] ? p[c][a] : s->lo[a];
+				s->hi[a] = p[c][a] > s->hi[a] ? p[c][a] : s->hi[a];
 			}
 		}
 	}
-	mesh_free(&m);
+	drape_mesh_free(m);
 	return 0;
 }
 
@@ -254,7 +259,7 @@ static void mark_baked(const options *o, scene *s)
 		for (size_t k = 0; k < sum.mesh_count; k++) {
 			const char *name;
 			drape_error e;
-			if (drape_bake_mesh(s->bake, k, &name, NULL, NULL, NULL, &e))
+			if (drape_bake_object_info(s->bake, k, &name, NULL, NULL, NULL, &e))
 				continue;
 			const char *bare = strrchr(name, '/');
 			if (!strcmp(bare ? bare + 1 : name, base))

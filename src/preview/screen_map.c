@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* The inverse map over a frame, a query per 2x2 block (screen_map.h). */
+/* The inverse map over a frame, a query per block of pixels half a sigma
+ * across (screen_map.h). */
 #include "screen_map.h"
 
 #include <math.h>

@@ -54,7 +54,7 @@ TEST(levels_are_poisson_disk_nested_and_cover)
 		/* coverage: random surface points are within 2 r_j */
 		double worst = 0;
 		for (uint64_t s = 0; s < 400; s++) {
-			double u = drape_unit(2 * s), v = drape_unit(2 * s + 1);
+			double u = hash_unit(2 * s), v = hash_unit(2 * s + 1);
 			double x = s & 1 ? 0 : u, y = v, z = s & 1 ? u : 0;
 			double best = 1e300;
 			for (size_t i = 0; i < n; i++) {
@@ -109,6 +109,167 @@ TEST(same_bytes_for_one_and_two_threads)
 	free(db);
 	drape_bake_free(a);
 	drape_bake_free(b);
+}
+
+/* Two objects in memory, interleaved with other data (a stride): a plane
+ * of 3 x 3 vertices with one degenerate triangle, and a tilted square. */
+typedef struct vertex {
+	double p[3];
+	float uv[2];
+} vertex;
+
+static vertex memory_vertices[13];
+static uint32_t memory_indices[3 * 11], memory_objects[11];
+
+static void make_memory_scene(drape_triangles *t)
+{
+	size_t nv = 0, nt = 0;
+	for (int j = 0; j < 3; j++)
+		for (int i = 0; i < 3; i++)
+			memory_vertices[nv++] = (vertex){{0.5 * i, 0.5 * j, 0}, {0, 0}};
+	for (int j = 0; j < 2; j++)
+		for (int i = 0; i < 2; i++) {
+			uint32_t a = (uint32_t)(3 * j + i), quad[6] = {a, a + 1, a + 4,
+			                                               a, a + 4, a + 3};
+			for (int k = 0; k < 2; k++, nt++) {
+				memcpy(memory_indices + 3 * nt, quad + 3 * k, 3 * sizeof *quad);
+				memory_objects[nt] = 0;
+			}
+		}
+	uint32_t degenerate[3] = {0, 0, 1};
+	memcpy(memory_indices + 3 * nt, degenerate, sizeof degenerate);
+	memory_objects[nt++] = 0;
+	const double sq[4][3] = {{0.2, 0.2, 0.3}, {0.8, 0.2, 0.5},
+	                         {0.8, 0.8, 0.5}, {0.2, 0.8, 0.3}};
+	for (int k = 0; k < 4; k++)
+		memory_vertices[nv++] = (vertex){{sq[k][0], sq[k][1], sq[k][2]}, {1, 1}};
+	uint32_t tris[6] = {9, 10, 11, 9, 11, 12};
+	memcpy(memory_indices + 3 * nt, tris, sizeof tris);
+	memory_objects[nt++] = 1;
+	memory_objects[nt++] = 1;
+	memset(t, 0, sizeof *t);
+	t->positions = memory_vertices[0].p;
+	t->position_stride = sizeof(vertex);
+	t->vertex_count = nv;
+	t->indices = memory_indices;
+	t->triangle_count = nt;
+	t->objects = memory_objects;
+	t->object_count = 2;
+}
+
+/* Object o of the memory scene as an OBJ file, vertices in their order. */
+static void write_obj(const char *path, uint32_t o, uint32_t first,
+                      uint32_t count)
+{
+	FILE *f = fopen(path, "w");
+	for (uint32_t v = first; v < first + count; v++)
+		fprintf(f, "v %.17g %.17g %.17g\n", memory_vertices[v].p[0],
+		        memory_vertices[v].p[1], memory_vertices[v].p[2]);
+	for (size_t t = 0; t < 11; t++)
+		if (memory_objects[t] == o)
+			fprintf(f, "f %u %u %u\n", memory_indices[3 * t] - first + 1,
+			        memory_indices[3 * t + 1] - first + 1,
+			        memory_indices[3 * t + 2] - first + 1);
+	fclose(f);
+}
+
+static char *bake_bytes(drape_bake *b, const char *name, size_t *size)
+{
+	char path[400];
+	drape_error e;
+	snprintf(path, sizeof path, "%s/%s", fixture_dir, name);
+	if (!b || drape_bake_write(b, path, &e))
+		return NULL;
+	return slurp(path, size);
+}
+
+TEST(triangles_from_memory_bake_as_the_same_files_do)
+{
+	drape_triangles t;
+	make_memory_scene(&t);
+	char p0[400], p1[400];
+	snprintf(p0, sizeof p0, "%s/plane.obj", fixture_dir);
+	snprintf(p1, sizeof p1, "%s/square.obj", fixture_dir);
+	write_obj(p0, 0, 0, 9);
+	write_obj(p1, 1, 9, 4);
+	drape_bake_options o;
+	drape_bake_options_init(&o);
+	o.resolution = 32;
+	o.points = 400;
+	drape_error e;
+	const char *paths[2] = {p0, p1};
+	drape_bake *from_files = NULL, *from_memory = NULL, *unnamed = NULL;
+	CHECK(drape_bake_meshes(paths, 2, &o, NULL, &from_files, &e) == DRAPE_OK);
+	/* the files' names and checksums: what a program would pass */
+	size_t n0, n1;
+	char *d0 = slurp(p0, &n0), *d1 = slurp(p1, &n1);
+	drape_object_info info[2] = {{p0, hash_fnv1a64(d0, n0), 0},
+	                             {p1, hash_fnv1a64(d1, n1), 0}};
+	free(d0);
+	free(d1);
+	t.info = info;
+	CHECK(drape_bake_triangles(&t, &o, NULL, &from_memory, &e) == DRAPE_OK);
+	size_t na = 0, nb = 0;
+	char *a = bake_bytes(from_files, "files.vdb", &na);
+	char *b = bake_bytes(from_memory, "memory.vdb", &nb);
+	CHECK(a && b && na == nb && na > 1000 && memcmp(a, b, na) == 0);
+	free(a);
+	free(b);
+	/* the degenerate triangle is left out and counted in both */
+	uint64_t tris = 0, degen = 0;
+	CHECK(drape_bake_object_info(from_memory, 0, NULL, NULL, &tris, &degen,
+	                             &e) == DRAPE_OK);
+	CHECK(tris == 8 && degen == 1);
+
+	/* without names: "object N" and a checksum of the triangles, the same
+	 * for the same triangles whatever the stride */
+	t.info = NULL;
+	CHECK(drape_bake_triangles(&t, &o, NULL, &unnamed, &e) == DRAPE_OK);
+	const char *name = NULL;
+	uint64_t sum = 0, sum2 = 0;
+	CHECK(drape_bake_object_info(unnamed, 1, &name, &sum, &tris, NULL,
+	                             &e) == DRAPE_OK);
+	CHECK(name && strcmp(name, "object 1") == 0 && tris == 2 && sum != 0);
+	double packed[13 * 3];
+	for (int v = 0; v < 13; v++)
+		memcpy(packed + 3 * v, memory_vertices[v].p, sizeof packed[0] * 3);
+	t.positions = packed;
+	t.position_stride = 0;
+	drape_bake *again = NULL;
+	CHECK(drape_bake_triangles(&t, &o, NULL, &again, &e) == DRAPE_OK);
+	CHECK(drape_bake_object_info(again, 1, NULL, &sum2, NULL, NULL, &e) ==
+	      DRAPE_OK);
+	CHECK(sum == sum2);
+	drape_bake_free(again);
+	drape_bake_free(unnamed);
+	drape_bake_free(from_files);
+	drape_bake_free(from_memory);
+}
+
+TEST(bad_triangles_are_refused_with_the_reason)
+{
+	drape_triangles t;
+	drape_bake *b = NULL;
+	drape_error e;
+	make_memory_scene(&t);
+	memory_indices[4] = 13;
+	CHECK(drape_bake_triangles(&t, NULL, NULL, &b, &e) == DRAPE_E_INPUT);
+	CHECK_STR_CONTAINS(e.message, "triangle 2 refers to vertex 13");
+	make_memory_scene(&t);
+	memory_objects[10] = 2;
+	CHECK(drape_bake_triangles(&t, NULL, NULL, &b, &e) == DRAPE_E_INPUT);
+	CHECK_STR_CONTAINS(e.message, "triangle 11 belongs to object 2 of 2");
+	make_memory_scene(&t);
+	memory_vertices[3].p[1] = NAN;
+	CHECK(drape_bake_triangles(&t, NULL, NULL, &b, &e) == DRAPE_E_INPUT);
+	CHECK_STR_CONTAINS(e.message, "vertex 4 has a NaN");
+	make_memory_scene(&t);
+	t.position_stride = 8;
+	CHECK(drape_bake_triangles(&t, NULL, NULL, &b, &e) == DRAPE_E_INVALID);
+	make_memory_scene(&t);
+	t.triangle_count = 0;
+	CHECK(drape_bake_triangles(&t, NULL, NULL, &b, &e) == DRAPE_E_INPUT);
+	CHECK(b == NULL);
 }
 
 TEST(file_round_trip_is_exact)
@@ -217,6 +378,8 @@ int main(void)
 {
 	RUN(levels_are_poisson_disk_nested_and_cover);
 	RUN(same_bytes_for_one_and_two_threads);
+	RUN(triangles_from_memory_bake_as_the_same_files_do);
+	RUN(bad_triangles_are_refused_with_the_reason);
 	RUN(file_round_trip_is_exact);
 	RUN(seed_changes_the_points);
 	RUN(options_are_checked_and_cancel_works);

@@ -20,30 +20,30 @@ TEST(clear_resets_everything)
 TEST(fail_returns_code_and_formats_message)
 {
 	drape_error e;
-	CHECK(drape_fail(&e, DRAPE_E_INPUT, "bad %s %d", "thing", 7) ==
+	CHECK(err_fail(&e, DRAPE_E_INPUT, "bad %s %d", "thing", 7) ==
 	      DRAPE_E_INPUT);
 	CHECK(e.code == DRAPE_E_INPUT);
 	CHECK(strcmp(e.message, "bad thing 7") == 0);
 	CHECK(e.file[0] == '\0');
-	CHECK(drape_fail(NULL, DRAPE_E_IO, "ignored") == DRAPE_E_IO);
+	CHECK(err_fail(NULL, DRAPE_E_IO, "ignored") == DRAPE_E_IO);
 }
 
 TEST(format_includes_known_position_parts)
 {
 	drape_error e;
 	char buf[256];
-	drape_fail_at(&e, DRAPE_E_INPUT, "edits.drape", 3, 14,
+	err_fail_at(&e, DRAPE_E_INPUT, "edits.drape", 3, 14,
 	              "expected a vector after 'drag'");
 	drape_error_format(&e, buf, sizeof buf);
 	CHECK(strcmp(buf, "edits.drape:3:14: expected a vector after 'drag'") ==
 	      0);
-	drape_fail_at(&e, DRAPE_E_INPUT, "m.obj", 9, 0, "bad vertex");
+	err_fail_at(&e, DRAPE_E_INPUT, "m.obj", 9, 0, "bad vertex");
 	drape_error_format(&e, buf, sizeof buf);
 	CHECK(strcmp(buf, "m.obj:9: bad vertex") == 0);
-	drape_fail_at(&e, DRAPE_E_IO, "m.obj", 0, 0, "cannot open");
+	err_fail_at(&e, DRAPE_E_IO, "m.obj", 0, 0, "cannot open");
 	drape_error_format(&e, buf, sizeof buf);
 	CHECK(strcmp(buf, "m.obj: cannot open") == 0);
-	drape_fail_at(&e, DRAPE_E_IO, "m.obj", -4, -2, "negative is unknown");
+	err_fail_at(&e, DRAPE_E_IO, "m.obj", -4, -2, "negative is unknown");
 	CHECK(e.line == 0 && e.column == 0);
 }
 
@@ -51,7 +51,7 @@ TEST(format_truncates_safely_and_reports_length)
 {
 	drape_error e;
 	char buf[8];
-	drape_fail_at(&e, DRAPE_E_INPUT, "file.obj", 12, 3, "message");
+	err_fail_at(&e, DRAPE_E_INPUT, "file.obj", 12, 3, "message");
 	size_t n = drape_error_format(&e, buf, sizeof buf);
 	CHECK(n == strlen("file.obj:12:3: message"));
 	CHECK(strlen(buf) == 7);
@@ -65,7 +65,7 @@ TEST(long_messages_are_cut_not_overflowed)
 	char big[4 * DRAPE_ERROR_TEXT];
 	memset(big, 'x', sizeof big - 1);
 	big[sizeof big - 1] = '\0';
-	drape_fail_at(&e, DRAPE_E_INPUT, big, 1, 1, "%s", big);
+	err_fail_at(&e, DRAPE_E_INPUT, big, 1, 1, "%s", big);
 	CHECK(strlen(e.file) == DRAPE_ERROR_TEXT - 1);
 	CHECK(strlen(e.message) == DRAPE_ERROR_TEXT - 1);
 }
@@ -74,7 +74,7 @@ TEST(empty_message_falls_back_to_status_name)
 {
 	drape_error e;
 	char buf[64];
-	drape_fail(&e, DRAPE_E_NOMEM, "%s", "");
+	err_fail(&e, DRAPE_E_NOMEM, "%s", "");
 	drape_error_format(&e, buf, sizeof buf);
 	CHECK(strcmp(buf, "out of memory") == 0);
 }
@@ -111,13 +111,13 @@ TEST(progress_reports_and_cancels)
 	drape_progress p = {count_and_cancel, &seen};
 	calls = 0;
 	cancel_at = 3;
-	CHECK(drape_report(&p, "grid", 0, 10) == 0);
-	CHECK(drape_report(&p, "grid", 1, 10) == 0);
-	CHECK(drape_report(&p, "grid", 2, 10) == 1);
+	CHECK(progress_report(&p, "grid", 0, 10) == 0);
+	CHECK(progress_report(&p, "grid", 1, 10) == 0);
+	CHECK(progress_report(&p, "grid", 2, 10) == 1);
 	CHECK(seen == 3);
-	CHECK(drape_report(NULL, "grid", 0, 0) == 0);
+	CHECK(progress_report(NULL, "grid", 0, 0) == 0);
 	drape_progress none = {NULL, NULL};
-	CHECK(drape_report(&none, "grid", 0, 0) == 0);
+	CHECK(progress_report(&none, "grid", 0, 0) == 0);
 }
 
 TEST(version_matches_header)

@@ -91,8 +91,8 @@ TEST(stored_points_are_exact_closest_points)
 	double extent = 2.0, worst = 0;
 	size_t tested = 0;
 	for (size_t k = 0; k < 3000; k++) {
-		size_t brick = (size_t)(drape_mix64(k) % g->brick_count);
-		unsigned off = (unsigned)(drape_mix64(k ^ 77) % 512);
+		size_t brick = (size_t)(hash_mix64(k) % g->brick_count);
+		unsigned off = (unsigned)(hash_mix64(k ^ 77) % 512);
 		if (!grid_voxel_active(g->mask + 8 * brick, off))
 			continue;
 		const int32_t *o = g->origin + 3 * brick;
@@ -204,9 +204,9 @@ TEST(trilinear_lookup_projects_onto_a_plane)
 	if (!b)
 		return;
 	for (int k = 0; k < 200; k++) {
-		float p[3] = {(float)drape_unit(3 * (uint64_t)k),
-		              (float)drape_unit(3 * (uint64_t)k + 1),
-		              (float)(0.04 * (drape_unit(3 * (uint64_t)k + 2) - 0.5))},
+		float p[3] = {(float)hash_unit(3 * (uint64_t)k),
+		              (float)hash_unit(3 * (uint64_t)k + 1),
+		              (float)(0.04 * (hash_unit(3 * (uint64_t)k + 2) - 0.5))},
 		      q[3];
 		CHECK(drape_bake_closest(b, p, q));
 		CHECK_NEAR(q[0], p[0], 1e-6);
