@@ -136,7 +136,7 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
-	tests/test_library.sh \
+	tests/test_library.sh tests/test_format.sh \
 	$(POVRAY_TESTS) $(PREVIEW_TESTS)
 # renders by povray-drape (skipped until `make povray` built it); the
 # sanitizer run leaves them out: they test the same plug-in code that
@@ -148,7 +148,7 @@ POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_examples.sh \
 	tests/povray/test_components.sh tests/povray/test_regression.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 \
-	tests/test_library.sh tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
+	tests/test_library.sh tests/test_format.sh src/preview/.clang-format tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
 	tests/povray/lib.sh tests/povray/test_errors.sh \
 	tests/povray/test_examples.sh tests/povray/test_components.sh \
@@ -166,9 +166,8 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 
 
 # ---- benchmarks (built on demand: make bench) --------------------------------
 EXTRA_PROGRAMS = bench/bake_bench bench/solve_bench bench/map_bench
-bench_bake_bench_SOURCES = bench/bake_bench.c
-bench_bake_bench_CPPFLAGS = $(AM_CPPFLAGS)
-bench_bake_bench_LDADD = libdrapecore.la -lstdc++ -lm
+bench_bake_bench_SOURCES = bench/bake_bench.c bench/mesh_to_volume.cpp
+bench_bake_bench_LDADD = libdrape.la $(OPENVDB_LIBS) -lm
 bench_solve_bench_SOURCES = bench/solve_bench.c
 bench_solve_bench_LDADD = libdrape.la -lm
 bench_map_bench_SOURCES = bench/map_bench.c

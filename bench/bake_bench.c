@@ -2,18 +2,18 @@
 /*
  * bake_bench - times the phases of a bake on one mesh, optionally
  * subdivided (1:4 midpoint split, watertight), against OpenVDB's own
- * meshToVolume with a polygon-index grid for the same band and voxel size.
+ * meshToVolume with a polygon-index grid for the same band and voxel size
+ * (bench/mesh_to_volume.cpp).
  *
  *   bake_bench MESH [-s SUBDIVISIONS] [-r RESOLUTION] [-p POINTS]
  *              [-j THREADS] [-o OUT.vdb]
  *
- * Prints one line of key=value figures.
+ * Uses libdrape's public API alone, as any program would: the mesh read
+ * with drape_mesh_read, subdivided here, baked with drape_bake_triangles;
+ * the phases are timed at the progress reports.  Prints one line of
+ * key=value figures.
  */
-#include "../src/bake_internal.h"
-#include "../src/hash.h"
-#include "../src/mesh.h"
-#include "../src/sample.h"
-#include "../vdb/drape_vdb.h"
+#include "drape.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -23,6 +23,12 @@
 #include <time.h>
 #include <unistd.h>
 
+/* bench/mesh_to_volume.cpp: active voxels of OpenVDB's meshToVolume
+ * (unsigned distance, polygon-index grid), -1 on failure */
+long long bench_mesh_to_volume(const double *xyz, size_t vertices,
+                               const uint32_t *tri, size_t triangles,
+                               double voxel_size, double band, int threads);
+
 static double now(void)
 {
 	struct timespec t;
@@ -30,19 +36,61 @@ static double now(void)
 	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* One 1:4 split; edge midpoints shared through a hash of vertex pairs. */
-static void subdivide(mesh *m)
+/* A triangle soup of one object, owned here. */
+typedef struct soup {
+	double *xyz;
+	uint32_t *tri;
+	size_t vertices, triangles;
+} soup;
+
+static int soup_from_mesh(soup *s, const drape_mesh *m)
 {
-	size_t nt = m->triangle_count, size = 16;
+	drape_triangles t;
+	drape_mesh_triangles(m, &t);
+	s->vertices = t.vertex_count;
+	s->triangles = t.triangle_count;
+	s->xyz = malloc(3 * s->vertices * sizeof *s->xyz);
+	s->tri = malloc(3 * s->triangles * sizeof *s->tri);
+	if (!s->xyz || !s->tri)
+		return -1;
+	memcpy(s->xyz, t.positions, 3 * s->vertices * sizeof *s->xyz);
+	memcpy(s->tri, t.indices, 3 * s->triangles * sizeof *s->tri);
+	return 0;
+}
+
+static void soup_free(soup *s)
+{
+	free(s->xyz);
+	free(s->tri);
+}
+
+static uint64_t mix64(uint64_t x)
+{
+	x += 0x9e3779b97f4a7c15ull;
+	x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+	x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+	return x ^ (x >> 31);
+}
+
+/* One 1:4 split; edge midpoints shared through a hash of vertex pairs. */
+static int subdivide(soup *m)
+{
+	size_t nt = m->triangles, size = 16;
 	while (size < 6 * nt)
 		size *= 2;
 	uint64_t *keys = malloc(size * sizeof *keys);
 	uint32_t *vals = malloc(size * sizeof *vals);
-	memset(keys, 0xff, size * sizeof *keys);
-	size_t nv = m->vertex_count + 3 * nt / 2 + 3 * nt % 2 + nt;
-	m->xyz = realloc(m->xyz, 3 * sizeof(double) * nv);
+	size_t nv = m->vertices + 3 * nt / 2 + 3 * nt % 2 + nt;
+	double *xyz = realloc(m->xyz, 3 * sizeof(double) * nv);
 	uint32_t *tri = malloc(12 * nt * sizeof *tri);
-	uint32_t *obj = malloc(4 * nt * sizeof *obj);
+	if (!keys || !vals || !xyz || !tri) {
+		free(keys);
+		free(vals);
+		free(tri);
+		return -1;
+	}
+	m->xyz = xyz;
+	memset(keys, 0xff, size * sizeof *keys);
 	for (size_t t = 0; t < nt; t++) {
 		uint32_t v[3], mid[3];
 		for (int k = 0; k < 3; k++)
@@ -51,36 +99,100 @@ static void subdivide(mesh *m)
 			uint32_t a = v[k], b = v[(k + 1) % 3];
 			uint64_t key = a < b ? (uint64_t)a << 32 | b
 			                     : (uint64_t)b << 32 | a;
-			size_t h = (size_t)hash_mix64(key) & (size - 1);
+			size_t h = (size_t)mix64(key) & (size - 1);
 			while (keys[h] != UINT64_MAX && keys[h] != key)
 				h = (h + 1) & (size - 1);
 			if (keys[h] != key) {
 				keys[h] = key;
-				vals[h] = (uint32_t)m->vertex_count;
-				double *p = m->xyz + 3 * m->vertex_count++;
+				vals[h] = (uint32_t)m->vertices;
+				double *p = m->xyz + 3 * m->vertices++;
 				for (int c = 0; c < 3; c++)
 					p[c] = 0.5 * (m->xyz[3 * a + c] +
 					              m->xyz[3 * b + c]);
 			}
 			mid[k] = vals[h];
 		}
-		uint32_t *o = tri + 12 * t;
-		uint32_t split[12] = {v[0],   mid[0], mid[2], mid[0],
-		                      v[1],   mid[1], mid[2], mid[1],
-		                      v[2],   mid[0], mid[1], mid[2]};
-		memcpy(o, split, sizeof split);
-		for (int k = 0; k < 4; k++)
-			obj[4 * t + k] = m->object[t];
+		uint32_t split[12] = {v[0], mid[0], mid[2], mid[0],
+		                      v[1], mid[1], mid[2], mid[1],
+		                      v[2], mid[0], mid[1], mid[2]};
+		memcpy(tri + 12 * t, split, sizeof split);
 	}
 	free(keys);
 	free(vals);
 	free(m->tri);
-	free(m->object);
 	m->tri = tri;
-	m->object = obj;
-	m->triangle_count = 4 * nt;
-	m->triangle_capacity = 4 * nt;
-	m->vertex_capacity = nv;
+	m->triangles = 4 * nt;
+	return 0;
+}
+
+/* Writes s as a binary PLY and times reading it back as a mesh file (the
+ * read of a mesh of that size); the mesh read replaces s.  -1 on failure. */
+static double time_read_as_ply(soup *s)
+{
+	char tmp[] = "/tmp/drape-bench-XXXXXX", path[64];
+	int fd = mkstemp(tmp);
+	FILE *f = fd >= 0 ? fdopen(fd, "wb") : NULL;
+	if (!f)
+		return -1;
+	snprintf(path, sizeof path, "%s.ply", tmp); /* the reader wants .ply */
+	fprintf(f,
+	        "ply\nformat binary_little_endian 1.0\n"
+	        "element vertex %zu\nproperty float x\n"
+	        "property float y\nproperty float z\n"
+	        "element face %zu\n"
+	        "property list uchar int vertex_indices\n"
+	        "end_header\n",
+	        s->vertices, s->triangles);
+	for (size_t v = 0; v < s->vertices; v++) {
+		float p[3] = {(float)s->xyz[3 * v], (float)s->xyz[3 * v + 1],
+		              (float)s->xyz[3 * v + 2]};
+		fwrite(p, sizeof p, 1, f);
+	}
+	for (size_t t = 0; t < s->triangles; t++) {
+		unsigned char three = 3;
+		int32_t idx[3] = {(int32_t)s->tri[3 * t],
+		                  (int32_t)s->tri[3 * t + 1],
+		                  (int32_t)s->tri[3 * t + 2]};
+		fwrite(&three, 1, 1, f);
+		fwrite(idx, sizeof idx, 1, f);
+	}
+	fclose(f);
+	if (rename(tmp, path)) {
+		unlink(tmp);
+		return -1;
+	}
+	const char *paths[1] = {path};
+	drape_mesh *again = NULL;
+	drape_error err;
+	double t0 = now();
+	int bad = drape_mesh_read(paths, 1, NULL, &again, &err) != DRAPE_OK;
+	double t = now() - t0;
+	unlink(path);
+	if (bad)
+		return -1;
+	soup_free(s);
+	bad = soup_from_mesh(s, again);
+	drape_mesh_free(again);
+	return bad ? -1 : t;
+}
+
+/* When each phase of the bake began, from its progress reports. */
+typedef struct phase_clock {
+	double topology, grid, grid_done;
+} phase_clock;
+
+static int on_progress(void *user, const char *phase, uint64_t done,
+                       uint64_t total)
+{
+	phase_clock *c = user;
+	double t = now();
+	if (!strcmp(phase, "topology") && !c->topology)
+		c->topology = t;
+	if (!strcmp(phase, "grid") && done == 0 && !c->grid)
+		c->grid = t;
+	if (!strcmp(phase, "grid") && done == total && total)
+		c->grid_done = t;
+	return 0;
 }
 
 int main(int argc, char **argv)
@@ -104,102 +216,55 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	drape_error err;
-	mesh m;
-	mesh_init(&m);
+	drape_mesh *m = NULL;
+	const char *paths[1] = {argv[optind]};
 	double t0 = now();
-	if (mesh_read_file(&m, argv[optind], 0, NULL, &err)) {
+	if (drape_mesh_read(paths, 1, NULL, &m, &err)) {
 		fprintf(stderr, "%s: %s\n", err.file, err.message);
 		return 2;
 	}
 	double t_read = now() - t0;
+	soup s;
+	if (soup_from_mesh(&s, m))
+		return 3;
+	drape_mesh_free(m);
 	for (int i = 0; i < subdivisions; i++)
-		subdivide(&m);
-	if (subdivisions > 0) {
-		/* time reading the subdivided mesh as a file (binary PLY) */
-		char path[] = "/tmp/drape-bench-XXXXXX";
-		int fd = mkstemp(path);
-		FILE *f = fd >= 0 ? fdopen(fd, "wb") : NULL;
-		if (f) {
-			fprintf(f, "ply\nformat binary_little_endian 1.0\n"
-			           "element vertex %zu\nproperty float x\n"
-			           "property float y\nproperty float z\n"
-			           "element face %zu\n"
-			           "property list uchar int vertex_indices\n"
-			           "end_header\n",
-			        m.vertex_count, m.triangle_count);
-			for (size_t v = 0; v < m.vertex_count; v++) {
-				float p[3] = {(float)m.xyz[3 * v],
-				              (float)m.xyz[3 * v + 1],
-				              (float)m.xyz[3 * v + 2]};
-				fwrite(p, sizeof p, 1, f);
-			}
-			for (size_t t = 0; t < m.triangle_count; t++) {
-				unsigned char three = 3;
-				int32_t idx[3] = {(int32_t)m.tri[3 * t],
-				                  (int32_t)m.tri[3 * t + 1],
-				                  (int32_t)m.tri[3 * t + 2]};
-				fwrite(&three, 1, 1, f);
-				fwrite(idx, sizeof idx, 1, f);
-			}
-			fclose(f);
-			mesh again;
-			mesh_init(&again);
-			t0 = now();
-			char ply[64];
-			snprintf(ply, sizeof ply, "%s.ply", path);
-			rename(path, ply);
-			if (mesh_read_file(&again, ply, 0, NULL, &err) == 0)
-				t_read = now() - t0;
-			unlink(ply);
-			mesh_free(&m);
-			m = again;
-		}
-	}
-
-	/* the bake's own phases, as drape_bake_meshes runs them */
-	struct drape_bake *b = calloc(1, sizeof *b);
-	b->resolution = resolution;
-	b->band = 3;
-	b->seed = 1;
-	double lo[3] = {INFINITY, INFINITY, INFINITY},
-	       hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-	for (size_t v = 0; v < m.vertex_count; v++)
-		for (int a = 0; a < 3; a++) {
-			double x = m.xyz[3 * v + a];
-			lo[a] = x < lo[a] ? x : lo[a];
-			hi[a] = x > hi[a] ? x : hi[a];
-		}
-	double longest = 0;
-	for (int a = 0; a < 3; a++)
-		longest = hi[a] - lo[a] > longest ? hi[a] - lo[a] : longest;
-	double voxel = longest / resolution;
-
-	t0 = now();
-	double area = sample_surface_area(&m);
-	b->levels = 5;
-	b->rM = sqrt(SAMPLE_DENSITY * area / (double)points);
-	b->r0 = b->rM * 16;
-	if (mesh_find_open_edges(&m, &err))
+		if (subdivide(&s))
+			return 3;
+	if (subdivisions > 0 && (t_read = time_read_as_ply(&s)) < 0)
 		return 3;
-	double t_topology = now() - t0;
 
+	/* the bake, its phases timed at the progress reports */
+	drape_triangles tri = {.positions = s.xyz,
+	                       .vertex_count = s.vertices,
+	                       .indices = s.tri,
+	                       .triangle_count = s.triangles};
+	drape_bake_options opt;
+	drape_bake_options_init(&opt);
+	opt.resolution = resolution;
+	opt.points = (uint64_t)points;
+	opt.levels = 5;
+	opt.threads = threads;
+	phase_clock clk = {0, 0, 0};
+	drape_progress progress = {on_progress, &clk};
+	drape_bake *b = NULL;
 	t0 = now();
-	if (dvdb_build_closest_grid(&m, voxel, 3, threads, &b->grid, &err)) {
-		fprintf(stderr, "grid: %s\n", err.message);
+	if (drape_bake_triangles(&tri, &opt, &progress, &b, &err)) {
+		fprintf(stderr, "bake: %s\n", err.message);
 		return 3;
 	}
-	double t_grid = now() - t0;
-
-	t0 = now();
-	if (sample_hierarchy(&m, b, threads, NULL, &err)) {
-		fprintf(stderr, "sampling: %s\n", err.message);
-		return 3;
-	}
-	double t_sample = now() - t0;
+	double t_end = now();
+	double t_setup = clk.topology - t0,
+	       t_topology = clk.grid - clk.topology;
+	double t_grid = clk.grid_done - clk.grid,
+	       t_sample = t_end - clk.grid_done;
+	drape_bake_summary sum;
+	drape_bake_summarize(b, &sum);
 
 	t0 = now();
 	long long ref_voxels =
-	    dvdb_reference_mesh_to_volume(&m, voxel, 3, threads);
+	    bench_mesh_to_volume(s.xyz, s.vertices, s.tri, s.triangles,
+	                         sum.voxel_size, sum.band, threads);
 	double t_ref = now() - t0;
 
 	double t_write = 0;
@@ -220,18 +285,20 @@ int main(int argc, char **argv)
 	}
 	struct rusage ru;
 	getrusage(RUSAGE_SELF, &ru);
-	double total = t_read + t_topology + t_grid + t_sample + t_write;
-	printf("triangles=%zu resolution=%d threads=%d read_s=%.3f "
-	       "topology_s=%.3f grid_s=%.3f sampling_s=%.3f write_s=%.3f "
-	       "total_s=%.3f finest_points=%zu active_voxels=%zu "
-	       "meshToVolume_s=%.3f meshToVolume_voxels=%lld "
-	       "grid_vs_meshToVolume=%.2f peak_rss_mb=%.0f file_mb=%.1f\n",
-	       m.triangle_count, resolution, threads, t_read, t_topology,
-	       t_grid, t_sample, t_write, total, b->point_count,
-	       grid_active_voxels(&b->grid), t_ref, ref_voxels,
-	       t_grid / t_ref, (double)ru.ru_maxrss / 1024.0,
-	       file_size >= 0 ? (double)file_size / 1048576.0 : 0.0);
+	double total =
+	    t_read + t_setup + t_topology + t_grid + t_sample + t_write;
+	printf(
+	    "triangles=%zu resolution=%d threads=%d read_s=%.3f "
+	    "setup_s=%.3f topology_s=%.3f grid_s=%.3f sampling_s=%.3f "
+	    "write_s=%.3f total_s=%.3f finest_points=%llu active_voxels=%llu "
+	    "meshToVolume_s=%.3f meshToVolume_voxels=%lld "
+	    "grid_vs_meshToVolume=%.2f peak_rss_mb=%.0f file_mb=%.1f\n",
+	    s.triangles, resolution, threads, t_read, t_setup, t_topology,
+	    t_grid, t_sample, t_write, total, (unsigned long long)sum.points,
+	    (unsigned long long)sum.active_voxels, t_ref, ref_voxels,
+	    t_grid / t_ref, (double)ru.ru_maxrss / 1024.0,
+	    file_size >= 0 ? (double)file_size / 1048576.0 : 0.0);
 	drape_bake_free(b);
-	mesh_free(&m);
+	soup_free(&s);
 	return 0;
 }

@@ -95,13 +95,14 @@ static void brute_force(const drape_solution_points *p, double sigma,
 
 /* The best of three batch runs over the frame, seconds. */
 static double best_batch(const drape_map *m, size_t np, const float *fx,
-                         const float *fy, const float *fz, float *ox,
-                         float *oy, float *oz, int threads)
+                         const float *fy, const float *fz, float *ox, float *oy,
+                         float *oz, int threads)
 {
 	double best = 1e9;
 	for (int k = 0; k < 3; k++) {
 		double t0 = now();
-		drape_map_eval_batch(m, np, fx, fy, fz, ox, oy, oz, NULL, threads);
+		drape_map_eval_batch(m, np, fx, fy, fz, ox, oy, oz, NULL,
+		                     threads);
 		double t = now() - t0;
 		best = t < best ? t : best;
 	}
@@ -162,25 +163,30 @@ int main(int argc, char **argv)
 	/* queries inside the edit (where the signal is taken from elsewhere)
 	 * and far from it (the identity) */
 	size_t n = 200000;
-	float *in = malloc(3 * n * sizeof *in), *far = malloc(3 * n * sizeof *far),
+	float *in = malloc(3 * n * sizeof *in),
+	      *far = malloc(3 * n * sizeof *far),
 	      *out = malloc(3 * n * sizeof *out);
 	size_t moved = 0;
 	for (size_t i = 0; i < n; i++) {
 		/* a disc of radius 0.4 around the region's centre, unfolded */
 		double a = 6.283185307 * uniform(), r = 0.4 * sqrt(uniform());
 		on_l(0.15 + r * cos(a), 0.5 + r * sin(a), in + 3 * i);
-		on_l(0.75 + 0.2 * uniform(), 0.05 + 0.9 * uniform(), far + 3 * i);
+		on_l(0.75 + 0.2 * uniform(), 0.05 + 0.9 * uniform(),
+		     far + 3 * i);
 	}
 	for (size_t i = 0; i < n; i++)
-		moved += (size_t)drape_map_eval(m, in + 3 * i, out + 3 * i, NULL);
+		moved +=
+		    (size_t)drape_map_eval(m, in + 3 * i, out + 3 * i, NULL);
 	double med = median_ns(m, in, n, 1000, out);
 	/* the same disc scanned in rows, as a renderer's pixels come */
 	size_t side = (size_t)sqrt((double)n * 4 / 3.14159265), nc = 0;
 	float *rows = malloc(3 * side * side * sizeof *rows);
 	for (size_t j = 0; j < side; j++)
 		for (size_t i = 0; i < side; i++) {
-			double du = 0.8 * ((double)i + 0.5) / (double)side - 0.4,
-			       dv = 0.8 * ((double)j + 0.5) / (double)side - 0.4;
+			double du =
+			           0.8 * ((double)i + 0.5) / (double)side - 0.4,
+			       dv =
+			           0.8 * ((double)j + 0.5) / (double)side - 0.4;
 			if (du * du + dv * dv < 0.16)
 				on_l(0.15 + du, 0.5 + dv, rows + 3 * nc++);
 		}
@@ -212,7 +218,8 @@ int main(int argc, char **argv)
 	double best = best_batch(m, np, fx, fy, fz, ox, oy, oz, threads);
 	size_t frame_moved = 0;
 	for (size_t i = 0; i < np; i++)
-		frame_moved += ox[i] != fx[i] || oy[i] != fy[i] || oz[i] != fz[i];
+		frame_moved +=
+		    ox[i] != fx[i] || oy[i] != fy[i] || oz[i] != fz[i];
 
 	/* the same map tabulated at the voxels, as the renderer builds it */
 	drape_map_options mo;
@@ -257,11 +264,12 @@ int main(int argc, char **argv)
 	       "%.1f %% of pixels moved)\n",
 	       threads, best, 1e9 * best / (double)np,
 	       100.0 * (double)frame_moved / (double)np);
-	printf("tabulated (drape_map_options.tabulate, as povray-drape uses it): "
-	       "build %.1f ms on %d threads; query inside the edit: median %.0f "
-	       "ns in scanline order, %.0f ns in random order; 1920x1080 batch "
-	       "%.3f s\n",
-	       1e3 * t_table, threads, tab_rows, tab_random, best_t);
+	printf(
+	    "tabulated (drape_map_options.tabulate, as povray-drape uses it): "
+	    "build %.1f ms on %d threads; query inside the edit: median %.0f "
+	    "ns in scanline order, %.0f ns in random order; 1920x1080 batch "
+	    "%.3f s\n",
+	    1e3 * t_table, threads, tab_rows, tab_random, best_t);
 	printf("tabulated vs exact, %zu queries inside the edit: max %.3g, "
 	       "mean %.3g (%.3f and %.4f voxels); %zu queries differ by more "
 	       "than half a voxel\n",

@@ -50,7 +50,8 @@ int main(int argc, char **argv)
 			return 1;
 	}
 	if (optind + 1 != argc) {
-		fprintf(stderr, "usage: solve_bench CORNER.obj [-p N] [-j N]\n");
+		fprintf(stderr,
+		        "usage: solve_bench CORNER.obj [-p N] [-j N]\n");
 		return 1;
 	}
 	const char *paths[1] = {argv[optind]};
@@ -107,8 +108,8 @@ int main(int argc, char **argv)
 	/* the kernel's compute limit: SOLVER_K springs of ~15 flops per
 	 * point update, at 2 flops per cycle per core at 3 GHz (no SIMD) */
 	int nthreads = threads > 0 ? threads : 2;
-	double limit = (double)r1.point_updates * 18 * 15 /
-	               (2.0 * 3e9 * nthreads);
+	double limit =
+	    (double)r1.point_updates * 18 * 15 / (2.0 * 3e9 * nthreads);
 	printf("points=%llu levels=%d threads=%d solver_setup_ms=%.1f "
 	       "cold_ms=%.1f cold_vcycles=%d cold_updates=%llu warm_ms=%.1f "
 	       "warm_vcycles=%d ns_per_update=%.0f compute_limit_ms=%.1f "

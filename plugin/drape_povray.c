@@ -30,8 +30,8 @@ typedef struct loaded_bake {
 
 typedef struct block {
 	drape_edit *edit;
-	char *bake_path;       /* resolved against dir when relative */
-	size_t bake;           /* index into scene->bakes once solved */
+	char *bake_path; /* resolved against dir when relative */
+	size_t bake;     /* index into scene->bakes once solved */
 	drape_solution *solution;
 	drape_map *map;
 } block;
@@ -159,9 +159,11 @@ static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
 			b->bake = i;
 			return 0;
 		}
-	loaded_bake *grown = realloc(s->bakes, (s->bake_count + 1) * sizeof *grown);
+	loaded_bake *grown =
+	    realloc(s->bakes, (s->bake_count + 1) * sizeof *grown);
 	if (!grown) {
-		fail_at(f, index, drape_edit_bake_pos(b->edit), "out of memory");
+		fail_at(f, index, drape_edit_bake_pos(b->edit),
+		        "out of memory");
 		return -1;
 	}
 	s->bakes = grown;
@@ -186,7 +188,8 @@ static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
 	if (!lb.path) {
 		drape_solver_free(lb.solver);
 		drape_bake_free(lb.bake);
-		fail_at(f, index, drape_edit_bake_pos(b->edit), "out of memory");
+		fail_at(f, index, drape_edit_bake_pos(b->edit),
+		        "out of memory");
 		return -1;
 	}
 	b->bake = s->bake_count;
@@ -266,16 +269,17 @@ static int bind_light(drape_povray_scene *s, int blk, int light,
 	char msg[160];
 	if (light > s->light_count) {
 		snprintf(msg, sizeof msg,
-		         "shadow light %d: the scene has %d light source%s", light,
-		         s->light_count, s->light_count == 1 ? "" : "s");
+		         "shadow light %d: the scene has %d light source%s",
+		         light, s->light_count, s->light_count == 1 ? "" : "s");
 		fail_at(f, blk, at, msg);
 		return -1;
 	}
 	if (s->shadow_block[light - 1] >= 0) {
-		snprintf(msg, sizeof msg,
-		         "the shadow of light %d is already moved by an earlier "
-		         "drape block",
-		         light);
+		snprintf(
+		    msg, sizeof msg,
+		    "the shadow of light %d is already moved by an earlier "
+		    "drape block",
+		    light);
 		fail_at(f, blk, at, msg);
 		return -1;
 	}
@@ -284,8 +288,7 @@ static int bind_light(drape_povray_scene *s, int blk, int light,
 }
 
 /* Each light a block names, or every light when it names none. */
-static int bind_shadows(drape_povray_scene *s, int blk,
-                        drape_povray_failure *f)
+static int bind_shadows(drape_povray_scene *s, int blk, drape_povray_failure *f)
 {
 	const drape_edit *e = s->blocks[blk].edit;
 	if (!(drape_edit_components(e) & DRAPE_SHADOW))
@@ -293,16 +296,18 @@ static int bind_shadows(drape_povray_scene *s, int blk,
 	const int *lights = NULL;
 	size_t count = drape_edit_shadow_lights(e, &lights);
 	if (count == 0) {
-		drape_source_pos at = drape_edit_component_pos(e, DRAPE_SHADOW, 0);
+		drape_source_pos at =
+		    drape_edit_component_pos(e, DRAPE_SHADOW, 0);
 		for (int l = 1; l <= s->light_count; l++)
 			if (bind_light(s, blk, l, at, f))
 				return -1;
 		return 0;
 	}
 	for (size_t i = 0; i < count; i++)
-		if (bind_light(s, blk, lights[i],
-		               drape_edit_component_pos(e, DRAPE_SHADOW, lights[i]),
-		               f))
+		if (bind_light(
+		        s, blk, lights[i],
+		        drape_edit_component_pos(e, DRAPE_SHADOW, lights[i]),
+		        f))
 			return -1;
 	return 0;
 }
@@ -310,8 +315,7 @@ static int bind_shadows(drape_povray_scene *s, int blk,
 /* An edit of light the scene does not compute changes nothing: a
  * warning at the element that asks for it. */
 static void warn_uncomputed(drape_povray_scene *s, int blk, unsigned component,
-                            int computed, const char *what,
-                            const char *setting)
+                            int computed, const char *what, const char *setting)
 {
 	const drape_edit *e = s->blocks[blk].edit;
 	if (computed || !(drape_edit_components(e) & component))
@@ -348,10 +352,12 @@ static int bind(drape_povray_scene *s, int light_count, int photons,
 	for (int l = 0; l < s->light_count; l++)
 		s->shadow_block[l] = -1;
 	for (int b = 0; b < (int)s->block_count; b++) {
-		for (size_t c = 0; c < sizeof one_block_each / sizeof *one_block_each; c++)
+		for (size_t c = 0;
+		     c < sizeof one_block_each / sizeof *one_block_each; c++)
 			if (bind_component(s, b, one_block_each[c], f))
 				return -1;
-		warn_uncomputed(s, b, DRAPE_CAUSTIC, photons, "photons", "photons");
+		warn_uncomputed(s, b, DRAPE_CAUSTIC, photons, "photons",
+		                "photons");
 		warn_uncomputed(s, b, DRAPE_INDIRECT, radiosity, "radiosity",
 		                "radiosity");
 		if (bind_shadows(s, b, f))
@@ -368,8 +374,7 @@ static size_t warnings(const drape_povray_scene *s,
 	return s->warning_count;
 }
 
-static int block_of(const drape_povray_scene *s, unsigned component,
-                    int light)
+static int block_of(const drape_povray_scene *s, unsigned component, int light)
 {
 	if (component == DRAPE_SHADOW)
 		return light >= 0 && light < s->light_count && s->shadow_block

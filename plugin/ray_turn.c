@@ -12,7 +12,10 @@ static double dot(const double a[3], const double b[3])
 	return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static double length(const double a[3]) { return sqrt(dot(a, a)); }
+static double length(const double a[3])
+{
+	return sqrt(dot(a, a));
+}
 
 static void cross(const double a[3], const double b[3], double out[3])
 {

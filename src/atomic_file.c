@@ -11,8 +11,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-drape_status file_write_atomic(const char *path, const void *data,
-                                     size_t size, drape_error *err)
+drape_status file_write_atomic(const char *path, const void *data, size_t size,
+                               drape_error *err)
 {
 	size_t len = strlen(path);
 	char *tmp = malloc(len + 16);
@@ -25,8 +25,8 @@ drape_status file_write_atomic(const char *path, const void *data,
 		int e = errno;
 		free(tmp);
 		return err_fail_at(err, DRAPE_E_IO, path, 0, 0,
-		                     "cannot create a file there: %s",
-		                     strerror(e));
+		                   "cannot create a file there: %s",
+		                   strerror(e));
 	}
 	/* mkstemp makes 0600; give the file the usual umask-based mode. */
 	mode_t mask = umask(0);
@@ -57,19 +57,19 @@ drape_status file_write_atomic(const char *path, const void *data,
 		unlink(tmp);
 		free(tmp);
 		return err_fail_at(err, DRAPE_E_IO, path, 0, 0,
-		                     "cannot write: %s", strerror(e));
+		                   "cannot write: %s", strerror(e));
 	}
 	free(tmp);
 	return DRAPE_OK;
 }
 
 drape_status file_read_all(const char *path, char **data, size_t *size,
-                             drape_error *err)
+                           drape_error *err)
 {
 	FILE *f = fopen(path, "rb");
 	if (!f)
 		return err_fail_at(err, DRAPE_E_IO, path, 0, 0,
-		                     "cannot open: %s", strerror(errno));
+		                   "cannot open: %s", strerror(errno));
 	char *buf = NULL;
 	size_t len = 0, cap = 0;
 	for (;;) {
@@ -80,7 +80,8 @@ drape_status file_read_all(const char *path, char **data, size_t *size,
 				free(buf);
 				fclose(f);
 				return err_fail(err, DRAPE_E_NOMEM,
-				                  "out of memory reading %s", path);
+				                "out of memory reading %s",
+				                path);
 			}
 			buf = nb;
 			cap = ncap;
@@ -95,7 +96,7 @@ drape_status file_read_all(const char *path, char **data, size_t *size,
 	if (failed) {
 		free(buf);
 		return err_fail_at(err, DRAPE_E_IO, path, 0, 0,
-		                     "read error (is it a directory?)");
+		                   "read error (is it a directory?)");
 	}
 	buf[len] = '\0';
 	*data = buf;

@@ -8,12 +8,12 @@
 /* Writes data to a temporary file beside path, flushes it to disk and
  * renames it over path: readers see the old file or the new one, never a
  * part.  On failure the temporary file is removed and path is untouched. */
-drape_status file_write_atomic(const char *path, const void *data,
-                                     size_t size, drape_error *err);
+drape_status file_write_atomic(const char *path, const void *data, size_t size,
+                               drape_error *err);
 
 /* Reads a whole file into a malloc'ed, NUL-terminated buffer (*size
  * excludes the NUL).  Errors name the file. */
 drape_status file_read_all(const char *path, char **data, size_t *size,
-                             drape_error *err);
+                           drape_error *err);
 
 #endif

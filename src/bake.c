@@ -25,14 +25,13 @@ void drape_bake_options_init(drape_bake_options *opt)
 	opt->seed = 1;
 }
 
-static drape_status check_options(const drape_bake_options *o,
-                                  drape_error *err)
+static drape_status check_options(const drape_bake_options *o, drape_error *err)
 {
 	if (o->resolution < DRAPE_RESOLUTION_MIN ||
 	    o->resolution > DRAPE_RESOLUTION_MAX)
-		return err_fail(err, DRAPE_E_INVALID,
-		                "resolution %d: must be in %d..%d", o->resolution,
-		                DRAPE_RESOLUTION_MIN, DRAPE_RESOLUTION_MAX);
+		return err_fail(
+		    err, DRAPE_E_INVALID, "resolution %d: must be in %d..%d",
+		    o->resolution, DRAPE_RESOLUTION_MIN, DRAPE_RESOLUTION_MAX);
 	if (!(o->band >= DRAPE_BAND_MIN && o->band <= DRAPE_BAND_MAX))
 		return err_fail(err, DRAPE_E_INVALID,
 		                "band %g: must be in %d..%d voxels", o->band,
@@ -41,8 +40,9 @@ static drape_status check_options(const drape_bake_options *o,
 		return err_fail(err, DRAPE_E_INVALID, "r0 %g: must be positive",
 		                o->r0);
 	if (o->levels < 0 || o->levels > DRAPE_MAX_LEVELS)
-		return err_fail(err, DRAPE_E_INVALID, "levels %d: must be in 1..%d",
-		                o->levels, DRAPE_MAX_LEVELS);
+		return err_fail(err, DRAPE_E_INVALID,
+		                "levels %d: must be in 1..%d", o->levels,
+		                DRAPE_MAX_LEVELS);
 	if (o->points && o->r0 > 0 && o->levels > 0)
 		return err_fail(err, DRAPE_E_INVALID,
 		                "give at most two of r0, levels and points");
@@ -69,7 +69,7 @@ static drape_status choose_spacing(struct drape_bake *b,
 	}
 	if (!(r0 > 0) || !isfinite(r0))
 		return err_fail(err, DRAPE_E_INPUT,
-		                  "cannot choose a point spacing for this scene");
+		                "cannot choose a point spacing for this scene");
 	b->r0 = r0;
 	b->levels = levels;
 	b->rM = bake_level_radius(b, levels - 1);
@@ -81,20 +81,20 @@ static drape_status choose_spacing(struct drape_bake *b,
 static drape_status copy_vertices(const drape_triangles *t, mesh *m,
                                   drape_error *err)
 {
-	size_t stride = t->position_stride ? t->position_stride
-	                                   : 3 * sizeof(double);
+	size_t stride =
+	    t->position_stride ? t->position_stride : 3 * sizeof(double);
 	if (stride < 3 * sizeof(double))
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "a position stride of %zu bytes: at least %zu",
-		                  stride, 3 * sizeof(double));
+		                "a position stride of %zu bytes: at least %zu",
+		                stride, 3 * sizeof(double));
 	if (t->vertex_count >= UINT32_MAX)
 		return err_fail(err, DRAPE_E_INPUT, "more than 2^32 vertices");
 	m->xyz = malloc((t->vertex_count ? t->vertex_count : 1) * 3 *
 	                sizeof(double));
 	if (!m->xyz)
 		return err_fail(err, DRAPE_E_NOMEM,
-		                  "out of memory for %zu vertices",
-		                  t->vertex_count);
+		                "out of memory for %zu vertices",
+		                t->vertex_count);
 	m->vertex_capacity = m->vertex_count = t->vertex_count;
 	const char *p = (const char *)t->positions;
 	for (size_t i = 0; i < t->vertex_count; i++) {
@@ -102,41 +102,44 @@ static drape_status copy_vertices(const drape_triangles *t, mesh *m,
 		memcpy(v, p + i * stride, 3 * sizeof(double));
 		if (!isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2]))
 			return err_fail(err, DRAPE_E_INPUT,
-			                  "vertex %zu has a NaN or infinite "
-			                  "coordinate",
-			                  i + 1);
+			                "vertex %zu has a NaN or infinite "
+			                "coordinate",
+			                i + 1);
 	}
 	return DRAPE_OK;
 }
 
 /* The kept triangles, and each object's triangle and degenerate count. */
-static drape_status copy_triangles(const drape_triangles *t,
-                                   size_t objects, mesh *m,
-                                   bake_mesh_info *info, drape_error *err)
+static drape_status copy_triangles(const drape_triangles *t, size_t objects,
+                                   mesh *m, bake_mesh_info *info,
+                                   drape_error *err)
 {
 	size_t n = t->triangle_count ? t->triangle_count : 1;
 	m->tri = malloc(3 * n * sizeof(uint32_t));
 	m->object = malloc(n * sizeof(uint32_t));
 	if (!m->tri || !m->object)
 		return err_fail(err, DRAPE_E_NOMEM,
-		                  "out of memory for %zu triangles",
-		                  t->triangle_count);
+		                "out of memory for %zu triangles",
+		                t->triangle_count);
 	m->triangle_capacity = n;
 	for (size_t i = 0; i < t->triangle_count; i++) {
 		const uint32_t *v = t->indices + 3 * i;
 		uint32_t o = t->objects ? t->objects[i] : 0;
 		for (int k = 0; k < 3; k++)
 			if (v[k] >= t->vertex_count)
-				return err_fail(err, DRAPE_E_INPUT,
-				                  "triangle %zu refers to vertex %u, "
-				                  "beyond the %zu vertices",
-				                  i + 1, v[k], t->vertex_count);
+				return err_fail(
+				    err, DRAPE_E_INPUT,
+				    "triangle %zu refers to vertex %u, "
+				    "beyond the %zu vertices",
+				    i + 1, v[k], t->vertex_count);
 		if (o >= objects)
-			return err_fail(err, DRAPE_E_INPUT,
-			                  "triangle %zu belongs to object %u of %zu",
-			                  i + 1, o, objects);
+			return err_fail(
+			    err, DRAPE_E_INPUT,
+			    "triangle %zu belongs to object %u of %zu", i + 1,
+			    o, objects);
 		if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2] ||
-		    mesh_triangle_degenerate(m->xyz + 3 * v[0], m->xyz + 3 * v[1],
+		    mesh_triangle_degenerate(m->xyz + 3 * v[0],
+		                             m->xyz + 3 * v[1],
 		                             m->xyz + 3 * v[2])) {
 			info[o].degenerate++;
 			m->degenerate++;
@@ -156,8 +159,9 @@ static uint64_t object_checksum(const mesh *m, uint32_t object)
 	for (size_t i = 0; i < m->triangle_count; i++)
 		if (m->object[i] == object)
 			for (int k = 0; k < 3; k++)
-				h = hash_fnv1a64_update(h, m->xyz + 3 * m->tri[3 * i + k],
-				                        3 * sizeof(double));
+				h = hash_fnv1a64_update(
+				    h, m->xyz + 3 * m->tri[3 * i + k],
+				    3 * sizeof(double));
 	return h;
 }
 
@@ -209,14 +213,14 @@ static drape_status measure(struct drape_bake *b, const mesh *m,
 	}
 	if (!(longest > 0) || !isfinite(longest))
 		return err_fail(err, DRAPE_E_INPUT,
-		                  "the scene has no extent (all vertices in one "
-		                  "point)");
+		                "the scene has no extent (all vertices in one "
+		                "point)");
 	*voxel = longest / opt->resolution;
 	return choose_spacing(b, opt, sample_surface_area(m), sqrt(diag2), err);
 }
 
-static drape_status cancelled(const drape_progress *progress,
-                              const char *phase, drape_error *err)
+static drape_status cancelled(const drape_progress *progress, const char *phase,
+                              drape_error *err)
 {
 	if (progress_report(progress, phase, 0, 1))
 		return err_fail(err, DRAPE_E_CANCELLED, "cancelled");
@@ -285,8 +289,8 @@ drape_status drape_bake_triangles(const drape_triangles *tri,
 		st = name_objects(tri, objects, &m, b->meshes, err);
 	if (!st && m.triangle_count == 0)
 		st = err_fail(err, DRAPE_E_INPUT,
-		                "no triangles (%zu given, all degenerate)",
-		                tri->triangle_count);
+		              "no triangles (%zu given, all degenerate)",
+		              tri->triangle_count);
 	if (!st)
 		st = bake_surfaces(b, &m, opt, progress, err);
 	mesh_free(&m);
@@ -300,8 +304,8 @@ drape_status drape_bake_triangles(const drape_triangles *tri,
 
 drape_status drape_bake_meshes(const char *const *paths, size_t count,
                                const drape_bake_options *opt,
-                               const drape_progress *progress,
-                               drape_bake **out, drape_error *err)
+                               const drape_progress *progress, drape_bake **out,
+                               drape_error *err)
 {
 	drape_error_clear(err);
 	if (!paths || count == 0 || !out)

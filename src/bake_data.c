@@ -10,8 +10,7 @@
 
 #include <stdlib.h>
 
-drape_status bake_alloc_points(struct drape_bake *b, size_t n,
-                               drape_error *err)
+drape_status bake_alloc_points(struct drape_bake *b, size_t n, drape_error *err)
 {
 	size_t m = n ? n : 1;
 	b->px = malloc(m * sizeof(float));
@@ -24,7 +23,7 @@ drape_status bake_alloc_points(struct drape_bake *b, size_t n,
 	if (!b->px || !b->py || !b->pz || !b->nx || !b->ny || !b->nz ||
 	    !b->object)
 		return err_fail(err, DRAPE_E_NOMEM,
-		                  "out of memory for %zu points", n);
+		                "out of memory for %zu points", n);
 	b->point_count = n;
 	return DRAPE_OK;
 }

@@ -14,7 +14,7 @@ extern "C" {
 #define DRAPE_MAX_LEVELS DRAPE_LEVELS_MAX
 
 typedef struct bake_mesh_info {
-	char *name;     /* as given on the command line */
+	char *name; /* as given on the command line */
 	uint64_t checksum;
 	uint64_t triangles;
 	uint64_t degenerate;

@@ -87,8 +87,8 @@ DRAPE_API size_t drape_error_format(const drape_error *err, char *buf,
  * DRAPE_E_CANCELLED and leaves no partial output.  Called from the thread
  * that called the operation, never concurrently.
  */
-typedef int (*drape_progress_fn)(void *user, const char *phase,
-                                 uint64_t done, uint64_t total);
+typedef int (*drape_progress_fn)(void *user, const char *phase, uint64_t done,
+                                 uint64_t total);
 
 typedef struct drape_progress {
 	drape_progress_fn fn; /* may be NULL: no reports */
@@ -107,13 +107,13 @@ typedef struct drape_bake drape_bake;
 #define DRAPE_LEVELS_MAX 16
 
 typedef struct drape_bake_options {
-	int resolution;     /* voxels across the longest scene axis (256) */
-	double band;        /* narrow band half-width in voxels (3) */
-	double r0;          /* coarsest spacing; 0: 5 % of the bbox diagonal */
-	int levels;         /* hierarchy levels; 0: 5, or from points */
-	uint64_t points;    /* 0, or the wanted finest-level count */
-	uint64_t seed;      /* random seed (1) */
-	int threads;        /* 0: all cores */
+	int resolution;  /* voxels across the longest scene axis (256) */
+	double band;     /* narrow band half-width in voxels (3) */
+	double r0;       /* coarsest spacing; 0: 5 % of the bbox diagonal */
+	int levels;      /* hierarchy levels; 0: 5, or from points */
+	uint64_t points; /* 0, or the wanted finest-level count */
+	uint64_t seed;   /* random seed (1) */
+	int threads;     /* 0: all cores */
 } drape_bake_options;
 
 DRAPE_API void drape_bake_options_init(drape_bake_options *opt);
@@ -152,8 +152,7 @@ typedef struct drape_triangles {
 DRAPE_API drape_status drape_bake_triangles(const drape_triangles *tri,
                                             const drape_bake_options *opt,
                                             const drape_progress *progress,
-                                            drape_bake **out,
-                                            drape_error *err);
+                                            drape_bake **out, drape_error *err);
 
 /*
  * Mesh files (OBJ, PLY, OFF, STL, by extension) as triangles: object i is
@@ -174,8 +173,7 @@ DRAPE_API void drape_mesh_free(drape_mesh *mesh);
  * drape_mesh_read, then drape_bake_triangles.  Progress phases: "read",
  * "topology", "grid", "sampling".
  */
-DRAPE_API drape_status drape_bake_meshes(const char *const *paths,
-                                         size_t count,
+DRAPE_API drape_status drape_bake_meshes(const char *const *paths, size_t count,
                                          const drape_bake_options *opt,
                                          const drape_progress *progress,
                                          drape_bake **out, drape_error *err);
@@ -198,11 +196,11 @@ typedef struct drape_bake_summary {
 	int levels;
 	uint64_t seed;
 	double bounds_min[3], bounds_max[3];
-	uint64_t points;          /* finest level */
+	uint64_t points;           /* finest level */
 	uint64_t level_points[16]; /* |H_j|, cumulative */
 	double level_radius[16];
 	uint64_t bricks, active_voxels;
-	uint64_t memory_bytes;    /* in-memory size of grid and points */
+	uint64_t memory_bytes; /* in-memory size of grid and points */
 	size_t mesh_count;
 } drape_bake_summary;
 
@@ -211,12 +209,9 @@ DRAPE_API void drape_bake_summarize(const drape_bake *bake,
 
 /* Name, checksum, triangle and degenerate-face counts of the bake's
  * object i (< mesh_count): a mesh file, or an object given in memory. */
-DRAPE_API drape_status drape_bake_object_info(const drape_bake *bake,
-                                              size_t i, const char **name,
-                                              uint64_t *checksum,
-                                              uint64_t *triangles,
-                                              uint64_t *degenerate,
-                                              drape_error *err);
+DRAPE_API drape_status drape_bake_object_info(
+    const drape_bake *bake, size_t i, const char **name, uint64_t *checksum,
+    uint64_t *triangles, uint64_t *degenerate, drape_error *err);
 
 /* The smallest distance between two points of level j (measured). */
 DRAPE_API drape_status drape_bake_min_distance(const drape_bake *bake,
@@ -313,12 +308,10 @@ DRAPE_API drape_status drape_edit_set_bake(drape_edit *e, const char *path,
                                            drape_error *err);
 /* light: 1-based light number for shadows, 0 = every light. */
 DRAPE_API drape_status drape_edit_add_component(drape_edit *e,
-                                                unsigned component,
-                                                int light,
+                                                unsigned component, int light,
                                                 const drape_source_pos *pos,
                                                 drape_error *err);
-DRAPE_API drape_status drape_edit_add_drag(drape_edit *e,
-                                           const double from[3],
+DRAPE_API drape_status drape_edit_add_drag(drape_edit *e, const double from[3],
                                            const double to[3],
                                            const drape_source_pos *pos,
                                            drape_error *err);
@@ -336,17 +329,18 @@ DRAPE_API drape_status drape_edit_set_region(drape_edit *e,
                                              double radius, int geodesic,
                                              const drape_source_pos *pos,
                                              drape_error *err);
-DRAPE_API drape_status drape_edit_add_sketch(
-    drape_edit *e, const double *from, size_t from_count, const double *to,
-    size_t to_count, int samples, const drape_source_pos *pos,
-    drape_error *err);
+DRAPE_API drape_status drape_edit_add_sketch(drape_edit *e, const double *from,
+                                             size_t from_count,
+                                             const double *to, size_t to_count,
+                                             int samples,
+                                             const drape_source_pos *pos,
+                                             drape_error *err);
 DRAPE_API drape_status drape_edit_remove_sketch(drape_edit *e, size_t i,
                                                 drape_error *err);
 /* The edit then reaches the whole bake again. */
 DRAPE_API void drape_edit_clear_region(drape_edit *e);
 DRAPE_API drape_status drape_edit_set_weights(drape_edit *e, double distance,
-                                              double surface,
-                                              drape_error *err);
+                                              double surface, drape_error *err);
 DRAPE_API drape_status drape_edit_set_vcycles(drape_edit *e, int vcycles,
                                               drape_error *err);
 
@@ -361,8 +355,7 @@ DRAPE_API size_t drape_edit_constraint_count(const drape_edit *e);
 DRAPE_API const drape_constraint *drape_edit_constraint(const drape_edit *e,
                                                         size_t i);
 DRAPE_API size_t drape_edit_sketch_count(const drape_edit *e);
-DRAPE_API const drape_sketch *drape_edit_sketch(const drape_edit *e,
-                                                size_t i);
+DRAPE_API const drape_sketch *drape_edit_sketch(const drape_edit *e, size_t i);
 DRAPE_API const drape_region *drape_edit_region(const drape_edit *e);
 DRAPE_API void drape_edit_weights(const drape_edit *e, double *distance,
                                   double *surface);
@@ -444,12 +437,10 @@ DRAPE_API drape_status drape_edits_parse(const char *text, size_t size,
                                          const char *name,
                                          drape_edit_list **out,
                                          drape_error *err);
-DRAPE_API drape_status drape_edits_read(const char *path,
-                                        drape_edit_list **out,
+DRAPE_API drape_status drape_edits_read(const char *path, drape_edit_list **out,
                                         drape_error *err);
 DRAPE_API size_t drape_edit_list_count(const drape_edit_list *l);
-DRAPE_API drape_edit *drape_edit_list_get(const drape_edit_list *l,
-                                          size_t i);
+DRAPE_API drape_edit *drape_edit_list_get(const drape_edit_list *l, size_t i);
 DRAPE_API drape_edit_list *drape_edit_list_new(void);
 /* Takes ownership of e. */
 DRAPE_API drape_status drape_edit_list_add(drape_edit_list *l, drape_edit *e,
@@ -458,8 +449,8 @@ DRAPE_API void drape_edit_list_free(drape_edit_list *l);
 
 /* The canonical literal form (valid POV-Ray SDL for povray-drape);
  * *text is malloc'ed and NUL-terminated.  Parsing it gives an equal edit. */
-DRAPE_API drape_status drape_edits_format(const drape_edit_list *l,
-                                          char **text, drape_error *err);
+DRAPE_API drape_status drape_edits_format(const drape_edit_list *l, char **text,
+                                          drape_error *err);
 /* Writes the canonical form atomically. */
 DRAPE_API drape_status drape_edits_write(const drape_edit_list *l,
                                          const char *path, drape_error *err);
@@ -484,8 +475,7 @@ typedef struct drape_solver drape_solver;
 typedef struct drape_solution drape_solution;
 
 DRAPE_API drape_status drape_solver_new(const drape_bake *bake, int threads,
-                                        drape_solver **out,
-                                        drape_error *err);
+                                        drape_solver **out, drape_error *err);
 DRAPE_API void drape_solver_free(drape_solver *solver);
 
 typedef struct drape_solve_options {
@@ -519,10 +509,10 @@ typedef struct drape_solve_report {
 	size_t points, constraints;
 	double constraint_error_max, constraint_error_mean; /* scene units */
 	double surface_p50, surface_p99, surface_max;       /* in voxels */
-	size_t off_band;     /* deformed points outside the narrow band */
+	size_t off_band; /* deformed points outside the narrow band */
 	double strain_mean, strain_max; /* | |d| / rest - 1 |, finest springs */
 	size_t foldovers;
-	int vcycles;         /* V-cycles run */
+	int vcycles;            /* V-cycles run */
 	uint64_t point_updates; /* relaxation updates of single points */
 	double seconds;
 	/* where the time went: set-up (constraints, binding, region), the
@@ -543,13 +533,10 @@ typedef struct drape_solve_report {
  * point dragged to two places, a pin on a dragged point, a region with no
  * deformation point, a constraint outside its region.
  */
-DRAPE_API drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
-                                   const char *edit_name,
-                                   const drape_solution *warm,
-                                   const drape_solve_options *opt,
-                                   drape_solution **out,
-                                   drape_solve_report *report,
-                                   drape_error *err);
+DRAPE_API drape_status
+drape_solve(drape_solver *solver, const drape_edit *edit, const char *edit_name,
+            const drape_solution *warm, const drape_solve_options *opt,
+            drape_solution **out, drape_solve_report *report, drape_error *err);
 
 DRAPE_API void drape_solution_free(drape_solution *solution);
 
@@ -569,9 +556,9 @@ DRAPE_API void drape_solution_get_points(const drape_solution *s,
                                          drape_solution_points *out);
 
 /* Writes solutions (one PointDataGrid "solution_I" each) atomically. */
-DRAPE_API drape_status drape_solutions_write(
-    const drape_solution *const *solutions, size_t count, const char *path,
-    drape_error *err);
+DRAPE_API drape_status
+drape_solutions_write(const drape_solution *const *solutions, size_t count,
+                      const char *path, drape_error *err);
 /* Reads all solutions of a file; *out is a malloc'ed array of count. */
 DRAPE_API drape_status drape_solutions_read(const char *path,
                                             drape_solution ***out,
@@ -633,8 +620,8 @@ DRAPE_API int drape_map_reaches(const drape_map *map, const float y[3]);
  * where it is the identity (then x = y and q = (0, 0, 0, 1)).  y and x may
  * be the same array.
  */
-DRAPE_API int drape_map_eval(const drape_map *map, const float y[3],
-                             float x[3], float q[4]);
+DRAPE_API int drape_map_eval(const drape_map *map, const float y[3], float x[3],
+                             float q[4]);
 
 /*
  * n queries, structure of arrays; q (4 per query, interleaved) may be
@@ -653,12 +640,14 @@ DRAPE_API void drape_map_eval_batch(const drape_map *map, size_t n,
  * the map as they are laid out here, read-only, valid while the bake or
  * the map lives; drape-preview's GPU map is one such program.
  */
-#define DRAPE_BRICK_DIM 8      /* voxels along a brick's side */
-#define DRAPE_BRICK_VOXELS 512 /* voxel (i, j, k) of a brick: i*64 + j*8 + k */
+#define DRAPE_BRICK_DIM 8 /* voxels along a brick's side */
+#define DRAPE_BRICK_VOXELS                                                     \
+	512 /* voxel (i, j, k) of a brick: i*64 + j*8 + k                      \
+	     */
 
 typedef struct drape_grid_view {
-	double voxel_size;     /* voxel (i, j, k) is centred at
-	                          (i, j, k) * voxel_size */
+	double voxel_size; /* voxel (i, j, k) is centred at
+	                      (i, j, k) * voxel_size */
 	size_t brick_count;
 	const int32_t *origin; /* 3 per brick: its voxel (0, 0, 0), in voxels
 	                          (multiples of DRAPE_BRICK_DIM) */
@@ -678,20 +667,20 @@ DRAPE_API void drape_bake_grid(const drape_bake *bake, drape_grid_view *out);
  * arrays of count floats.
  */
 typedef struct drape_map_view {
-	double sigma;             /* the weight's width */
-	float inv_r2;             /* 1 / (3 sigma)^2 */
+	double sigma; /* the weight's width */
+	float inv_r2; /* 1 / (3 sigma)^2 */
 	double origin[3], inv_cell;
 	int32_t dim[3];
-	const uint32_t *start;    /* per cell, and one more: cell c's points
-	                             are [start[c], start[c + 1]) */
+	const uint32_t *start;     /* per cell, and one more: cell c's points
+	                              are [start[c], start[c + 1]) */
 	const uint8_t *near_moved; /* per cell: a moved point in it or in a
 	                              neighbour */
 	size_t count;
-	const float *g[3];        /* deformed position g~ */
-	const float *t[3];        /* g - g~ */
-	const float *m[9];        /* R^T - I (R^-1 - I), row-major */
-	const float *q[4];        /* R^-1 as a quaternion (x, y, z, w) */
-	const float *moved;       /* 1, or 0 for a point that stayed */
+	const float *g[3];  /* deformed position g~ */
+	const float *t[3];  /* g - g~ */
+	const float *m[9];  /* R^T - I (R^-1 - I), row-major */
+	const float *q[4];  /* R^-1 as a quaternion (x, y, z, w) */
+	const float *moved; /* 1, or 0 for a point that stayed */
 } drape_map_view;
 
 DRAPE_API void drape_map_get_view(const drape_map *map, drape_map_view *out);
@@ -705,12 +694,12 @@ DRAPE_API void drape_map_get_view(const drape_map *map, drape_map_view *out);
  * handles, red at the source x_c and green at the target y_c.
  */
 typedef struct drape_viz_options {
-	int width, height;       /* 0: 960 x 720 */
-	int has_camera;          /* 0: an automatic camera framing the edit */
+	int width, height;        /* 0: 960 x 720 */
+	int has_camera;           /* 0: an automatic camera framing the edit */
 	double eye[3], target[3]; /* the camera and the point it looks at */
-	double up[3];            /* 0: the axis least along the view */
-	double fov_degrees;      /* vertical field of view; 0: 40 */
-	int max_lines;           /* 0: 3000; the lines drawn are spread evenly */
+	double up[3];             /* 0: the axis least along the view */
+	double fov_degrees;       /* vertical field of view; 0: 40 */
+	int max_lines; /* 0: 3000; the lines drawn are spread evenly */
 } drape_viz_options;
 
 DRAPE_API void drape_viz_options_init(drape_viz_options *opt);

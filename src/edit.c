@@ -73,8 +73,7 @@ static int finite3(const double v[3])
 }
 
 drape_status drape_edit_set_bake(drape_edit *e, const char *path,
-                                 const drape_source_pos *pos,
-                                 drape_error *err)
+                                 const drape_source_pos *pos, drape_error *err)
 {
 	if (!e || !path || !path[0])
 		return err_fail(err, DRAPE_E_INVALID, "empty bake path");
@@ -116,7 +115,7 @@ drape_status drape_edit_add_component(drape_edit *e, unsigned component,
 		return err_fail(err, DRAPE_E_INVALID, "unknown component");
 	if (light < 0 || (light > 0 && component != DRAPE_SHADOW))
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "a light number goes with 'shadow' only");
+		                "a light number goes with 'shadow' only");
 	if (light > 0 && add_light(e, light, pos, err))
 		return err ? err->code : DRAPE_E_NOMEM;
 	if (!(e->components & component))
@@ -132,12 +131,11 @@ static drape_status add_constraint(drape_edit *e, drape_constraint_kind kind,
 {
 	if (!e || !finite3(from) || !finite3(to))
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "constraint points must be finite");
+		                "constraint points must be finite");
 	if (e->constraint_count == e->constraint_capacity) {
-		size_t cap = e->constraint_capacity ? 2 * e->constraint_capacity
-		                                    : 8;
-		drape_constraint *c =
-		    realloc(e->constraints, cap * sizeof *c);
+		size_t cap =
+		    e->constraint_capacity ? 2 * e->constraint_capacity : 8;
+		drape_constraint *c = realloc(e->constraints, cap * sizeof *c);
 		if (!c)
 			return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 		e->constraints = c;
@@ -153,19 +151,19 @@ static drape_status add_constraint(drape_edit *e, drape_constraint_kind kind,
 
 drape_status drape_edit_add_drag(drape_edit *e, const double from[3],
                                  const double to[3],
-                                 const drape_source_pos *pos,
-                                 drape_error *err)
+                                 const drape_source_pos *pos, drape_error *err)
 {
 	return add_constraint(e, DRAPE_DRAG, from, to, pos, err);
 }
 
-drape_status drape_edit_move_target(drape_edit *e, size_t i,
-                                    const double to[3], drape_error *err)
+drape_status drape_edit_move_target(drape_edit *e, size_t i, const double to[3],
+                                    drape_error *err)
 {
 	if (!e || i >= e->constraint_count || !finite3(to) ||
 	    e->constraints[i].kind != DRAPE_DRAG)
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "no drag %zu, or a target that is not finite", i);
+		                "no drag %zu, or a target that is not finite",
+		                i);
 	memcpy(e->constraints[i].to, to, sizeof e->constraints[i].to);
 	return DRAPE_OK;
 }
@@ -182,8 +180,7 @@ drape_status drape_edit_remove_constraint(drape_edit *e, size_t i,
 }
 
 drape_status drape_edit_add_pin(drape_edit *e, const double at[3],
-                                const drape_source_pos *pos,
-                                drape_error *err)
+                                const drape_source_pos *pos, drape_error *err)
 {
 	return add_constraint(e, DRAPE_PIN, at, at, pos, err);
 }
@@ -195,8 +192,8 @@ drape_status drape_edit_set_region(drape_edit *e, const double center[3],
 {
 	if (!e || !finite3(center) || !(radius > 0) || !isfinite(radius))
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "a region needs a finite centre and a positive "
-		                  "radius");
+		                "a region needs a finite centre and a positive "
+		                "radius");
 	e->region.present = 1;
 	memcpy(e->region.center, center, sizeof e->region.center);
 	e->region.radius = radius;
@@ -213,25 +210,25 @@ drape_status drape_edit_add_sketch(drape_edit *e, const double *from,
 {
 	if (!e || from_count < 2 || to_count < 2)
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "a sketch needs at least two control points "
-		                  "per curve");
+		                "a sketch needs at least two control points "
+		                "per curve");
 	if (from_count > EDIT_MAX_SKETCH_POINTS ||
 	    to_count > EDIT_MAX_SKETCH_POINTS)
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "a sketch curve has at most %d control points",
-		                  EDIT_MAX_SKETCH_POINTS);
+		                "a sketch curve has at most %d control points",
+		                EDIT_MAX_SKETCH_POINTS);
 	if (samples < 2 || samples > EDIT_MAX_SKETCH_SAMPLES)
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "sketch samples must be in 2..%d",
-		                  EDIT_MAX_SKETCH_SAMPLES);
+		                "sketch samples must be in 2..%d",
+		                EDIT_MAX_SKETCH_SAMPLES);
 	for (size_t i = 0; i < from_count; i++)
 		if (!finite3(from + 3 * i))
 			return err_fail(err, DRAPE_E_INVALID,
-			                  "sketch points must be finite");
+			                "sketch points must be finite");
 	for (size_t i = 0; i < to_count; i++)
 		if (!finite3(to + 3 * i))
 			return err_fail(err, DRAPE_E_INVALID,
-			                  "sketch points must be finite");
+			                "sketch points must be finite");
 	drape_sketch *s =
 	    realloc(e->sketches, (e->sketch_count + 1) * sizeof *s);
 	if (!s)
@@ -256,8 +253,7 @@ drape_status drape_edit_add_sketch(drape_edit *e, const double *from,
 	return DRAPE_OK;
 }
 
-drape_status drape_edit_remove_sketch(drape_edit *e, size_t i,
-                                      drape_error *err)
+drape_status drape_edit_remove_sketch(drape_edit *e, size_t i, drape_error *err)
 {
 	if (!e || i >= e->sketch_count)
 		return err_fail(err, DRAPE_E_INVALID, "no sketch %zu", i);
@@ -281,7 +277,7 @@ drape_status drape_edit_set_weights(drape_edit *e, double distance,
 	if (!e || !(distance >= 0 && distance <= 1) ||
 	    !(surface >= 0 && surface <= 1))
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "weights must be in [0, 1]");
+		                "weights must be in [0, 1]");
 	e->w_distance = distance;
 	e->w_surface = surface;
 	return DRAPE_OK;
@@ -292,13 +288,19 @@ drape_status drape_edit_set_vcycles(drape_edit *e, int vcycles,
 {
 	if (!e || vcycles < 1 || vcycles > 1000)
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "vcycles must be in 1..1000");
+		                "vcycles must be in 1..1000");
 	e->vcycles = vcycles;
 	return DRAPE_OK;
 }
 
-const char *drape_edit_bake(const drape_edit *e) { return e->bake; }
-unsigned drape_edit_components(const drape_edit *e) { return e->components; }
+const char *drape_edit_bake(const drape_edit *e)
+{
+	return e->bake;
+}
+unsigned drape_edit_components(const drape_edit *e)
+{
+	return e->components;
+}
 
 size_t drape_edit_shadow_lights(const drape_edit *e, const int **lights)
 {
@@ -317,7 +319,10 @@ const drape_constraint *drape_edit_constraint(const drape_edit *e, size_t i)
 	return i < e->constraint_count ? &e->constraints[i] : NULL;
 }
 
-size_t drape_edit_sketch_count(const drape_edit *e) { return e->sketch_count; }
+size_t drape_edit_sketch_count(const drape_edit *e)
+{
+	return e->sketch_count;
+}
 
 const drape_sketch *drape_edit_sketch(const drape_edit *e, size_t i)
 {
@@ -329,8 +334,7 @@ const drape_region *drape_edit_region(const drape_edit *e)
 	return e->region.present ? &e->region : NULL;
 }
 
-void drape_edit_weights(const drape_edit *e, double *distance,
-                        double *surface)
+void drape_edit_weights(const drape_edit *e, double *distance, double *surface)
 {
 	if (distance)
 		*distance = e->w_distance;
@@ -338,8 +342,14 @@ void drape_edit_weights(const drape_edit *e, double *distance,
 		*surface = e->w_surface;
 }
 
-int drape_edit_vcycles(const drape_edit *e) { return e->vcycles; }
-drape_source_pos drape_edit_pos(const drape_edit *e) { return e->pos; }
+int drape_edit_vcycles(const drape_edit *e)
+{
+	return e->vcycles;
+}
+drape_source_pos drape_edit_pos(const drape_edit *e)
+{
+	return e->pos;
+}
 drape_source_pos drape_edit_bake_pos(const drape_edit *e)
 {
 	return e->bake_pos;
@@ -374,7 +384,8 @@ int drape_edit_equal(const drape_edit *a, const drape_edit *b)
 	if ((a->bake == NULL) != (b->bake == NULL) ||
 	    (a->bake && strcmp(a->bake, b->bake) != 0))
 		return 0;
-	if (a->components != b->components || a->light_count != b->light_count ||
+	if (a->components != b->components ||
+	    a->light_count != b->light_count ||
 	    a->constraint_count != b->constraint_count ||
 	    a->sketch_count != b->sketch_count ||
 	    a->w_distance != b->w_distance || a->w_surface != b->w_surface ||
@@ -392,8 +403,8 @@ int drape_edit_equal(const drape_edit *a, const drape_edit *b)
 	}
 	for (size_t i = 0; i < a->sketch_count; i++) {
 		const drape_sketch *p = &a->sketches[i], *q = &b->sketches[i];
-		if (p->from_count != q->from_count || p->to_count != q->to_count ||
-		    p->samples != q->samples ||
+		if (p->from_count != q->from_count ||
+		    p->to_count != q->to_count || p->samples != q->samples ||
 		    !same3(p->from, q->from, p->from_count) ||
 		    !same3(p->to, q->to, p->to_count))
 			return 0;
@@ -430,7 +441,10 @@ drape_status drape_edit_list_add(drape_edit_list *l, drape_edit *e,
 	return DRAPE_OK;
 }
 
-size_t drape_edit_list_count(const drape_edit_list *l) { return l->count; }
+size_t drape_edit_list_count(const drape_edit_list *l)
+{
+	return l->count;
+}
 
 drape_edit *drape_edit_list_get(const drape_edit_list *l, size_t i)
 {

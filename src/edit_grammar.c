@@ -39,7 +39,7 @@ static drape_status fail_at(grammar *g, drape_source_pos at, const char *fmt,
 	char msg[DRAPE_ERROR_TEXT];
 	snprintf(msg, sizeof msg, fmt, arg);
 	return g->st = err_fail_at(g->err, DRAPE_E_INPUT, g->name, at.line,
-	                             at.column, "%s", msg);
+	                           at.column, "%s", msg);
 }
 
 static drape_status fail_here(grammar *g, const char *fmt, const char *arg)
@@ -79,7 +79,8 @@ static int is_word(const grammar *g, const char *w)
 
 static int is_punct(const grammar *g, char c)
 {
-	return !g->st && g->tok.kind == DRAPE_TOKEN_PUNCT && g->tok.text[0] == c;
+	return !g->st && g->tok.kind == DRAPE_TOKEN_PUNCT &&
+	       g->tok.text[0] == c;
 }
 
 /* A short quote of the current token for messages. */
@@ -99,8 +100,8 @@ static drape_status expect_punct(grammar *g, char c, const char *after)
 		return g->st;
 	if (!is_punct(g, c)) {
 		char msg[160], q[40];
-		snprintf(msg, sizeof msg, "expected '%c' %s, found %s", c, after,
-		         quote(g, q, sizeof q));
+		snprintf(msg, sizeof msg, "expected '%c' %s, found %s", c,
+		         after, quote(g, q, sizeof q));
 		return fail_here(g, "%s", msg);
 	}
 	return skip(g);
@@ -165,7 +166,7 @@ static drape_status vector_list(grammar *g, double **out, size_t *count,
 			double *p = realloc(*out, 3 * cap * sizeof *p);
 			if (!p)
 				return g->st = err_fail(g->err, DRAPE_E_NOMEM,
-				                          "out of memory");
+				                        "out of memory");
 			*out = p;
 		}
 		if (vector(g, *out + 3 * *count, after))
@@ -219,16 +220,17 @@ static drape_status parse_sketch(grammar *g, drape_edit *e)
 	}
 	expect_punct(g, '}', "to close the sketch");
 	if (!g->st && (nf < 2 || nt < 2))
-		fail_at(g, at,
-		        "a sketch needs at least two control points per curve%s",
-		        "");
+		fail_at(
+		    g, at,
+		    "a sketch needs at least two control points per curve%s",
+		    "");
 	if (!g->st &&
 	    (nf > EDIT_MAX_SKETCH_POINTS || nt > EDIT_MAX_SKETCH_POINTS))
-		fail_at(g, at, "a sketch curve has at most 1024 control points%s",
-		        "");
+		fail_at(g, at,
+		        "a sketch curve has at most 1024 control points%s", "");
 	if (!g->st)
-		built(g, drape_edit_add_sketch(e, from, nf, to, nt, samples, &at,
-		                               g->err));
+		built(g, drape_edit_add_sketch(e, from, nf, to, nt, samples,
+		                               &at, g->err));
 	free(from);
 	free(to);
 	return g->st;
@@ -254,8 +256,8 @@ static drape_status parse_component(grammar *g, drape_edit *e,
 	}
 	if (g->st)
 		return g->st;
-	return built(g, drape_edit_add_component(e, component, light, &at,
-	                                         g->err));
+	return built(
+	    g, drape_edit_add_component(e, component, light, &at, g->err));
 }
 
 static drape_status parse_bake(grammar *g, drape_edit *e)
@@ -264,9 +266,8 @@ static drape_status parse_bake(grammar *g, drape_edit *e)
 	char *path = NULL;
 	if (g->st)
 		return g->st;
-	drape_status st = g->r->string(g->r->user,
-	                               "a file name in quotes after 'bake'",
-	                               &path, g->err);
+	drape_status st = g->r->string(
+	    g->r->user, "a file name in quotes after 'bake'", &path, g->err);
 	if (st)
 		return reader_failed(g, st);
 	if (e->bake)
@@ -335,14 +336,16 @@ static drape_status parse_weights(grammar *g, drape_edit *e)
 		            : is_word(g, "surface") ? &s
 		                                    : NULL;
 		if (!w)
-			return fail_here(g, "expected 'distance', 'surface' or "
-			                    "'}' in weights%s",
+			return fail_here(g,
+			                 "expected 'distance', 'surface' or "
+			                 "'}' in weights%s",
 			                 "");
 		take_word(g);
 		if (number(g, w, "a weight"))
 			return g->st;
 		if (!(*w >= 0 && *w <= 1))
-			return fail_at(g, at, "weights must be in [0, 1]%s", "");
+			return fail_at(g, at, "weights must be in [0, 1]%s",
+			               "");
 	}
 	expect_punct(g, '}', "to close the weights");
 	if (g->st)
@@ -362,9 +365,9 @@ static drape_status parse_vcycles(grammar *g, drape_edit *e)
 static const struct {
 	const char *word;
 	drape_status (*parse)(grammar *, drape_edit *);
-} elements[] = {{"bake", parse_bake},       {"drag", parse_drag},
-                {"pin", parse_pin},         {"region", parse_region},
-                {"sketch", parse_sketch},   {"weights", parse_weights},
+} elements[] = {{"bake", parse_bake},      {"drag", parse_drag},
+                {"pin", parse_pin},        {"region", parse_region},
+                {"sketch", parse_sketch},  {"weights", parse_weights},
                 {"vcycles", parse_vcycles}};
 
 static drape_status unknown_element(grammar *g)
@@ -372,18 +375,20 @@ static drape_status unknown_element(grammar *g)
 	char q[40], msg[320];
 	const char *what = quote(g, q, sizeof q);
 	if (g->tok.kind == DRAPE_TOKEN_WORD)
-		snprintf(msg, sizeof msg,
-		         "unknown element %s in a drape block (expected bake, "
-		         "shadow, reflection, refraction, texture, caustic, "
-		         "indirect, drag, pin, region, sketch, weights, vcycles or "
-		         "'}')",
-		         what);
+		snprintf(
+		    msg, sizeof msg,
+		    "unknown element %s in a drape block (expected bake, "
+		    "shadow, reflection, refraction, texture, caustic, "
+		    "indirect, drag, pin, region, sketch, weights, vcycles or "
+		    "'}')",
+		    what);
 	else
-		snprintf(msg, sizeof msg,
-		         "unexpected %s in a drape block (expected bake, shadow, "
-		         "reflection, refraction, texture, caustic, indirect, "
-		         "drag, pin, region, sketch, weights, vcycles or '}')",
-		         what);
+		snprintf(
+		    msg, sizeof msg,
+		    "unexpected %s in a drape block (expected bake, shadow, "
+		    "reflection, refraction, texture, caustic, indirect, "
+		    "drag, pin, region, sketch, weights, vcycles or '}')",
+		    what);
 	return fail_here(g, "%s", msg);
 }
 
@@ -394,7 +399,8 @@ static drape_status parse_element(grammar *g, drape_edit *e)
 	if (component)
 		return parse_component(g, e, component);
 	if (is_word(g, "light"))
-		return fail_here(g, "'light N' goes right after 'shadow'%s", "");
+		return fail_here(g, "'light N' goes right after 'shadow'%s",
+		                 "");
 	for (size_t i = 0; i < sizeof elements / sizeof elements[0]; i++)
 		if (is_word(g, elements[i].word))
 			return elements[i].parse(g, e);
@@ -418,7 +424,8 @@ drape_status drape_edit_read(const drape_reader *reader, const char *name,
 	expect_punct(&g, '{', "after 'drape'");
 	while (!peek(&g) && !is_punct(&g, '}')) {
 		if (g.tok.kind == DRAPE_TOKEN_END) {
-			fail_at(&g, at, "this drape block is not closed with '}'%s",
+			fail_at(&g, at,
+			        "this drape block is not closed with '}'%s",
 			        "");
 			break;
 		}

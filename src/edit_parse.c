@@ -46,7 +46,7 @@ static drape_status fail_at(parser *ps, int line, int column, const char *fmt,
 	char msg[DRAPE_ERROR_TEXT];
 	snprintf(msg, sizeof msg, fmt, arg);
 	ps->st = err_fail_at(ps->err, DRAPE_E_INPUT, ps->name, line, column,
-	                       "%s", msg);
+	                     "%s", msg);
 	return ps->st;
 }
 
@@ -60,7 +60,10 @@ static int is_space(char c)
 	return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' ||
 	       c == '\v';
 }
-static int is_digit(char c) { return c >= '0' && c <= '9'; }
+static int is_digit(char c)
+{
+	return c >= '0' && c <= '9';
+}
 static int is_alpha(char c)
 {
 	return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
@@ -154,8 +157,12 @@ static void scan_number(parser *ps, token *t)
 	size_t n = (size_t)(q - ps->p);
 	if (!digits || n >= sizeof buf) {
 		fail_at(ps, t->line, t->column,
-		        digits ? "number too long%s" : "expected a number after '%s'",
-		        digits ? "" : (c == '.' ? "." : c == '-' ? "-" : "+"));
+		        digits ? "number too long%s"
+		               : "expected a number after '%s'",
+		        digits ? ""
+		               : (c == '.'   ? "."
+		                  : c == '-' ? "-"
+		                             : "+"));
 		t->kind = T_ERROR;
 		return;
 	}
@@ -188,20 +195,23 @@ static void scan_string(parser *ps, token *t)
 	for (;;) {
 		if (ps->p >= ps->end || *ps->p == '\n') {
 			free(s);
-			fail_at(ps, t->line, t->column, "unterminated string%s", "");
+			fail_at(ps, t->line, t->column, "unterminated string%s",
+			        "");
 			t->kind = T_ERROR;
 			return;
 		}
 		char ch = *ps->p++;
 		if (ch == '"')
 			break;
-		if (ch == '\\' && ps->p < ps->end && (*ps->p == '"' || *ps->p == '\\'))
+		if (ch == '\\' && ps->p < ps->end &&
+		    (*ps->p == '"' || *ps->p == '\\'))
 			ch = *ps->p++;
 		if (n + 2 > cap) {
 			char *b = realloc(s, cap * 2);
 			if (!b) {
 				free(s);
-				ps->st = err_fail(ps->err, DRAPE_E_NOMEM, "out of memory");
+				ps->st = err_fail(ps->err, DRAPE_E_NOMEM,
+				                  "out of memory");
 				t->kind = T_ERROR;
 				return;
 			}
@@ -247,10 +257,12 @@ static void next(parser *ps)
 	} else {
 		char what[8];
 		snprintf(what, sizeof what,
-		         (unsigned char)c < 0x20 || (unsigned char)c >= 0x7f ? "\\x%02x"
-		                                                             : "%c",
+		         (unsigned char)c < 0x20 || (unsigned char)c >= 0x7f
+		             ? "\\x%02x"
+		             : "%c",
 		         (unsigned char)c);
-		fail_at(ps, t->line, t->column, "unexpected character '%s'", what);
+		fail_at(ps, t->line, t->column, "unexpected character '%s'",
+		        what);
 		t->kind = T_ERROR;
 	}
 }
@@ -283,8 +295,8 @@ static drape_status expect_punct(parser *ps, char c, const char *after)
 		return ps->st;
 	if (!is_punct(ps, c)) {
 		char msg[96], q[40];
-		snprintf(msg, sizeof msg, "expected '%c' %s, found %s", c, after,
-		         quote(ps, q, sizeof q));
+		snprintf(msg, sizeof msg, "expected '%c' %s, found %s", c,
+		         after, quote(ps, q, sizeof q));
 		return fail_here(ps, "%s", msg);
 	}
 	next(ps);
@@ -300,12 +312,12 @@ static drape_status text_peek(void *user, drape_token *tok, drape_error *err)
 	if (ps->st)
 		return ps->st;
 	static const drape_token_kind kinds[] = {
-	    [T_END] = DRAPE_TOKEN_END,       [T_WORD] = DRAPE_TOKEN_WORD,
-	    [T_NUMBER] = DRAPE_TOKEN_OTHER,  [T_STRING] = DRAPE_TOKEN_OTHER,
-	    [T_PUNCT] = DRAPE_TOKEN_PUNCT,   [T_ERROR] = DRAPE_TOKEN_OTHER};
+	    [T_END] = DRAPE_TOKEN_END,      [T_WORD] = DRAPE_TOKEN_WORD,
+	    [T_NUMBER] = DRAPE_TOKEN_OTHER, [T_STRING] = DRAPE_TOKEN_OTHER,
+	    [T_PUNCT] = DRAPE_TOKEN_PUNCT,  [T_ERROR] = DRAPE_TOKEN_OTHER};
 	tok->kind = kinds[ps->tok.kind];
 	size_t n = ps->tok.len < sizeof tok->text - 1 ? ps->tok.len
-	                                               : sizeof tok->text - 1;
+	                                              : sizeof tok->text - 1;
 	memcpy(tok->text, ps->tok.start, n);
 	tok->text[n] = '\0';
 	tok->pos = (drape_source_pos){ps->tok.line, ps->tok.column};
@@ -347,8 +359,9 @@ static drape_status text_vector(void *user, const char *after, double v[3],
 		return ps->st;
 	if (!is_punct(ps, '<')) {
 		char msg[160], q[40];
-		snprintf(msg, sizeof msg, "expected a vector <x, y, z> %s, found %s",
-		         after, quote(ps, q, sizeof q));
+		snprintf(msg, sizeof msg,
+		         "expected a vector <x, y, z> %s, found %s", after,
+		         quote(ps, q, sizeof q));
 		return fail_here(ps, "%s", msg);
 	}
 	next(ps);
@@ -375,17 +388,20 @@ static drape_status text_string(void *user, const char *what, char **out,
 	return ps->st;
 }
 
-drape_status drape_edits_parse(const char *text, size_t size,
-                               const char *name, drape_edit_list **out,
-                               drape_error *err)
+drape_status drape_edits_parse(const char *text, size_t size, const char *name,
+                               drape_edit_list **out, drape_error *err)
 {
 	drape_error_clear(err);
 	if (!out || (!text && size))
 		return err_fail(err, DRAPE_E_INVALID, "no text or output");
 	*out = NULL;
-	parser ps = {.p = text, .end = text + size, .name = name ? name : "",
-	             .line = 1, .line_start = text, .err = err};
-	const drape_reader reader = {&ps,        text_peek,   text_skip,
+	parser ps = {.p = text,
+	             .end = text + size,
+	             .name = name ? name : "",
+	             .line = 1,
+	             .line_start = text,
+	             .err = err};
+	const drape_reader reader = {&ps,         text_peek,   text_skip,
 	                             text_number, text_vector, text_string};
 	drape_edit_list *l = drape_edit_list_new();
 	if (!l)

@@ -158,7 +158,8 @@ drape_status drape_edits_format(const drape_edit_list *l, char **text,
 	if (!l || !text)
 		return err_fail(err, DRAPE_E_INVALID, "no edits");
 	out o = {0};
-	put(&o, "// drape edits (canonical form; valid in povray-drape scenes)\n");
+	put(&o,
+	    "// drape edits (canonical form; valid in povray-drape scenes)\n");
 	for (size_t i = 0; i < l->count; i++) {
 		if (i)
 			put(&o, "\n");

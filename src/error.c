@@ -35,8 +35,7 @@ static void set_message(drape_error *err, const char *fmt, va_list ap)
 	vsnprintf(err->message, sizeof err->message, fmt, ap);
 }
 
-drape_status err_fail(drape_error *err, drape_status code, const char *fmt,
-                        ...)
+drape_status err_fail(drape_error *err, drape_status code, const char *fmt, ...)
 {
 	if (!err)
 		return code;
@@ -49,9 +48,8 @@ drape_status err_fail(drape_error *err, drape_status code, const char *fmt,
 	return code;
 }
 
-drape_status err_fail_at(drape_error *err, drape_status code,
-                           const char *file, int line, int column,
-                           const char *fmt, ...)
+drape_status err_fail_at(drape_error *err, drape_status code, const char *file,
+                         int line, int column, const char *fmt, ...)
 {
 	if (!err)
 		return code;
@@ -79,8 +77,8 @@ size_t drape_error_format(const drape_error *err, char *buf, size_t size)
 		buf[0] = '\0';
 		return 0;
 	}
-	const char *msg = err->message[0] ? err->message
-	                                  : drape_status_name(err->code);
+	const char *msg =
+	    err->message[0] ? err->message : drape_status_name(err->code);
 	int n;
 	if (err->file[0] && err->line > 0 && err->column > 0)
 		n = snprintf(buf, size, "%s:%d:%d: %s", err->file, err->line,
@@ -95,7 +93,7 @@ size_t drape_error_format(const drape_error *err, char *buf, size_t size)
 }
 
 int progress_report(const drape_progress *progress, const char *phase,
-                 uint64_t done, uint64_t total)
+                    uint64_t done, uint64_t total)
 {
 	if (!progress || !progress->fn)
 		return 0;

@@ -27,7 +27,7 @@ drape_status grid_alloc(offset_grid *g, size_t n, drape_error *err)
 	grid_free(g);
 	if (n >= UINT32_MAX / 2)
 		return err_fail(err, DRAPE_E_INPUT,
-		                  "offset grid too large (%zu bricks)", n);
+		                "offset grid too large (%zu bricks)", n);
 	size_t m = n ? n : 1;
 	g->origin = malloc(3 * m * sizeof *g->origin);
 	g->mask = calloc(8 * m, sizeof *g->mask);
@@ -35,7 +35,7 @@ drape_status grid_alloc(offset_grid *g, size_t n, drape_error *err)
 	if (!g->origin || !g->mask || !g->value) {
 		grid_free(g);
 		return err_fail(err, DRAPE_E_NOMEM,
-		                  "out of memory for %zu grid bricks", n);
+		                "out of memory for %zu grid bricks", n);
 	}
 	g->brick_count = n;
 	return DRAPE_OK;
@@ -78,22 +78,22 @@ drape_status grid_index(offset_grid *g, drape_error *err)
 	g->table = malloc(size * sizeof *g->table);
 	if (!g->table)
 		return err_fail(err, DRAPE_E_NOMEM,
-		                  "out of memory indexing the grid");
+		                "out of memory indexing the grid");
 	memset(g->table, 0xff, size * sizeof *g->table);
 	g->table_size = size;
 	for (size_t b = 0; b < g->brick_count; b++) {
 		const int32_t *o = g->origin + 3 * b;
 		if ((o[0] | o[1] | o[2]) & (GRID_BRICK_DIM - 1))
 			return err_fail(err, DRAPE_E_INPUT,
-			                  "grid brick origin (%d, %d, %d) is not "
-			                  "a multiple of %d",
-			                  o[0], o[1], o[2], GRID_BRICK_DIM);
+			                "grid brick origin (%d, %d, %d) is not "
+			                "a multiple of %d",
+			                o[0], o[1], o[2], GRID_BRICK_DIM);
 		size_t s = slot_of(o[0], o[1], o[2], size);
 		while (g->table[s] != UINT32_MAX) {
 			const int32_t *q = g->origin + 3 * g->table[s];
 			if (q[0] == o[0] && q[1] == o[1] && q[2] == o[2])
 				return err_fail(err, DRAPE_E_INPUT,
-				                  "duplicate grid brick");
+				                "duplicate grid brick");
 			s = (s + 1) & (size - 1);
 		}
 		g->table[s] = (uint32_t)b;
@@ -147,17 +147,19 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 		long brick = grid_find_brick(g, base[0], base[1], base[2]);
 		if (brick < 0)
 			return 0;
-		unsigned o = (unsigned)((base[0] & 7) << 6 | (base[1] & 7) << 3 |
-		                        (base[2] & 7));
+		unsigned o = (unsigned)((base[0] & 7) << 6 |
+		                        (base[1] & 7) << 3 | (base[2] & 7));
 		const uint64_t *mask = g->mask + 8 * (size_t)brick;
 		static const unsigned corner[8] = {0, 1, 8, 9, 64, 65, 72, 73};
 		int all = 1;
 		for (int c = 0; c < 8; c++)
 			all &= grid_voxel_active(mask, o + corner[c]);
 		if (all) {
-			const float *v = g->value +
-			                 3 * (GRID_BRICK_VOXELS * (size_t)brick + o);
-			float fx = (float)f[0], fy = (float)f[1], fz = (float)f[2];
+			const float *v =
+			    g->value +
+			    3 * (GRID_BRICK_VOXELS * (size_t)brick + o);
+			float fx = (float)f[0], fy = (float)f[1],
+			      fz = (float)f[2];
 			float spread = 0;
 			for (int a = 0; a < 3; a++) {
 				float lo = v[a], hi = v[a];
@@ -167,19 +169,24 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 					hi = w > hi ? w : hi;
 				}
 				spread = hi - lo > spread ? hi - lo : spread;
-				/* corner c = (dx, dy, dz) at offset 64dx + 8dy + dz */
+				/* corner c = (dx, dy, dz) at offset 64dx + 8dy
+				 * + dz */
 				float c00 = v[a] + fz * (v[3 + a] - v[a]);
-				float c01 = v[24 + a] + fz * (v[27 + a] - v[24 + a]);
-				float c10 = v[192 + a] + fz * (v[195 + a] - v[192 + a]);
-				float c11 = v[216 + a] + fz * (v[219 + a] - v[216 + a]);
+				float c01 =
+				    v[24 + a] + fz * (v[27 + a] - v[24 + a]);
+				float c10 =
+				    v[192 + a] + fz * (v[195 + a] - v[192 + a]);
+				float c11 =
+				    v[216 + a] + fz * (v[219 + a] - v[216 + a]);
 				float c0 = c00 + fy * (c01 - c00);
 				float c1 = c10 + fy * (c11 - c10);
 				out[a] = c0 + fx * (c1 - c0);
 			}
-			/* corners a voxel apart on one smooth sheet have closest
-			 * points about a voxel apart; farther means the cell
-			 * sees two sheets (a crease) */
-			return spread > GRID_SPREAD_VOXELS * (float)g->voxel_size
+			/* corners a voxel apart on one smooth sheet have
+			 * closest points about a voxel apart; farther means the
+			 * cell sees two sheets (a crease) */
+			return spread >
+			               GRID_SPREAD_VOXELS * (float)g->voxel_size
 			           ? GRID_CREASE
 			           : GRID_SMOOTH;
 		}
@@ -202,7 +209,8 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 		}
 		if (brick < 0)
 			continue;
-		unsigned off = (unsigned)((i & 7) << 6 | (j & 7) << 3 | (k & 7));
+		unsigned off =
+		    (unsigned)((i & 7) << 6 | (j & 7) << 3 | (k & 7));
 		const uint64_t *mask = g->mask + 8 * (size_t)brick;
 		if (!grid_voxel_active(mask, off))
 			continue;
@@ -286,9 +294,10 @@ void grid_surface_step(const offset_grid *g, const float p[3], float q[3],
 		if (!(len > 1e-3f * (float)g->voxel_size))
 			return; /* the step runs along the surface: q floats on
 			           in its plane, as past an open edge */
-		float h = ((target[0] - c[0]) * n[0] + (target[1] - c[1]) * n[1] +
-		           (target[2] - c[2]) * n[2]) /
-		          (len * len);
+		float h =
+		    ((target[0] - c[0]) * n[0] + (target[1] - c[1]) * n[1] +
+		     (target[2] - c[2]) * n[2]) /
+		    (len * len);
 		for (int a = 0; a < 3; a++)
 			target[a] -= h * n[a];
 		/* the plane of the first exit can lead on past the band (along
@@ -300,7 +309,8 @@ void grid_surface_step(const offset_grid *g, const float p[3], float q[3],
 			break;
 		}
 		if (round == 2)
-			memcpy(target, c, sizeof c); /* the last surface point seen */
+			memcpy(target, c,
+			       sizeof c); /* the last surface point seen */
 	}
 	for (int a = 0; a < 3; a++)
 		q[a] += ws * (target[a] - q[a]);

@@ -100,7 +100,8 @@ static void keep_best(uint32_t *ids, double *d2, size_t *n, size_t k,
 	if (*n == k && (d > d2[k - 1] || (d == d2[k - 1] && id > ids[k - 1])))
 		return;
 	size_t i = *n < k ? (*n)++ : k - 1;
-	while (i > 0 && (d2[i - 1] > d || (d2[i - 1] == d && ids[i - 1] > id))) {
+	while (i > 0 &&
+	       (d2[i - 1] > d || (d2[i - 1] == d && ids[i - 1] > id))) {
 		ids[i] = ids[i - 1];
 		d2[i] = d2[i - 1];
 		i--;
@@ -132,13 +133,16 @@ size_t knn_query(const knn_index *ix, const double p[3], size_t k,
 					if (llabs(di) != r && llabs(dj) != r &&
 					    llabs(dk) != r)
 						continue;
-					size_t s = slot_for(ix, ci + di, cj + dj,
-					                    ck + dk);
-					for (uint32_t q = 0; q < ix->length[s]; q++) {
+					size_t s = slot_for(ix, ci + di,
+					                    cj + dj, ck + dk);
+					for (uint32_t q = 0; q < ix->length[s];
+					     q++) {
 						uint32_t id =
-						    ix->sorted[ix->start[s] + q];
+						    ix->sorted[ix->start[s] +
+						               q];
 						if (id == self ||
-						    (filter && ix->object[id] != object))
+						    (filter &&
+						     ix->object[id] != object))
 							continue;
 						double dx = ix->x[id] - p[0],
 						       dy = ix->y[id] - p[1],
@@ -152,7 +156,8 @@ size_t knn_query(const knn_index *ix, const double p[3], size_t k,
 		if (n == k && d2[k - 1] <= reach * reach)
 			break;
 		if (r > 64) {
-			/* sparse (or a filtered object far away): a full scan */
+			/* sparse (or a filtered object far away): a full scan
+			 */
 			n = 0;
 			for (size_t id = 0; id < ix->count; id++) {
 				if (id == self ||

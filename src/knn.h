@@ -18,10 +18,10 @@ typedef struct knn_index {
 	size_t count;          /* the points are ids 0 .. count-1 */
 	double cell, inv_cell;
 	size_t table_size;
-	int64_t *cell_key;  /* 3 per slot */
-	uint32_t *start;    /* per slot: first position in `sorted` */
-	uint32_t *length;   /* per slot: 0 = empty */
-	uint32_t *sorted;   /* ids grouped by cell */
+	int64_t *cell_key; /* 3 per slot */
+	uint32_t *start;   /* per slot: first position in `sorted` */
+	uint32_t *length;  /* per slot: 0 = empty */
+	uint32_t *sorted;  /* ids grouped by cell */
 } knn_index;
 
 drape_status knn_build(knn_index *ix, const float *x, const float *y,
@@ -36,8 +36,7 @@ void knn_free(knn_index *ix);
  * (fewer than k only when the set has fewer).  dist2 may be NULL.
  */
 size_t knn_query(const knn_index *ix, const double p[3], size_t k,
-                 uint32_t self, int32_t object, uint32_t *ids,
-                 double *dist2);
+                 uint32_t self, int32_t object, uint32_t *ids, double *dist2);
 
 #ifdef __cplusplus
 }

@@ -33,7 +33,6 @@
  * scans more points, and the answer stays the same). */
 #define MAX_CELLS ((size_t)1 << 26)
 
-
 void drape_map_options_init(drape_map_options *o)
 {
 	memset(o, 0, sizeof *o);
@@ -99,9 +98,9 @@ static drape_status place_cells(drape_map *m, const drape_solution *s,
 		const float p[3] = {s->x[i], s->y[i], s->z[i]};
 		for (int a = 0; a < 3; a++) {
 			if (!isfinite(p[a]))
-				return err_fail(err, DRAPE_E_INPUT,
-				                  "solution point %zu is not finite",
-				                  i);
+				return err_fail(
+				    err, DRAPE_E_INPUT,
+				    "solution point %zu is not finite", i);
 			lo[a] = p[a] < lo[a] ? p[a] : lo[a];
 			hi[a] = p[a] > hi[a] ? p[a] : hi[a];
 		}
@@ -117,7 +116,8 @@ static drape_status place_cells(drape_map *m, const drape_solution *s,
 		if (total <= (double)MAX_CELLS) {
 			for (int a = 0; a < 3; a++) {
 				m->dim[a] = (int32_t)d[a];
-				m->origin[a] = (s->count ? lo[a] : 0) - 2 * cell;
+				m->origin[a] =
+				    (s->count ? lo[a] : 0) - 2 * cell;
 			}
 			break;
 		}
@@ -143,12 +143,13 @@ static drape_status alloc_points(drape_map *m, size_t n, size_t cells,
 	                    &m->m[7], &m->m[8], &m->t[0], &m->t[1], &m->t[2],
 	                    &m->q[0], &m->q[1], &m->q[2], &m->q[3], &m->moved};
 	for (size_t a = 0; a < sizeof arrays / sizeof *arrays; a++)
-		ok &= (*arrays[a] = calloc(nn + MAP_SCAN_LANES, sizeof(float))) !=
-		      NULL;
+		ok &= (*arrays[a] =
+		           calloc(nn + MAP_SCAN_LANES, sizeof(float))) != NULL;
 	if (!ok)
-		return err_fail(err, DRAPE_E_NOMEM,
-		                "out of memory for the map (%zu points, %zu cells)",
-		                n, cells);
+		return err_fail(
+		    err, DRAPE_E_NOMEM,
+		    "out of memory for the map (%zu points, %zu cells)", n,
+		    cells);
 	return DRAPE_OK;
 }
 
@@ -193,9 +194,10 @@ static drape_status sort_points(drape_map *m, const drape_solution *sol,
 	size_t n = sol->count;
 	uint32_t *cell_of_point = malloc((n ? n : 1) * sizeof *cell_of_point);
 	if (!cell_of_point)
-		return err_fail(err, DRAPE_E_NOMEM,
-		                "out of memory for the map (%zu points, %zu cells)",
-		                n, cells);
+		return err_fail(
+		    err, DRAPE_E_NOMEM,
+		    "out of memory for the map (%zu points, %zu cells)", n,
+		    cells);
 	for (size_t i = 0; i < n; i++) {
 		const float p[3] = {sol->x[i], sol->y[i], sol->z[i]};
 		int32_t c[3];
@@ -226,16 +228,17 @@ static void mark_near_moved(drape_map *m)
 		for (int32_t i = c[0] - 1; i <= c[0] + 1; i++)
 			for (int32_t j = c[1] - 1; j <= c[1] + 1; j++)
 				for (int32_t l = c[2] - 1; l <= c[2] + 1; l++) {
-					if (i < 0 || j < 0 || l < 0 || i >= m->dim[0] ||
-					    j >= m->dim[1] || l >= m->dim[2])
+					if (i < 0 || j < 0 || l < 0 ||
+					    i >= m->dim[0] || j >= m->dim[1] ||
+					    l >= m->dim[2])
 						continue;
-					m->near_moved[map_cell_index(m, i, j, l)] = 1;
+					m->near_moved[map_cell_index(m, i, j,
+					                             l)] = 1;
 				}
 	}
 }
 
-drape_status drape_map_new(const drape_bake *bake,
-                           const drape_solution *sol,
+drape_status drape_map_new(const drape_bake *bake, const drape_solution *sol,
                            const drape_map_options *opt, drape_map **out,
                            drape_error *err)
 {
@@ -249,11 +252,12 @@ drape_status drape_map_new(const drape_bake *bake,
 		                "points, seed %llu; the bake has %zu, seed "
 		                "%llu)",
 		                sol->n, (unsigned long long)sol->bake_seed,
-		                bake->point_count, (unsigned long long)bake->seed);
+		                bake->point_count,
+		                (unsigned long long)bake->seed);
 	double sigma = opt && opt->sigma > 0 ? opt->sigma : bake->rM;
 	if (!(sigma > 0) || !isfinite(sigma))
-		return err_fail(err, DRAPE_E_INVALID, "sigma %g is not positive",
-		                sigma);
+		return err_fail(err, DRAPE_E_INVALID,
+		                "sigma %g is not positive", sigma);
 	drape_map *m = calloc(1, sizeof *m);
 	if (!m)
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
@@ -262,7 +266,8 @@ drape_status drape_map_new(const drape_bake *bake,
 	m->radius = SUPPORT_SIGMAS * sigma;
 	m->inv_r2 = (float)(1.0 / (m->radius * m->radius));
 	drape_status st = place_cells(m, sol, err);
-	size_t cells = (size_t)m->dim[0] * (size_t)m->dim[1] * (size_t)m->dim[2];
+	size_t cells =
+	    (size_t)m->dim[0] * (size_t)m->dim[1] * (size_t)m->dim[2];
 	if (!st)
 		st = alloc_points(m, sol->count, cells, err);
 	if (!st)

@@ -11,7 +11,6 @@
 #include <math.h>
 #include <string.h>
 
-
 /* Sums over one run of points [a, b): weights, weights of moved points,
  * displacements, and (when want_q) rotations. */
 typedef struct sums {
@@ -92,18 +91,30 @@ static void scan_run(const drape_map *m, const float p[3], uint32_t a,
 	s->q[3] += sum4(q3);
 }
 
+int map_inner_cell(const drape_map *m, const float p[3], int32_t c[3])
+{
+	for (int a = 0; a < 3; a++) {
+		double u = ((double)p[a] - m->origin[a]) * m->inv_cell;
+		if (!(u >= 1 && u < m->dim[a] - 1))
+			return 0;
+		c[a] = (int32_t)u;
+	}
+	return 1;
+}
+
 /* The blend at p, whose cell c is near a moved point. */
-int map_blend_in_cell(const drape_map *m, const float p[3],
-                      const int32_t c[3], float d[3], float qs[4])
+int map_blend_in_cell(const drape_map *m, const float p[3], const int32_t c[3],
+                      float d[3], float qs[4])
 {
 	sums s;
 	memset(&s, 0, sizeof s);
 	/* cells k - 1 .. k + 1 of a column are one run of points */
 	for (int32_t i = c[0] - 1; i <= c[0] + 1; i++)
 		for (int32_t j = c[1] - 1; j <= c[1] + 1; j++)
-			scan_run(m, p, m->start[map_cell_index(m, i, j, c[2] - 1)],
-			         m->start[map_cell_index(m, i, j, c[2] + 2)], qs != NULL,
-			         &s);
+			scan_run(m, p,
+			         m->start[map_cell_index(m, i, j, c[2] - 1)],
+			         m->start[map_cell_index(m, i, j, c[2] + 2)],
+			         qs != NULL, &s);
 	if (!(s.wm > 0))
 		return 0;
 	for (int a = 0; a < 3; a++)

@@ -37,8 +37,7 @@ int drape_map_reaches(const drape_map *m, const float y[3])
 	return map_near_moved(m, y);
 }
 
-int drape_map_eval(const drape_map *m, const float y[3], float x[3],
-                   float q[4])
+int drape_map_eval(const drape_map *m, const float y[3], float x[3], float q[4])
 {
 	float p[3] = {y[0], y[1], y[2]}, d[3], qs[4];
 	int32_t c[3];

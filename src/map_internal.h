@@ -15,11 +15,11 @@
  * of the grid that an edit reaches, the map's displacement x - y (after
  * the projection) and rotation sum at each of its 512 voxels. */
 typedef struct map_table {
-	uint32_t *slot;   /* per grid brick: its table brick, or UINT32_MAX */
-	size_t count;     /* table bricks */
-	float *value;     /* 7 * 512 per table brick: d[3], q[4], each 512 */
-	uint64_t *moved;  /* 8 per table brick: voxels tabulated (the map
-	                     moves them, and projects them smoothly) */
+	uint32_t *slot;  /* per grid brick: its table brick, or UINT32_MAX */
+	size_t count;    /* table bricks */
+	float *value;    /* 7 * 512 per table brick: d[3], q[4], each 512 */
+	uint64_t *moved; /* 8 per table brick: voxels tabulated (the map
+	                    moves them, and projects them smoothly) */
 } map_table;
 
 struct drape_map {
@@ -29,17 +29,18 @@ struct drape_map {
 	/* cells */
 	double origin[3], inv_cell;
 	int32_t dim[3];
-	uint32_t *start; /* per cell, +1: its points are [start[c], start[c+1]) */
+	uint32_t
+	    *start; /* per cell, +1: its points are [start[c], start[c+1]) */
 	uint8_t *near_moved; /* a moved point in the cell or a neighbour */
 	/* points in cell order, each attribute its own array so that the
 	 * scan of a run of points vectorises */
 	size_t count, moved_count;
-	float *gx, *gy, *gz;  /* deformed position */
-	float *m[9];          /* R^T - I, row-major */
-	float *t[3];          /* g - g~ */
-	float *q[4];          /* R^-1 as a quaternion, w >= 0 */
-	float *moved;         /* 1 or 0 */
-	map_table table;      /* empty unless opt->tabulate */
+	float *gx, *gy, *gz; /* deformed position */
+	float *m[9];         /* R^T - I, row-major */
+	float *t[3];         /* g - g~ */
+	float *q[4];         /* R^-1 as a quaternion, w >= 0 */
+	float *moved;        /* 1 or 0 */
+	map_table table;     /* empty unless opt->tabulate */
 };
 
 /* Points a scan step weighs at once; the point arrays carry this many
@@ -56,17 +57,7 @@ static inline size_t map_cell_index(const struct drape_map *m, int32_t i,
 
 /* The cell of p, or 0 when p lies in the outer ring of cells, out of
  * every point's reach. */
-static inline int map_inner_cell(const struct drape_map *m, const float p[3],
-                                 int32_t c[3])
-{
-	for (int a = 0; a < 3; a++) {
-		double u = ((double)p[a] - m->origin[a]) * m->inv_cell;
-		if (!(u >= 1 && u < m->dim[a] - 1))
-			return 0;
-		c[a] = (int32_t)u;
-	}
-	return 1;
-}
+int map_inner_cell(const struct drape_map *m, const float p[3], int32_t c[3]);
 
 /* The blend at p, whose cell c (map_inner_cell) is near a moved point;
  * 0 when no moved point weighs in (map_blend_exact's contract). */

@@ -45,15 +45,15 @@ static void voxel_position(const offset_grid *g, size_t brick, unsigned v,
                            float p[3])
 {
 	const int32_t *o = g->origin + 3 * brick;
-	int32_t idx[3] = {o[0] + (int32_t)(v >> 6), o[1] + (int32_t)((v >> 3) & 7),
+	int32_t idx[3] = {o[0] + (int32_t)(v >> 6),
+	                  o[1] + (int32_t)((v >> 3) & 7),
 	                  o[2] + (int32_t)(v & 7)};
 	for (int a = 0; a < 3; a++)
 		p[a] = (float)((double)idx[a] * g->voxel_size);
 }
 
 /* Whether an edit reaches any active voxel of the brick. */
-static int brick_reached(const drape_map *m, const offset_grid *g,
-                         size_t brick)
+static int brick_reached(const drape_map *m, const offset_grid *g, size_t brick)
 {
 	const uint64_t *mask = g->mask + 8 * brick;
 	for (unsigned v = 0; v < GRID_BRICK_VOXELS; v++) {
@@ -74,7 +74,8 @@ drape_status map_table_build(drape_map *m, int threads, drape_error *err)
 	size_t bricks = g->brick_count;
 	t->slot = malloc((bricks ? bricks : 1) * sizeof *t->slot);
 	if (!t->slot)
-		return err_fail(err, DRAPE_E_NOMEM, "out of memory for the map's table");
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory for the map's table");
 	int nt = threads > 0 ? threads : omp_get_max_threads();
 	/* which bricks: in parallel, then numbered in brick order */
 #pragma omp parallel for schedule(dynamic, 16) num_threads(nt)
@@ -86,13 +87,14 @@ drape_status map_table_build(drape_map *m, int threads, drape_error *err)
 			t->slot[b] = (uint32_t)count++;
 	if (!count)
 		return DRAPE_OK;
-	t->value = malloc(count * TABLE_FIELDS * GRID_BRICK_VOXELS * sizeof(float));
+	t->value =
+	    malloc(count * TABLE_FIELDS * GRID_BRICK_VOXELS * sizeof(float));
 	t->moved = calloc(count * 8, sizeof(uint64_t));
 	if (!t->value || !t->moved) {
 		map_table_free(t);
-		return err_fail(err, DRAPE_E_NOMEM,
-		                  "out of memory for the map's table (%zu bricks)",
-		                  count);
+		return err_fail(
+		    err, DRAPE_E_NOMEM,
+		    "out of memory for the map's table (%zu bricks)", count);
 	}
 	t->count = count;
 	/* each voxel on its own: the same table for any thread count */
@@ -101,7 +103,8 @@ drape_status map_table_build(drape_map *m, int threads, drape_error *err)
 		uint32_t s = t->slot[b];
 		if (s == UINT32_MAX)
 			continue;
-		float *val = t->value + (size_t)s * TABLE_FIELDS * GRID_BRICK_VOXELS;
+		float *val =
+		    t->value + (size_t)s * TABLE_FIELDS * GRID_BRICK_VOXELS;
 		uint64_t *moved = t->moved + 8 * (size_t)s;
 		const uint64_t *mask = g->mask + 8 * b;
 		for (unsigned v = 0; v < GRID_BRICK_VOXELS; v++) {
@@ -112,7 +115,9 @@ drape_status map_table_build(drape_map *m, int threads, drape_error *err)
 				ok = map_blend_exact(m, p, d, q);
 			}
 			if (ok) {
-				float blend[3] = {p[0] + d[0], p[1] + d[1], p[2] + d[2]}, on[3];
+				float blend[3] = {p[0] + d[0], p[1] + d[1],
+				                  p[2] + d[2]},
+				      on[3];
 				ok = grid_project(g, blend, on);
 				for (int a = 0; a < 3; a++)
 					d[a] = on[a] - p[a];
@@ -156,27 +161,32 @@ int map_table_blend(const drape_map *m, const float p[3], float d[3],
 	const float *val[8];
 	unsigned off[8];
 	/* the eight voxels share one brick unless the cell straddles two */
-	int one_brick = (base[0] & 7) != 7 && (base[1] & 7) != 7 && (base[2] & 7) != 7;
+	int one_brick =
+	    (base[0] & 7) != 7 && (base[1] & 7) != 7 && (base[2] & 7) != 7;
 	uint32_t slot[8];
 	if (one_brick) {
-		if (!find_voxel(m, base[0], base[1], base[2], &slot[0], &off[0]))
+		if (!find_voxel(m, base[0], base[1], base[2], &slot[0],
+		                &off[0]))
 			return 0;
 		const uint64_t *moved = m->table.moved + 8 * (size_t)slot[0];
 		for (int c = 1; c < 8; c++) {
 			slot[c] = slot[0];
 			off[c] = off[0] + (unsigned)(((c >> 2) & 1) << 6) +
-			         (unsigned)(((c >> 1) & 1) << 3) + (unsigned)(c & 1);
+			         (unsigned)(((c >> 1) & 1) << 3) +
+			         (unsigned)(c & 1);
 			if (!grid_voxel_active(moved, off[c]))
 				return 0;
 		}
 	} else {
 		for (int c = 0; c < 8; c++)
-			if (!find_voxel(m, base[0] + ((c >> 2) & 1), base[1] + ((c >> 1) & 1),
+			if (!find_voxel(m, base[0] + ((c >> 2) & 1),
+			                base[1] + ((c >> 1) & 1),
 			                base[2] + (c & 1), &slot[c], &off[c]))
 				return 0;
 	}
 	for (int c = 0; c < 8; c++)
-		val[c] = m->table.value + (size_t)slot[c] * TABLE_FIELDS * GRID_BRICK_VOXELS;
+		val[c] = m->table.value +
+		         (size_t)slot[c] * TABLE_FIELDS * GRID_BRICK_VOXELS;
 	/* eight voxels taking their signal from one sheet agree to within
 	 * two voxels (a voxel's depth in the band, which the projection
 	 * takes off, and the field's change over a voxel) */
@@ -193,7 +203,8 @@ int map_table_blend(const drape_map *m, const float p[3], float d[3],
 	}
 	float w[8];
 	for (int c = 0; c < 8; c++)
-		w[c] = ((c >> 2) & 1 ? f[0] : 1 - f[0]) * ((c >> 1) & 1 ? f[1] : 1 - f[1]) *
+		w[c] = ((c >> 2) & 1 ? f[0] : 1 - f[0]) *
+		       ((c >> 1) & 1 ? f[1] : 1 - f[1]) *
 		       (c & 1 ? f[2] : 1 - f[2]);
 	for (int a = 0; a < TABLE_FIELDS; a++) {
 		float sum = 0;

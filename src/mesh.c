@@ -51,16 +51,16 @@ drape_status mesh_add_vertex(mesh_source *src, double x, double y, double z,
 	mesh *m = src->m;
 	if (!isfinite(x) || !isfinite(y) || !isfinite(z))
 		return err_fail_at(err, DRAPE_E_INPUT, src->path, line, 0,
-		                     "vertex %zu has a NaN or infinite "
-		                     "coordinate",
-		                     m->vertex_count - src->first_vertex + 1);
+		                   "vertex %zu has a NaN or infinite "
+		                   "coordinate",
+		                   m->vertex_count - src->first_vertex + 1);
 	if (m->vertex_count >= UINT32_MAX)
 		return err_fail_at(err, DRAPE_E_INPUT, src->path, line, 0,
-		                     "more than 2^32 vertices");
+		                   "more than 2^32 vertices");
 	if (grow((void **)&m->xyz, &m->vertex_capacity, m->vertex_count + 1,
 	         3 * sizeof(double)))
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory reading %s",
-		                  src->path);
+		                src->path);
 	double *v = m->xyz + 3 * m->vertex_count++;
 	v[0] = x;
 	v[1] = y;
@@ -68,8 +68,7 @@ drape_status mesh_add_vertex(mesh_source *src, double x, double y, double z,
 	return DRAPE_OK;
 }
 
-int mesh_triangle_degenerate(const double *a, const double *b,
-                             const double *c)
+int mesh_triangle_degenerate(const double *a, const double *b, const double *c)
 {
 	double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
 	double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
@@ -78,17 +77,17 @@ int mesh_triangle_degenerate(const double *a, const double *b,
 	return n[0] == 0 && n[1] == 0 && n[2] == 0;
 }
 
-drape_status mesh_add_polygon(mesh_source *src, const uint32_t *idx,
-                              size_t n, int line, drape_error *err)
+drape_status mesh_add_polygon(mesh_source *src, const uint32_t *idx, size_t n,
+                              int line, drape_error *err)
 {
 	mesh *m = src->m;
 	size_t nv = m->vertex_count - src->first_vertex;
 	src->faces++;
 	if (n < 3)
 		return err_fail_at(err, DRAPE_E_INPUT, src->path, line, 0,
-		                     "face %zu has %zu vertices, at least 3 are "
-		                     "needed",
-		                     src->faces, n);
+		                   "face %zu has %zu vertices, at least 3 are "
+		                   "needed",
+		                   src->faces, n);
 	for (size_t i = 0; i < n; i++)
 		if (idx[i] >= nv)
 			return err_fail_at(
@@ -99,12 +98,12 @@ drape_status mesh_add_polygon(mesh_source *src, const uint32_t *idx,
 	if (grow((void **)&m->tri, &m->triangle_capacity,
 	         m->triangle_count + n - 2, 3 * sizeof(uint32_t)))
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory reading %s",
-		                  src->path);
+		                src->path);
 	/* object[] shares tri's capacity; keep both arrays the same size. */
 	void *o = realloc(m->object, m->triangle_capacity * sizeof(uint32_t));
 	if (!o)
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory reading %s",
-		                  src->path);
+		                src->path);
 	m->object = o;
 	uint32_t base = (uint32_t)src->first_vertex;
 	for (size_t k = 1; k + 1 < n; k++) {
@@ -112,7 +111,7 @@ drape_status mesh_add_polygon(mesh_source *src, const uint32_t *idx,
 		         c = base + idx[k + 1];
 		if (a == b || b == c || a == c ||
 		    mesh_triangle_degenerate(m->xyz + 3 * a, m->xyz + 3 * b,
-		                  m->xyz + 3 * c)) {
+		                             m->xyz + 3 * c)) {
 			m->degenerate++;
 			continue;
 		}

@@ -20,13 +20,13 @@ typedef struct mesh {
 	size_t vertex_count, vertex_capacity;
 	double *xyz; /* 3 per vertex */
 	size_t triangle_count, triangle_capacity;
-	uint32_t *tri;       /* 3 vertex indices per triangle */
-	uint32_t *object;    /* object id per triangle */
-	uint8_t *open_edges; /* bit k: edge (v_k, v_{k+1 mod 3}) is open; set
-	                        by mesh_find_open_edges */
+	uint32_t *tri;        /* 3 vertex indices per triangle */
+	uint32_t *object;     /* object id per triangle */
+	uint8_t *open_edges;  /* bit k: edge (v_k, v_{k+1 mod 3}) is open; set
+	                         by mesh_find_open_edges */
 	uint8_t *open_vertex; /* per vertex: lies on an open edge (set by
 	                         mesh_find_open_edges) */
-	size_t degenerate;   /* faces skipped as degenerate */
+	size_t degenerate;    /* faces skipped as degenerate */
 } mesh;
 
 /* What reading one file added. */
@@ -48,8 +48,7 @@ drape_status mesh_read_file(mesh *m, const char *path, uint32_t object,
                             mesh_file_stats *stats, drape_error *err);
 
 /* Whether a triangle has zero area (its edges' cross product is zero). */
-int mesh_triangle_degenerate(const double *a, const double *b,
-                             const double *c);
+int mesh_triangle_degenerate(const double *a, const double *b, const double *c);
 
 /* Triangle t's normal scaled by twice its area (edge 1 x edge 2). */
 void mesh_triangle_cross(const mesh *m, size_t t, double out[3]);
@@ -80,8 +79,8 @@ drape_status mesh_add_vertex(mesh_source *src, double x, double y, double z,
 
 /* Appends a polygon given by indices relative to the file's first vertex;
  * checks that they are in range. */
-drape_status mesh_add_polygon(mesh_source *src, const uint32_t *idx,
-                              size_t n, int line, drape_error *err);
+drape_status mesh_add_polygon(mesh_source *src, const uint32_t *idx, size_t n,
+                              int line, drape_error *err);
 
 drape_status mesh_read_obj(mesh_source *src, drape_error *err);
 drape_status mesh_read_off(mesh_source *src, drape_error *err);

@@ -30,8 +30,8 @@ void drape_mesh_free(drape_mesh *mesh)
 }
 
 drape_status drape_mesh_read(const char *const *paths, size_t count,
-                             const drape_progress *progress,
-                             drape_mesh **out, drape_error *err)
+                             const drape_progress *progress, drape_mesh **out,
+                             drape_error *err)
 {
 	drape_error_clear(err);
 	if (!paths || count == 0 || count > UINT32_MAX || !out)

@@ -52,14 +52,15 @@ drape_status mesh_read_obj(mesh_source *src, drape_error *err)
 			if (!text_double(&c, &x) || !text_double(&c, &y) ||
 			    !text_double(&c, &z)) {
 				st = err_fail_at(err, DRAPE_E_INPUT, src->path,
-				                   c.line, text_column(&c),
-				                   "expected three numbers after "
-				                   "'v'");
+				                 c.line, text_column(&c),
+				                 "expected three numbers after "
+				                 "'v'");
 				break;
 			}
 			st = mesh_add_vertex(src, x, y, z, c.line, err);
 		} else if (len == 1 && key[0] == 'f') {
-			long nv = (long)(src->m->vertex_count - src->first_vertex);
+			long nv =
+			    (long)(src->m->vertex_count - src->first_vertex);
 			size_t n = 0;
 			for (;;) {
 				text_skip_blanks(&c);
@@ -68,22 +69,24 @@ drape_status mesh_read_obj(mesh_source *src, drape_error *err)
 				int ccol = text_column(&c);
 				if (n == MAX_POLYGON) {
 					st = err_fail_at(
-					    err, DRAPE_E_INPUT, src->path, c.line,
-					    ccol, "face has more than %d vertices",
+					    err, DRAPE_E_INPUT, src->path,
+					    c.line, ccol,
+					    "face has more than %d vertices",
 					    MAX_POLYGON);
 					break;
 				}
 				int r = parse_corner(&c, nv, &idx[n]);
 				if (r == -1) {
 					st = err_fail_at(
-					    err, DRAPE_E_INPUT, src->path, c.line,
-					    ccol, "expected a vertex index");
+					    err, DRAPE_E_INPUT, src->path,
+					    c.line, ccol,
+					    "expected a vertex index");
 					break;
 				}
 				if (r == -2) {
 					st = err_fail_at(
-					    err, DRAPE_E_INPUT, src->path, c.line,
-					    ccol,
+					    err, DRAPE_E_INPUT, src->path,
+					    c.line, ccol,
 					    "vertex index out of range (%ld "
 					    "vertices so far)",
 					    nv);
@@ -94,7 +97,8 @@ drape_status mesh_read_obj(mesh_source *src, drape_error *err)
 			if (!st)
 				st = mesh_add_polygon(src, idx, n, c.line, err);
 		} else {
-			(void)col; /* vn, vt, o, g, s, usemtl, l, ...: ignored */
+			(void)
+			    col; /* vn, vt, o, g, s, usemtl, l, ...: ignored */
 		}
 		text_next_line(&c);
 	}

@@ -9,11 +9,11 @@
 
 enum { MAX_POLYGON = 4096 };
 
-static drape_status expected(mesh_source *src, text_cursor *c,
-                             const char *what, drape_error *err)
+static drape_status expected(mesh_source *src, text_cursor *c, const char *what,
+                             drape_error *err)
 {
 	return err_fail_at(err, DRAPE_E_INPUT, src->path, c->line,
-	                     text_column(c), "expected %s", what);
+	                   text_column(c), "expected %s", what);
 }
 
 drape_status mesh_read_off(mesh_source *src, drape_error *err)
@@ -26,8 +26,8 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 	size_t wl = strlen(word);
 	if (wl < 3 || strcmp(word + wl - 3, "OFF") != 0)
 		return err_fail_at(err, DRAPE_E_INPUT, src->path, c.line, 1,
-		                     "not an OFF file: it must start with "
-		                     "'OFF'");
+		                   "not an OFF file: it must start with "
+		                   "'OFF'");
 	unsigned long nv, nf, ne;
 	text_skip_space(&c);
 	if (!text_ulong(&c, &nv))
@@ -40,9 +40,9 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 		return expected(src, &c, "the edge count", err);
 	if (nv > src->size || nf > src->size)
 		return err_fail_at(err, DRAPE_E_INPUT, src->path, c.line, 0,
-		                     "counts (%lu vertices, %lu faces) exceed "
-		                     "what the file can hold",
-		                     nv, nf);
+		                   "counts (%lu vertices, %lu faces) exceed "
+		                   "what the file can hold",
+		                   nv, nf);
 	text_next_line(&c);
 	drape_status st = DRAPE_OK;
 	for (unsigned long i = 0; i < nv && !st; i++) {
@@ -50,10 +50,10 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 		text_skip_space(&c);
 		if (c.p >= c.end)
 			return err_fail_at(err, DRAPE_E_INPUT, src->path,
-			                     c.line, 0,
-			                     "file ends after %lu of %lu "
-			                     "vertices",
-			                     i, nv);
+			                   c.line, 0,
+			                   "file ends after %lu of %lu "
+			                   "vertices",
+			                   i, nv);
 		if (!text_double(&c, &x) || !text_double(&c, &y) ||
 		    !text_double(&c, &z))
 			return expected(src, &c, "three vertex coordinates",
@@ -69,8 +69,8 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 		text_skip_space(&c);
 		if (c.p >= c.end) {
 			st = err_fail_at(err, DRAPE_E_INPUT, src->path, c.line,
-			                   0, "file ends after %lu of %lu faces",
-			                   i, nf);
+			                 0, "file ends after %lu of %lu faces",
+			                 i, nf);
 			break;
 		}
 		if (!text_ulong(&c, &n)) {
@@ -78,9 +78,10 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 			break;
 		}
 		if (n > MAX_POLYGON) {
-			st = err_fail_at(err, DRAPE_E_INPUT, src->path, c.line,
-			                   0, "face has %lu vertices (at most %d)",
-			                   n, MAX_POLYGON);
+			st =
+			    err_fail_at(err, DRAPE_E_INPUT, src->path, c.line,
+			                0, "face has %lu vertices (at most %d)",
+			                n, MAX_POLYGON);
 			break;
 		}
 		for (unsigned long k = 0; k < n && !st; k++) {

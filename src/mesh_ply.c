@@ -11,7 +11,17 @@
 
 enum { MAX_PROPS = 64, MAX_ELEMENTS = 16, MAX_POLYGON = 4096 };
 
-typedef enum { T_NONE, T_I8, T_U8, T_I16, T_U16, T_I32, T_U32, T_F32, T_F64 } ply_type;
+typedef enum {
+	T_NONE,
+	T_I8,
+	T_U8,
+	T_I16,
+	T_U16,
+	T_I32,
+	T_U32,
+	T_F32,
+	T_F64
+} ply_type;
 
 typedef struct ply_property {
 	char name[32];
@@ -30,13 +40,15 @@ typedef enum { F_ASCII, F_LE, F_BE } ply_format;
 
 static ply_type type_of(const char *s)
 {
-	static const struct { const char *name; ply_type t; } names[] = {
-	    {"char", T_I8},    {"int8", T_I8},     {"uchar", T_U8},
-	    {"uint8", T_U8},   {"short", T_I16},   {"int16", T_I16},
-	    {"ushort", T_U16}, {"uint16", T_U16},  {"int", T_I32},
-	    {"int32", T_I32},  {"uint", T_U32},    {"uint32", T_U32},
-	    {"float", T_F32},  {"float32", T_F32}, {"double", T_F64},
-	    {"float64", T_F64}};
+	static const struct {
+		const char *name;
+		ply_type t;
+	} names[] = {{"char", T_I8},    {"int8", T_I8},     {"uchar", T_U8},
+	             {"uint8", T_U8},   {"short", T_I16},   {"int16", T_I16},
+	             {"ushort", T_U16}, {"uint16", T_U16},  {"int", T_I32},
+	             {"int32", T_I32},  {"uint", T_U32},    {"uint32", T_U32},
+	             {"float", T_F32},  {"float32", T_F32}, {"double", T_F64},
+	             {"float64", T_F64}};
 	for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
 		if (strcmp(s, names[i].name) == 0)
 			return names[i].t;
@@ -46,9 +58,13 @@ static ply_type type_of(const char *s)
 static size_t type_size(ply_type t)
 {
 	switch (t) {
-	case T_I8: case T_U8: return 1;
-	case T_I16: case T_U16: return 2;
-	case T_I32: case T_U32: case T_F32: return 4;
+	case T_I8:
+	case T_U8: return 1;
+	case T_I16:
+	case T_U16: return 2;
+	case T_I32:
+	case T_U32:
+	case T_F32: return 4;
 	case T_F64: return 8;
 	case T_NONE: break;
 	}
@@ -58,7 +74,7 @@ static size_t type_size(ply_type t)
 typedef struct ply_reader {
 	mesh_source *src;
 	ply_format format;
-	text_cursor text;          /* ascii body */
+	text_cursor text;             /* ascii body */
 	const unsigned char *p, *end; /* binary body */
 	drape_error *err;
 } ply_reader;
@@ -67,11 +83,12 @@ static drape_status truncated(ply_reader *r)
 {
 	if (r->format == F_ASCII)
 		return err_fail_at(r->err, DRAPE_E_INPUT, r->src->path,
-		                     r->text.line, text_column(&r->text),
-		                     "expected a number");
-	return err_fail_at(r->err, DRAPE_E_INPUT, r->src->path, 0, 0,
-	                     "binary body ends early (byte %zu)",
-	                     (size_t)(r->p - (const unsigned char *)r->src->data));
+		                   r->text.line, text_column(&r->text),
+		                   "expected a number");
+	return err_fail_at(
+	    r->err, DRAPE_E_INPUT, r->src->path, 0, 0,
+	    "binary body ends early (byte %zu)",
+	    (size_t)(r->p - (const unsigned char *)r->src->data));
 }
 
 /* Reads one scalar of type t as a double. */
@@ -101,8 +118,19 @@ static drape_status read_value(ply_reader *r, ply_type t, double *out)
 	case T_U16: *out = (uint16_t)u; break;
 	case T_I32: *out = (int32_t)u; break;
 	case T_U32: *out = (uint32_t)u; break;
-	case T_F32: { uint32_t w = (uint32_t)u; float f; memcpy(&f, &w, 4); *out = f; break; }
-	case T_F64: { double d; memcpy(&d, &u, 8); *out = d; break; }
+	case T_F32: {
+		uint32_t w = (uint32_t)u;
+		float f;
+		memcpy(&f, &w, 4);
+		*out = f;
+		break;
+	}
+	case T_F64: {
+		double d;
+		memcpy(&d, &u, 8);
+		*out = d;
+		break;
+	}
 	case T_NONE: return truncated(r);
 	}
 	return DRAPE_OK;
@@ -112,7 +140,7 @@ static drape_status header_error(mesh_source *src, text_cursor *c,
                                  const char *msg, drape_error *err)
 {
 	return err_fail_at(err, DRAPE_E_INPUT, src->path, c->line, 0,
-	                     "PLY header: %s", msg);
+	                   "PLY header: %s", msg);
 }
 
 /* A "property [list COUNT] TYPE NAME" line of the header, for e. */
@@ -132,11 +160,13 @@ static drape_status header_property(mesh_source *src, text_cursor *c,
 		pr->type = type_of(w);
 		if (!pr->count_type || !pr->type || pr->count_type == T_F32 ||
 		    pr->count_type == T_F64)
-			return header_error(src, c, "bad list property type", err);
+			return header_error(src, c, "bad list property type",
+			                    err);
 	} else {
 		pr->type = type_of(w);
 		if (!pr->type)
-			return header_error(src, c, "unknown property type", err);
+			return header_error(src, c, "unknown property type",
+			                    err);
 	}
 	text_word(c, pr->name, sizeof pr->name);
 	return DRAPE_OK;
@@ -152,7 +182,8 @@ static drape_status read_header(mesh_source *src, text_cursor *c,
 	int have_format = 0;
 	text_word(c, w, sizeof w);
 	if (strcmp(w, "ply") != 0)
-		return header_error(src, c, "the file must start with 'ply'", err);
+		return header_error(src, c, "the file must start with 'ply'",
+		                    err);
 	for (;;) {
 		text_next_line(c);
 		if (c->p >= c->end)
@@ -167,28 +198,32 @@ static drape_status read_header(mesh_source *src, text_cursor *c,
 			else if (strcmp(w, "binary_big_endian") == 0)
 				*format = F_BE;
 			else
-				return header_error(src, c, "unknown format", err);
+				return header_error(src, c, "unknown format",
+				                    err);
 			have_format = 1;
 		} else if (strcmp(w, "element") == 0) {
 			if (*nel == MAX_ELEMENTS)
-				return header_error(src, c, "too many elements", err);
+				return header_error(src, c, "too many elements",
+				                    err);
 			ply_element *e = &el[(*nel)++];
 			memset(e, 0, sizeof *e);
 			text_word(c, e->name, sizeof e->name);
 			if (!text_ulong(c, &e->count))
-				return header_error(src, c, "expected an element count",
-				                    err);
+				return header_error(
+				    src, c, "expected an element count", err);
 		} else if (strcmp(w, "property") == 0) {
 			if (*nel == 0)
-				return header_error(src, c, "property before any element",
-				                    err);
-			drape_status st = header_property(src, c, &el[*nel - 1], err);
+				return header_error(
+				    src, c, "property before any element", err);
+			drape_status st =
+			    header_property(src, c, &el[*nel - 1], err);
 			if (st)
 				return st;
 		} else if (strcmp(w, "end_header") == 0) {
 			text_next_line(c);
 			break;
-		} else if (strcmp(w, "comment") && strcmp(w, "obj_info") && w[0]) {
+		} else if (strcmp(w, "comment") && strcmp(w, "obj_info") &&
+		           w[0]) {
 			return header_error(src, c, "unknown header line", err);
 		}
 	}
@@ -207,13 +242,20 @@ typedef struct ply_roles {
 static ply_roles roles_of(const ply_element *e)
 {
 	ply_roles ro = {strcmp(e->name, "vertex") == 0,
-	                strcmp(e->name, "face") == 0, -1, -1, -1, -1};
+	                strcmp(e->name, "face") == 0,
+	                -1,
+	                -1,
+	                -1,
+	                -1};
 	for (int k = 0; k < e->nprops; k++) {
 		const ply_property *pr = &e->props[k];
 		if (ro.is_vertex && !pr->count_type) {
-			if (!strcmp(pr->name, "x")) ro.x = k;
-			if (!strcmp(pr->name, "y")) ro.y = k;
-			if (!strcmp(pr->name, "z")) ro.z = k;
+			if (!strcmp(pr->name, "x"))
+				ro.x = k;
+			if (!strcmp(pr->name, "y"))
+				ro.y = k;
+			if (!strcmp(pr->name, "z"))
+				ro.z = k;
 		}
 		if (ro.is_face && pr->count_type &&
 		    (!strcmp(pr->name, "vertex_indices") ||
@@ -226,9 +268,8 @@ static ply_roles roles_of(const ply_element *e)
 /* One list property of record i: its length, then its values (kept in
  * idx when it is the face's index list). */
 static drape_status read_list(ply_reader *r, const ply_element *e,
-                              const ply_property *pr, int keep,
-                              unsigned long i, int line, uint32_t *idx,
-                              size_t *n)
+                              const ply_property *pr, int keep, unsigned long i,
+                              int line, uint32_t *idx, size_t *n)
 {
 	double v;
 	drape_status st = read_value(r, pr->count_type, &v);
@@ -236,7 +277,8 @@ static drape_status read_list(ply_reader *r, const ply_element *e,
 		return st;
 	if (v < 0 || v > MAX_POLYGON)
 		return err_fail_at(r->err, DRAPE_E_INPUT, r->src->path, line, 0,
-		                   "bad list length %g in %s %lu", v, e->name, i);
+		                   "bad list length %g in %s %lu", v, e->name,
+		                   i);
 	size_t len = (size_t)v;
 	for (size_t j = 0; j < len; j++) {
 		st = read_value(r, pr->type, &v);
@@ -245,9 +287,9 @@ static drape_status read_list(ply_reader *r, const ply_element *e,
 		if (!keep)
 			continue;
 		if (v < 0 || v != (double)(uint32_t)v)
-			return err_fail_at(r->err, DRAPE_E_INPUT, r->src->path, line,
-			                   0, "face %lu has a bad vertex index %g", i,
-			                   v);
+			return err_fail_at(
+			    r->err, DRAPE_E_INPUT, r->src->path, line, 0,
+			    "face %lu has a bad vertex index %g", i, v);
 		idx[j] = (uint32_t)v;
 	}
 	if (keep)
@@ -269,19 +311,24 @@ static drape_status read_record(ply_reader *r, const ply_element *e,
 	for (int k = 0; k < e->nprops && !st; k++) {
 		const ply_property *pr = &e->props[k];
 		if (pr->count_type) {
-			st = read_list(r, e, pr, k == ro->list, i, line, idx, &n);
+			st = read_list(r, e, pr, k == ro->list, i, line, idx,
+			               &n);
 			continue;
 		}
 		double v;
 		st = read_value(r, pr->type, &v);
-		if (k == ro->x) xyz[0] = v;
-		if (k == ro->y) xyz[1] = v;
-		if (k == ro->z) xyz[2] = v;
+		if (k == ro->x)
+			xyz[0] = v;
+		if (k == ro->y)
+			xyz[1] = v;
+		if (k == ro->z)
+			xyz[2] = v;
 	}
 	if (st)
 		return st;
 	if (ro->is_vertex)
-		return mesh_add_vertex(r->src, xyz[0], xyz[1], xyz[2], line, r->err);
+		return mesh_add_vertex(r->src, xyz[0], xyz[1], xyz[2], line,
+		                       r->err);
 	if (ro->is_face)
 		return mesh_add_polygon(r->src, idx, n, line, r->err);
 	return DRAPE_OK;
@@ -297,7 +344,10 @@ drape_status mesh_read_ply(mesh_source *src, drape_error *err)
 	drape_status st = read_header(src, &c, el, &nel, &format, err);
 	if (st)
 		return st;
-	ply_reader r = {.src = src, .format = format, .text = c, .err = err,
+	ply_reader r = {.src = src,
+	                .format = format,
+	                .text = c,
+	                .err = err,
 	                .p = (const unsigned char *)c.p,
 	                .end = (const unsigned char *)src->data + src->size};
 	uint32_t *idx = malloc(MAX_POLYGON * sizeof *idx);
@@ -308,14 +358,14 @@ drape_status mesh_read_ply(mesh_source *src, drape_error *err)
 		const ply_element *e = &el[ei];
 		ply_roles ro = roles_of(e);
 		if (ro.is_vertex && (ro.x < 0 || ro.y < 0 || ro.z < 0))
-			st = header_error(src, &c, "vertex element lacks x, y or z",
-			                  err);
+			st = header_error(
+			    src, &c, "vertex element lacks x, y or z", err);
 		else if (ro.is_face && ro.list < 0)
-			st = header_error(src, &c, "face element lacks vertex_indices",
-			                  err);
+			st = header_error(
+			    src, &c, "face element lacks vertex_indices", err);
 		else if (ro.is_face && !seen_vertex)
-			st = header_error(src, &c, "face element before vertex element",
-			                  err);
+			st = header_error(
+			    src, &c, "face element before vertex element", err);
 		seen_vertex |= ro.is_vertex;
 		for (unsigned long i = 0; i < e->count && !st; i++)
 			st = read_record(&r, e, &ro, i, idx);

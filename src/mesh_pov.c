@@ -82,7 +82,8 @@ static double *corner_normals(const mesh *m, double crease_degrees)
 			around[fill[canon[m->tri[3 * t + k]]]++] = (uint32_t)t;
 	}
 
-	double cos_crease = cos(crease_degrees * (3.14159265358979323846 / 180.0));
+	double cos_crease =
+	    cos(crease_degrees * (3.14159265358979323846 / 180.0));
 	for (size_t t = 0; t < nt; t++) {
 		const double *own = face + 3 * t;
 		double own_len = length3(own);
@@ -117,9 +118,8 @@ done:
 	return out;
 }
 
-drape_status drape_mesh_pov(const char *path,
-                            const drape_mesh_pov_options *opt, char **text,
-                            size_t *size, drape_error *err)
+drape_status drape_mesh_pov(const char *path, const drape_mesh_pov_options *opt,
+                            char **text, size_t *size, drape_error *err)
 {
 	drape_error_clear(err);
 	drape_mesh_pov_options defaults;
@@ -132,17 +132,18 @@ drape_status drape_mesh_pov(const char *path,
 	char name[128];
 	if (opt->name) {
 		if (!valid_name(opt->name) || strlen(opt->name) >= sizeof name)
-			return err_fail(err, DRAPE_E_INPUT,
-			                  "'%s' is not a POV-Ray identifier "
-			                  "(letters, digits and _, a letter first)",
-			                  opt->name);
+			return err_fail(
+			    err, DRAPE_E_INPUT,
+			    "'%s' is not a POV-Ray identifier "
+			    "(letters, digits and _, a letter first)",
+			    opt->name);
 		snprintf(name, sizeof name, "%s", opt->name);
 	} else
 		name_from_path(path, name, sizeof name);
 	if (!(opt->crease_degrees >= 0 && opt->crease_degrees <= 180))
 		return err_fail(err, DRAPE_E_INPUT,
-		                  "the crease angle must be within 0..180 "
-		                  "degrees");
+		                "the crease angle must be within 0..180 "
+		                "degrees");
 
 	mesh m;
 	mesh_init(&m);
@@ -155,7 +156,7 @@ drape_status drape_mesh_pov(const char *path,
 	if (m.triangle_count == 0) {
 		mesh_free(&m);
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-		                     "the mesh has no triangles");
+		                   "the mesh has no triangles");
 	}
 	double *normals = corner_normals(&m, opt->crease_degrees);
 	char *buf = NULL;
@@ -168,11 +169,12 @@ drape_status drape_mesh_pov(const char *path,
 	}
 	size_t nv = m.vertex_count, nt = m.triangle_count;
 	const char *base = strrchr(path, '/');
-	fprintf(f,
-	        "// %s: %zu vertices, %zu triangles, written by drape mesh2pov\n"
-	        "// (normals per corner, crease angle %g degrees)\n"
-	        "#declare %s = mesh2 {\n  vertex_vectors { %zu",
-	        base ? base + 1 : path, nv, nt, opt->crease_degrees, name, nv);
+	fprintf(
+	    f,
+	    "// %s: %zu vertices, %zu triangles, written by drape mesh2pov\n"
+	    "// (normals per corner, crease angle %g degrees)\n"
+	    "#declare %s = mesh2 {\n  vertex_vectors { %zu",
+	    base ? base + 1 : path, nv, nt, opt->crease_degrees, name, nv);
 	/* %.17g: POV-Ray reads the same doubles the bake read */
 	for (size_t v = 0; v < nv; v++)
 		fprintf(f, ",\n    <%.17g, %.17g, %.17g>", m.xyz[3 * v],
@@ -183,11 +185,12 @@ drape_status drape_mesh_pov(const char *path,
 		        normals[3 * i + 1], normals[3 * i + 2]);
 	fprintf(f, "\n  }\n  face_indices { %zu", nt);
 	for (size_t t = 0; t < nt; t++)
-		fprintf(f, ",\n    <%u, %u, %u>", m.tri[3 * t], m.tri[3 * t + 1],
-		        m.tri[3 * t + 2]);
+		fprintf(f, ",\n    <%u, %u, %u>", m.tri[3 * t],
+		        m.tri[3 * t + 1], m.tri[3 * t + 2]);
 	fprintf(f, "\n  }\n  normal_indices { %zu", nt);
 	for (size_t t = 0; t < nt; t++)
-		fprintf(f, ",\n    <%zu, %zu, %zu>", 3 * t, 3 * t + 1, 3 * t + 2);
+		fprintf(f, ",\n    <%zu, %zu, %zu>", 3 * t, 3 * t + 1,
+		        3 * t + 2);
 	fprintf(f, "\n  }\n}\n");
 	int bad = ferror(f);
 	fclose(f);

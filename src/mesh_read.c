@@ -31,9 +31,9 @@ drape_status mesh_read_file(mesh *m, const char *path, uint32_t object,
 		reader = mesh_read_stl;
 	else
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-		                     "unknown mesh format '%s' (expected .obj, "
-		                     ".ply, .off or .stl)",
-		                     dot ? dot : "(no extension)");
+		                   "unknown mesh format '%s' (expected .obj, "
+		                   ".ply, .off or .stl)",
+		                   dot ? dot : "(no extension)");
 
 	mesh_source src = {.path = path, .m = m, .object = object};
 	char *data = NULL;
@@ -46,14 +46,14 @@ drape_status mesh_read_file(mesh *m, const char *path, uint32_t object,
 
 	if (src.size == 0)
 		st = err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-		                   "the file is empty");
+		                 "the file is empty");
 	else
 		st = reader(&src, err);
 	if (!st && m->triangle_count == first_triangle)
 		st = err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-		                   "no triangles (%zu faces read, %zu "
-		                   "degenerate)",
-		                   src.faces, m->degenerate - degenerate);
+		                 "no triangles (%zu faces read, %zu "
+		                 "degenerate)",
+		                 src.faces, m->degenerate - degenerate);
 	if (!st && stats) {
 		stats->vertices = m->vertex_count - src.first_vertex;
 		stats->triangles = m->triangle_count - first_triangle;

@@ -22,13 +22,13 @@ static drape_status read_binary(mesh_source *src, size_t n, drape_error *err)
 	for (size_t i = 0; i < n; i++, p += 50) {
 		for (int k = 0; k < 3; k++) {
 			const unsigned char *v = p + 12 + 12 * k;
-			drape_status st = mesh_add_vertex(
-			    src, le_float(v), le_float(v + 4), le_float(v + 8),
-			    0, err);
+			drape_status st =
+			    mesh_add_vertex(src, le_float(v), le_float(v + 4),
+			                    le_float(v + 8), 0, err);
 			if (st)
 				return err_fail_at(
-				    err, st, src->path, 0, 0,
-				    "facet %zu: %s", i + 1,
+				    err, st, src->path, 0, 0, "facet %zu: %s",
+				    i + 1,
 				    st == DRAPE_E_INPUT
 				        ? "NaN or infinite coordinate"
 				        : "out of memory");
@@ -97,6 +97,6 @@ drape_status mesh_read_stl(mesh_source *src, drape_error *err)
 	if (src->size >= 5 && memcmp(src->data, "solid", 5) == 0)
 		return read_ascii(src, err);
 	return err_fail_at(err, DRAPE_E_INPUT, src->path, 0, 0,
-	                     "not an STL file: neither binary (size 84 + 50 "
-	                     "per facet) nor ASCII ('solid ...')");
+	                   "not an STL file: neither binary (size 84 + 50 "
+	                   "per facet) nor ASCII ('solid ...')");
 }

@@ -82,7 +82,7 @@ drape_status mesh_find_open_edges(mesh *m, drape_error *err)
 		free(canon);
 		free(table);
 		return err_fail(err, DRAPE_E_NOMEM,
-		                  "out of memory finding open edges");
+		                "out of memory finding open edges");
 	}
 	for (size_t i = 0; i < size; i++)
 		table[i].count = 0;
@@ -107,7 +107,8 @@ drape_status mesh_find_open_edges(mesh *m, drape_error *err)
 						break;
 					}
 					if (s->object == key.object &&
-					    s->lo == key.lo && s->hi == key.hi) {
+					    s->lo == key.lo &&
+					    s->hi == key.hi) {
 						if (pass == 0)
 							s->count++;
 						break;
@@ -115,7 +116,8 @@ drape_status mesh_find_open_edges(mesh *m, drape_error *err)
 				}
 				if (pass == 1 && table[h].count == 1) {
 					m->open_edges[t] |= (uint8_t)(1u << k);
-					m->open_vertex[a] = m->open_vertex[b] = 1;
+					m->open_vertex[a] = m->open_vertex[b] =
+					    1;
 				}
 			}
 		}

@@ -80,8 +80,8 @@ drape_status drape_png_write(const char *path, const unsigned char *rgb,
 		return err_fail(err, DRAPE_E_INVALID, "no image to write");
 	char message[DRAPE_ERROR_TEXT] = "";
 	png_buffer buf = {NULL, 0, 0, 0};
-	png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING,
-	                                          message, on_error, on_warning);
+	png_structp png = png_create_write_struct(
+	    PNG_LIBPNG_VER_STRING, message, on_error, on_warning);
 	png_infop info = png ? png_create_info_struct(png) : NULL;
 	if (!png || !info) {
 		png_destroy_write_struct(&png, NULL);
@@ -92,9 +92,10 @@ drape_status drape_png_write(const char *path, const unsigned char *rgb,
 	png_destroy_write_struct(&png, &info);
 	drape_status st = DRAPE_OK;
 	if (bad || buf.failed)
-		st = err_fail(err, buf.failed ? DRAPE_E_NOMEM : DRAPE_E_INTERNAL,
-		                "encoding %s: %s", path,
-		                message[0] ? message : "out of memory");
+		st =
+		    err_fail(err, buf.failed ? DRAPE_E_NOMEM : DRAPE_E_INTERNAL,
+		             "encoding %s: %s", path,
+		             message[0] ? message : "out of memory");
 	else
 		st = file_write_atomic(path, buf.data, buf.size, err);
 	free(buf.data);

@@ -27,7 +27,7 @@ drape_status point_hash_init(point_hash *h, double cell, size_t max_points,
 	if (!h->cell_i || !h->head || !h->next) {
 		point_hash_free(h);
 		return err_fail(err, DRAPE_E_NOMEM,
-		                  "out of memory for a point hash");
+		                "out of memory for a point hash");
 	}
 	memset(h->head, 0xff, size * sizeof *h->head);
 	return DRAPE_OK;
@@ -81,13 +81,15 @@ void point_hash_insert(point_hash *h, uint32_t id)
 static double nearest2(const point_hash *h, const double p[3], uint32_t self,
                        double enough)
 {
-	int64_t ci = cell_of(p[0], h->inv_cell), cj = cell_of(p[1], h->inv_cell),
+	int64_t ci = cell_of(p[0], h->inv_cell),
+	        cj = cell_of(p[1], h->inv_cell),
 	        ck = cell_of(p[2], h->inv_cell);
 	double best = INFINITY;
 	for (int64_t di = -1; di <= 1; di++)
 		for (int64_t dj = -1; dj <= 1; dj++)
 			for (int64_t dk = -1; dk <= 1; dk++) {
-				size_t s = find_slot(h, ci + di, cj + dj, ck + dk);
+				size_t s =
+				    find_slot(h, ci + di, cj + dj, ck + dk);
 				for (uint32_t q = h->head[s]; q != UINT32_MAX;
 				     q = h->next[q]) {
 					if (q == self)

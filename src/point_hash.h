@@ -11,10 +11,10 @@
 
 typedef struct point_hash {
 	double inv_cell;
-	size_t size;      /* slots, a power of two */
-	int64_t *cell_i;  /* 3 per slot; cell coordinates */
-	uint32_t *head;   /* first point of the slot's cell, UINT32_MAX: none */
-	uint32_t *next;   /* per point: next point in the same cell */
+	size_t size;     /* slots, a power of two */
+	int64_t *cell_i; /* 3 per slot; cell coordinates */
+	uint32_t *head;  /* first point of the slot's cell, UINT32_MAX: none */
+	uint32_t *next;  /* per point: next point in the same cell */
 	const float *x, *y, *z; /* positions, indexed by point id */
 } point_hash;
 

@@ -89,8 +89,8 @@ static int radix_order(const uint32_t *key, size_t n, uint32_t *order)
 }
 
 static drape_status make_candidates(const mesh *m, double density,
-                                    uint64_t seed, int threads,
-                                    candidates *c, drape_error *err)
+                                    uint64_t seed, int threads, candidates *c,
+                                    drape_error *err)
 {
 	size_t nt = m->triangle_count;
 	size_t *first = malloc((nt + 1) * sizeof *first);
@@ -107,9 +107,9 @@ static drape_status make_candidates(const mesh *m, double density,
 		if (first[t + 1] > MAX_CANDIDATES) {
 			free(first);
 			return err_fail(err, DRAPE_E_INPUT,
-			                  "too many deformation points for this "
-			                  "surface area: increase --r0 or lower "
-			                  "--points");
+			                "too many deformation points for this "
+			                "surface area: increase --r0 or lower "
+			                "--points");
 		}
 	}
 	size_t n = first[nt];
@@ -218,9 +218,8 @@ static drape_status morton_sort_levels(const mesh *m, const float *x,
                                        uint32_t *ids, const size_t *level_end,
                                        int levels, drape_error *err)
 {
-	double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY,
-	                                                        -INFINITY,
-	                                                        -INFINITY};
+	double lo[3] = {INFINITY, INFINITY, INFINITY},
+	       hi[3] = {-INFINITY, -INFINITY, -INFINITY};
 	for (size_t v = 0; v < m->vertex_count; v++)
 		for (int a = 0; a < 3; a++) {
 			double t = m->xyz[3 * v + a];
@@ -243,7 +242,8 @@ static drape_status morton_sort_levels(const mesh *m, const float *x,
 			uint64_t qx = (uint64_t)((x[id] - lo[0]) * scale),
 			         qy = (uint64_t)((y[id] - lo[1]) * scale),
 			         qz = (uint64_t)((z[id] - lo[2]) * scale);
-			k[i].key = spread3(qx) | spread3(qy) << 1 | spread3(qz) << 2;
+			k[i].key =
+			    spread3(qx) | spread3(qy) << 1 | spread3(qz) << 2;
 			k[i].id = id;
 		}
 		qsort(k + start, end - start, sizeof *k, by_key);
@@ -255,9 +255,8 @@ static drape_status morton_sort_levels(const mesh *m, const float *x,
 	return DRAPE_OK;
 }
 
-drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
-                              int threads, const drape_progress *progress,
-                              drape_error *err)
+drape_status sample_hierarchy(const mesh *m, struct drape_bake *b, int threads,
+                              const drape_progress *progress, drape_error *err)
 {
 	const int L = b->levels;
 	if (L < 1 || L > DRAPE_MAX_LEVELS || !(b->rM > 0))
@@ -269,13 +268,15 @@ drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
 	memset(&c, 0, sizeof c);
 	if (progress_report(progress, "sampling", 0, (uint64_t)L + 1))
 		return err_fail(err, DRAPE_E_CANCELLED, "cancelled");
-	drape_status st = make_candidates(m, density, b->seed, threads, &c, err);
+	drape_status st =
+	    make_candidates(m, density, b->seed, threads, &c, err);
 	if (st)
 		return st;
 
 	/* G: the finest level, a Poisson-disk set of radius rM. */
 	uint32_t *g = malloc((c.count ? c.count : 1) * sizeof *g);
-	uint32_t *level_ids = malloc((c.count ? c.count : 1) * sizeof *level_ids);
+	uint32_t *level_ids =
+	    malloc((c.count ? c.count : 1) * sizeof *level_ids);
 	uint32_t *prev = malloc((c.count ? c.count : 1) * sizeof *prev);
 	int8_t *level_of = malloc(c.count ? c.count : 1);
 	size_t ng = 0, nprev = 0;
@@ -283,8 +284,8 @@ drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
 		st = err_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
 		goto done;
 	}
-	st = greedy(c.x, c.y, c.z, c.count, NULL, 0, c.order, c.count, b->rM,
-	            g, &ng, err);
+	st = greedy(c.x, c.y, c.z, c.count, NULL, 0, c.order, c.count, b->rM, g,
+	            &ng, err);
 	if (st)
 		goto done;
 	if (progress_report(progress, "sampling", 1, (uint64_t)L + 1)) {
@@ -303,8 +304,9 @@ drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
 				if (level_of[g[i]] < 0)
 					level_ids[n++] = g[i];
 		} else {
-			st = greedy(c.x, c.y, c.z, c.count, prev, nprev, g, ng,
-			            bake_level_radius(b, j), level_ids, &n, err);
+			st =
+			    greedy(c.x, c.y, c.z, c.count, prev, nprev, g, ng,
+			           bake_level_radius(b, j), level_ids, &n, err);
 			if (st)
 				goto done;
 		}
@@ -314,7 +316,7 @@ drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
 		memcpy(prev, level_ids, n * sizeof *prev);
 		nprev = n;
 		if (progress_report(progress, "sampling", (uint64_t)j + 2,
-		                 (uint64_t)L + 1)) {
+		                    (uint64_t)L + 1)) {
 			st = err_fail(err, DRAPE_E_CANCELLED, "cancelled");
 			goto done;
 		}

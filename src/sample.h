@@ -22,9 +22,8 @@ double sample_surface_area(const mesh *m);
  * levels H_0 subset ... subset H_{L-1} with radii r0 / 2^j, each keeping the
  * coarser level's points first.  Uses b->r0, rM, levels, seed.
  */
-drape_status sample_hierarchy(const mesh *m, struct drape_bake *b,
-                              int threads, const drape_progress *progress,
-                              drape_error *err);
+drape_status sample_hierarchy(const mesh *m, struct drape_bake *b, int threads,
+                              const drape_progress *progress, drape_error *err);
 
 /* Smallest distance between two points of level j (INFINITY if none is
  * closer than 2 r_j). */

@@ -156,12 +156,14 @@ static void apply_constraints(solve_state *s)
 		}
 		/* a point held twice by one constraint counts once */
 		for (size_t k = 0; k < per; k++) {
-			double *t = s->target + 4 * (size_t)s->bound[c * per + k];
+			double *t =
+			    s->target + 4 * (size_t)s->bound[c * per + k];
 			if (t[3] > 0)
 				t[3] = -t[3];
 		}
 		for (size_t k = 0; k < per; k++) {
-			double *t = s->target + 4 * (size_t)s->bound[c * per + k];
+			double *t =
+			    s->target + 4 * (size_t)s->bound[c * per + k];
 			if (t[3] < 0)
 				t[3] = -t[3];
 		}
@@ -176,8 +178,8 @@ static void apply_constraints(solve_state *s)
 		              (float)(t[2] / t[3])},
 		      q[3];
 		t[3] = 0; /* each point once */
-		int is_rest = p[0] == s->rx[i] && p[1] == s->ry[i] &&
-		              p[2] == s->rz[i];
+		int is_rest =
+		    p[0] == s->rx[i] && p[1] == s->ry[i] && p[2] == s->rz[i];
 		if (!is_rest && !grid_closest(g, p, q)) {
 			/* past the band: slide from the point's rest place */
 			float from[3] = {s->rx[i], s->ry[i], s->rz[i]};
@@ -262,9 +264,9 @@ static void initial_rotations(solve_state *s)
 			      ez = on[2] - p[2];
 			if (ex * ex + ey * ey + ez * ez > near2)
 				continue;
-			double w = 1.0 / ((double)d[0] * d[0] +
-			                  (double)d[1] * d[1] +
-			                  (double)d[2] * d[2] + eps);
+			double w =
+			    1.0 / ((double)d[0] * d[0] + (double)d[1] * d[1] +
+			           (double)d[2] * d[2] + eps);
 			/* q and -q are the same rotation: keep w positive */
 			double sign = sc->q[3] < 0 ? -1 : 1;
 			for (int a = 0; a < 4; a++)
@@ -372,7 +374,6 @@ void solve_state_free(solve_state *s)
 	/* rx.., x.., q belong to the solution being built */
 }
 
-
 /* Rest, start positions and rotations of all points into the solution. */
 static void init_points(solve_state *s, drape_solution *sol,
                         const drape_solution *warm)
@@ -450,8 +451,9 @@ static void init_state(solve_state *s, drape_solver *solver,
 	/* the coarsest level is cheap: solve it tightly, so that its error
 	 * does not limit the finer levels' */
 	s->coarse_tolerance = (float)(COARSE_TOLERANCE * b->rM);
-	s->coarse_iterations = opt->coarse_iterations > 0 ? opt->coarse_iterations
-	                                                  : COARSE_ITERATIONS;
+	s->coarse_iterations = opt->coarse_iterations > 0
+	                           ? opt->coarse_iterations
+	                           : COARSE_ITERATIONS;
 }
 
 /* The solution and the per-point work arrays, once the constraints are
@@ -530,10 +532,12 @@ static int run_vcycles(solve_state *s, const drape_solve_options *opt,
 			for (size_t k = 0; k < s->c * SOLVER_K; k++)
 				rotation_of(s, fine, s->constraint_nbr[k],
 				            ROTATION_STEPS);
-			rep->history[rep->history_count++] = max_constraint_error(s);
+			rep->history[rep->history_count++] =
+			    max_constraint_error(s);
 		}
 		float moved;
-		size_t moving = points_moving(s, prev, (float)(tol * tol), &moved);
+		size_t moving =
+		    points_moving(s, prev, (float)(tol * tol), &moved);
 		if (rep && ran <= DRAPE_MAX_HISTORY)
 			rep->moved[ran - 1] = sqrtf(moved) / s->bake->rM;
 		if ((double)moving <= SETTLED_FRACTION * (double)s->free_count)
@@ -603,7 +607,7 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 	const struct drape_bake *b = solver->bake;
 	if (warm && (warm->n != b->point_count || warm->bake_seed != b->seed))
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "the warm start comes from another bake");
+		                "the warm start comes from another bake");
 	solve_state s;
 	init_state(&s, solver, edit, edit_name, opt);
 	double tol = (opt->tolerance > 0 ? opt->tolerance : 0.1) * b->rM;
@@ -614,7 +618,8 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 	if (st)
 		goto done;
 	s.phase[DRAPE_PHASE_SETUP] = seconds_now() - t0;
-	int vcycles = opt->vcycles > 0 ? opt->vcycles : drape_edit_vcycles(edit);
+	int vcycles =
+	    opt->vcycles > 0 ? opt->vcycles : drape_edit_vcycles(edit);
 	drape_solve_report rep;
 	memset(&rep, 0, sizeof rep);
 	if (!still && s.c > 0 && s.free_count > 0) {
@@ -624,7 +629,8 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 		st = coarse_setup(&s, &s.coarse, err);
 		if (st)
 			goto done;
-		ran = run_vcycles(&s, opt, vcycles, tol, prev, report ? &rep : NULL);
+		ran = run_vcycles(&s, opt, vcycles, tol, prev,
+		                  report ? &rep : NULL);
 	}
 	if (!still)
 		solve_rotations(&s, solver->levels - 1, 0, s.n,

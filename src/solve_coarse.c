@@ -130,7 +130,8 @@ static void laplacian(const coarse_system *c, const double *x, double *y)
 		if (!c->active[i])
 			continue;
 		for (int a = 0; a < 3; a++) {
-			double v = (double)(c->row[i + 1] - c->row[i]) * x[3 * i + a];
+			double v =
+			    (double)(c->row[i + 1] - c->row[i]) * x[3 * i + a];
 			for (uint32_t e = c->row[i]; e < c->row[i + 1]; e++) {
 				uint32_t j = c->col[e];
 				if (c->active[j])
@@ -203,7 +204,8 @@ int coarse_solve(solve_state *s, coarse_system *c, float tol, int iterations)
 			double acc[3] = {0, 0, 0};
 			for (uint32_t e = c->row[i]; e < c->row[i + 1]; e++) {
 				uint32_t j = c->col[e];
-				float d[3] = {s->rx[i] - s->rx[j], s->ry[i] - s->ry[j],
+				float d[3] = {s->rx[i] - s->rx[j],
+				              s->ry[i] - s->ry[j],
 				              s->rz[i] - s->rz[j]},
 				      ri[3], rj[3];
 				quat_rotate(s->q + 4 * i, d, ri);
@@ -245,7 +247,8 @@ int coarse_solve(solve_state *s, coarse_system *c, float tol, int iterations)
 			float m[9] = {0};
 			for (uint32_t e = c->row[i]; e < c->row[i + 1]; e++) {
 				uint32_t j = c->col[e];
-				float d[3] = {s->x[j] - s->x[i], s->y[j] - s->y[i],
+				float d[3] = {s->x[j] - s->x[i],
+				              s->y[j] - s->y[i],
 				              s->z[j] - s->z[i]};
 				float w[3] = {s->rx[j] - s->rx[i],
 				              s->ry[j] - s->ry[i],

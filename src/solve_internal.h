@@ -37,19 +37,20 @@ typedef struct solve_state {
 	float w_distance, w_surface;
 	size_t n, c, total; /* bake points, constraint points, both */
 	solve_constraint *constraints;
-	uint32_t *constraint_nbr; /* SOLVER_K finest neighbours per constraint */
+	uint32_t
+	    *constraint_nbr; /* SOLVER_K finest neighbours per constraint */
 	/* Each constraint holds the SOLVE_BOUND nearest points of every level
 	 * (paper: a hard constraint), so it acts on all levels:
 	 * bound[(c * levels + j) * SOLVE_BOUND + k]. */
 	uint32_t *bound;
-	double *target;        /* 4 per point: accumulated target, weight */
-	uint8_t *outside;      /* per point: outside the region */
-	uint8_t *fixed;        /* per point: does not move (outside or bound) */
+	double *target;   /* 4 per point: accumulated target, weight */
+	uint8_t *outside; /* per point: outside the region */
+	uint8_t *fixed;   /* per point: does not move (outside or bound) */
 	size_t free_count;
-	float *rx, *ry, *rz;   /* rest positions, all points */
-	float *x, *y, *z;      /* current */
-	float *nx, *ny, *nz;   /* Jacobi write buffer */
-	float *q;              /* rotation per point */
+	float *rx, *ry, *rz; /* rest positions, all points */
+	float *x, *y, *z;    /* current */
+	float *nx, *ny, *nz; /* Jacobi write buffer */
+	float *q;            /* rotation per point */
 	uint64_t updates;
 	double phase[DRAPE_SOLVE_PHASES]; /* seconds per phase, see drape.h */
 	float coarse_tolerance;

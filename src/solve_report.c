@@ -41,7 +41,8 @@ double solve_constraint_error(const solve_state *s, size_t c)
 	double g[3];
 	solve_constraint_image(s, c, g);
 	const double *t = s->constraints[c].to;
-	return sqrt((g[0] - t[0]) * (g[0] - t[0]) + (g[1] - t[1]) * (g[1] - t[1]) +
+	return sqrt((g[0] - t[0]) * (g[0] - t[0]) +
+	            (g[1] - t[1]) * (g[1] - t[1]) +
 	            (g[2] - t[2]) * (g[2] - t[2]));
 }
 
@@ -124,8 +125,8 @@ void solve_report_fill(solve_state *s, drape_solve_report *r)
 			continue;
 		}
 		float dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
-		dist[nd++] = sqrtf(dx * dx + dy * dy + dz * dz) /
-		             (float)g->voxel_size;
+		dist[nd++] =
+		    sqrtf(dx * dx + dy * dy + dz * dz) / (float)g->voxel_size;
 	}
 	if (dist && nd) {
 		qsort(dist, nd, sizeof *dist, by_value);
@@ -147,7 +148,8 @@ void solve_report_fill(solve_state *s, drape_solve_report *r)
 				continue;
 			float dx = s->x[j] - s->x[i], dy = s->y[j] - s->y[i],
 			      dz = s->z[j] - s->z[i];
-			double e = fabs(sqrt(dx * dx + dy * dy + dz * dz) / rest - 1);
+			double e =
+			    fabs(sqrt(dx * dx + dy * dy + dz * dz) / rest - 1);
 			ssum += e;
 			smax = e > smax ? e : smax;
 			springs++;

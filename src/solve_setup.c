@@ -36,9 +36,9 @@ static double dist3(const double *a, const double *b)
 static void bspline(const double *cp, size_t n, double t, double out[3])
 {
 	int p = n > 3 ? 3 : (int)n - 1;
-	size_t m = n + (size_t)p + 1; /* knots */
+	size_t m = n + (size_t)p + 1;            /* knots */
 	double knot[EDIT_MAX_SKETCH_POINTS + 8]; /* edits limit the count */
-	size_t inner = n - (size_t)p; /* spans */
+	size_t inner = n - (size_t)p;            /* spans */
 	for (size_t i = 0; i < m; i++) {
 		if (i <= (size_t)p)
 			knot[i] = 0;
@@ -52,12 +52,14 @@ static void bspline(const double *cp, size_t n, double t, double out[3])
 		span++;
 	double d[4][3];
 	for (int k = 0; k <= p; k++)
-		memcpy(d[k], cp + 3 * (span - (size_t)p + (size_t)k), sizeof d[k]);
+		memcpy(d[k], cp + 3 * (span - (size_t)p + (size_t)k),
+		       sizeof d[k]);
 	/* de Boor */
 	for (int r = 1; r <= p; r++)
 		for (int k = p; k >= r; k--) {
 			size_t i = span - (size_t)p + (size_t)k;
-			double den = knot[i + (size_t)p + 1 - (size_t)r] - knot[i];
+			double den =
+			    knot[i + (size_t)p + 1 - (size_t)r] - knot[i];
 			double a = den > 0 ? (t - knot[i]) / den : 0;
 			for (int c = 0; c < 3; c++)
 				d[k][c] = (1 - a) * d[k - 1][c] + a * d[k][c];
@@ -87,11 +89,13 @@ static void sample_by_arc_length(const double *cp, size_t n, int samples,
 		double a = l1 > l0 ? (want - l0) / (l1 - l0) : 0;
 		a = a < 0 ? 0 : a > 1 ? 1 : a;
 		for (int c = 0; c < 3; c++)
-			out[3 * k + c] = (1 - a) * pts[seg][c] + a * pts[seg + 1][c];
+			out[3 * k + c] =
+			    (1 - a) * pts[seg][c] + a * pts[seg + 1][c];
 	}
 }
 
-/* ---- snapping ------------------------------------------------------------- */
+/* ---- snapping -------------------------------------------------------------
+ */
 
 static int snap(const offset_grid *g, const double in[3], double out[3])
 {
@@ -111,10 +115,10 @@ static drape_status snap_error(const solve_state *s, const solve_constraint *c,
                                drape_error *err)
 {
 	return err_fail_at(err, DRAPE_E_INPUT, s->edit_name, c->pos.line,
-	                     c->pos.column,
-	                     "the %s <%g, %g, %g> is farther than %g voxels "
-	                     "from any surface of the bake",
-	                     what, p[0], p[1], p[2], SNAP_LIMIT_VOXELS);
+	                   c->pos.column,
+	                   "the %s <%g, %g, %g> is farther than %g voxels "
+	                   "from any surface of the bake",
+	                   what, p[0], p[1], p[2], SNAP_LIMIT_VOXELS);
 }
 
 drape_status solve_setup_constraints(solve_state *s, drape_error *err)
@@ -158,9 +162,9 @@ drape_status solve_setup_constraints(solve_state *s, drape_error *err)
 	const offset_grid *g = &s->bake->grid;
 	for (size_t i = 0; i < s->c; i++) {
 		solve_constraint *c = &s->constraints[i];
-		const char *kind = c->is_pin ? "pin" : c->sketch >= 0
-		                                           ? "sketch's source curve"
-		                                           : "drag's source";
+		const char *kind = c->is_pin        ? "pin"
+		                   : c->sketch >= 0 ? "sketch's source curve"
+		                                    : "drag's source";
 		double snapped[3];
 		if (!snap(g, c->from, snapped))
 			return snap_error(s, c, kind, c->from, err);
@@ -169,17 +173,19 @@ drape_status solve_setup_constraints(solve_state *s, drape_error *err)
 			memcpy(c->to, snapped, sizeof snapped);
 		} else {
 			if (!snap(g, c->to, snapped))
-				return snap_error(
-				    s, c,
-				    c->sketch >= 0 ? "sketch's target curve"
-				                   : "drag's target",
-				    c->to, err);
+				return snap_error(s, c,
+				                  c->sketch >= 0
+				                      ? "sketch's target curve"
+				                      : "drag's target",
+				                  c->to, err);
 			memcpy(c->to, snapped, sizeof snapped);
 		}
 		/* the constraint belongs to the object of its nearest point */
 		uint32_t id;
-		const solver_level *fine = &s->solver->level[s->solver->levels - 1];
-		if (knn_query(&fine->index, c->from, 1, UINT32_MAX, -1, &id, NULL))
+		const solver_level *fine =
+		    &s->solver->level[s->solver->levels - 1];
+		if (knn_query(&fine->index, c->from, 1, UINT32_MAX, -1, &id,
+		              NULL))
 			c->object = s->bake->object[id];
 	}
 
@@ -196,7 +202,8 @@ drape_status solve_setup_constraints(solve_state *s, drape_error *err)
 				continue;
 			if (p->is_pin || q->is_pin) {
 				const solve_constraint *pin = p->is_pin ? p : q,
-				                       *other = p->is_pin ? q : p;
+				                       *other =
+				                           p->is_pin ? q : p;
 				return err_fail_at(
 				    err, DRAPE_E_INPUT, s->edit_name,
 				    other->pos.line, other->pos.column,
@@ -205,10 +212,10 @@ drape_status solve_setup_constraints(solve_state *s, drape_error *err)
 				    pin->pos.line);
 			}
 			return err_fail_at(err, DRAPE_E_INPUT, s->edit_name,
-			                     q->pos.line, q->pos.column,
-			                     "the same point is dragged to two "
-			                     "places (also at line %d)",
-			                     p->pos.line);
+			                   q->pos.line, q->pos.column,
+			                   "the same point is dragged to two "
+			                   "places (also at line %d)",
+			                   p->pos.line);
 		}
 	return DRAPE_OK;
 }
@@ -249,7 +256,8 @@ static int smallest_eigenvector(const double c[9], double v[3])
 	double best = 0;
 	for (int i = 0; i < 3; i++) {
 		const double *a = m + 3 * i, *d = m + 3 * ((i + 1) % 3);
-		double x[3] = {a[1] * d[2] - a[2] * d[1], a[2] * d[0] - a[0] * d[2],
+		double x[3] = {a[1] * d[2] - a[2] * d[1],
+		               a[2] * d[0] - a[0] * d[2],
 		               a[0] * d[1] - a[1] * d[0]};
 		double n2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
 		if (n2 > best) {
@@ -277,16 +285,15 @@ static void normal_near(const solve_state *s, const double p[3], double n[3])
 	const struct drape_bake *b = s->bake;
 	uint32_t ids[NORMAL_POINTS];
 	double d2[NORMAL_POINTS];
-	size_t got = knn_query(&fine->index, p, NORMAL_POINTS, UINT32_MAX, -1,
-	                       ids, d2);
+	size_t got =
+	    knn_query(&fine->index, p, NORMAL_POINTS, UINT32_MAX, -1, ids, d2);
 	double face[3] = {0, 0, 0}, mean[3] = {0, 0, 0}, cov[9] = {0};
 	for (size_t k = 0; k < got; k++) {
 		double m[3] = {b->nx[ids[k]], b->ny[ids[k]], b->nz[ids[k]]};
-		double sign = k && m[0] * face[0] + m[1] * face[1] +
-		                           m[2] * face[2] <
-		                       0
-		                  ? -1
-		                  : 1;
+		double sign =
+		    k && m[0] * face[0] + m[1] * face[1] + m[2] * face[2] < 0
+		        ? -1
+		        : 1;
 		for (int a = 0; a < 3; a++)
 			face[a] += sign * m[a];
 		mean[0] += b->px[ids[k]];
@@ -304,20 +311,19 @@ static void normal_near(const solve_state *s, const double p[3], double n[3])
 	}
 	double fit[3];
 	if (got >= 3 && smallest_eigenvector(cov, fit)) {
-		double sign = fit[0] * face[0] + fit[1] * face[1] + fit[2] * face[2] <
-		                      0
-		                  ? -1
-		                  : 1;
+		double sign =
+		    fit[0] * face[0] + fit[1] * face[1] + fit[2] * face[2] < 0
+		        ? -1
+		        : 1;
 		for (int a = 0; a < 3; a++)
 			n[a] = sign * fit[a];
 		return;
 	}
-	double len = sqrt(face[0] * face[0] + face[1] * face[1] + face[2] * face[2]);
+	double len =
+	    sqrt(face[0] * face[0] + face[1] * face[1] + face[2] * face[2]);
 	for (int a = 0; a < 3; a++)
 		n[a] = len > 0 ? face[a] / len : (a == 2);
 }
-
-
 
 /* v minus its component along unit n, normalised; 0 if too short. */
 static int tangent(const double v[3], const double n[3], double t[3])
@@ -366,7 +372,8 @@ static void drag_rotation(const solve_state *s, solve_constraint *c)
 		vec3_cross(axis, nx, kxn);
 		double kd = vec3_dot(axis, nx);
 		for (int k = 0; k < 3; k++)
-			tn[k] = nx[k] * cs + kxn[k] * sn + axis[k] * kd * (1 - cs);
+			tn[k] =
+			    nx[k] * cs + kxn[k] * sn + axis[k] * kd * (1 - cs);
 	} else {
 		memcpy(tn, nx, sizeof tn);
 	}
@@ -387,9 +394,9 @@ static void drag_rotation(const solve_state *s, solve_constraint *c)
 	float r[9];
 	for (int u = 0; u < 3; u++)
 		for (int w = 0; w < 3; w++)
-			r[3 * u + w] = (float)(fy[0][u] * fx[0][w] +
-			                       fy[1][u] * fx[1][w] +
-			                       fy[2][u] * fx[2][w]);
+			r[3 * u + w] =
+			    (float)(fy[0][u] * fx[0][w] + fy[1][u] * fx[1][w] +
+			            fy[2][u] * fx[2][w]);
 	quat_extract_rotation(r, c->q, 64);
 }
 
@@ -397,9 +404,10 @@ drape_status solve_setup_binding(solve_state *s, drape_error *err)
 {
 	int levels = s->solver->levels;
 	size_t c_alloc = s->c ? s->c : 1;
-	s->constraint_nbr = malloc(c_alloc * SOLVER_K * sizeof *s->constraint_nbr);
-	s->bound = malloc(c_alloc * (size_t)levels * SOLVE_BOUND *
-	                  sizeof *s->bound);
+	s->constraint_nbr =
+	    malloc(c_alloc * SOLVER_K * sizeof *s->constraint_nbr);
+	s->bound =
+	    malloc(c_alloc * (size_t)levels * SOLVE_BOUND * sizeof *s->bound);
 	s->target = calloc(4 * s->n, sizeof *s->target);
 	if (!s->constraint_nbr || !s->bound || !s->target)
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
@@ -410,13 +418,15 @@ drape_status solve_setup_binding(solve_state *s, drape_error *err)
 			const solver_level *l = &s->solver->level[j];
 			uint32_t ids[SOLVER_K];
 			size_t k = j == levels - 1 ? SOLVER_K : SOLVE_BOUND;
-			size_t got = knn_query(&l->index, sc->from, k, UINT32_MAX,
-			                       sc->object, ids, NULL);
+			size_t got =
+			    knn_query(&l->index, sc->from, k, UINT32_MAX,
+			              sc->object, ids, NULL);
 			if (!got)
 				got = knn_query(&l->index, sc->from, k,
 				                UINT32_MAX, -1, ids, NULL);
 			uint32_t *bound =
-			    s->bound + (c * (size_t)levels + (size_t)j) * SOLVE_BOUND;
+			    s->bound +
+			    (c * (size_t)levels + (size_t)j) * SOLVE_BOUND;
 			for (size_t q = 0; q < SOLVE_BOUND; q++)
 				bound[q] = ids[q < got ? q : 0];
 			if (j == levels - 1)
@@ -455,11 +465,13 @@ static heap_item heap_pop(heap_item *h, size_t *n)
 	for (;;) {
 		size_t l = 2 * i + 1, r = l + 1, m = i;
 		heap_item best = last;
-		if (l < *n && (h[l].d < best.d || (h[l].d == best.d && h[l].id < best.id))) {
+		if (l < *n && (h[l].d < best.d ||
+		               (h[l].d == best.d && h[l].id < best.id))) {
 			m = l;
 			best = h[l];
 		}
-		if (r < *n && (h[r].d < best.d || (h[r].d == best.d && h[r].id < best.id)))
+		if (r < *n && (h[r].d < best.d ||
+		               (h[r].d == best.d && h[r].id < best.id)))
 			m = r;
 		if (m == i)
 			break;
@@ -499,7 +511,8 @@ static drape_status geodesic_inside(solve_state *s, const drape_region *r,
 			continue;
 		for (int k = 0; k < SOLVER_K; k++) {
 			uint32_t m = l->nbr[(size_t)it.id * SOLVER_K + k];
-			double nd = it.d + l->rest[(size_t)it.id * SOLVER_K + k];
+			double nd =
+			    it.d + l->rest[(size_t)it.id * SOLVER_K + k];
 			if (m != it.id && nd < dist[m]) {
 				dist[m] = nd;
 				heap_push(h, &hn, (heap_item){nd, m});
@@ -534,26 +547,28 @@ drape_status solve_setup_region(solve_state *s, drape_error *err)
 	for (size_t i = 0; i < s->n; i++)
 		s->free_count += !s->outside[i];
 	if (s->free_count == 0)
-		return err_fail_at(err, DRAPE_E_INPUT, s->edit_name, r->pos.line,
-		                     r->pos.column,
-		                     "the region contains no deformation point "
-		                     "(radius %g; the finest spacing is %g)",
-		                     r->radius, s->bake->rM);
+		return err_fail_at(err, DRAPE_E_INPUT, s->edit_name,
+		                   r->pos.line, r->pos.column,
+		                   "the region contains no deformation point "
+		                   "(radius %g; the finest spacing is %g)",
+		                   r->radius, s->bake->rM);
 	for (size_t c = 0; c < s->c; c++) {
 		const solve_constraint *sc = &s->constraints[c];
 		if (sc->is_pin)
 			continue;
 		uint32_t id;
-		const solver_level *fine = &s->solver->level[s->solver->levels - 1];
+		const solver_level *fine =
+		    &s->solver->level[s->solver->levels - 1];
 		if (knn_query(&fine->index, sc->from, 1, UINT32_MAX, -1, &id,
 		              NULL) &&
 		    s->outside[id])
-			return err_fail_at(err, DRAPE_E_INPUT, s->edit_name,
-			                     sc->pos.line, sc->pos.column,
-			                     "this drag starts outside the region "
-			                     "given at line %d, where nothing may "
-			                     "move",
-			                     r->pos.line);
+			return err_fail_at(
+			    err, DRAPE_E_INPUT, s->edit_name, sc->pos.line,
+			    sc->pos.column,
+			    "this drag starts outside the region "
+			    "given at line %d, where nothing may "
+			    "move",
+			    r->pos.line);
 	}
 	return DRAPE_OK;
 }

@@ -41,8 +41,8 @@ static drape_status build_springs(const struct drape_bake *b, solver_level *l,
 	l->inv_count = malloc(n * sizeof *l->inv_count);
 	if (!l->nbr || !l->rest || !l->inv_count)
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory (springs)");
-	drape_status st = knn_build(&l->index, b->px, b->py, b->pz, b->object,
-	                            n, 2 * r, err);
+	drape_status st =
+	    knn_build(&l->index, b->px, b->py, b->pz, b->object, n, 2 * r, err);
 	if (st)
 		return st;
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -52,7 +52,8 @@ static drape_status build_springs(const struct drape_bake *b, solver_level *l,
 		size_t got = knn_query(&l->index, p, SOLVER_K, (uint32_t)i,
 		                       b->object[i], ids, d2);
 		for (size_t k = 0; k < SOLVER_K; k++) {
-			l->nbr[i * SOLVER_K + k] = k < got ? ids[k] : (uint32_t)i;
+			l->nbr[i * SOLVER_K + k] =
+			    k < got ? ids[k] : (uint32_t)i;
 			l->rest[i * SOLVER_K + k] =
 			    k < got ? (float)sqrt(d2[k]) : 0.0f;
 		}
@@ -62,9 +63,9 @@ static drape_status build_springs(const struct drape_bake *b, solver_level *l,
 }
 
 /* Eq. 6: each new point of level j follows its nearest coarse points. */
-static drape_status build_transfer(const struct drape_bake *b,
-                                   solver_level *l, const solver_level *coarse,
-                                   int threads, drape_error *err)
+static drape_status build_transfer(const struct drape_bake *b, solver_level *l,
+                                   const solver_level *coarse, int threads,
+                                   drape_error *err)
 {
 	size_t m = l->count - l->first_new;
 	l->parent = malloc((m ? m : 1) * SOLVER_PARENTS * sizeof *l->parent);
@@ -75,9 +76,11 @@ static drape_status build_transfer(const struct drape_bake *b,
 #pragma omp parallel for schedule(static) num_threads(threads)
 	for (size_t t = 0; t < m; t++) {
 		size_t i = l->first_new + t;
-		double p[3] = {b->px[i], b->py[i], b->pz[i]}, d2[SOLVER_PARENTS];
+		double p[3] = {b->px[i], b->py[i], b->pz[i]},
+		       d2[SOLVER_PARENTS];
 		uint32_t ids[SOLVER_PARENTS];
-		/* same object first; any object when that has no coarse point */
+		/* same object first; any object when that has no coarse point
+		 */
 		size_t got = knn_query(&coarse->index, p, SOLVER_PARENTS,
 		                       UINT32_MAX, b->object[i], ids, d2);
 		if (got == 0)

@@ -35,11 +35,11 @@ struct drape_solver {
 };
 
 struct drape_solution {
-	size_t n;        /* bake points; then the constraint points */
-	size_t count;    /* n + constraint points */
+	size_t n;     /* bake points; then the constraint points */
+	size_t count; /* n + constraint points */
 	float *rx, *ry, *rz;
 	float *x, *y, *z;
-	float *q;        /* 4 per point */
+	float *q; /* 4 per point */
 	int32_t *level;
 	unsigned components;
 	double r_M;

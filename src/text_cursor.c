@@ -23,9 +23,9 @@ int text_column(const text_cursor *c)
 
 void text_skip_blanks(text_cursor *c)
 {
-	while (c->p < c->end && (*c->p == ' ' || *c->p == '\t' ||
-	                         *c->p == '\r' || *c->p == '\f' ||
-	                         *c->p == '\v'))
+	while (c->p < c->end &&
+	       (*c->p == ' ' || *c->p == '\t' || *c->p == '\r' ||
+	        *c->p == '\f' || *c->p == '\v'))
 		c->p++;
 	if (c->p < c->end && *c->p == '#')
 		while (c->p < c->end && *c->p != '\n')

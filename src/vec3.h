@@ -11,7 +11,8 @@ static inline double vec3_dot(const double a[3], const double b[3])
 	return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static inline void vec3_cross(const double a[3], const double b[3], double out[3])
+static inline void vec3_cross(const double a[3], const double b[3],
+                              double out[3])
 {
 	out[0] = a[1] * b[2] - a[2] * b[1];
 	out[1] = a[2] * b[0] - a[0] * b[2];

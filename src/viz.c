@@ -37,12 +37,10 @@ void drape_viz_options_init(drape_viz_options *o)
 	memset(o, 0, sizeof *o);
 }
 
-
-
-
 static int is_moved(const drape_solution *s, size_t i)
 {
-	return s->x[i] != s->rx[i] || s->y[i] != s->ry[i] || s->z[i] != s->rz[i];
+	return s->x[i] != s->rx[i] || s->y[i] != s->ry[i] ||
+	       s->z[i] != s->rz[i];
 }
 
 /* The scene's up: the axis along which most surface faces (a floor);
@@ -67,12 +65,14 @@ static drape_status make_camera(camera *c, const double eye[3],
 	for (int a = 0; a < 3; a++)
 		c->fwd[a] = target[a] - eye[a];
 	if (!vec3_normalize(c->fwd))
-		return err_fail(err, DRAPE_E_INVALID,
-		                  "the camera's eye and target are the same point");
+		return err_fail(
+		    err, DRAPE_E_INVALID,
+		    "the camera's eye and target are the same point");
 	double u[3] = {up[0], up[1], up[2]};
 	if (!vec3_normalize(u) || fabs(vec3_dot(u, c->fwd)) > 0.999) {
 		/* the axis least along the view */
-		double f[3] = {fabs(c->fwd[0]), fabs(c->fwd[1]), fabs(c->fwd[2])};
+		double f[3] = {fabs(c->fwd[0]), fabs(c->fwd[1]),
+		               fabs(c->fwd[2])};
 		int k = f[0] <= f[1] && f[0] <= f[2] ? 0 : f[1] <= f[2] ? 1 : 2;
 		u[0] = u[1] = u[2] = 0;
 		u[k] = 1;
@@ -107,9 +107,9 @@ static void pixel_ray(const camera *c, double x, double y, double d[3])
 		d[k] = c->fwd[k] + a * c->right[k] + b * c->up[k];
 }
 
-static const unsigned char palette[6][3] = {
-    {205, 190, 170}, {170, 190, 205}, {190, 205, 170},
-    {210, 175, 175}, {185, 175, 210}, {205, 200, 160}};
+static const unsigned char palette[6][3] = {{205, 190, 170}, {170, 190, 205},
+                                            {190, 205, 170}, {210, 175, 175},
+                                            {185, 175, 210}, {205, 200, 160}};
 
 /* One disc of radius rho at p with normal n, depth-tested. */
 static void splat(canvas *cv, const camera *c, const double p[3],
@@ -148,9 +148,11 @@ static void splat(canvas *cv, const camera *c, const double p[3],
 			/* a headlight and a light from above the camera */
 			double len = sqrt(vec3_dot(d, d));
 			double lam = fabs(dn) / len;
-			double l2[3] = {c->up[0] - c->fwd[0], c->up[1] - c->fwd[1],
+			double l2[3] = {c->up[0] - c->fwd[0],
+			                c->up[1] - c->fwd[1],
 			                c->up[2] - c->fwd[2]};
-			double key = fabs(vec3_dot(l2, n)) / sqrt(vec3_dot(l2, l2));
+			double key =
+			    fabs(vec3_dot(l2, n)) / sqrt(vec3_dot(l2, l2));
 			double shade = 0.30 + 0.45 * lam + 0.30 * key;
 			for (int a = 0; a < 3; a++) {
 				double v = base[a] * shade;
@@ -181,7 +183,8 @@ static void blend_pixel(canvas *cv, int x, int y, const unsigned char col[3],
 {
 	if (x < 0 || y < 0 || x >= cv->width || y >= cv->height)
 		return;
-	unsigned char *p = cv->rgb + 3 * ((size_t)y * (size_t)cv->width + (size_t)x);
+	unsigned char *p =
+	    cv->rgb + 3 * ((size_t)y * (size_t)cv->width + (size_t)x);
 	for (int a = 0; a < 3; a++)
 		p[a] = (unsigned char)(p[a] + alpha * (col[a] - p[a]) + 0.5);
 }
@@ -198,7 +201,8 @@ static size_t line(canvas *cv, const double a[3], const double b[3],
 	size_t drawn = 0;
 	for (int i = 0; i <= steps; i++) {
 		double t = steps ? (double)i / steps : 0;
-		int x = (int)floor(a[0] + t * dx), y = (int)floor(a[1] + t * dy);
+		int x = (int)floor(a[0] + t * dx),
+		    y = (int)floor(a[1] + t * dy);
 		if (x < 0 || y < 0 || x >= cv->width || y >= cv->height)
 			continue;
 		double z = a[2] + t * (b[2] - a[2]);
@@ -223,7 +227,8 @@ static void handle(canvas *cv, const double p[3], const unsigned char col[3],
 			} else {
 				for (int j = -5; j <= 5; j++)
 					if (i * i + j * j <= 25 && w == 0)
-						blend_pixel(cv, cx + i, cy + j, col, 1);
+						blend_pixel(cv, cx + i, cy + j,
+						            col, 1);
 			}
 		}
 }
@@ -324,7 +329,8 @@ static void auto_camera(const struct drape_bake *b, const drape_solution *s,
 		double a2[3] = {0, 0, 0};
 		a2[(ax + 2) % 3] = 1;
 		for (int a = 0; a < 3; a++)
-			d[a] = (moved ? 1.1 : 0.8) * upv[a] + 0.6 * a1[a] + 0.5 * a2[a];
+			d[a] = (moved ? 1.1 : 0.8) * upv[a] + 0.6 * a1[a] +
+			       0.5 * a2[a];
 	} else {
 		/* the normal's part across up: its sign is what is unknown */
 		double along = vec3_dot(n, upv), across[3];
@@ -337,7 +343,8 @@ static void auto_camera(const struct drape_bake *b, const drape_solution *s,
 		for (int flip = 0; flip < 2; flip++) {
 			double sg = flip ? -1 : 1, e[3];
 			for (int a = 0; a < 3; a++)
-				d[a] = sg * across[a] + (0.6 + fabs(along)) * upv[a] +
+				d[a] = sg * across[a] +
+				       (0.6 + fabs(along)) * upv[a] +
 				       0.45 * side[a];
 			vec3_normalize(d);
 			double dist = r / sin(0.5 * fov * M_PI / 180);
@@ -360,10 +367,93 @@ static void auto_camera(const struct drape_bake *b, const drape_solution *s,
 	memcpy(up, upv, sizeof upv);
 }
 
+/* The background: a light vertical gradient, depth at infinity. */
+static void clear_canvas(canvas *cv)
+{
+	for (int y = 0; y < cv->height; y++)
+		for (int x = 0; x < cv->width; x++) {
+			size_t k = (size_t)y * (size_t)cv->width + (size_t)x;
+			double t = (double)y / cv->height;
+			cv->rgb[3 * k] = (unsigned char)(238 - 38 * t);
+			cv->rgb[3 * k + 1] = (unsigned char)(240 - 36 * t);
+			cv->rgb[3 * k + 2] = (unsigned char)(244 - 32 * t);
+			cv->depth[k] = FLT_MAX;
+		}
+}
+
+/* A line from each moved point's rest place to its deformed one, at most
+ * max_lines of them spread evenly; returns how many were drawn. */
+static size_t draw_field_lines(canvas *cv, const camera *cam,
+                               const drape_solution *s, int max_lines)
+{
+	size_t moved = 0, drawn = 0;
+	for (size_t i = 0; i < s->n; i++)
+		moved += (size_t)is_moved(s, i);
+	size_t cap = max_lines > 0 ? (size_t)max_lines : 3000;
+	size_t stride = moved > cap ? (moved + cap - 1) / cap : 1;
+	static const unsigned char ink[3] = {25, 55, 150},
+	                           tip[3] = {10, 20, 60};
+	size_t seen = 0;
+	for (size_t i = 0; i < s->n; i++) {
+		if (!is_moved(s, i) || seen++ % stride)
+			continue;
+		double a[3] = {s->rx[i], s->ry[i], s->rz[i]},
+		       c[3] = {s->x[i], s->y[i], s->z[i]}, pa[3], pc[3];
+		if (!project(cam, a, pa) || !project(cam, c, pc))
+			continue;
+		if (line(cv, pa, pc, ink, 0.6, 1))
+			drawn++;
+		blend_pixel(cv, (int)floor(pc[0]), (int)floor(pc[1]), tip, 0.9);
+	}
+	return drawn;
+}
+
+/* The constraint points: red at the source, green at the target, joined
+ * by a dark line. */
+static void draw_handles(canvas *cv, const camera *cam, const drape_solution *s)
+{
+	static const unsigned char red[3] = {220, 30, 30},
+	                           green[3] = {20, 170, 40},
+	                           dark[3] = {20, 20, 20};
+	for (size_t i = s->n; i < s->count; i++) {
+		double a[3] = {s->rx[i], s->ry[i], s->rz[i]},
+		       c[3] = {s->x[i], s->y[i], s->z[i]}, pa[3], pc[3];
+		int va = project(cam, a, pa), vc = project(cam, c, pc);
+		if (va && vc) {
+			double pa1[3] = {pa[0] + 1, pa[1], pa[2]},
+			       pc1[3] = {pc[0] + 1, pc[1], pc[2]};
+			line(cv, pa, pc, dark, 0.9, 0);
+			line(cv, pa1, pc1, dark, 0.9, 0);
+		}
+		if (va)
+			handle(cv, pa, red, 1);
+		if (vc)
+			handle(cv, pc, green, 0);
+	}
+}
+
+/* The camera the options give, or one that frames the edit. */
+static drape_status choose_camera(const drape_bake *b, const drape_solution *s,
+                                  const drape_viz_options *o, double fov, int w,
+                                  int h, camera *cam, drape_error *err)
+{
+	double eye[3], target[3], up[3];
+	if (o->has_camera) {
+		memcpy(eye, o->eye, sizeof eye);
+		memcpy(target, o->target, sizeof target);
+		memcpy(up, o->up, sizeof up);
+	} else {
+		auto_camera(b, s, fov, eye, target, up);
+		if (o->up[0] || o->up[1] || o->up[2])
+			memcpy(up, o->up, sizeof up);
+	}
+	return make_camera(cam, eye, target, up, fov, w, h, err);
+}
+
 drape_status drape_viz_render(const drape_bake *b, const drape_solution *s,
-                              const drape_viz_options *opt,
-                              unsigned char **rgb, int *width, int *height,
-                              size_t *lines, drape_error *err)
+                              const drape_viz_options *opt, unsigned char **rgb,
+                              int *width, int *height, size_t *lines,
+                              drape_error *err)
 {
 	drape_error_clear(err);
 	if (!b || !rgb || !width || !height)
@@ -377,25 +467,15 @@ drape_status drape_viz_render(const drape_bake *b, const drape_solution *s,
 	int w = o.width > 0 ? o.width : 960, h = o.height > 0 ? o.height : 720;
 	if (w > 16384 || h > 16384)
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "image %d x %d is larger than 16384 x 16384", w,
-		                  h);
-	double fov = o.fov_degrees > 0 && o.fov_degrees < 170 ? o.fov_degrees
-	                                                       : 40;
+		                "image %d x %d is larger than 16384 x 16384", w,
+		                h);
+	double fov =
+	    o.fov_degrees > 0 && o.fov_degrees < 170 ? o.fov_degrees : 40;
 	if (s && (s->bake_seed != b->seed || s->n != b->point_count))
 		return err_fail(err, DRAPE_E_INPUT,
-		                  "the solution belongs to another bake");
-	double eye[3], target[3], up[3];
-	if (o.has_camera) {
-		memcpy(eye, o.eye, sizeof eye);
-		memcpy(target, o.target, sizeof target);
-		memcpy(up, o.up, sizeof up);
-	} else {
-		auto_camera(b, s, fov, eye, target, up);
-		if (o.up[0] || o.up[1] || o.up[2])
-			memcpy(up, o.up, sizeof up);
-	}
+		                "the solution belongs to another bake");
 	camera cam;
-	drape_status st = make_camera(&cam, eye, target, up, fov, w, h, err);
+	drape_status st = choose_camera(b, s, &o, fov, w, h, &cam, err);
 	if (st)
 		return st;
 	canvas cv = {malloc((size_t)3 * (size_t)w * (size_t)h),
@@ -404,59 +484,14 @@ drape_status drape_viz_render(const drape_bake *b, const drape_solution *s,
 		free(cv.rgb);
 		free(cv.depth);
 		return err_fail(err, DRAPE_E_NOMEM,
-		                  "out of memory for a %d x %d image", w, h);
+		                "out of memory for a %d x %d image", w, h);
 	}
-	for (int y = 0; y < h; y++)
-		for (int x = 0; x < w; x++) {
-			size_t k = (size_t)y * (size_t)w + (size_t)x;
-			double t = (double)y / h;
-			cv.rgb[3 * k] = (unsigned char)(238 - 38 * t);
-			cv.rgb[3 * k + 1] = (unsigned char)(240 - 36 * t);
-			cv.rgb[3 * k + 2] = (unsigned char)(244 - 32 * t);
-			cv.depth[k] = FLT_MAX;
-		}
-	double rho = 1.0 * b->rM;
-	draw_surfaces(&cv, &cam, b, rho, NULL);
+	clear_canvas(&cv);
+	draw_surfaces(&cv, &cam, b, 1.0 * b->rM, NULL);
 	size_t drawn = 0;
 	if (s) {
-		size_t moved = 0;
-		for (size_t i = 0; i < s->n; i++)
-			moved += (size_t)is_moved(s, i);
-		size_t cap = o.max_lines > 0 ? (size_t)o.max_lines : 3000;
-		size_t stride = moved > cap ? (moved + cap - 1) / cap : 1;
-		static const unsigned char ink[3] = {25, 55, 150},
-		                           tip[3] = {10, 20, 60};
-		size_t seen = 0;
-		for (size_t i = 0; i < s->n; i++) {
-			if (!is_moved(s, i) || seen++ % stride)
-				continue;
-			double a[3] = {s->rx[i], s->ry[i], s->rz[i]},
-			       c[3] = {s->x[i], s->y[i], s->z[i]}, pa[3], pc[3];
-			if (!project(&cam, a, pa) || !project(&cam, c, pc))
-				continue;
-			if (line(&cv, pa, pc, ink, 0.6, 1))
-				drawn++;
-			blend_pixel(&cv, (int)floor(pc[0]), (int)floor(pc[1]), tip,
-			            0.9);
-		}
-		static const unsigned char red[3] = {220, 30, 30},
-		                           green[3] = {20, 170, 40},
-		                           dark[3] = {20, 20, 20};
-		for (size_t i = s->n; i < s->count; i++) {
-			double a[3] = {s->rx[i], s->ry[i], s->rz[i]},
-			       c[3] = {s->x[i], s->y[i], s->z[i]}, pa[3], pc[3];
-			int va = project(&cam, a, pa), vc = project(&cam, c, pc);
-			if (va && vc) {
-				double pa1[3] = {pa[0] + 1, pa[1], pa[2]},
-				       pc1[3] = {pc[0] + 1, pc[1], pc[2]};
-				line(&cv, pa, pc, dark, 0.9, 0);
-				line(&cv, pa1, pc1, dark, 0.9, 0);
-			}
-			if (va)
-				handle(&cv, pa, red, 1);
-			if (vc)
-				handle(&cv, pc, green, 0);
-		}
+		drawn = draw_field_lines(&cv, &cam, s, o.max_lines);
+		draw_handles(&cv, &cam, s);
 	}
 	free(cv.depth);
 	*rgb = cv.rgb;

@@ -119,9 +119,11 @@ static int cmd_diff(int argc, char **argv)
 	if (bad && out) {
 		for (size_t i = 0; i < n; i++) {
 			int px = 0, grey = (a.rgb[3 * i] + a.rgb[3 * i + 1] +
-			                    a.rgb[3 * i + 2]) / 6;
+			                    a.rgb[3 * i + 2]) /
+			                   6;
 			for (int c = 0; c < 3; c++) {
-				int d = abs(a.rgb[3 * i + c] - b.rgb[3 * i + c]);
+				int d =
+				    abs(a.rgb[3 * i + c] - b.rgb[3 * i + c]);
 				px = d > px ? d : px;
 			}
 			int red = px ? 128 + (px > 127 ? 127 : px) : grey;
@@ -152,18 +154,21 @@ static int cmd_probe(int argc, char **argv)
 		for (int x = col - r; x <= col + r; x++) {
 			if (x < 0 || y < 0 || x >= a.w || y >= a.h)
 				continue;
-			const unsigned char *p = a.rgb + 3 * ((size_t)y * a.w + x);
+			const unsigned char *p =
+			    a.rgb + 3 * ((size_t)y * a.w + x);
 			for (int c = 0; c < 3; c++)
 				sum[c] += p[c];
 			count++;
 		}
 	free(a.rgb);
 	if (!count) {
-		fprintf(stderr, "imgtool: %d,%d is outside the image\n", col, row);
+		fprintf(stderr, "imgtool: %d,%d is outside the image\n", col,
+		        row);
 		return 2;
 	}
 	if (rgb)
-		printf("%.1f %.1f %.1f\n", sum[0] / count, sum[1] / count, sum[2] / count);
+		printf("%.1f %.1f %.1f\n", sum[0] / count, sum[1] / count,
+		       sum[2] / count);
 	else
 		printf("%.1f\n", (sum[0] + sum[1] + sum[2]) / 3.0 / count);
 	return 0;
@@ -211,7 +216,8 @@ static int cmd_project(int argc, char **argv)
 	}
 	/* the image spans 2 tan(angle / 2) across at depth 1 */
 	double half = tan(angle / 2);
-	double sx = (d[0] * right[0] + d[1] * right[1] + d[2] * right[2]) / depth;
+	double sx =
+	    (d[0] * right[0] + d[1] * right[1] + d[2] * right[2]) / depth;
 	double sy = (d[0] * up[0] + d[1] * up[1] + d[2] * up[2]) / depth;
 	double col = (sx / half * 0.5 + 0.5) * w;
 	double row = (0.5 - sy / half * 0.5 * w / h) * h;
@@ -262,7 +268,9 @@ static int mask_centroid(const char *path_a, const char *path_b, int min)
 			size_t i = 3 * ((size_t)y * a.w + x);
 			int la = a.rgb[i] + a.rgb[i + 1] + a.rgb[i + 2];
 			int lb = b.rgb[i] + b.rgb[i + 1] + b.rgb[i + 2];
-			double w = min < 0 ? (5 * la < 4 * lb) : la - lb >= min ? la - lb : 0;
+			double w = min < 0          ? (5 * la < 4 * lb)
+			           : la - lb >= min ? la - lb
+			                            : 0;
 			if (w > 0) {
 				sx += w * x;
 				sy += w * y;
@@ -289,7 +297,9 @@ static int cmd_shadow(int argc, char **argv)
 /* imgtool gain WITH WITHOUT [MIN]: what a component adds (default 30). */
 static int cmd_gain(int argc, char **argv)
 {
-	return argc < 4 ? 2 : mask_centroid(argv[2], argv[3], argc > 4 ? atoi(argv[4]) : 30);
+	return argc < 4 ? 2
+	                : mask_centroid(argv[2], argv[3],
+	                                argc > 4 ? atoi(argv[4]) : 30);
 }
 
 int main(int argc, char **argv)

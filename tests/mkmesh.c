@@ -52,7 +52,8 @@ static void patch(const double o[3], const double u[3], const double v[3],
 	for (int j = 0; j <= n; j++)
 		for (int i = 0; i <= n; i++) {
 			double s = (double)i / n, t = (double)j / n;
-			vert(o[0] + s * u[0] + t * v[0], o[1] + s * u[1] + t * v[1],
+			vert(o[0] + s * u[0] + t * v[0],
+			     o[1] + s * u[1] + t * v[1],
 			     o[2] + s * u[2] + t * v[2]);
 		}
 	for (int j = 0; j < n; j++)
@@ -80,7 +81,8 @@ static void sphere(int n)
 		tri(top, 1 + s, 1 + (s + 1) % segs);
 	for (int r = 0; r < rings - 2; r++)
 		for (int s = 0; s < segs; s++) {
-			int a = 1 + r * segs + s, b = 1 + r * segs + (s + 1) % segs;
+			int a = 1 + r * segs + s,
+			    b = 1 + r * segs + (s + 1) % segs;
 			int c = a + segs, d = b + segs;
 			tri(a, c, d);
 			tri(a, d, b);
@@ -95,16 +97,16 @@ static void write_mesh(FILE *f, const char *ext)
 	if (strcmp(ext, ".obj") == 0) {
 		fprintf(f, "# mkmesh\n");
 		for (int i = 0; i < nv; i++)
-			fprintf(f, "v %.17g %.17g %.17g\n", V[3 * i], V[3 * i + 1],
-			        V[3 * i + 2]);
+			fprintf(f, "v %.17g %.17g %.17g\n", V[3 * i],
+			        V[3 * i + 1], V[3 * i + 2]);
 		for (int i = 0; i < nf; i++)
-			fprintf(f, "f %d %d %d\n", F[3 * i] + 1, F[3 * i + 1] + 1,
-			        F[3 * i + 2] + 1);
+			fprintf(f, "f %d %d %d\n", F[3 * i] + 1,
+			        F[3 * i + 1] + 1, F[3 * i + 2] + 1);
 	} else if (strcmp(ext, ".off") == 0) {
 		fprintf(f, "OFF\n%d %d 0\n", nv, nf);
 		for (int i = 0; i < nv; i++)
-			fprintf(f, "%.17g %.17g %.17g\n", V[3 * i], V[3 * i + 1],
-			        V[3 * i + 2]);
+			fprintf(f, "%.17g %.17g %.17g\n", V[3 * i],
+			        V[3 * i + 1], V[3 * i + 2]);
 		for (int i = 0; i < nf; i++)
 			fprintf(f, "3 %d %d %d\n", F[3 * i], F[3 * i + 1],
 			        F[3 * i + 2]);
@@ -116,8 +118,8 @@ static void write_mesh(FILE *f, const char *ext)
 		        "property list uchar int vertex_indices\nend_header\n",
 		        nv, nf);
 		for (int i = 0; i < nv; i++)
-			fprintf(f, "%.17g %.17g %.17g\n", V[3 * i], V[3 * i + 1],
-			        V[3 * i + 2]);
+			fprintf(f, "%.17g %.17g %.17g\n", V[3 * i],
+			        V[3 * i + 1], V[3 * i + 2]);
 		for (int i = 0; i < nf; i++)
 			fprintf(f, "3 %d %d %d\n", F[3 * i], F[3 * i + 1],
 			        F[3 * i + 2]);
@@ -127,8 +129,8 @@ static void write_mesh(FILE *f, const char *ext)
 			fprintf(f, " facet normal 0 0 0\n  outer loop\n");
 			for (int k = 0; k < 3; k++) {
 				const double *p = V + 3 * F[3 * i + k];
-				fprintf(f, "   vertex %.9g %.9g %.9g\n", p[0], p[1],
-				        p[2]);
+				fprintf(f, "   vertex %.9g %.9g %.9g\n", p[0],
+				        p[1], p[2]);
 			}
 			fprintf(f, "  endloop\n endfacet\n");
 		}

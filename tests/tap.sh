@@ -63,6 +63,12 @@ exit_is() {
 	return 1
 }
 
+# skip NAME WHY: a case that cannot run here, counted as TAP SKIP.
+skip() {
+	tap_n=$((tap_n + 1))
+	echo "ok $tap_n - $1 # SKIP $2"
+}
+
 done_testing() {
 	echo "1..$tap_n"
 	[ "$tap_failed" -eq 0 ]

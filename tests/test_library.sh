@@ -87,7 +87,7 @@ check "the cycle check finds a cycle made on purpose" finds_a_cycle
 public_includes() {
 	bad=0
 	for f in "$top"/src/cli/*.[ch] "$top"/src/preview/*.[ch] "$top"/plugin/*.[ch] \
-		"$top"/bench/solve_bench.c "$top"/bench/map_bench.c; do
+		"$top"/bench/*.c; do
 		sed -n 's/^#include "\(.*\)"/\1/p' "$f" | while read -r h; do
 			case $h in
 			drape.h | vec3.h) ;;
@@ -98,6 +98,6 @@ public_includes() {
 	done
 	return $bad
 }
-check "the CLI, the preview, the plug-in and the benchmarks of public calls include only drape.h (and vec3.h)" public_includes
+check "the CLI, the preview, the plug-in and the benchmarks include only drape.h (and vec3.h)" public_includes
 
 done_testing

@@ -26,7 +26,8 @@
 #include <new>
 #include <vector>
 
-namespace {
+namespace
+{
 
 using K = CGAL::Simple_cartesian<double>;
 using Triangles = std::vector<K::Triangle_3>;
@@ -37,9 +38,18 @@ using AabbTree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
 struct IndexSpaceMesh {
 	const mesh *m;
 	double inv_voxel;
-	size_t polygonCount() const { return m->triangle_count; }
-	size_t pointCount() const { return m->vertex_count; }
-	size_t vertexCount(size_t) const { return 3; }
+	size_t polygonCount() const
+	{
+		return m->triangle_count;
+	}
+	size_t pointCount() const
+	{
+		return m->vertex_count;
+	}
+	size_t vertexCount(size_t) const
+	{
+		return 3;
+	}
 	void getIndexSpacePoint(size_t n, size_t v, openvdb::Vec3d &pos) const
 	{
 		const double *p = m->xyz + 3 * m->tri[3 * n + v];
@@ -52,7 +62,8 @@ openvdb::Int32Grid::Ptr band_with_hints(const mesh *m, double voxel_size,
                                         double band)
 {
 	openvdb::initialize();
-	auto xform = openvdb::math::Transform::createLinearTransform(voxel_size);
+	auto xform =
+	    openvdb::math::Transform::createLinearTransform(voxel_size);
 	auto hints = openvdb::Int32Grid::create(-1);
 	IndexSpaceMesh adapter{m, 1.0 / voxel_size};
 	openvdb::tools::meshToVolume<openvdb::FloatGrid>(
@@ -86,13 +97,11 @@ K::Point_3 closest_point(const mesh *m, const AabbTree &tree,
 	    !m->open_vertex[v[2]])
 		return p;
 	const K::Triangle_3 &tri = tris[t];
-	const K::Vector_3 n = CGAL::cross_product(tri[1] - tri[0],
-	                                          tri[2] - tri[0]);
+	const K::Vector_3 n =
+	    CGAL::cross_product(tri[1] - tri[0], tri[2] - tri[0]);
 	const double nn = n.squared_length();
-	const double w0 =
-	    CGAL::cross_product(tri[1] - p, tri[2] - p) * n / nn;
-	const double w1 =
-	    CGAL::cross_product(tri[2] - p, tri[0] - p) * n / nn;
+	const double w0 = CGAL::cross_product(tri[1] - p, tri[2] - p) * n / nn;
+	const double w1 = CGAL::cross_product(tri[2] - p, tri[0] - p) * n / nn;
 	const double w2 = 1.0 - w0 - w1;
 	// edge k joins v_k and v_{k+1}: it is opposite v_{k+2}
 	// at a vertex the closest triangle may be one whose own edges there
@@ -115,23 +124,23 @@ template <typename F> drape_status guarded(drape_error *err, F &&f)
 		return f();
 	} catch (const std::bad_alloc &) {
 		return err_fail(err, DRAPE_E_NOMEM,
-		                  "out of memory building the offset grid");
+		                "out of memory building the offset grid");
 	} catch (const std::exception &e) {
 		return err_fail(err, DRAPE_E_INTERNAL, "offset grid: %s",
-		                  e.what());
+		                e.what());
 	}
 }
 
 } // namespace
 
 extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
-                                                double voxel_size,
-                                                double band, int threads,
-                                                offset_grid *g, drape_error *err)
+                                                double voxel_size, double band,
+                                                int threads, offset_grid *g,
+                                                drape_error *err)
 {
 	if (!m->open_edges || m->triangle_count == 0 || !(voxel_size > 0))
 		return err_fail(err, DRAPE_E_INVALID,
-		                  "closest grid: bad arguments");
+		                "closest grid: bad arguments");
 	return guarded(err, [&]() -> drape_status {
 		tbb::task_arena arena(threads > 0 ? threads
 		                                  : tbb::task_arena::automatic);
@@ -141,8 +150,10 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 			tris.reserve(m->triangle_count);
 			for (size_t t = 0; t < m->triangle_count; t++) {
 				const double *a = m->xyz + 3 * m->tri[3 * t];
-				const double *b = m->xyz + 3 * m->tri[3 * t + 1];
-				const double *c = m->xyz + 3 * m->tri[3 * t + 2];
+				const double *b =
+				    m->xyz + 3 * m->tri[3 * t + 1];
+				const double *c =
+				    m->xyz + 3 * m->tri[3 * t + 2];
 				tris.emplace_back(K::Point_3(a[0], a[1], a[2]),
 				                  K::Point_3(b[0], b[1], b[2]),
 				                  K::Point_3(c[0], c[1], c[2]));
@@ -152,37 +163,47 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 			openvdb::Int32Grid::Ptr hints;
 			AabbTree tree;
 			tbb::parallel_invoke(
-			    [&] { hints = band_with_hints(m, voxel_size, band); },
+			    [&] {
+				    hints =
+				        band_with_hints(m, voxel_size, band);
+			    },
 			    [&] {
 				    tree.insert(tris.begin(), tris.end());
 				    tree.build();
 			    });
 
-			openvdb::tree::LeafManager<const openvdb::Int32Tree> leaves(
-			    hints->tree());
+			openvdb::tree::LeafManager<const openvdb::Int32Tree>
+			    leaves(hints->tree());
 			st = grid_alloc(g, leaves.leafCount(), err);
 			if (st)
 				return;
 			g->voxel_size = voxel_size;
 			const double limit = band * voxel_size;
 			tbb::parallel_for(
-			    tbb::blocked_range<size_t>(0, leaves.leafCount(), 16),
+			    tbb::blocked_range<size_t>(0, leaves.leafCount(),
+			                               16),
 			    [&](const tbb::blocked_range<size_t> &r) {
-				    for (size_t l = r.begin(); l != r.end(); l++) {
+				    for (size_t l = r.begin(); l != r.end();
+				         l++) {
 					    const auto &leaf = leaves.leaf(l);
-					    const openvdb::Coord o = leaf.origin();
+					    const openvdb::Coord o =
+					        leaf.origin();
 					    g->origin[3 * l + 0] = o.x();
 					    g->origin[3 * l + 1] = o.y();
 					    g->origin[3 * l + 2] = o.z();
-					    const auto &mask = leaf.getValueMask();
-					    for (openvdb::Index w = 0; w < 8; w++)
+					    const auto &mask =
+					        leaf.getValueMask();
+					    for (openvdb::Index w = 0; w < 8;
+					         w++)
 						    g->mask[8 * l + w] =
-						        mask.getWord<uint64_t>(w);
+						        mask.getWord<uint64_t>(
+						            w);
 					    float *out =
-					        g->value + 3 * GRID_BRICK_VOXELS * l;
+					        g->value +
+					        3 * GRID_BRICK_VOXELS * l;
 					    uint64_t *bits = g->mask + 8 * l;
-					    for (auto it = leaf.cbeginValueOn(); it;
-					         ++it) {
+					    for (auto it = leaf.cbeginValueOn();
+					         it; ++it) {
 						    const openvdb::Coord c =
 						        it.getCoord();
 						    const K::Point_3 q(
@@ -191,16 +212,20 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 						        c.z() * voxel_size);
 						    double d;
 						    const K::Point_3 p =
-						        closest_point(m, tree, tris,
-						                      q, *it, &d);
+						        closest_point(m, tree,
+						                      tris, q,
+						                      *it, &d);
 						    const unsigned o = it.pos();
-						    // The band by the exact distance:
-						    // mesh-to-volume's own edge of the
-						    // band varies by a few voxels with
-						    // thread timing.
+						    // The band by the exact
+						    // distance:
+						    // mesh-to-volume's own edge
+						    // of the band varies by a
+						    // few voxels with thread
+						    // timing.
 						    if (!(d < limit)) {
 							    bits[o >> 6] &=
-							        ~(uint64_t(1) << (o & 63));
+							        ~(uint64_t(1)
+							          << (o & 63));
 							    continue;
 						    }
 						    float *v = out + 3 * o;
@@ -215,22 +240,4 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 		});
 		return st;
 	});
-}
-
-extern "C" long long dvdb_reference_mesh_to_volume(const mesh *m,
-                                                   double voxel_size,
-                                                   double band, int threads)
-{
-	try {
-		tbb::task_arena arena(threads > 0 ? threads
-		                                  : tbb::task_arena::automatic);
-		long long n = -1;
-		arena.execute([&] {
-			n = (long long)band_with_hints(m, voxel_size, band)
-			        ->activeVoxelCount();
-		});
-		return n;
-	} catch (...) {
-		return -1;
-	}
 }

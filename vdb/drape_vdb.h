@@ -27,14 +27,6 @@ drape_status dvdb_build_closest_grid(const mesh *m, double voxel_size,
                                      drape_error *err);
 
 /*
- * The same band as OpenVDB's own tools::meshToVolume (unsigned distance)
- * with a polygon-index grid, for the benchmark.  Returns the active voxel
- * count, or -1 on failure.
- */
-long long dvdb_reference_mesh_to_volume(const mesh *m, double voxel_size,
-                                        double band, int threads);
-
-/*
  * Encodes a bake as the bytes of a .vdb file (grids `closest_point` and
  * `deformation_points`, file metadata), deterministically: OpenVDB's random
  * file UUID is replaced by one derived from the contents.  *bytes is

@@ -24,7 +24,8 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace
+{
 
 using openvdb::Int32Metadata;
 using openvdb::Int64Metadata;
@@ -54,8 +55,9 @@ openvdb::Vec3SGrid::Ptr grid_to_vdb(const offset_grid &g)
 		const float *v = g.value + 3 * GRID_BRICK_VOXELS * b;
 		for (unsigned i = 0; i < GRID_BRICK_VOXELS; i++)
 			if (grid_voxel_active(g.mask + 8 * b, i))
-				leaf->setValueOn(i, Vec3f(v[3 * i], v[3 * i + 1],
-				                          v[3 * i + 2]));
+				leaf->setValueOn(i,
+				                 Vec3f(v[3 * i], v[3 * i + 1],
+				                       v[3 * i + 2]));
 	}
 	return out;
 }
@@ -78,8 +80,8 @@ struct PointsBuilder {
 		index = openvdb::tools::createPointIndexGrid<
 		    openvdb::tools::PointIndexGrid>(wrap, *xform);
 		grid = pts::createPointDataGrid<pts::NullCodec,
-		                                pts::PointDataGrid>(*index, wrap,
-		                                                    *xform);
+		                                pts::PointDataGrid>(
+		    *index, wrap, *xform);
 		grid->setName(name);
 	}
 
@@ -122,8 +124,8 @@ openvdb::MetaMap bake_metadata(const drape_bake &b)
 {
 	openvdb::MetaMap m;
 	m.insertMeta("drape_format", Int32Metadata(DRAPE_FORMAT_VERSION));
-	m.insertMeta("creator", StringMetadata(std::string("drape ") +
-	                                       drape_version()));
+	m.insertMeta("creator",
+	             StringMetadata(std::string("drape ") + drape_version()));
 	m.insertMeta("resolution", Int32Metadata(b.resolution));
 	m.insertMeta("voxel_size", openvdb::DoubleMetadata(b.grid.voxel_size));
 	m.insertMeta("band", openvdb::DoubleMetadata(b.band));
@@ -160,8 +162,8 @@ void make_uuid_deterministic(std::string &bytes)
 	const size_t at = 8 + 4 + 4 + 4 + 1; // magic, versions, offsets flag
 	if (bytes.size() < at + 36 || bytes[at + 8] != '-')
 		return;
-	const uint64_t h1 = hash_fnv1a64(bytes.data() + at + 36,
-	                                  bytes.size() - at - 36);
+	const uint64_t h1 =
+	    hash_fnv1a64(bytes.data() + at + 36, bytes.size() - at - 36);
 	const uint64_t h2 = h1 * 0x9e3779b97f4a7c15ull ^ (h1 >> 29);
 	char uuid[37];
 	snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx",
@@ -197,14 +199,14 @@ drape_status guarded(drape_error *err, const char *path, F &&f)
 		return f();
 	} catch (const std::bad_alloc &) {
 		return err_fail_at(err, DRAPE_E_NOMEM, path, 0, 0,
-		                     "out of memory");
+		                   "out of memory");
 	} catch (const openvdb::IoError &e) {
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-		                     "not a readable OpenVDB file (%s)",
-		                     e.what());
+		                   "not a readable OpenVDB file (%s)",
+		                   e.what());
 	} catch (const std::exception &e) {
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0, "%s",
-		                     e.what());
+		                   e.what());
 	}
 }
 
@@ -221,8 +223,8 @@ drape_status open_vdb(const char *path, VdbInput &f, drape_error *err)
 	openvdb::initialize();
 	f.in.open(path, std::ios_base::binary);
 	if (!f.in)
-		return err_fail_at(err, DRAPE_E_IO, path, 0, 0, "cannot open: %s",
-		                     strerror(errno));
+		return err_fail_at(err, DRAPE_E_IO, path, 0, 0,
+		                   "cannot open: %s", strerror(errno));
 	f.stream.reset(new openvdb::io::Stream(f.in, false));
 	f.meta = f.stream->getMetadata();
 	return DRAPE_OK;
@@ -261,9 +263,9 @@ static drape_status read_points(const openvdb::points::PointDataGrid &pg,
 	const size_t n = size_t(pts::pointCount(pg.tree()));
 	if (n != b->level_end[b->levels - 1])
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-		                     "'%s' holds %zu points, the metadata says "
-		                     "%zu",
-		                     kPointsName, n, b->level_end[b->levels - 1]);
+		                   "'%s' holds %zu points, the metadata says "
+		                   "%zu",
+		                   kPointsName, n, b->level_end[b->levels - 1]);
 	drape_status st = bake_alloc_points(b, n, err);
 	if (st)
 		return st;
@@ -274,8 +276,8 @@ static drape_status read_points(const openvdb::points::PointDataGrid &pg,
 			    pts::AttributeSet::INVALID_POS)
 				return err_fail_at(
 				    err, DRAPE_E_INPUT, path, 0, 0,
-				    "'%s' lacks the attribute '%s'", kPointsName,
-				    name);
+				    "'%s' lacks the attribute '%s'",
+				    kPointsName, name);
 		pts::AttributeHandle<Vec3f> rest(
 		    leaf->constAttributeArray("rest"));
 		pts::AttributeHandle<Vec3f> nrm(leaf->constAttributeArray("N"));
@@ -289,7 +291,8 @@ static drape_status read_points(const openvdb::points::PointDataGrid &pg,
 			const int32_t i = id.get(*it);
 			if (i < 0 || size_t(i) >= n || seen[size_t(i)])
 				return err_fail_at(err, DRAPE_E_INPUT, path, 0,
-				                     0, "bad point id %d", int(i));
+				                   0, "bad point id %d",
+				                   int(i));
 			seen[size_t(i)] = 1;
 			const int32_t lv = level.get(*it);
 			const bool level_ok =
@@ -322,8 +325,8 @@ static drape_status read_grid(const openvdb::Vec3SGrid &vg, drape_bake *b,
 	if (!vg.transform().isLinear() || vs.x() != vs.y() ||
 	    vs.x() != vs.z() || !(vs.x() > 0))
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-		                     "'%s' must have a uniform linear transform",
-		                     kGridName);
+		                   "'%s' must have a uniform linear transform",
+		                   kGridName);
 	drape_status st = grid_alloc(&b->grid, vg.tree().leafCount(), err);
 	if (st)
 		return st;
@@ -348,8 +351,7 @@ static drape_status read_grid(const openvdb::Vec3SGrid &vg, drape_bake *b,
 	return grid_index(&b->grid, err);
 }
 
-extern "C" drape_status dvdb_decode_bake(const char *path,
-                                         struct drape_bake *b,
+extern "C" drape_status dvdb_decode_bake(const char *path, struct drape_bake *b,
                                          drape_error *err)
 {
 	return guarded(err, path, [&]() -> drape_status {
@@ -361,18 +363,19 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 		int32_t format = 0;
 		if (!meta || !get_meta(*meta, "drape_format", format))
 			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-			                     "not a Drape bake (no drape_format "
-			                     "metadata)");
+			                   "not a Drape bake (no drape_format "
+			                   "metadata)");
 		std::string kind;
 		if (get_meta(*meta, "drape_kind", kind) && kind == "solution")
 			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-			                     "this is a solution (from drape "
-			                     "solve), not a bake");
+			                   "this is a solution (from drape "
+			                   "solve), not a bake");
 		if (format != DRAPE_FORMAT_VERSION)
-			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-			                     "bake format %d, this drape reads %d; "
-			                     "bake again",
-			                     int(format), DRAPE_FORMAT_VERSION);
+			return err_fail_at(
+			    err, DRAPE_E_INPUT, path, 0, 0,
+			    "bake format %d, this drape reads %d; "
+			    "bake again",
+			    int(format), DRAPE_FORMAT_VERSION);
 		int64_t seed = 0;
 		int32_t meshes = 0;
 		bool ok = get_meta(*meta, "resolution", b->resolution) &&
@@ -388,7 +391,7 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 		if (!ok || b->levels < 1 || b->levels > DRAPE_MAX_LEVELS ||
 		    meshes < 0 || meshes > 1 << 20)
 			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-			                     "incomplete or bad Drape metadata");
+			                   "incomplete or bad Drape metadata");
 		b->seed = uint64_t(seed);
 		for (int k = 0; k < 3; k++) {
 			b->bounds_min[k] = lo[k];
@@ -397,12 +400,13 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 		size_t prev = 0;
 		for (int j = 0; j < b->levels; j++) {
 			int64_t c = 0;
-			if (!get_meta(*meta, key("level_", size_t(j), "_points"),
-			              c) ||
+			if (!get_meta(*meta,
+			              key("level_", size_t(j), "_points"), c) ||
 			    c < int64_t(prev) || c > (int64_t(1) << 31))
-				return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-				                     "bad level sizes in the "
-				                     "metadata");
+				return err_fail_at(err, DRAPE_E_INPUT, path, 0,
+				                   0,
+				                   "bad level sizes in the "
+				                   "metadata");
 			b->level_end[j] = size_t(c);
 			prev = size_t(c);
 		}
@@ -421,7 +425,7 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 			b->meshes[i].name = strdup(name.c_str());
 			if (!b->meshes[i].name)
 				return err_fail(err, DRAPE_E_NOMEM,
-				                  "out of memory");
+				                "out of memory");
 			b->meshes[i].checksum =
 			    strtoull(sum.c_str(), nullptr, 16);
 			b->meshes[i].triangles = uint64_t(tris);
@@ -433,18 +437,20 @@ extern "C" drape_status dvdb_decode_bake(const char *path,
 		auto grids = file.stream->getGrids();
 		for (auto &g : *grids) {
 			if (g->getName() == kGridName)
-				vg = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g);
+				vg =
+				    openvdb::gridPtrCast<openvdb::Vec3SGrid>(g);
 			else if (g->getName() == kPointsName)
 				pg = openvdb::gridPtrCast<
 				    openvdb::points::PointDataGrid>(g);
 		}
 		if (!vg)
 			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-			                     "no Vec3SGrid named '%s'", kGridName);
+			                   "no Vec3SGrid named '%s'",
+			                   kGridName);
 		if (!pg)
 			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-			                     "no PointDataGrid named '%s'",
-			                     kPointsName);
+			                   "no PointDataGrid named '%s'",
+			                   kPointsName);
 		drape_status st = read_grid(*vg, b, path, err);
 		if (!st)
 			st = read_points(*pg, b, path, err);
@@ -475,23 +481,29 @@ extern "C" drape_status dvdb_encode_solutions(const drape_solution *const *sols,
 				level[i] = s.level[i];
 				id[i] = int32_t(i);
 			}
-			PointsBuilder pb(pos, 2.0 * s.r_M, key("solution_", k, ""));
+			PointsBuilder pb(pos, 2.0 * s.r_M,
+			                 key("solution_", k, ""));
 			pb.add("rest", rest);
 			pb.add("orient", orient);
 			pb.add("level", level);
 			pb.add("id", id);
 			auto &g = *pb.grid;
-			g.insertMeta("components", Int32Metadata(int32_t(s.components)));
+			g.insertMeta("components",
+			             Int32Metadata(int32_t(s.components)));
 			g.insertMeta("rM", openvdb::DoubleMetadata(s.r_M));
-			g.insertMeta("bake_seed", Int64Metadata(int64_t(s.bake_seed)));
-			g.insertMeta("bake_points", Int64Metadata(int64_t(s.n)));
+			g.insertMeta("bake_seed",
+			             Int64Metadata(int64_t(s.bake_seed)));
+			g.insertMeta("bake_points",
+			             Int64Metadata(int64_t(s.n)));
 			grids.push_back(pb.grid);
 		}
 		openvdb::MetaMap meta;
-		meta.insertMeta("drape_format", Int32Metadata(DRAPE_FORMAT_VERSION));
+		meta.insertMeta("drape_format",
+		                Int32Metadata(DRAPE_FORMAT_VERSION));
 		meta.insertMeta("drape_kind", StringMetadata("solution"));
-		meta.insertMeta("creator", StringMetadata(std::string("drape ") +
-		                                          drape_version()));
+		meta.insertMeta(
+		    "creator",
+		    StringMetadata(std::string("drape ") + drape_version()));
 		meta.insertMeta("solutions", Int32Metadata(int32_t(count)));
 		return encode(grids, meta, bytes, size, err);
 	});
@@ -507,14 +519,15 @@ static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
 	int64_t seed = 0, bake_points = 0;
 	double rM = 0;
 	auto meta = [&](const char *name, auto &v) {
-		return get_meta(static_cast<const openvdb::MetaMap &>(pg), name, v);
+		return get_meta(static_cast<const openvdb::MetaMap &>(pg), name,
+		                v);
 	};
 	if (!meta("components", components) || !meta("rM", rM) ||
 	    !meta("bake_seed", seed) || !meta("bake_points", bake_points) ||
 	    bake_points < 0 || size_t(bake_points) > n)
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-		                     "'%s' lacks the solution metadata",
-		                     pg.getName().c_str());
+		                   "'%s' lacks the solution metadata",
+		                   pg.getName().c_str());
 	drape_solution *s = solution_alloc(n);
 	if (!s)
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
@@ -529,23 +542,27 @@ static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
 			if (leaf->attributeSet().find(name) ==
 			    pts::AttributeSet::INVALID_POS) {
 				drape_solution_free(s);
-				return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-				                     "'%s' lacks the attribute '%s'",
-				                     pg.getName().c_str(), name);
+				return err_fail_at(
+				    err, DRAPE_E_INPUT, path, 0, 0,
+				    "'%s' lacks the attribute '%s'",
+				    pg.getName().c_str(), name);
 			}
 		pts::AttributeHandle<Vec3f> P(leaf->constAttributeArray("P"));
-		pts::AttributeHandle<Vec3f> rest(leaf->constAttributeArray("rest"));
+		pts::AttributeHandle<Vec3f> rest(
+		    leaf->constAttributeArray("rest"));
 		pts::AttributeHandle<openvdb::math::Quats> orient(
 		    leaf->constAttributeArray("orient"));
 		pts::AttributeHandle<int32_t> level(
 		    leaf->constAttributeArray("level"));
-		pts::AttributeHandle<int32_t> id(leaf->constAttributeArray("id"));
+		pts::AttributeHandle<int32_t> id(
+		    leaf->constAttributeArray("id"));
 		for (auto it = leaf->beginIndexOn(); it; ++it) {
 			const int32_t i = id.get(*it);
 			if (i < 0 || size_t(i) >= n || seen[size_t(i)]) {
 				drape_solution_free(s);
-				return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-				                     "bad point id %d", int(i));
+				return err_fail_at(err, DRAPE_E_INPUT, path, 0,
+				                   0, "bad point id %d",
+				                   int(i));
 			}
 			seen[size_t(i)] = 1;
 			// positions: voxel-relative P back to world space
@@ -572,8 +589,7 @@ static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
 
 extern "C" drape_status dvdb_decode_solutions(const char *path,
                                               drape_solution ***out,
-                                              size_t *count,
-                                              drape_error *err)
+                                              size_t *count, drape_error *err)
 {
 	*out = nullptr;
 	*count = 0;
@@ -589,8 +605,8 @@ extern "C" drape_status dvdb_decode_solutions(const char *path,
 		    kind != "solution" || !get_meta(*meta, "solutions", n) ||
 		    n < 0 || n > 1 << 16)
 			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-			                     "not a Drape solution (from 'drape "
-			                     "solve')");
+			                   "not a Drape solution (from 'drape "
+			                   "solve')");
 		auto grids = file.stream->getGrids();
 		auto **list = static_cast<drape_solution **>(
 		    calloc(size_t(n) + 1, sizeof(drape_solution *)));
@@ -599,14 +615,15 @@ extern "C" drape_status dvdb_decode_solutions(const char *path,
 		for (int32_t k = 0; k < n; k++) {
 			openvdb::points::PointDataGrid::Ptr pg;
 			for (auto &g : *grids)
-				if (g->getName() == key("solution_", size_t(k), ""))
+				if (g->getName() ==
+				    key("solution_", size_t(k), ""))
 					pg = openvdb::gridPtrCast<
 					    openvdb::points::PointDataGrid>(g);
 			drape_status st =
 			    pg ? read_solution(*pg, &list[k], path, err)
 			       : err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-			                       "no PointDataGrid 'solution_%d'",
-			                       int(k));
+			                     "no PointDataGrid 'solution_%d'",
+			                     int(k));
 			if (st) {
 				for (int32_t j = 0; j < k; j++)
 					drape_solution_free(list[j]);

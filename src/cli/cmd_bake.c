@@ -8,31 +8,32 @@
 
 static void usage(FILE *out)
 {
-	fprintf(out,
-	        "usage: drape bake [options] MESH... -o SCENE.vdb\n"
-	        "\n"
-	        "Bakes the scene's meshes (OBJ, PLY, OFF, STL; each file one\n"
-	        "object, numbered from 0 in command-line order) into one\n"
-	        "OpenVDB file: the closest-point grid 'closest_point' and the\n"
-	        "deformation point hierarchy 'deformation_points'.\n"
-	        "\n"
-	        "options:\n"
-	        "  -o, --output FILE     the .vdb to write (required)\n"
-	        "  -r, --resolution N    voxels across the longest axis "
-	        "(256)\n"
-	        "      --band V          narrow band half-width in voxels "
-	        "(3)\n"
-	        "      --r0 R            coarsest point spacing, scene units\n"
-	        "                        (5%% of the bounding-box diagonal)\n"
-	        "      --levels L        hierarchy levels (5); finest spacing\n"
-	        "                        rM = r0 / 2^(L-1)\n"
-	        "      --points N        about N finest-level points: sets rM;\n"
-	        "                        r0 becomes rM * 2^(L-1)\n"
-	        "      --seed S          random seed (1); same inputs and seed\n"
-	        "                        give the same file\n"
-	        "  -j, --threads N       worker threads (all cores)\n"
-	        "  -q, --quiet           no progress bar\n"
-	        "  -h, --help            this text\n");
+	fprintf(
+	    out,
+	    "usage: drape bake [options] MESH... -o SCENE.vdb\n"
+	    "\n"
+	    "Bakes the scene's meshes (OBJ, PLY, OFF, STL; each file one\n"
+	    "object, numbered from 0 in command-line order) into one\n"
+	    "OpenVDB file: the closest-point grid 'closest_point' and the\n"
+	    "deformation point hierarchy 'deformation_points'.\n"
+	    "\n"
+	    "options:\n"
+	    "  -o, --output FILE     the .vdb to write (required)\n"
+	    "  -r, --resolution N    voxels across the longest axis "
+	    "(256)\n"
+	    "      --band V          narrow band half-width in voxels "
+	    "(3)\n"
+	    "      --r0 R            coarsest point spacing, scene units\n"
+	    "                        (5%% of the bounding-box diagonal)\n"
+	    "      --levels L        hierarchy levels (5); finest spacing\n"
+	    "                        rM = r0 / 2^(L-1)\n"
+	    "      --points N        about N finest-level points: sets rM;\n"
+	    "                        r0 becomes rM * 2^(L-1)\n"
+	    "      --seed S          random seed (1); same inputs and seed\n"
+	    "                        give the same file\n"
+	    "  -j, --threads N       worker threads (all cores)\n"
+	    "  -q, --quiet           no progress bar\n"
+	    "  -h, --help            this text\n");
 }
 
 /* parse_options showed --help: nothing more to do. */
@@ -59,63 +60,71 @@ static int parse_options(int argc, char **argv, drape_bake_options *opt,
 	long v;
 	optind = 1;
 	opterr = 0;
-	while ((c = getopt_long(argc, argv, ":o:r:j:qh", longopts, NULL)) != -1) {
+	while ((c = getopt_long(argc, argv, ":o:r:j:qh", longopts, NULL)) !=
+	       -1) {
 		switch (c) {
 		case 'o': *output = optarg; break;
 		case 'r':
 			if (cli_parse_long(optarg, DRAPE_RESOLUTION_MIN,
 			                   DRAPE_RESOLUTION_MAX, &v))
-				return cli_usage("bake",
-				                 "--resolution wants an integer in %d..%d, "
-				                 "not '%s'",
-				                 DRAPE_RESOLUTION_MIN, DRAPE_RESOLUTION_MAX,
-				                 optarg);
+				return cli_usage(
+				    "bake",
+				    "--resolution wants an integer in %d..%d, "
+				    "not '%s'",
+				    DRAPE_RESOLUTION_MIN, DRAPE_RESOLUTION_MAX,
+				    optarg);
 			opt->resolution = (int)v;
 			break;
 		case 'b':
-			if (cli_parse_double(optarg, DRAPE_BAND_MIN, DRAPE_BAND_MAX,
-			                     &opt->band))
-				return cli_usage("bake",
-				                 "--band wants a number of voxels in "
-				                 "%d..%d, not '%s'",
-				                 DRAPE_BAND_MIN, DRAPE_BAND_MAX, optarg);
+			if (cli_parse_double(optarg, DRAPE_BAND_MIN,
+			                     DRAPE_BAND_MAX, &opt->band))
+				return cli_usage(
+				    "bake",
+				    "--band wants a number of voxels in "
+				    "%d..%d, not '%s'",
+				    DRAPE_BAND_MIN, DRAPE_BAND_MAX, optarg);
 			break;
 		case '0':
 			if (cli_parse_double(optarg, 1e-300, 1e300, &opt->r0))
-				return cli_usage("bake",
-				                 "--r0 wants a positive length, not '%s'",
-				                 optarg);
+				return cli_usage(
+				    "bake",
+				    "--r0 wants a positive length, not '%s'",
+				    optarg);
 			break;
 		case 'l':
 			if (cli_parse_long(optarg, 1, DRAPE_LEVELS_MAX, &v))
-				return cli_usage("bake",
-				                 "--levels wants an integer in 1..%d, not "
-				                 "'%s'",
-				                 DRAPE_LEVELS_MAX, optarg);
+				return cli_usage(
+				    "bake",
+				    "--levels wants an integer in 1..%d, not "
+				    "'%s'",
+				    DRAPE_LEVELS_MAX, optarg);
 			opt->levels = (int)v;
 			break;
 		case 'p':
 			if (cli_parse_long(optarg, 1, 100000000, &v))
-				return cli_usage("bake",
-				                 "--points wants a count in 1..100000000, "
-				                 "not '%s'",
-				                 optarg);
+				return cli_usage(
+				    "bake",
+				    "--points wants a count in 1..100000000, "
+				    "not '%s'",
+				    optarg);
 			opt->points = (uint64_t)v;
 			break;
 		case 's':
 			if (cli_parse_long(optarg, 0, INT64_MAX, &v))
-				return cli_usage("bake",
-				                 "--seed wants a non-negative integer, not "
-				                 "'%s'",
-				                 optarg);
+				return cli_usage(
+				    "bake",
+				    "--seed wants a non-negative integer, not "
+				    "'%s'",
+				    optarg);
 			opt->seed = (uint64_t)v;
 			break;
 		case 'j':
 			if (cli_parse_long(optarg, 1, 1024, &v))
-				return cli_usage("bake",
-				                 "--threads wants a count in 1..1024, not "
-				                 "'%s'",
-				                 optarg);
+				return cli_usage(
+				    "bake",
+				    "--threads wants a count in 1..1024, not "
+				    "'%s'",
+				    optarg);
 			opt->threads = (int)v;
 			break;
 		case 'q': *quiet = 1; break;
@@ -124,7 +133,8 @@ static int parse_options(int argc, char **argv, drape_bake_options *opt,
 			return cli_usage("bake", "option '%s' needs a value",
 			                 argv[optind - 1]);
 		default:
-			return cli_usage("bake", "unknown option '%s'", argv[optind - 1]);
+			return cli_usage("bake", "unknown option '%s'",
+			                 argv[optind - 1]);
 		}
 	}
 	if (!*output)
@@ -132,7 +142,8 @@ static int parse_options(int argc, char **argv, drape_bake_options *opt,
 	if (optind >= argc)
 		return cli_usage("bake", "no meshes to bake");
 	if (opt->points && opt->r0 > 0 && opt->levels > 0)
-		return cli_usage("bake", "give at most two of --r0, --levels, --points");
+		return cli_usage(
+		    "bake", "give at most two of --r0, --levels, --points");
 	return CLI_EXIT_OK;
 }
 
@@ -174,9 +185,9 @@ int cli_bake(int argc, char **argv)
 	drape_progress hook = cli_progress_hook(&bar);
 	drape_error err;
 	drape_bake *bake = NULL;
-	drape_status st =
-	    drape_bake_meshes((const char *const *)argv + optind,
-	                      (size_t)(argc - optind), &opt, &hook, &bake, &err);
+	drape_status st = drape_bake_meshes((const char *const *)argv + optind,
+	                                    (size_t)(argc - optind), &opt,
+	                                    &hook, &bake, &err);
 	if (!st) {
 		if (hook.fn)
 			hook.fn(hook.user, "write", 0, 1);

@@ -7,22 +7,23 @@
 
 static void usage(FILE *out)
 {
-	fprintf(out,
-	        "usage: drape mesh2pov [--name ID] [--crease DEG] MESH > mesh.inc\n"
-	        "\n"
-	        "Writes a mesh (OBJ, PLY, OFF, STL) as a POV-Ray mesh2 with\n"
-	        "normals, read exactly as `drape bake` reads it, so the scene\n"
-	        "renders the geometry that was baked.  In the scene:\n"
-	        "\n"
-	        "  #include \"mesh.inc\"\n"
-	        "  object { room_mesh texture { ... } }\n"
-	        "\n"
-	        "options:\n"
-	        "  --name ID      the #declare'd name (default: from the file\n"
-	        "                 name, room.obj -> room_mesh)\n"
-	        "  --crease DEG   faces meeting at a sharper angle keep their own\n"
-	        "                 normals (default 30; 0 flat, 180 smooth)\n"
-	        "  -h, --help     this text\n");
+	fprintf(
+	    out,
+	    "usage: drape mesh2pov [--name ID] [--crease DEG] MESH > mesh.inc\n"
+	    "\n"
+	    "Writes a mesh (OBJ, PLY, OFF, STL) as a POV-Ray mesh2 with\n"
+	    "normals, read exactly as `drape bake` reads it, so the scene\n"
+	    "renders the geometry that was baked.  In the scene:\n"
+	    "\n"
+	    "  #include \"mesh.inc\"\n"
+	    "  object { room_mesh texture { ... } }\n"
+	    "\n"
+	    "options:\n"
+	    "  --name ID      the #declare'd name (default: from the file\n"
+	    "                 name, room.obj -> room_mesh)\n"
+	    "  --crease DEG   faces meeting at a sharper angle keep their own\n"
+	    "                 normals (default 30; 0 flat, 180 smooth)\n"
+	    "  -h, --help     this text\n");
 }
 
 int cli_mesh2pov(int argc, char **argv)
@@ -41,10 +42,13 @@ int cli_mesh2pov(int argc, char **argv)
 		if (c == 'n')
 			opt.name = optarg;
 		else if (c == 'c') {
-			if (cli_parse_double(optarg, 0, 180, &opt.crease_degrees))
-				return cli_usage("mesh2pov",
-				                 "--crease wants degrees in 0..180, "
-				                 "got '%s'", optarg);
+			if (cli_parse_double(optarg, 0, 180,
+			                     &opt.crease_degrees))
+				return cli_usage(
+				    "mesh2pov",
+				    "--crease wants degrees in 0..180, "
+				    "got '%s'",
+				    optarg);
 		} else if (c == 'h') {
 			usage(stdout);
 			return CLI_EXIT_OK;

@@ -11,31 +11,32 @@
 
 static void usage(FILE *out)
 {
-	fprintf(out,
-	        "usage: drape remap [options] SCENE.vdb SOLUTION.vdb < POINTS\n"
-	        "\n"
-	        "Reads points 'x y z', one per line, on standard input and\n"
-	        "writes for each the point its signal comes from, x = g^-1(y)\n"
-	        "(the inverse map of the solution, projected onto the surface),\n"
-	        "on standard output, one line per input line.  Where the edit\n"
-	        "moved nothing the point comes back unchanged.  Blank lines and\n"
-	        "lines starting with '#' are copied through.\n"
-	        "\n"
-	        "options:\n"
-	        "      --block I       the solution of edit block I (from 0; "
-	        "default 0)\n"
-	        "      --sigma S       the weight's width in scene units "
-	        "(default: the\n"
-	        "                      bake's point spacing r_M)\n"
-	        "      --rotation      also write the rotation at each point "
-	        "as a\n"
-	        "                      quaternion 'qx qy qz qw' (it turns a "
-	        "normal at y\n"
-	        "                      into the normal to shade with at x)\n"
-	        "  -h, --help          this text\n"
-	        "\n"
-	        "example:\n"
-	        "  echo '0 0.5 0.1' | drape remap room.vdb room-solution.vdb\n");
+	fprintf(
+	    out,
+	    "usage: drape remap [options] SCENE.vdb SOLUTION.vdb < POINTS\n"
+	    "\n"
+	    "Reads points 'x y z', one per line, on standard input and\n"
+	    "writes for each the point its signal comes from, x = g^-1(y)\n"
+	    "(the inverse map of the solution, projected onto the surface),\n"
+	    "on standard output, one line per input line.  Where the edit\n"
+	    "moved nothing the point comes back unchanged.  Blank lines and\n"
+	    "lines starting with '#' are copied through.\n"
+	    "\n"
+	    "options:\n"
+	    "      --block I       the solution of edit block I (from 0; "
+	    "default 0)\n"
+	    "      --sigma S       the weight's width in scene units "
+	    "(default: the\n"
+	    "                      bake's point spacing r_M)\n"
+	    "      --rotation      also write the rotation at each point "
+	    "as a\n"
+	    "                      quaternion 'qx qy qz qw' (it turns a "
+	    "normal at y\n"
+	    "                      into the normal to shade with at x)\n"
+	    "  -h, --help          this text\n"
+	    "\n"
+	    "example:\n"
+	    "  echo '0 0.5 0.1' | drape remap room.vdb room-solution.vdb\n");
 }
 
 /* Parses exactly three numbers; 0 on success. */
@@ -66,7 +67,8 @@ static int remap_stream(const drape_map *map, int rotation)
 	int rc = CLI_EXIT_OK;
 	while ((len = getline(&line, &cap, stdin)) >= 0) {
 		lineno++;
-		while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r'))
+		while (len > 0 &&
+		       (line[len - 1] == '\n' || line[len - 1] == '\r'))
 			line[--len] = 0;
 		const char *s = line;
 		while (isspace((unsigned char)*s))
@@ -87,8 +89,8 @@ static int remap_stream(const drape_map *map, int rotation)
 		}
 		drape_map_eval(map, y, x, q);
 		if (rotation)
-			printf("%.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", x[0], x[1],
-			       x[2], q[0], q[1], q[2], q[3]);
+			printf("%.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", x[0],
+			       x[1], x[2], q[0], q[1], q[2], q[3]);
 		else
 			printf("%.9g %.9g %.9g\n", x[0], x[1], x[2]);
 	}
@@ -118,17 +120,19 @@ int cli_remap(int argc, char **argv)
 		switch (c) {
 		case 'b':
 			if (cli_parse_long(optarg, 0, 1 << 20, &block))
-				return cli_usage("remap",
-				                 "--block wants a block number, "
-				                 "not '%s'",
-				                 optarg);
+				return cli_usage(
+				    "remap",
+				    "--block wants a block number, "
+				    "not '%s'",
+				    optarg);
 			break;
 		case 's':
 			if (cli_parse_double(optarg, 1e-30, 1e30, &mo.sigma))
-				return cli_usage("remap",
-				                 "--sigma wants a positive length, "
-				                 "not '%s'",
-				                 optarg);
+				return cli_usage(
+				    "remap",
+				    "--sigma wants a positive length, "
+				    "not '%s'",
+				    optarg);
 			break;
 		case 'r': rotation = 1; break;
 		case 'h': usage(stdout); return CLI_EXIT_OK;
@@ -155,8 +159,9 @@ int cli_remap(int argc, char **argv)
 		goto done;
 	}
 	if ((size_t)block >= nsol) {
-		rc = cli_usage("remap", "--block %ld, but %s holds %zu solutions",
-		               block, sol_path, nsol);
+		rc = cli_usage("remap",
+		               "--block %ld, but %s holds %zu solutions", block,
+		               sol_path, nsol);
 		goto done;
 	}
 	if (drape_map_new(bake, sols[block], &mo, &map, &err)) {

@@ -63,12 +63,23 @@ static void print_report(int json, size_t block, const drape_edit *e,
 	printf("\n  spring strain      mean %.3g%%  max %.3g%%\n",
 	       100 * r->strain_mean, 100 * r->strain_max);
 	printf("  foldovers          %zu\n", r->foldovers);
-	printf("  solve              %d V-cycles, %llu point updates, %.1f ms\n",
-	       r->vcycles, (unsigned long long)r->point_updates,
-	       1e3 * r->seconds);
+	printf(
+	    "  solve              %d V-cycles, %llu point updates, %.1f ms\n",
+	    r->vcycles, (unsigned long long)r->point_updates, 1e3 * r->seconds);
 }
 
-int cli_solve(int argc, char **argv)
+/* parse_options showed --help: nothing more to do. */
+enum { HELP_SHOWN = -1 };
+
+typedef struct solve_args {
+	const char *output;
+	long block; /* -1: every block */
+	int quiet, json;
+	drape_solve_options opt;
+} solve_args;
+
+/* The options into a; CLI_EXIT_OK to go on, HELP_SHOWN, or the exit code. */
+static int parse_options(int argc, char **argv, solve_args *a)
 {
 	static const struct option longopts[] = {
 	    {"output", required_argument, NULL, 'o'},
@@ -79,42 +90,41 @@ int cli_solve(int argc, char **argv)
 	    {"quiet", no_argument, NULL, 'q'},
 	    {"help", no_argument, NULL, 'h'},
 	    {NULL, 0, NULL, 0}};
-	const char *output = NULL;
-	long block = -1, v;
-	int quiet = 0, json = 0, c;
-	drape_solve_options opt;
-	drape_solve_options_init(&opt);
+	long v;
+	int c;
 	optind = 1;
 	opterr = 0;
 	while ((c = getopt_long(argc, argv, ":o:j:qh", longopts, NULL)) != -1) {
 		switch (c) {
-		case 'o': output = optarg; break;
+		case 'o': a->output = optarg; break;
 		case 'b':
-			if (cli_parse_long(optarg, 0, 1 << 20, &block))
-				return cli_usage("solve",
-				                 "--block wants a block number, "
-				                 "not '%s'",
-				                 optarg);
+			if (cli_parse_long(optarg, 0, 1 << 20, &a->block))
+				return cli_usage(
+				    "solve",
+				    "--block wants a block number, not '%s'",
+				    optarg);
 			break;
 		case 'v':
 			if (cli_parse_long(optarg, 1, 1000, &v))
-				return cli_usage("solve",
-				                 "--vcycles wants a count in "
-				                 "1..1000, not '%s'",
-				                 optarg);
-			opt.vcycles = (int)v;
+				return cli_usage(
+				    "solve",
+				    "--vcycles wants a count in 1..1000, not "
+				    "'%s'",
+				    optarg);
+			a->opt.vcycles = (int)v;
 			break;
-		case 'J': json = 1; break;
+		case 'J': a->json = 1; break;
 		case 'j':
 			if (cli_parse_long(optarg, 1, 1024, &v))
-				return cli_usage("solve",
-				                 "--threads wants a count in "
-				                 "1..1024, not '%s'",
-				                 optarg);
-			opt.threads = (int)v;
+				return cli_usage(
+				    "solve",
+				    "--threads wants a count in 1..1024, not "
+				    "'%s'",
+				    optarg);
+			a->opt.threads = (int)v;
 			break;
-		case 'q': quiet = 1; break;
-		case 'h': usage(stdout); return CLI_EXIT_OK;
+		case 'q': a->quiet = 1; break;
+		case 'h': usage(stdout); return HELP_SHOWN;
 		case ':':
 			return cli_usage("solve", "option '%s' needs a value",
 			                 argv[optind - 1]);
@@ -123,10 +133,47 @@ int cli_solve(int argc, char **argv)
 			                 argv[optind - 1]);
 		}
 	}
-	if (!output)
-		return cli_usage("solve", "no output file: give -o SOLUTION.vdb");
+	if (!a->output)
+		return cli_usage("solve",
+		                 "no output file: give -o SOLUTION.vdb");
 	if (optind + 2 != argc)
 		return cli_usage("solve", "give a bake and an edits file");
+	return CLI_EXIT_OK;
+}
+
+/* Solves the chosen blocks into sols (nsol of them), reporting each. */
+static int solve_blocks(const solve_args *a, drape_solver *solver,
+                        const drape_bake *bake, const drape_edit_list *edits,
+                        const char *edits_path, drape_solution **sols,
+                        size_t *nsol)
+{
+	drape_error err;
+	drape_bake_summary sum;
+	drape_bake_summarize(bake, &sum);
+	for (size_t i = 0; i < drape_edit_list_count(edits); i++) {
+		if (a->block >= 0 && (size_t)a->block != i)
+			continue;
+		const drape_edit *e = drape_edit_list_get(edits, i);
+		drape_solve_report rep;
+		if (drape_solve(solver, e, edits_path, NULL, &a->opt,
+		                &sols[*nsol], &rep, &err))
+			return cli_fail(&err);
+		(*nsol)++;
+		if (!a->quiet)
+			print_report(a->json, i, e, &rep, sum.voxel_size);
+	}
+	return CLI_EXIT_OK;
+}
+
+int cli_solve(int argc, char **argv)
+{
+	solve_args a = {.block = -1};
+	drape_solve_options_init(&a.opt);
+	int rc = parse_options(argc, argv, &a);
+	if (rc == HELP_SHOWN)
+		return CLI_EXIT_OK;
+	if (rc != CLI_EXIT_OK)
+		return rc;
 	const char *bake_path = argv[optind], *edits_path = argv[optind + 1];
 
 	drape_error err;
@@ -134,49 +181,30 @@ int cli_solve(int argc, char **argv)
 	drape_bake *bake = NULL;
 	drape_solver *solver = NULL;
 	drape_solution **sols = NULL;
-	size_t nsol = 0;
-	int rc = CLI_EXIT_OK;
+	size_t nsol = 0, count = 0;
 	if (drape_edits_read(edits_path, &edits, &err) ||
 	    drape_bake_read(bake_path, &bake, &err) ||
-	    drape_solver_new(bake, opt.threads, &solver, &err)) {
+	    drape_solver_new(bake, a.opt.threads, &solver, &err)) {
 		rc = cli_fail(&err);
 		goto done;
 	}
-	size_t count = drape_edit_list_count(edits);
+	count = drape_edit_list_count(edits);
 	if (count == 0) {
 		fprintf(stderr, "drape: %s: no drape { } block\n", edits_path);
 		rc = CLI_EXIT_INPUT;
-		goto done;
-	}
-	if (block >= (long)count) {
+	} else if (a.block >= (long)count) {
 		rc = cli_usage("solve", "--block %ld, but %s has %zu blocks",
-		               block, edits_path, count);
-		goto done;
-	}
-	sols = calloc(count, sizeof *sols);
-	if (!sols) {
+		               a.block, edits_path, count);
+	} else if (!(sols = calloc(count, sizeof *sols))) {
 		rc = CLI_EXIT_INTERNAL;
-		goto done;
-	}
-	drape_bake_summary sum;
-	drape_bake_summarize(bake, &sum);
-	for (size_t i = 0; i < count; i++) {
-		if (block >= 0 && (size_t)block != i)
-			continue;
-		const drape_edit *e = drape_edit_list_get(edits, i);
-		drape_solve_report rep;
-		if (drape_solve(solver, e, edits_path, NULL, &opt, &sols[nsol],
-		                &rep, &err)) {
+	} else {
+		rc = solve_blocks(&a, solver, bake, edits, edits_path, sols,
+		                  &nsol);
+		if (rc == CLI_EXIT_OK &&
+		    drape_solutions_write((const drape_solution *const *)sols,
+		                          nsol, a.output, &err))
 			rc = cli_fail(&err);
-			goto done;
-		}
-		nsol++;
-		if (!quiet)
-			print_report(json, i, e, &rep, sum.voxel_size);
 	}
-	if (drape_solutions_write((const drape_solution *const *)sols, nsol,
-	                          output, &err))
-		rc = cli_fail(&err);
 done:
 	for (size_t i = 0; i < nsol; i++)
 		drape_solution_free(sols[i]);

@@ -16,9 +16,7 @@ const cli_command cli_commands[] = {
     {"info", "describe a bake (.vdb)", cli_info},
     {"solve", "solve drape { } edits on a bake's deformation points",
      cli_solve},
-    {"remap", "map points through a solution's inverse map (g^-1)",
-     cli_remap},
+    {"remap", "map points through a solution's inverse map (g^-1)", cli_remap},
     {"viz", "draw a solution's deformation field to a PNG", cli_viz},
-    {"mesh2pov", "write a mesh as a POV-Ray mesh2 with normals",
-     cli_mesh2pov},
+    {"mesh2pov", "write a mesh as a POV-Ray mesh2 with normals", cli_mesh2pov},
     {NULL, NULL, NULL}};

@@ -7,27 +7,29 @@
 
 static void print_help(FILE *out)
 {
-	fprintf(out,
-	        "usage: drape <command> [options] [arguments]\n"
-	        "       drape <command> --help\n"
-	        "       drape --version\n"
-	        "\n"
-	        "Drag shadows, textures, caustics and other signals over the\n"
-	        "surfaces of a POV-Ray scene without moving lights or objects.\n"
-	        "\n"
-	        "commands:\n");
+	fprintf(
+	    out,
+	    "usage: drape <command> [options] [arguments]\n"
+	    "       drape <command> --help\n"
+	    "       drape --version\n"
+	    "\n"
+	    "Drag shadows, textures, caustics and other signals over the\n"
+	    "surfaces of a POV-Ray scene without moving lights or objects.\n"
+	    "\n"
+	    "commands:\n");
 	for (const cli_command *c = cli_commands; c->name; c++)
 		fprintf(out, "  %-10s %s\n", c->name, c->summary);
-	fprintf(out,
-	        "\n"
-	        "exit status:\n"
-	        "  0  success\n"
-	        "  1  usage error (unknown command or option, bad option value)\n"
-	        "  2  bad input (unreadable, malformed or contradictory files)\n"
-	        "  3  internal error (out of memory, a bug)\n"
-	        "\n"
-	        "Errors are printed as 'drape: FILE:LINE:COL: message' where a\n"
-	        "position is known.  See drape(1) for details.\n");
+	fprintf(
+	    out,
+	    "\n"
+	    "exit status:\n"
+	    "  0  success\n"
+	    "  1  usage error (unknown command or option, bad option value)\n"
+	    "  2  bad input (unreadable, malformed or contradictory files)\n"
+	    "  3  internal error (out of memory, a bug)\n"
+	    "\n"
+	    "Errors are printed as 'drape: FILE:LINE:COL: message' where a\n"
+	    "position is known.  See drape(1) for details.\n");
 }
 
 static const cli_command *find_command(const char *name)
@@ -56,7 +58,8 @@ static const char *closest_command(const char *name)
 			for (size_t j = 1; j <= lb; j++) {
 				size_t sub = d[i - 1][j - 1] +
 				             (name[i - 1] != c->name[j - 1]);
-				size_t del = d[i - 1][j] + 1, ins = d[i][j - 1] + 1;
+				size_t del = d[i - 1][j] + 1,
+				       ins = d[i][j - 1] + 1;
 				size_t m = sub < del ? sub : del;
 				d[i][j] = m < ins ? m : ins;
 			}

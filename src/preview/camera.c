@@ -9,12 +9,8 @@
 
 #define PI 3.14159265358979323846
 
-
-
-
 /* The view's frame: forward f, right s, up t. */
-static void frame_of(const double eye[3], const double at[3], double f[3],
-                     double s[3], double t[3])
+static void frame_of(const double eye[3], const double at[3], double f[3], double s[3], double t[3])
 {
 	double u[3] = {0, 1, 0};
 	for (int a = 0; a < 3; a++)
@@ -46,8 +42,7 @@ void camera_look(const double eye[3], const double at[3], float m[16])
 	m[15] = 1;
 }
 
-void camera_perspective(double fovy, double aspect, double znear,
-                        double zfar, float m[16])
+void camera_perspective(double fovy, double aspect, double znear, double zfar, float m[16])
 {
 	double f = 1 / tan(fovy / 2);
 	memset(m, 0, 16 * sizeof *m);
@@ -78,8 +73,7 @@ void camera_matrix(const camera *c, float vp[16])
 {
 	float view[16], proj[16];
 	camera_look(c->eye, c->at, view);
-	camera_perspective(fovy_of(c), (double)c->width / c->height, c->znear,
-	                   c->zfar, proj);
+	camera_perspective(fovy_of(c), (double)c->width / c->height, c->znear, c->zfar, proj);
 	camera_multiply(proj, view, vp);
 }
 

@@ -11,7 +11,7 @@
 
 typedef struct camera {
 	double eye[3], at[3];
-	double hfov;          /* horizontal, degrees */
+	double hfov; /* horizontal, degrees */
 	int width, height;
 	double znear, zfar;
 } camera;
@@ -19,8 +19,7 @@ typedef struct camera {
 /* Column-major 4x4 matrices, as GL takes them. */
 void camera_matrix(const camera *c, float view_projection[16]);
 void camera_look(const double eye[3], const double at[3], float view[16]);
-void camera_perspective(double fovy, double aspect, double znear,
-                        double zfar, float m[16]);
+void camera_perspective(double fovy, double aspect, double znear, double zfar, float m[16]);
 void camera_multiply(const float a[16], const float b[16], float out[16]);
 
 /* Drags by (dx, dy) pixels. */

@@ -11,7 +11,6 @@
  */
 #include "editor.h"
 
-
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -51,9 +50,8 @@ static double now_ms(void)
 
 static drape_edit *block(const editor *ed, int c)
 {
-	return ed->comp[c].index < 0
-	           ? NULL
-	           : drape_edit_list_get(ed->list, (size_t)ed->comp[c].index);
+	return ed->comp[c].index < 0 ? NULL
+	                             : drape_edit_list_get(ed->list, (size_t)ed->comp[c].index);
 }
 
 const drape_edit *editor_edit(const editor *ed)
@@ -89,8 +87,7 @@ static void find_blocks(editor *ed)
 }
 
 /* The active component's block, added to the file when it has none. */
-static drape_status active_block(editor *ed, drape_edit **out,
-                                 drape_error *err)
+static drape_status active_block(editor *ed, drape_edit **out, drape_error *err)
 {
 	component_edit *ce = &ed->comp[ed->active];
 	if (ce->index < 0) {
@@ -121,8 +118,8 @@ typedef enum { SOLVE_MOVE, SOLVE_STEP, SOLVE_FULL } solve_kind;
  * and rebuilds its map.  A failed solve is kept as the problem shown (the
  * callers clear it first), not as an error; *solved says whether a new
  * solution came. */
-static drape_status solve_component(editor *ed, int c, solve_kind kind, int cold,
-                                    int *solved, drape_error *err)
+static drape_status solve_component(editor *ed, int c, solve_kind kind, int cold, int *solved,
+                                    drape_error *err)
 {
 	component_edit *ce = &ed->comp[c];
 	const drape_edit *e = block(ed, c);
@@ -142,8 +139,8 @@ static drape_status solve_component(editor *ed, int c, solve_kind kind, int cold
 	so.coarse_iterations = kind == SOLVE_MOVE ? MOVE_COARSE_ITERATIONS : 0;
 	drape_solution *sol = NULL;
 	drape_error why;
-	if (drape_solve(ed->solver, e, ed->path, cold ? NULL : ce->solution, &so, &sol,
-	                &ed->report, &why)) {
+	if (drape_solve(ed->solver, e, ed->path, cold ? NULL : ce->solution, &so, &sol, &ed->report,
+	                &why)) {
 		if (why.code == DRAPE_E_NOMEM)
 			return fail(err, why.code, "%s", why.message);
 		if (why.line)
@@ -205,9 +202,8 @@ static drape_status solve_all(editor *ed, drape_error *err)
 	return DRAPE_OK;
 }
 
-drape_status editor_open(editor *ed, const drape_bake *bake,
-                         const char *bake_path, const char *path,
-                         drape_error *err)
+drape_status editor_open(editor *ed, const drape_bake *bake, const char *bake_path,
+                         const char *path, drape_error *err)
 {
 	memset(ed, 0, sizeof *ed);
 	ed->bake = bake;
@@ -220,7 +216,7 @@ drape_status editor_open(editor *ed, const drape_bake *bake,
 		st = drape_edits_read(path, &ed->list, err);
 	else
 		st = (ed->list = drape_edit_list_new()) ? DRAPE_OK
-		                                         : fail(err, DRAPE_E_NOMEM, "out of memory");
+		                                        : fail(err, DRAPE_E_NOMEM, "out of memory");
 	if (!st) {
 		find_blocks(ed);
 		st = drape_solver_new(bake, 0, &ed->solver, err);
@@ -258,8 +254,7 @@ void editor_close(editor *ed)
 	ed->dragging = -1;
 }
 
-static drape_status push(char ***stack, size_t *count, size_t *cap,
-                         char *text, drape_error *err)
+static drape_status push(char ***stack, size_t *count, size_t *cap, char *text, drape_error *err)
 {
 	if (*count == *cap) {
 		size_t n = *cap ? 2 * *cap : 16;
@@ -307,8 +302,7 @@ static drape_status restore(editor *ed, const char *text, drape_error *err)
 	return solve_all(ed, err);
 }
 
-drape_status editor_add_drag(editor *ed, const double from[3],
-                             const double to[3], drape_error *err)
+drape_status editor_add_drag(editor *ed, const double from[3], const double to[3], drape_error *err)
 {
 	drape_edit *e;
 	drape_status st = begin(ed, err);
@@ -350,8 +344,8 @@ drape_status editor_add_pin(editor *ed, const double at[3], drape_error *err)
 	return resolve(ed, SOLVE_FULL, err);
 }
 
-drape_status editor_add_sketch(editor *ed, const double *from, size_t nf,
-                               const double *to, size_t nt, drape_error *err)
+drape_status editor_add_sketch(editor *ed, const double *from, size_t nf, const double *to,
+                               size_t nt, drape_error *err)
 {
 	drape_edit *e;
 	drape_status st = begin(ed, err);
@@ -362,8 +356,7 @@ drape_status editor_add_sketch(editor *ed, const double *from, size_t nf,
 	return st ? st : resolve(ed, SOLVE_FULL, err);
 }
 
-drape_status editor_set_region(editor *ed, const double centre[3],
-                               double radius, drape_error *err)
+drape_status editor_set_region(editor *ed, const double centre[3], double radius, drape_error *err)
 {
 	drape_edit *e;
 	drape_status st = begin(ed, err);
@@ -378,8 +371,7 @@ drape_status editor_set_region(editor *ed, const double centre[3],
 	return st ? st : resolve(ed, SOLVE_FULL, err);
 }
 
-drape_status editor_remove(editor *ed, handle_kind kind, size_t i,
-                           drape_error *err)
+drape_status editor_remove(editor *ed, handle_kind kind, size_t i, drape_error *err)
 {
 	drape_edit *e = (drape_edit *)editor_edit(ed);
 	if (!e || kind == HANDLE_NONE)
@@ -397,12 +389,10 @@ drape_status editor_remove(editor *ed, handle_kind kind, size_t i,
 	return st ? st : resolve(ed, SOLVE_FULL, err);
 }
 
-drape_status editor_move_target(editor *ed, const double to[3],
-                                drape_error *err)
+drape_status editor_move_target(editor *ed, const double to[3], drape_error *err)
 {
 	drape_edit *e = (drape_edit *)editor_edit(ed);
-	if (ed->dragging < 0 || !e ||
-	    (size_t)ed->dragging >= drape_edit_constraint_count(e))
+	if (ed->dragging < 0 || !e || (size_t)ed->dragging >= drape_edit_constraint_count(e))
 		return DRAPE_OK;
 	size_t i = (size_t)ed->dragging;
 	drape_status st;
@@ -460,9 +450,8 @@ int editor_refine(editor *ed, drape_error *err)
 }
 
 /* One step from one stack to the other. */
-static drape_status step(editor *ed, char ***from, size_t *from_count,
-                         char ***to, size_t *to_count, size_t *to_cap,
-                         drape_error *err)
+static drape_status step(editor *ed, char ***from, size_t *from_count, char ***to, size_t *to_count,
+                         size_t *to_cap, drape_error *err)
 {
 	if (!*from_count)
 		return DRAPE_OK;
@@ -480,14 +469,12 @@ static drape_status step(editor *ed, char ***from, size_t *from_count,
 
 drape_status editor_undo(editor *ed, drape_error *err)
 {
-	return step(ed, &ed->undo, &ed->undo_count, &ed->redo, &ed->redo_count,
-	            &ed->redo_cap, err);
+	return step(ed, &ed->undo, &ed->undo_count, &ed->redo, &ed->redo_count, &ed->redo_cap, err);
 }
 
 drape_status editor_redo(editor *ed, drape_error *err)
 {
-	return step(ed, &ed->redo, &ed->redo_count, &ed->undo, &ed->undo_count,
-	            &ed->undo_cap, err);
+	return step(ed, &ed->redo, &ed->redo_count, &ed->undo, &ed->undo_count, &ed->undo_cap, err);
 }
 
 drape_status editor_save(editor *ed, drape_error *err)
@@ -501,8 +488,7 @@ drape_status editor_save(editor *ed, drape_error *err)
 	return st;
 }
 
-drape_status editor_keep_unsaved(const editor *ed, char *kept, size_t size,
-                                 drape_error *err)
+drape_status editor_keep_unsaved(const editor *ed, char *kept, size_t size, drape_error *err)
 {
 	if (snprintf(kept, size, "%s.unsaved", ed->path) >= (int)size)
 		return fail(err, DRAPE_E_INVALID, "%s: path too long", ed->path);

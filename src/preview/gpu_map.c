@@ -123,7 +123,8 @@ int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 	int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {INT_MIN, INT_MIN, INT_MIN};
 	for (size_t b = 0; b < n; b++)
 		for (int a = 0; a < 3; a++) {
-			int c = og.origin[3 * b + a] / DRAPE_BRICK_DIM; /* origins are multiples of 8 */
+			int c =
+			    og.origin[3 * b + a] / DRAPE_BRICK_DIM; /* origins are multiples of 8 */
 			lo[a] = c < lo[a] ? c : lo[a];
 			hi[a] = c > hi[a] ? c : hi[a];
 		}
@@ -164,14 +165,18 @@ int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 		for (int a = 0; a < 3; a++)
 			c[a] = o[a] / DRAPE_BRICK_DIM - lo[a];
 		/* GL's 3D texel (x, y, z) sits at x + w (y + h z) */
-		index[((size_t)c[2] * (size_t)g->brick_dim[1] + (size_t)c[1]) * (size_t)g->brick_dim[0] +
+		index[((size_t)c[2] * (size_t)g->brick_dim[1] + (size_t)c[1]) *
+		          (size_t)g->brick_dim[0] +
 		      (size_t)c[0]] = (int32_t)b;
 		size_t bx = b % (size_t)g->atlas_bricks[0],
-		       by = (b / (size_t)g->atlas_bricks[0]) % (size_t)g->atlas_bricks[1], bz = b / layer;
+		       by = (b / (size_t)g->atlas_bricks[0]) % (size_t)g->atlas_bricks[1],
+		       bz = b / layer;
 		for (unsigned v = 0; v < DRAPE_BRICK_VOXELS; v++) {
 			unsigned i = v >> 6, j = (v >> 3) & 7, k = v & 7;
-			float *t = texels + 4 * (((bz * DRAPE_BRICK_DIM + k) * ah + by * DRAPE_BRICK_DIM + j) * aw +
-			                         bx * DRAPE_BRICK_DIM + i);
+			float *t =
+			    texels +
+			    4 * (((bz * DRAPE_BRICK_DIM + k) * ah + by * DRAPE_BRICK_DIM + j) * aw +
+			         bx * DRAPE_BRICK_DIM + i);
 			if (!((og.mask[8 * b + (v >> 6)] >> (v & 63)) & 1u))
 				continue;
 			const float *cp = og.closest + 3 * (DRAPE_BRICK_VOXELS * b + v);
@@ -189,8 +194,8 @@ int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 	glGenTextures(1, &g->atlas);
 	glBindTexture(GL_TEXTURE_3D, g->atlas);
-	glTexImage3D(GL_TEXTURE_3D, 0, GL_RGBA32F, (GLsizei)aw, (GLsizei)ah, (GLsizei)ad, 0, GL_RGBA,
-	             GL_FLOAT, texels);
+	glTexImage3D(GL_TEXTURE_3D, 0, GL_RGBA32F, (GLsizei)aw, (GLsizei)ah, (GLsizei)ad, 0,
+	             GL_RGBA, GL_FLOAT, texels);
 	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
 	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 	free(index);
@@ -215,8 +220,7 @@ void gpu_points_init(gpu_points *p)
 	glGenTextures(1, &p->point_tex);
 }
 
-static void buffer_texture(GLuint buf, GLuint tex, GLenum format, const void *data,
-                           size_t bytes)
+static void buffer_texture(GLuint buf, GLuint tex, GLenum format, const void *data, size_t bytes)
 {
 	glBindBuffer(GL_TEXTURE_BUFFER, buf);
 	glBufferData(GL_TEXTURE_BUFFER, (GLsizeiptr)bytes, data, GL_DYNAMIC_DRAW);
@@ -248,7 +252,7 @@ int gpu_points_upload(gpu_points *p, const drape_map *map)
 	for (size_t k = 0; k < m->count; k++) {
 		float *t = pt + 4 * POINT_TEXELS * k;
 		const float v[4 * POINT_TEXELS] = {
-		    m->g[0][k], m->g[1][k], m->g[2][k],   m->moved[k], m->t[0][k], m->t[1][k],
+		    m->g[0][k], m->g[1][k], m->g[2][k], m->moved[k], m->t[0][k], m->t[1][k],
 		    m->t[2][k], 0,          m->m[0][k], m->m[1][k],  m->m[2][k], 0,
 		    m->m[3][k], m->m[4][k], m->m[5][k], 0,           m->m[6][k], m->m[7][k],
 		    m->m[8][k], 0,          m->q[0][k], m->q[1][k],  m->q[2][k], m->q[3][k]};
@@ -256,7 +260,8 @@ int gpu_points_upload(gpu_points *p, const drape_map *map)
 	}
 	for (size_t c = 0; c < cells; c++)
 		near[c] = m->near_moved[c] != 0;
-	buffer_texture(p->start_buf, p->start_tex, GL_R32UI, m->start, (cells + 1) * sizeof *m->start);
+	buffer_texture(p->start_buf, p->start_tex, GL_R32UI, m->start,
+	               (cells + 1) * sizeof *m->start);
 	buffer_texture(p->near_buf, p->near_tex, GL_R8UI, near, cells);
 	buffer_texture(p->point_buf, p->point_tex, GL_RGBA32F, pt,
 	               (m->count ? m->count : 1) * POINT_TEXELS * 4 * sizeof *pt);
@@ -292,10 +297,12 @@ void gpu_map_bind(GLuint prog, const gpu_grid *g, const gpu_points *p, float lif
 	glActiveTexture(GL_TEXTURE0);
 	glUniform1i(glGetUniformLocation(prog, "present"), p->present);
 	glUniform3i(glGetUniformLocation(prog, "dim"), p->dim[0], p->dim[1], p->dim[2]);
-	glUniform3i(glGetUniformLocation(prog, "brick_lo"), g->brick_lo[0], g->brick_lo[1], g->brick_lo[2]);
+	glUniform3i(glGetUniformLocation(prog, "brick_lo"), g->brick_lo[0], g->brick_lo[1],
+	            g->brick_lo[2]);
 	glUniform3i(glGetUniformLocation(prog, "brick_dim"), g->brick_dim[0], g->brick_dim[1],
 	            g->brick_dim[2]);
-	glUniform2i(glGetUniformLocation(prog, "atlas_bricks"), g->atlas_bricks[0], g->atlas_bricks[1]);
+	glUniform2i(glGetUniformLocation(prog, "atlas_bricks"), g->atlas_bricks[0],
+	            g->atlas_bricks[1]);
 	glUniform3f(glGetUniformLocation(prog, "origin"), p->origin[0], p->origin[1], p->origin[2]);
 	glUniform3f(glGetUniformLocation(prog, "eye"), (float)eye[0], (float)eye[1], (float)eye[2]);
 	glUniform1f(glGetUniformLocation(prog, "inv_cell"), p->inv_cell);

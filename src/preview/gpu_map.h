@@ -19,14 +19,14 @@
 #include <epoxy/gl.h>
 
 typedef struct gpu_grid {
-	GLuint atlas, bricks;     /* 3D textures: offsets + active; brick index */
+	GLuint atlas, bricks; /* 3D textures: offsets + active; brick index */
 	int brick_lo[3], brick_dim[3], atlas_bricks[2];
 	float voxel;
 } gpu_grid;
 
 typedef struct gpu_points {
 	GLuint start_buf, start_tex, near_buf, near_tex, point_buf, point_tex;
-	int present;              /* a map is uploaded */
+	int present; /* a map is uploaded */
 	int dim[3];
 	float origin[3], inv_cell, inv_r2;
 	unsigned long generation; /* of the map uploaded */
@@ -43,7 +43,7 @@ int gpu_points_upload(gpu_points *p, const drape_map *map);
 GLuint gpu_map_program(void);
 /* Binds everything the program reads (textures from unit 2 on).  lift: the
  * shadow's lift along the turned normal, 0 for none. */
-void gpu_map_bind(GLuint program, const gpu_grid *g, const gpu_points *p,
-                  float lift, const double eye[3]);
+void gpu_map_bind(GLuint program, const gpu_grid *g, const gpu_points *p, float lift,
+                  const double eye[3]);
 
 #endif

@@ -126,8 +126,7 @@ static int wrap(const char *line, size_t cols, size_t *start, size_t *len)
 	return rows;
 }
 
-int hud_set(hud_image *img, const char *const *lines, int count, int scale,
-            int max_width)
+int hud_set(hud_image *img, const char *const *lines, int count, int scale, int max_width)
 {
 	int advance = (GLYPH_W + 1) * scale, line = (GLYPH_H + 3) * scale;
 	size_t cols = (size_t)((max_width - 2 * MARGIN) / advance);
@@ -176,8 +175,8 @@ int hud_set(hud_image *img, const char *const *lines, int count, int scale,
 				for (int c = 0; c < GLYPH_W * scale; c++) {
 					if (!(g[r / scale] >> (GLYPH_W - 1 - c / scale) & 1))
 						continue;
-					unsigned char *q =
-					    p + 4 * ((size_t)(y0 + r) * (size_t)w + (size_t)(x0 + c));
+					unsigned char *q = p + 4 * ((size_t)(y0 + r) * (size_t)w +
+					                            (size_t)(x0 + c));
 					q[0] = q[1] = q[2] = 240;
 					q[3] = 255;
 				}

@@ -15,8 +15,7 @@ typedef struct hud_image {
 /* Sets count lines at the given pixel scale into img (reallocating it),
  * wrapping at spaces any line wider than max_width pixels.  Returns 0, or
  * -1 out of memory. */
-int hud_set(hud_image *img, const char *const *lines, int count, int scale,
-            int max_width);
+int hud_set(hud_image *img, const char *const *lines, int count, int scale, int max_width);
 void hud_free(hud_image *img);
 
 #endif

@@ -15,11 +15,11 @@
 #include "drape.h"
 #include "editor.h"
 #include "hud.h"
-#include "vec3.h"
 #include "render.h"
+#include "vec3.h"
 
-#include <epoxy/gl.h>
 #include <GLFW/glfw3.h>
+#include <epoxy/gl.h>
 
 #include <math.h>
 #include <stdio.h>
@@ -68,63 +68,62 @@ static const char *const key_map[] = {
 
 static void usage(FILE *f)
 {
-	fprintf(f,
-	        "usage: drape-preview [options] scene.vdb MESH...\n"
-	        "Shows the meshes with the edits of a .drape file applied to the\n"
-	        "light's shadow and to a solid texture, and edits them with the "
-	        "mouse.\n"
-	        "  --edits FILE      the drape { } file to show, edit and save "
-	        "(default\n"
-	        "                    edits.drape; its first shadow block and its "
-	        "first\n"
-	        "                    texture block; a missing file starts empty)\n"
-	        "  --light X,Y,Z     the point light (default: above the scene)\n"
-	        "  --camera LX,LY,LZ,AX,AY,AZ,ANGLE\n"
-	        "                    location, look_at and horizontal angle, as "
-	        "POV-Ray's\n"
-	        "  --size WxH        the frame (default 1280x720)\n"
-	        "  --texture         show the solid texture from the start (key T)\n"
-	        "  --no-hud          start without the HUD (key H)\n"
-	        "  --script FILE     replay events, one per line (see below)\n"
-	        "  --screenshot PNG  write the first frame as a PNG\n"
-	        "  --exit            quit after the first frame (and the script)\n"
-	        "  --stats           print each frame's time by stage\n"
-	        "  --map auto|gpu|cpu  where the inverse map is evaluated: per "
-	        "fragment\n"
-	        "                    on the GPU, or on the CPU once per block of "
-	        "pixels (auto:\n"
-	        "                    the CPU under a software OpenGL such as "
-	        "llvmpipe)\n"
-	        "  --map-every-pixel with the CPU map, a query per pixel (slower; "
-	        "to compare)\n"
-	        "\n"
-	        "Mouse: left drag uses the tool: drag (from a surface point to "
-	        "another;\n"
-	        "on an existing target, moves it), pin, region (press at the "
-	        "centre, drag\n"
-	        "out the radius; a click removes it), sketch (two strokes: the "
-	        "source\n"
-	        "curve, then the target).  Alt+left or middle orbits, Alt+middle "
-	        "pans,\n"
-	        "Alt+right or the wheel zooms.\n"
-	        "Keys: d p r s tools, Delete/x deletes the handle under the cursor, "
-	        "Tab\n"
-	        "switches shadow/texture, t texture, l deformation lines, a/f frame "
-	        "all,\n"
-	        "Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save (old file kept as "
-	        "FILE.bak),\n"
-	        "h HUD, ? key map.\n"
-	        "\n"
-	        "Script events: press X Y [left|middle|right] [alt], move X Y,\n"
-	        "release X Y, wheel STEPS, key NAME (ctrl+z, ctrl+shift+z, ctrl+s, "
-	        "d, p,\n"
-	        "r, s, tab, t, l, a, f, delete, h, ?, escape), close (as the "
-	        "window's\n"
-	        "close button), screenshot PNG; # comments.\n"
-	        "\n"
-	        "Closing with unsaved edits asks first; closing again quits and "
-	        "keeps them\n"
-	        "in FILE.unsaved, so that no edit is ever lost.\n");
+	fprintf(f, "usage: drape-preview [options] scene.vdb MESH...\n"
+	           "Shows the meshes with the edits of a .drape file applied to the\n"
+	           "light's shadow and to a solid texture, and edits them with the "
+	           "mouse.\n"
+	           "  --edits FILE      the drape { } file to show, edit and save "
+	           "(default\n"
+	           "                    edits.drape; its first shadow block and its "
+	           "first\n"
+	           "                    texture block; a missing file starts empty)\n"
+	           "  --light X,Y,Z     the point light (default: above the scene)\n"
+	           "  --camera LX,LY,LZ,AX,AY,AZ,ANGLE\n"
+	           "                    location, look_at and horizontal angle, as "
+	           "POV-Ray's\n"
+	           "  --size WxH        the frame (default 1280x720)\n"
+	           "  --texture         show the solid texture from the start (key T)\n"
+	           "  --no-hud          start without the HUD (key H)\n"
+	           "  --script FILE     replay events, one per line (see below)\n"
+	           "  --screenshot PNG  write the first frame as a PNG\n"
+	           "  --exit            quit after the first frame (and the script)\n"
+	           "  --stats           print each frame's time by stage\n"
+	           "  --map auto|gpu|cpu  where the inverse map is evaluated: per "
+	           "fragment\n"
+	           "                    on the GPU, or on the CPU once per block of "
+	           "pixels (auto:\n"
+	           "                    the CPU under a software OpenGL such as "
+	           "llvmpipe)\n"
+	           "  --map-every-pixel with the CPU map, a query per pixel (slower; "
+	           "to compare)\n"
+	           "\n"
+	           "Mouse: left drag uses the tool: drag (from a surface point to "
+	           "another;\n"
+	           "on an existing target, moves it), pin, region (press at the "
+	           "centre, drag\n"
+	           "out the radius; a click removes it), sketch (two strokes: the "
+	           "source\n"
+	           "curve, then the target).  Alt+left or middle orbits, Alt+middle "
+	           "pans,\n"
+	           "Alt+right or the wheel zooms.\n"
+	           "Keys: d p r s tools, Delete/x deletes the handle under the cursor, "
+	           "Tab\n"
+	           "switches shadow/texture, t texture, l deformation lines, a/f frame "
+	           "all,\n"
+	           "Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save (old file kept as "
+	           "FILE.bak),\n"
+	           "h HUD, ? key map.\n"
+	           "\n"
+	           "Script events: press X Y [left|middle|right] [alt], move X Y,\n"
+	           "release X Y, wheel STEPS, key NAME (ctrl+z, ctrl+shift+z, ctrl+s, "
+	           "d, p,\n"
+	           "r, s, tab, t, l, a, f, delete, h, ?, escape), close (as the "
+	           "window's\n"
+	           "close button), screenshot PNG; # comments.\n"
+	           "\n"
+	           "Closing with unsaved edits asks first; closing again quits and "
+	           "keeps them\n"
+	           "in FILE.unsaved, so that no edit is ever lost.\n");
 }
 
 static int parse_args(int argc, char **argv, options *o)
@@ -148,8 +147,8 @@ static int parse_args(int argc, char **argv, options *o)
 			o->script = argv[++i];
 		} else if (!strcmp(a, "--camera") && i + 1 < argc) {
 			double *c = o->view.camera;
-			if (sscanf(argv[++i], "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &c[0], &c[1],
-			           &c[2], &c[3], &c[4], &c[5], &c[6]) != 7 ||
+			if (sscanf(argv[++i], "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &c[0], &c[1], &c[2],
+			           &c[3], &c[4], &c[5], &c[6]) != 7 ||
 			    !(c[6] > 0 && c[6] < 180))
 				return -1;
 			o->view.has_camera = 1;
@@ -174,8 +173,8 @@ static int parse_args(int argc, char **argv, options *o)
 		} else if (!strcmp(a, "--texture")) {
 			o->texture = 1;
 		} else if (!strcmp(a, "--light") && i + 1 < argc) {
-			if (sscanf(argv[++i], "%lf,%lf,%lf", &o->view.light[0],
-			           &o->view.light[1], &o->view.light[2]) != 3)
+			if (sscanf(argv[++i], "%lf,%lf,%lf", &o->view.light[0], &o->view.light[1],
+			           &o->view.light[2]) != 3)
 				return -1;
 			o->view.has_light = 1;
 		} else if (!strcmp(a, "--size") && i + 1 < argc) {
@@ -267,8 +266,9 @@ static void mark_baked(const options *o, scene *s)
 		}
 	}
 	if (!any) {
-		fprintf(stderr, "drape-preview: none of the meshes is named as the bake's; "
-		                "taking the first %zu as the baked ones\n",
+		fprintf(stderr,
+		        "drape-preview: none of the meshes is named as the bake's; "
+		        "taking the first %zu as the baked ones\n",
 		        sum.mesh_count);
 		for (int i = 0; i < o->mesh_count; i++)
 			baked[i] = (size_t)i < sum.mesh_count;
@@ -287,8 +287,8 @@ static int load_edits(const options *o, scene *s)
 	if (drape_bake_read(o->bake, &s->bake, &e) ||
 	    editor_open(&s->ed, s->bake, o->bake, o->edits, &e)) {
 		if (e.line)
-			fprintf(stderr, "%s:%d:%d: %s\n", e.file[0] ? e.file : o->edits,
-			        e.line, e.column, e.message);
+			fprintf(stderr, "%s:%d:%d: %s\n", e.file[0] ? e.file : o->edits, e.line,
+			        e.column, e.message);
 		else
 			fprintf(stderr, "drape-preview: %s\n", e.message);
 		return -1;
@@ -316,8 +316,8 @@ typedef struct app {
 	GLFWwindow *win;
 	tool tool;
 	hold hold;
-	int hold_button;       /* the button that started the hold */
-	double cx, cy;         /* the cursor */
+	int hold_button; /* the button that started the hold */
+	double cx, cy;   /* the cursor */
 	int redraw, close_asked, quit, hud_on, help_on, texture_on, lines_on;
 	double frame_ms;
 	/* the region being drawn */
@@ -348,8 +348,7 @@ static double screen_distance(const app *a, const double p[3], double x, double 
 /* The handle of the active block nearest the cursor, within reach.
  * targets_only: drags' targets and pins (what a press grabs); else also
  * the drags' sources, the sketches' curves and the region's centre. */
-static handle_kind handle_at(const app *a, double x, double y, int targets_only,
-                             size_t *which)
+static handle_kind handle_at(const app *a, double x, double y, int targets_only, size_t *which)
 {
 	const drape_edit *e = editor_edit(&a->s.ed);
 	handle_kind kind = HANDLE_NONE;
@@ -372,8 +371,8 @@ static handle_kind handle_at(const app *a, double x, double y, int targets_only,
 	for (size_t i = 0; i < drape_edit_sketch_count(e); i++) {
 		const drape_sketch *k = drape_edit_sketch(e, i);
 		for (size_t j = 0; j < k->from_count + k->to_count; j++) {
-			const double *p = j < k->from_count ? k->from + 3 * j
-			                                    : k->to + 3 * (j - k->from_count);
+			const double *p =
+			    j < k->from_count ? k->from + 3 * j : k->to + 3 * (j - k->from_count);
 			double d = screen_distance(a, p, x, y);
 			if (d < best) {
 				best = d;
@@ -427,9 +426,10 @@ static void tool_move(app *a, double x, double y)
 	if (!renderer_pick(&a->r, x, y, p))
 		return;
 	if (a->region_drawing) {
-		a->region_radius = sqrt((p[0] - a->region_centre[0]) * (p[0] - a->region_centre[0]) +
-		                        (p[1] - a->region_centre[1]) * (p[1] - a->region_centre[1]) +
-		                        (p[2] - a->region_centre[2]) * (p[2] - a->region_centre[2]));
+		a->region_radius =
+		    sqrt((p[0] - a->region_centre[0]) * (p[0] - a->region_centre[0]) +
+		         (p[1] - a->region_centre[1]) * (p[1] - a->region_centre[1]) +
+		         (p[2] - a->region_centre[2]) * (p[2] - a->region_centre[2]));
 	} else if (a->stroking) {
 		int k = a->strokes_done;
 		if (a->stroke_count[k] < MAX_STROKE) {
@@ -497,20 +497,11 @@ static void on_move(app *a, double x, double y)
 	a->cx = x;
 	a->cy = y;
 	switch (a->hold) {
-	case HOLD_NONE:
-		return;
-	case HOLD_TOOL:
-		tool_move(a, x, y);
-		break;
-	case HOLD_ORBIT:
-		camera_orbit(&a->r.cam, dx, dy);
-		break;
-	case HOLD_PAN:
-		camera_pan(&a->r.cam, dx, dy);
-		break;
-	case HOLD_DOLLY:
-		camera_dolly(&a->r.cam, (dx - dy) / 20);
-		break;
+	case HOLD_NONE: return;
+	case HOLD_TOOL: tool_move(a, x, y); break;
+	case HOLD_ORBIT: camera_orbit(&a->r.cam, dx, dy); break;
+	case HOLD_PAN: camera_pan(&a->r.cam, dx, dy); break;
+	case HOLD_DOLLY: camera_dolly(&a->r.cam, (dx - dy) / 20); break;
 	}
 	a->redraw = 1;
 }
@@ -604,8 +595,7 @@ static void add_mark(app *a, const double p[3], float r, float g, float b)
 	memcpy(m, v, sizeof v);
 }
 
-static void add_segment(app *a, const double p[3], const double q[3], float r,
-                        float g, float b)
+static void add_segment(app *a, const double p[3], const double q[3], float r, float g, float b)
 {
 	if (grow(&a->segments, &a->segment_cap, 12 * (a->segment_count + 1)))
 		return;
@@ -691,12 +681,12 @@ static void set_hud(app *a)
 	         ed->active == COMPONENT_SHADOW ? "SHADOW" : "TEXTURE", tool_names[a->tool],
 	         a->tool == TOOL_SKETCH ? (a->strokes_done ? " (TARGET)" : " (SOURCE)") : "");
 	snprintf(l2, sizeof l2, "%zu DRAGS  %zu PINS  %zu SKETCHES%s", drags, pins,
-	         e ? drape_edit_sketch_count(e) : 0,
-	         e && drape_edit_region(e) ? "  REGION" : "");
+	         e ? drape_edit_sketch_count(e) : 0, e && drape_edit_region(e) ? "  REGION" : "");
 	snprintf(l3, sizeof l3, "%s%s   ? KEYS", ed->path, ed->dirty ? " (UNSAVED)" : "");
 	char l5[4300];
 	snprintf(l4, sizeof l4, "! %s", ed->problem);
-	snprintf(l5, sizeof l5, "UNSAVED EDITS: CTRL+S SAVES; CLOSING AGAIN QUITS AND KEEPS THEM IN %s.UNSAVED",
+	snprintf(l5, sizeof l5,
+	         "UNSAVED EDITS: CTRL+S SAVES; CLOSING AGAIN QUITS AND KEEPS THEM IN %s.UNSAVED",
 	         ed->path);
 	const char *lines[6] = {l0, l1, l2, l3};
 	int n = 4;
@@ -739,19 +729,21 @@ static void frame(app *a)
 	glfwSwapBuffers(a->win);
 	char title[600];
 	if (a->close_asked)
-		snprintf(title, sizeof title, "drape-preview: unsaved edits - Ctrl+S saves, "
-		                              "closing again quits, keeping them in %s.unsaved",
+		snprintf(title, sizeof title,
+		         "drape-preview: unsaved edits - Ctrl+S saves, "
+		         "closing again quits, keeping them in %s.unsaved",
 		         a->s.ed.path);
 	else
 		snprintf(title, sizeof title, "drape-preview  %s%s", a->s.ed.path,
 		         a->s.ed.dirty ? " (unsaved)" : "");
 	glfwSetWindowTitle(a->win, title);
 	if (a->o.stats)
-		printf("frame %.1f ms: passes %.1f, read-back %.1f, map %.1f, "
-		       "shading %.1f; solve %.1f ms; exact %zu; block %d; target error %.3f voxels\n",
-		       a->frame_ms, a->r.stage_ms[0], a->r.stage_ms[1], a->r.stage_ms[2],
-		       a->r.stage_ms[3], a->s.ed.solve_ms, a->r.sm.exact, a->r.sm.block,
-		       a->s.ed.report.constraint_error_max / a->r.bias * 2);
+		printf(
+		    "frame %.1f ms: passes %.1f, read-back %.1f, map %.1f, "
+		    "shading %.1f; solve %.1f ms; exact %zu; block %d; target error %.3f voxels\n",
+		    a->frame_ms, a->r.stage_ms[0], a->r.stage_ms[1], a->r.stage_ms[2],
+		    a->r.stage_ms[3], a->s.ed.solve_ms, a->r.sm.exact, a->r.sm.block,
+		    a->s.ed.report.constraint_error_max / a->r.bias * 2);
 	a->redraw = 0;
 }
 
@@ -794,8 +786,7 @@ static int run_script(app *a, const char *path)
 		else if (!strcmp(word, "close")) {
 			if (on_close(a))
 				break;
-		}
-		else if (!strcmp(word, "key") && sscanf(line, "%*s %4095s", arg) == 1)
+		} else if (!strcmp(word, "key") && sscanf(line, "%*s %4095s", arg) == 1)
 			bad = on_key(a, arg) != 0;
 		else if (!strcmp(word, "screenshot") && sscanf(line, "%*s %4095s", arg) == 1) {
 			frame(a);
@@ -951,7 +942,8 @@ int main(int argc, char **argv)
 		rc = 1;
 	}
 	if (!rc && a.o.stats)
-		printf("renderer %s; map on the %s\n", gl ? gl : "unknown", a.r.gpu ? "GPU" : "CPU");
+		printf("renderer %s; map on the %s\n", gl ? gl : "unknown",
+		       a.r.gpu ? "GPU" : "CPU");
 	if (!rc) {
 		frame(&a);
 		if (a.o.screenshot && screenshot(&a.r, a.o.screenshot))
@@ -977,8 +969,10 @@ int main(int argc, char **argv)
 		if (editor_keep_unsaved(&a.s.ed, kept, sizeof kept, &e))
 			report(&e);
 		else
-			fprintf(stderr, "drape-preview: quitting with unsaved edits; they are "
-			                "kept in %s\n", kept);
+			fprintf(stderr,
+			        "drape-preview: quitting with unsaved edits; they are "
+			        "kept in %s\n",
+			        kept);
 	}
 	glfwDestroyWindow(a.win);
 	glfwTerminate();

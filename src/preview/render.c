@@ -15,14 +15,12 @@
 
 /* ---- shaders --------------------------------------------------------------- */
 
-static const char *depth_vs =
-    "#version 330 core\n"
-    "layout(location = 0) in vec3 p;\n"
-    "uniform mat4 vp;\n"
-    "void main() { gl_Position = vp * vec4(p, 1); }\n";
-static const char *depth_fs =
-    "#version 330 core\n"
-    "void main() {}\n";
+static const char *depth_vs = "#version 330 core\n"
+                              "layout(location = 0) in vec3 p;\n"
+                              "uniform mat4 vp;\n"
+                              "void main() { gl_Position = vp * vec4(p, 1); }\n";
+static const char *depth_fs = "#version 330 core\n"
+                              "void main() {}\n";
 
 /* the surface buffer: world position (w = 0 off every surface) and
  * normal, with the mesh's number */
@@ -111,16 +109,15 @@ static const char *mark_vs =
     "uniform float size;\n"
     "out vec3 c;\n"
     "void main() { c = rgb; gl_Position = vp * vec4(p, 1); gl_PointSize = size; }\n";
-static const char *mark_fs =
-    "#version 330 core\n"
-    "in vec3 c;\n"
+static const char *mark_fs = "#version 330 core\n"
+                             "in vec3 c;\n"
 
-    "out vec4 colour;\n"
-    "void main() {\n"
-    "  float r = length(gl_PointCoord - 0.5) * 2;\n"
-    "  if (r > 1) discard;\n"
-    "  colour = vec4(r > 0.7 ? vec3(0.05) : c, 1);\n"
-    "}\n";
+                             "out vec4 colour;\n"
+                             "void main() {\n"
+                             "  float r = length(gl_PointCoord - 0.5) * 2;\n"
+                             "  if (r > 1) discard;\n"
+                             "  colour = vec4(r > 0.7 ? vec3(0.05) : c, 1);\n"
+                             "}\n";
 
 /* strokes: each segment widened to a quad a few pixels across (core
  * profile GL draws wide lines one pixel wide) */
@@ -143,18 +140,16 @@ static const char *stroke_gs =
     "  gc = c[1]; gl_Position = vec4(b.xy - n * b.w, b.zw); EmitVertex();\n"
     "  EndPrimitive();\n"
     "}\n";
-static const char *stroke_fs =
-    "#version 330 core\n"
-    "in vec3 gc;\n"
-    "out vec4 colour;\n"
-    "void main() { colour = vec4(gc, 1); }\n";
+static const char *stroke_fs = "#version 330 core\n"
+                               "in vec3 gc;\n"
+                               "out vec4 colour;\n"
+                               "void main() { colour = vec4(gc, 1); }\n";
 
-static const char *hud_fs =
-    "#version 330 core\n"
-    "in vec2 uv;\n"
-    "uniform sampler2D text;\n"
-    "out vec4 colour;\n"
-    "void main() { colour = texture(text, vec2(uv.x, 1 - uv.y)); }\n";
+static const char *hud_fs = "#version 330 core\n"
+                            "in vec2 uv;\n"
+                            "uniform sampler2D text;\n"
+                            "out vec4 colour;\n"
+                            "void main() { colour = texture(text, vec2(uv.x, 1 - uv.y)); }\n";
 
 static GLuint texture2d(GLint internal, int w, int h, GLenum format, GLenum type)
 {
@@ -221,9 +216,8 @@ static void place_light(renderer *r, const render_view *o)
 	r->cell = ext / 24;
 }
 
-int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
-                  const double lo[3], const double hi[3], const drape_bake *bake,
-                  const render_view *o)
+int renderer_init(renderer *r, const float *vertices, size_t vertex_count, const double lo[3],
+                  const double hi[3], const drape_bake *bake, const render_view *o)
 {
 	r->w = o->width;
 	r->h = o->height;
@@ -236,8 +230,7 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 	r->x = malloc(3 * n * sizeof *r->x);
 	r->q = malloc(4 * n * sizeof *r->q);
 	r->src = malloc(3 * n * sizeof *r->src);
-	if (!r->pos || !r->nrm || !r->x || !r->q || !r->src ||
-	    screen_map_init(&r->sm, r->w, r->h))
+	if (!r->pos || !r->nrm || !r->x || !r->q || !r->src || screen_map_init(&r->sm, r->w, r->h))
 		return -1;
 	place_camera(r, o);
 	place_light(r, o);
@@ -249,8 +242,8 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 	glBindVertexArray(r->vao);
 	glGenBuffers(1, &r->vbo);
 	glBindBuffer(GL_ARRAY_BUFFER, r->vbo);
-	glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(7 * vertex_count * sizeof(float)),
-	             vertices, GL_STATIC_DRAW);
+	glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(7 * vertex_count * sizeof(float)), vertices,
+	             GL_STATIC_DRAW);
 	glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), (void *)0);
 	glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float),
 	                      (void *)(3 * sizeof(float)));
@@ -280,25 +273,28 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 	    !r->stroke_prog || !r->hud_prog)
 		return -1;
 
-	r->shadow_tex = texture2d(GL_DEPTH_COMPONENT24, SHADOW_SIZE, SHADOW_SIZE,
-	                          GL_DEPTH_COMPONENT, GL_FLOAT);
+	r->shadow_tex =
+	    texture2d(GL_DEPTH_COMPONENT24, SHADOW_SIZE, SHADOW_SIZE, GL_DEPTH_COMPONENT, GL_FLOAT);
 	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
 	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
 	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
 	glGenFramebuffers(1, &r->shadow_fbo);
 	glBindFramebuffer(GL_FRAMEBUFFER, r->shadow_fbo);
-	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->shadow_tex, 0);
+	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->shadow_tex,
+	                       0);
 	glDrawBuffer(GL_NONE);
 	glReadBuffer(GL_NONE);
 
 	r->pos_tex = texture2d(GL_RGBA32F, r->w, r->h, GL_RGBA, GL_FLOAT);
 	r->nrm_tex = texture2d(GL_RGBA16F, r->w, r->h, GL_RGBA, GL_FLOAT);
-	r->surface_depth = texture2d(GL_DEPTH_COMPONENT24, r->w, r->h, GL_DEPTH_COMPONENT, GL_FLOAT);
+	r->surface_depth =
+	    texture2d(GL_DEPTH_COMPONENT24, r->w, r->h, GL_DEPTH_COMPONENT, GL_FLOAT);
 	glGenFramebuffers(1, &r->surface_fbo);
 	glBindFramebuffer(GL_FRAMEBUFFER, r->surface_fbo);
 	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->pos_tex, 0);
 	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->nrm_tex, 0);
-	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->surface_depth, 0);
+	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->surface_depth,
+	                       0);
 	const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
 	glDrawBuffers(2, bufs);
 
@@ -323,7 +319,8 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
 	r->final_tex = texture2d(GL_RGBA8, r->w, r->h, GL_RGBA, GL_UNSIGNED_BYTE);
 	glGenFramebuffers(1, &r->final_fbo);
 	glBindFramebuffer(GL_FRAMEBUFFER, r->final_fbo);
-	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->final_tex, 0);
+	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->final_tex,
+	                       0);
 	glBindFramebuffer(GL_FRAMEBUFFER, 0);
 	return glGetError() == GL_NO_ERROR ? 0 : -1;
 }
@@ -362,7 +359,8 @@ static void lift(renderer *r)
 		float cc[3] = {q[1] * c[2] - q[2] * c[1], q[2] * c[0] - q[0] * c[2],
 		               q[0] * c[1] - q[1] * c[0]};
 		for (int a = 0; a < 3; a++)
-			r->src[3 * i + a] = r->x[3 * i + a] + bias * (nv[a] + 2 * q[3] * c[a] + 2 * cc[a]);
+			r->src[3 * i + a] =
+			    r->x[3 * i + a] + bias * (nv[a] + 2 * q[3] * c[a] + 2 * cc[a]);
 	}
 }
 
@@ -404,14 +402,16 @@ static int gpu_map_passes(renderer *r, const render_scene *s, int want_texture)
 			break;
 		if (r->points[c].generation != gens[c]) {
 			if (gpu_points_upload(&r->points[c], maps[c])) {
-				fprintf(stderr, "drape-preview: the GPU cannot hold the map's points; "
-				                "evaluating it on the CPU\n");
+				fprintf(stderr,
+				        "drape-preview: the GPU cannot hold the map's points; "
+				        "evaluating it on the CPU\n");
 				glEnable(GL_DEPTH_TEST);
 				return -1;
 			}
 			r->points[c].generation = gens[c];
 		}
-		glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, out[c], 0);
+		glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, out[c],
+		                       0);
 		glUseProgram(r->map_prog);
 		glActiveTexture(GL_TEXTURE0);
 		glBindTexture(GL_TEXTURE_2D, r->pos_tex);
@@ -477,8 +477,8 @@ static void draw_text(renderer *r, const hud_image *img, int x, int y)
 {
 	glBindTexture(GL_TEXTURE_2D, r->hud_tex);
 	glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-	glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img->w, img->h, 0, GL_RGBA,
-	             GL_UNSIGNED_BYTE, img->rgba);
+	glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img->w, img->h, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+	             img->rgba);
 	glViewport(x, r->h - y - img->h, img->w, img->h);
 	glUseProgram(r->hud_prog);
 	glUniform1i(glGetUniformLocation(r->hud_prog, "text"), 0);
@@ -531,8 +531,8 @@ void render(renderer *r, const render_scene *s)
 		lift(r);
 		upload(r->src_tex, r->w, r->h, r->src);
 		if (want_texture) {
-			screen_map_eval(&r->sm, s->texture, r->pos, r->nrm, block_size(r, s->texture),
-			                far, r->x, r->q);
+			screen_map_eval(&r->sm, s->texture, r->pos, r->nrm,
+			                block_size(r, s->texture), far, r->x, r->q);
 			upload(r->texture_src_tex, r->w, r->h, r->x);
 		}
 	}
@@ -552,7 +552,8 @@ void render(renderer *r, const render_scene *s)
 	}
 	glActiveTexture(GL_TEXTURE0);
 	glUniformMatrix4fv(glGetUniformLocation(p, "light_vp"), 1, GL_FALSE, r->light_vp);
-	glUniform3f(glGetUniformLocation(p, "light"), (float)r->light[0], (float)r->light[1], (float)r->light[2]);
+	glUniform3f(glGetUniformLocation(p, "light"), (float)r->light[0], (float)r->light[1],
+	            (float)r->light[2]);
 	glUniform3f(glGetUniformLocation(p, "eye"), (float)r->cam.eye[0], (float)r->cam.eye[1],
 	            (float)r->cam.eye[2]);
 	glUniform1i(glGetUniformLocation(p, "show_texture"), s->show_texture);

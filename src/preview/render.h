@@ -30,10 +30,10 @@ typedef struct render_view {
 
 /* What a frame shows besides the meshes. */
 typedef struct render_scene {
-	const drape_map *shadow, *texture; /* either may be NULL */
+	const drape_map *shadow, *texture;                   /* either may be NULL */
 	unsigned long shadow_generation, texture_generation; /* change with them */
-	int show_texture;  /* the procedural solid texture on every surface */
-	int show_lines;    /* the deformation lines (paper Fig. 2) ... */
+	int show_texture;     /* the procedural solid texture on every surface */
+	int show_lines;       /* the deformation lines (paper Fig. 2) ... */
 	int lines_of_texture; /* ... of the texture edit, else the shadow's */
 	const float *marks;   /* 6 floats each: position, colour */
 	size_t mark_count;
@@ -49,7 +49,7 @@ typedef struct renderer {
 	int w, h;
 	size_t vertex_count;
 	camera cam;
-	double lo[3], hi[3];  /* the meshes' bounds */
+	double lo[3], hi[3]; /* the meshes' bounds */
 	GLuint vao, vbo, empty_vao, mark_vao, mark_vbo;
 	GLuint depth_prog, surface_prog, shade_prog, mark_prog, stroke_prog, hud_prog;
 	GLuint shadow_fbo, shadow_tex;
@@ -59,12 +59,12 @@ typedef struct renderer {
 	screen_map sm;
 	float light_vp[16];
 	double light[3], bias, cell;
-	int timed;          /* finish each stage to time it (--stats) */
+	int timed; /* finish each stage to time it (--stats) */
 	/* set before renderer_init: */
-	int map_every_pixel; /* the CPU map: a query per pixel */
+	int map_every_pixel;    /* the CPU map: a query per pixel */
 	int window_w, window_h; /* the window's framebuffer, in pixels */
-	int gpu;             /* 1: the map per fragment on the GPU, else CPU;
-	                        renderer_init may turn it off */
+	int gpu;                /* 1: the map per fragment on the GPU, else CPU;
+	                           renderer_init may turn it off */
 	gpu_grid grid;
 	gpu_points points[2]; /* shadow, texture */
 	GLuint map_prog;
@@ -73,9 +73,8 @@ typedef struct renderer {
 
 /* vertices: 7 floats each (position, normal, object), 3 per triangle;
  * lo, hi: their bounds. */
-int renderer_init(renderer *r, const float *vertices, size_t vertex_count,
-                  const double lo[3], const double hi[3], const drape_bake *bake,
-                  const render_view *view);
+int renderer_init(renderer *r, const float *vertices, size_t vertex_count, const double lo[3],
+                  const double hi[3], const drape_bake *bake, const render_view *view);
 
 void render(renderer *r, const render_scene *scene);
 

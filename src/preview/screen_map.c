@@ -53,8 +53,7 @@ static void identity(const float *y, float *x, float *q)
 
 /* Squared distance from y to sample k, or infinity when there is no
  * sample (k < 0) or it faces another way (another sheet). */
-static float sample_distance2(const screen_map *s, int32_t k, const float *y,
-                              const float *ny)
+static float sample_distance2(const screen_map *s, int32_t k, const float *y, const float *ny)
 {
 	if (k < 0)
 		return INFINITY;
@@ -65,8 +64,8 @@ static float sample_distance2(const screen_map *s, int32_t k, const float *y,
 	return ex * ex + ey * ey + ez * ez;
 }
 
-void screen_map_eval(screen_map *s, const drape_map *map, const float *pos,
-                     const float *nrm, int block, float far, float *x, float *q)
+void screen_map_eval(screen_map *s, const drape_map *map, const float *pos, const float *nrm,
+                     int block, float far, float *x, float *q)
 {
 	const int w = s->w, h = s->h, B = block < 1 ? 1 : block;
 	const int bw = (w + B - 1) / B, bh = (h + B - 1) / B;
@@ -102,8 +101,7 @@ void screen_map_eval(screen_map *s, const drape_map *map, const float *pos,
 				s->sample[b] = (int32_t)count++;
 			}
 		}
-	drape_map_eval_batch(map, count, s->yx, s->yy, s->yz, s->xx, s->xy,
-	                     s->xz, s->q, 0);
+	drape_map_eval_batch(map, count, s->yx, s->yy, s->yz, s->xx, s->xy, s->xz, s->q, 0);
 	const float far2 = far * far, near2 = far2 / 16;
 	size_t exact = 0;
 #pragma omp parallel for schedule(static) reduction(+ : exact)
@@ -128,7 +126,8 @@ void screen_map_eval(screen_map *s, const drape_map *map, const float *pos,
 						int cx = bx + dx, cy = by + dy;
 						if (cx < 0 || cy < 0 || cx >= bw || cy >= bh)
 							continue;
-						int32_t k = s->sample[(size_t)cy * (size_t)bw + (size_t)cx];
+						int32_t k =
+						    s->sample[(size_t)cy * (size_t)bw + (size_t)cx];
 						float d2 = sample_distance2(s, k, y, ny);
 						if (d2 <= best2) {
 							best2 = d2;

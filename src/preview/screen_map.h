@@ -18,12 +18,12 @@
 #include <stddef.h>
 
 typedef struct screen_map {
-	int w, h, block;          /* pixels; the last block size */
-	int32_t *sample;          /* per block: its sampled pixel, or -1 */
-	float *yx, *yy, *yz;      /* the samples' y ... */
-	float *n;                 /* ... normal (3 each) ... */
-	float *xx, *xy, *xz, *q;  /* ... and their x and rotation */
-	size_t exact;             /* pixels queried on their own, last time */
+	int w, h, block;         /* pixels; the last block size */
+	int32_t *sample;         /* per block: its sampled pixel, or -1 */
+	float *yx, *yy, *yz;     /* the samples' y ... */
+	float *n;                /* ... normal (3 each) ... */
+	float *xx, *xy, *xz, *q; /* ... and their x and rotation */
+	size_t exact;            /* pixels queried on their own, last time */
 } screen_map;
 
 int screen_map_init(screen_map *s, int w, int h);
@@ -32,7 +32,7 @@ void screen_map_free(screen_map *s);
 /* pos, nrm: 4 floats per pixel (pos.w = 1 on a baked surface, else 0 or
  * 2).  Writes x (3 per pixel) and q (4 per pixel, x y z w); the identity
  * where map is NULL or a pixel is off the baked surfaces. */
-void screen_map_eval(screen_map *s, const drape_map *map, const float *pos,
-                     const float *nrm, int block, float far, float *x, float *q);
+void screen_map_eval(screen_map *s, const drape_map *map, const float *pos, const float *nrm,
+                     int block, float far, float *x, float *q);
 
 #endif

@@ -21,7 +21,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	if (drape_edits_format(l, &text, &e) != DRAPE_OK)
 		abort();
 	drape_edit_list *m = NULL;
-	if (drape_edits_parse(text, strlen(text), "fuzz-out", &m, &e) != DRAPE_OK)
+	if (drape_edits_parse(text, strlen(text), "fuzz-out", &m, &e) !=
+	    DRAPE_OK)
 		abort();
 	if (drape_edit_list_count(l) != drape_edit_list_count(m))
 		abort();

@@ -22,8 +22,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	copy[size - 1] = '\0';
 	mesh m;
 	mesh_init(&m);
-	mesh_source src = {.path = "fuzz", .data = copy, .size = size - 1,
-	                   .m = &m};
+	mesh_source src = {
+	    .path = "fuzz", .data = copy, .size = size - 1, .m = &m};
 	drape_error e;
 	if (readers[data[0] & 3](&src, &e) == DRAPE_OK && m.triangle_count)
 		mesh_find_open_edges(&m, &e);

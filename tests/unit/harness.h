@@ -19,62 +19,61 @@ static int harness_cases, harness_failed_cases, harness_case_failed;
 
 #define TEST(name) static void name(void)
 
-#define CHECK(cond)                                                          \
-	do {                                                                 \
-		if (!(cond)) {                                               \
-			printf("# %s:%d: CHECK(%s) failed\n", __FILE__,      \
-			       __LINE__, #cond);                             \
-			harness_case_failed = 1;                             \
-		}                                                            \
+#define CHECK(cond)                                                            \
+	do {                                                                   \
+		if (!(cond)) {                                                 \
+			printf("# %s:%d: CHECK(%s) failed\n", __FILE__,        \
+			       __LINE__, #cond);                               \
+			harness_case_failed = 1;                               \
+		}                                                              \
 	} while (0)
 
-#define CHECK_NEAR(a, b, tol)                                                \
-	do {                                                                 \
-		double ha_ = (double)(a), hb_ = (double)(b);                 \
-		if (!(fabs(ha_ - hb_) <= (tol))) {                           \
-			printf("# %s:%d: %s = %.9g, %s = %.9g, "             \
-			       "|diff| > %g\n",                              \
-			       __FILE__, __LINE__, #a, ha_, #b, hb_,         \
-			       (double)(tol));                               \
-			harness_case_failed = 1;                             \
-		}                                                            \
+#define CHECK_NEAR(a, b, tol)                                                  \
+	do {                                                                   \
+		double ha_ = (double)(a), hb_ = (double)(b);                   \
+		if (!(fabs(ha_ - hb_) <= (tol))) {                             \
+			printf("# %s:%d: %s = %.9g, %s = %.9g, "               \
+			       "|diff| > %g\n",                                \
+			       __FILE__, __LINE__, #a, ha_, #b, hb_,           \
+			       (double)(tol));                                 \
+			harness_case_failed = 1;                               \
+		}                                                              \
 	} while (0)
 
-#define CHECK_STR_CONTAINS(hay, needle)                                      \
-	do {                                                                 \
-		const char *hh_ = (hay), *hn_ = (needle);                    \
-		if (!hh_ || !strstr(hh_, hn_)) {                             \
-			printf("# %s:%d: \"%s\" does not contain \"%s\"\n",  \
-			       __FILE__, __LINE__, hh_ ? hh_ : "(null)",     \
-			       hn_);                                         \
-			harness_case_failed = 1;                             \
-		}                                                            \
+#define CHECK_STR_CONTAINS(hay, needle)                                        \
+	do {                                                                   \
+		const char *hh_ = (hay), *hn_ = (needle);                      \
+		if (!hh_ || !strstr(hh_, hn_)) {                               \
+			printf("# %s:%d: \"%s\" does not contain \"%s\"\n",    \
+			       __FILE__, __LINE__, hh_ ? hh_ : "(null)", hn_); \
+			harness_case_failed = 1;                               \
+		}                                                              \
 	} while (0)
 
-#define RUN(name)                                                            \
-	do {                                                                 \
-		harness_case_failed = 0;                                     \
-		name();                                                      \
-		harness_cases++;                                             \
-		if (harness_case_failed)                                     \
-			harness_failed_cases++;                              \
-		printf("%s %d - %s\n", harness_case_failed ? "not ok" : "ok", \
-		       harness_cases, #name);                                \
-		fflush(stdout);                                              \
+#define RUN(name)                                                              \
+	do {                                                                   \
+		harness_case_failed = 0;                                       \
+		name();                                                        \
+		harness_cases++;                                               \
+		if (harness_case_failed)                                       \
+			harness_failed_cases++;                                \
+		printf("%s %d - %s\n", harness_case_failed ? "not ok" : "ok",  \
+		       harness_cases, #name);                                  \
+		fflush(stdout);                                                \
 	} while (0)
 
 /* A case for a bar not met yet: reported as TAP "# TODO" (automake counts
  * it as an expected failure, and a pass as XPASS, which the test command
  * treats as a failure so that the marker gets removed). */
-#define RUN_TODO(name, why)                                                  \
-	do {                                                                 \
-		harness_case_failed = 0;                                     \
-		name();                                                      \
-		harness_cases++;                                             \
-		printf("%s %d - %s # TODO %s\n",                             \
-		       harness_case_failed ? "not ok" : "ok", harness_cases,  \
-		       #name, why);                                          \
-		fflush(stdout);                                              \
+#define RUN_TODO(name, why)                                                    \
+	do {                                                                   \
+		harness_case_failed = 0;                                       \
+		name();                                                        \
+		harness_cases++;                                               \
+		printf("%s %d - %s # TODO %s\n",                               \
+		       harness_case_failed ? "not ok" : "ok", harness_cases,   \
+		       #name, why);                                            \
+		fflush(stdout);                                                \
 	} while (0)
 
 /* Removes a folder of plain files (the tests' scratch folders). */

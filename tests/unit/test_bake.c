@@ -23,8 +23,7 @@ static drape_bake *bake_corner(int threads, uint64_t points, drape_error *e)
 	return b;
 }
 
-static double dist2(const drape_bake *b, size_t i, double x, double y,
-                    double z)
+static double dist2(const drape_bake *b, size_t i, double x, double y, double z)
 {
 	double dx = b->px[i] - x, dy = b->py[i] - y, dz = b->pz[i] - z;
 	return dx * dx + dy * dy + dz * dz;
@@ -45,7 +44,8 @@ TEST(levels_are_poisson_disk_nested_and_cover)
 		CHECK(j == 0 || n > b->level_end[j - 1]);
 		for (size_t i = 0; i < n; i++)
 			for (size_t k = i + 1; k < n; k++) {
-				double d = dist2(b, i, b->px[k], b->py[k], b->pz[k]);
+				double d =
+				    dist2(b, i, b->px[k], b->py[k], b->pz[k]);
 				min2 = d < min2 ? d : min2;
 			}
 		printf("# level %d: %zu points, r %.4g, min distance %.4g\n", j,
@@ -68,7 +68,8 @@ TEST(levels_are_poisson_disk_nested_and_cover)
 	/* every point on the floor (z = 0) or the wall (x = 0), with the
 	 * normal of its face */
 	for (size_t i = 0; i < b->point_count; i++) {
-		int floor = fabsf(b->pz[i]) < 1e-6f, wall = fabsf(b->px[i]) < 1e-6f;
+		int floor = fabsf(b->pz[i]) < 1e-6f,
+		    wall = fabsf(b->px[i]) < 1e-6f;
 		CHECK(floor || wall);
 		CHECK(fabsf(fabsf(floor ? b->nz[i] : b->nx[i]) - 1) < 1e-6f);
 		CHECK(b->object[i] == 0);
@@ -126,23 +127,26 @@ static void make_memory_scene(drape_triangles *t)
 	size_t nv = 0, nt = 0;
 	for (int j = 0; j < 3; j++)
 		for (int i = 0; i < 3; i++)
-			memory_vertices[nv++] = (vertex){{0.5 * i, 0.5 * j, 0}, {0, 0}};
+			memory_vertices[nv++] =
+			    (vertex){{0.5 * i, 0.5 * j, 0}, {0, 0}};
 	for (int j = 0; j < 2; j++)
 		for (int i = 0; i < 2; i++) {
-			uint32_t a = (uint32_t)(3 * j + i), quad[6] = {a, a + 1, a + 4,
-			                                               a, a + 4, a + 3};
+			uint32_t a = (uint32_t)(3 * j + i),
+			         quad[6] = {a, a + 1, a + 4, a, a + 4, a + 3};
 			for (int k = 0; k < 2; k++, nt++) {
-				memcpy(memory_indices + 3 * nt, quad + 3 * k, 3 * sizeof *quad);
+				memcpy(memory_indices + 3 * nt, quad + 3 * k,
+				       3 * sizeof *quad);
 				memory_objects[nt] = 0;
 			}
 		}
 	uint32_t degenerate[3] = {0, 0, 1};
 	memcpy(memory_indices + 3 * nt, degenerate, sizeof degenerate);
 	memory_objects[nt++] = 0;
-	const double sq[4][3] = {{0.2, 0.2, 0.3}, {0.8, 0.2, 0.5},
-	                         {0.8, 0.8, 0.5}, {0.2, 0.8, 0.3}};
+	const double sq[4][3] = {
+	    {0.2, 0.2, 0.3}, {0.8, 0.2, 0.5}, {0.8, 0.8, 0.5}, {0.2, 0.8, 0.3}};
 	for (int k = 0; k < 4; k++)
-		memory_vertices[nv++] = (vertex){{sq[k][0], sq[k][1], sq[k][2]}, {1, 1}};
+		memory_vertices[nv++] =
+		    (vertex){{sq[k][0], sq[k][1], sq[k][2]}, {1, 1}};
 	uint32_t tris[6] = {9, 10, 11, 9, 11, 12};
 	memcpy(memory_indices + 3 * nt, tris, sizeof tris);
 	memory_objects[nt++] = 1;
@@ -167,7 +171,8 @@ static void write_obj(const char *path, uint32_t o, uint32_t first,
 		        memory_vertices[v].p[1], memory_vertices[v].p[2]);
 	for (size_t t = 0; t < 11; t++)
 		if (memory_objects[t] == o)
-			fprintf(f, "f %u %u %u\n", memory_indices[3 * t] - first + 1,
+			fprintf(f, "f %u %u %u\n",
+			        memory_indices[3 * t] - first + 1,
 			        memory_indices[3 * t + 1] - first + 1,
 			        memory_indices[3 * t + 2] - first + 1);
 	fclose(f);
@@ -199,7 +204,8 @@ TEST(triangles_from_memory_bake_as_the_same_files_do)
 	drape_error e;
 	const char *paths[2] = {p0, p1};
 	drape_bake *from_files = NULL, *from_memory = NULL, *unnamed = NULL;
-	CHECK(drape_bake_meshes(paths, 2, &o, NULL, &from_files, &e) == DRAPE_OK);
+	CHECK(drape_bake_meshes(paths, 2, &o, NULL, &from_files, &e) ==
+	      DRAPE_OK);
 	/* the files' names and checksums: what a program would pass */
 	size_t n0, n1;
 	char *d0 = slurp(p0, &n0), *d1 = slurp(p1, &n1);
@@ -232,7 +238,8 @@ TEST(triangles_from_memory_bake_as_the_same_files_do)
 	CHECK(name && strcmp(name, "object 1") == 0 && tris == 2 && sum != 0);
 	double packed[13 * 3];
 	for (int v = 0; v < 13; v++)
-		memcpy(packed + 3 * v, memory_vertices[v].p, sizeof packed[0] * 3);
+		memcpy(packed + 3 * v, memory_vertices[v].p,
+		       sizeof packed[0] * 3);
 	t.positions = packed;
 	t.position_stride = 0;
 	drape_bake *again = NULL;
@@ -292,8 +299,10 @@ TEST(file_round_trip_is_exact)
 	CHECK(a->point_count == b->point_count && a->levels == b->levels);
 	CHECK(memcmp(a->level_end, b->level_end, sizeof a->level_end) == 0);
 	size_t n = a->point_count;
-	CHECK(memcmp(a->px, b->px, n * 4) == 0 && memcmp(a->py, b->py, n * 4) == 0 &&
-	      memcmp(a->pz, b->pz, n * 4) == 0 && memcmp(a->nz, b->nz, n * 4) == 0 &&
+	CHECK(memcmp(a->px, b->px, n * 4) == 0 &&
+	      memcmp(a->py, b->py, n * 4) == 0 &&
+	      memcmp(a->pz, b->pz, n * 4) == 0 &&
+	      memcmp(a->nz, b->nz, n * 4) == 0 &&
 	      memcmp(a->object, b->object, n * 4) == 0);
 	CHECK(a->r0 == b->r0 && a->rM == b->rM && a->seed == b->seed);
 	CHECK(a->grid.brick_count == b->grid.brick_count);
@@ -302,7 +311,8 @@ TEST(file_round_trip_is_exact)
 	CHECK(memcmp(a->grid.origin, b->grid.origin, nb * 12) == 0);
 	CHECK(memcmp(a->grid.mask, b->grid.mask, nb * 64) == 0);
 	CHECK(memcmp(a->grid.value, b->grid.value, nb * 512 * 12) == 0);
-	CHECK(b->mesh_count == 1 && a->meshes[0].checksum == b->meshes[0].checksum);
+	CHECK(b->mesh_count == 1 &&
+	      a->meshes[0].checksum == b->meshes[0].checksum);
 	drape_bake_free(a);
 	drape_bake_free(b);
 }
@@ -319,14 +329,14 @@ TEST(seed_changes_the_points)
 	CHECK(drape_bake_meshes(paths, 1, &o, NULL, &a, &e) == DRAPE_OK);
 	o.seed = 2;
 	CHECK(drape_bake_meshes(paths, 1, &o, NULL, &b, &e) == DRAPE_OK);
-	CHECK(a && b && (a->point_count != b->point_count ||
-	                 memcmp(a->px, b->px, a->point_count * 4) != 0));
+	CHECK(a && b &&
+	      (a->point_count != b->point_count ||
+	       memcmp(a->px, b->px, a->point_count * 4) != 0));
 	drape_bake_free(a);
 	drape_bake_free(b);
 }
 
-static int cancel_in_grid(void *user, const char *phase, uint64_t d,
-                          uint64_t t)
+static int cancel_in_grid(void *user, const char *phase, uint64_t d, uint64_t t)
 {
 	(void)user;
 	(void)d;

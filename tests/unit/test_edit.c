@@ -96,8 +96,10 @@ TEST(write_then_parse_gives_the_same_edits)
 TEST(numbers_round_trip_exactly)
 {
 	drape_edit *ed = drape_edit_new();
-	double a[3] = {0.1, 1.0 / 3.0, -2.5e-300}, b[3] = {1e300, -0.0, 123456789.125};
-	CHECK(drape_edit_add_component(ed, DRAPE_TEXTURE, 0, NULL, NULL) == DRAPE_OK);
+	double a[3] = {0.1, 1.0 / 3.0, -2.5e-300},
+	       b[3] = {1e300, -0.0, 123456789.125};
+	CHECK(drape_edit_add_component(ed, DRAPE_TEXTURE, 0, NULL, NULL) ==
+	      DRAPE_OK);
 	CHECK(drape_edit_add_drag(ed, a, b, NULL, NULL) == DRAPE_OK);
 	drape_edit_list *l = drape_edit_list_new();
 	drape_edit_list_add(l, ed, NULL);
@@ -158,14 +160,17 @@ TEST(errors_name_line_and_column)
 	             "'light N' goes right after 'shadow'");
 	expect_error("drape { texture region { <0,0,0>, -1 } }", 1, 35,
 	             "radius must be positive");
-	expect_error("drape { texture region { <0,0,0>, 1 } region { <0,0,0>, 1 } }",
-	             1, 39, "only one region");
-	expect_error("drape { texture sketch { from <0,0,0> to <1,0,0>, <2,0,0> } }",
-	             1, 17, "at least two control points");
+	expect_error(
+	    "drape { texture region { <0,0,0>, 1 } region { <0,0,0>, 1 } }", 1,
+	    39, "only one region");
+	expect_error(
+	    "drape { texture sketch { from <0,0,0> to <1,0,0>, <2,0,0> } }", 1,
+	    17, "at least two control points");
 	expect_error("drape { texture weights { distance 2 } }", 1, 27,
 	             "weights must be in [0, 1]");
 	expect_error("drape { texture vcycles 0 }", 1, 25, "V-cycle count");
-	expect_error("drape { texture pin <1e999, 0, 0> }", 1, 22, "out of range");
+	expect_error("drape { texture pin <1e999, 0, 0> }", 1, 22,
+	             "out of range");
 	expect_error("drape { texture @ }", 1, 17, "unexpected character '@'");
 	expect_error("drape { bake \"a\" bake \"b\" texture }", 1, 18,
 	             "'bake' given twice");
@@ -208,18 +213,21 @@ TEST(editing_handles)
 	CHECK(ed && !drape_edit_add_drag(ed, a, b, NULL, &e));
 	CHECK(!drape_edit_add_pin(ed, c, NULL, &e));
 	CHECK(!drape_edit_move_target(ed, 0, c, &e));
-	CHECK(drape_edit_constraint(ed, 0)->to[0] == 2 && drape_edit_constraint(ed, 0)->from[0] == 0);
+	CHECK(drape_edit_constraint(ed, 0)->to[0] == 2 &&
+	      drape_edit_constraint(ed, 0)->from[0] == 0);
 	CHECK(drape_edit_move_target(ed, 2, c, &e) == DRAPE_E_INVALID);
 	CHECK(!drape_edit_add_sketch(ed, from, 2, to, 2, 8, NULL, &e));
 	CHECK(!drape_edit_add_sketch(ed, to, 2, from, 2, 4, NULL, &e));
 	CHECK(!drape_edit_remove_sketch(ed, 0, &e));
-	CHECK(drape_edit_sketch_count(ed) == 1 && drape_edit_sketch(ed, 0)->samples == 4 &&
+	CHECK(drape_edit_sketch_count(ed) == 1 &&
+	      drape_edit_sketch(ed, 0)->samples == 4 &&
 	      drape_edit_sketch(ed, 0)->from[1] == 1);
 	CHECK(drape_edit_remove_sketch(ed, 1, &e) == DRAPE_E_INVALID);
 	CHECK(!drape_edit_remove_constraint(ed, 0, &e));
 	CHECK(drape_edit_constraint_count(ed) == 1 &&
 	      drape_edit_constraint(ed, 0)->kind == DRAPE_PIN);
-	CHECK(!drape_edit_set_region(ed, a, 2, 0, NULL, &e) && drape_edit_region(ed));
+	CHECK(!drape_edit_set_region(ed, a, 2, 0, NULL, &e) &&
+	      drape_edit_region(ed));
 	drape_edit_clear_region(ed);
 	CHECK(drape_edit_region(ed) == NULL);
 	drape_edit_free(ed);

@@ -33,7 +33,7 @@ TEST(format_includes_known_position_parts)
 	drape_error e;
 	char buf[256];
 	err_fail_at(&e, DRAPE_E_INPUT, "edits.drape", 3, 14,
-	              "expected a vector after 'drag'");
+	            "expected a vector after 'drag'");
 	drape_error_format(&e, buf, sizeof buf);
 	CHECK(strcmp(buf, "edits.drape:3:14: expected a vector after 'drag'") ==
 	      0);
@@ -81,10 +81,9 @@ TEST(empty_message_falls_back_to_status_name)
 
 TEST(status_names_are_distinct)
 {
-	const drape_status all[] = {DRAPE_OK,          DRAPE_E_INVALID,
-	                            DRAPE_E_INPUT,     DRAPE_E_IO,
-	                            DRAPE_E_NOMEM,     DRAPE_E_CANCELLED,
-	                            DRAPE_E_INTERNAL};
+	const drape_status all[] = {
+	    DRAPE_OK,      DRAPE_E_INVALID,   DRAPE_E_INPUT,   DRAPE_E_IO,
+	    DRAPE_E_NOMEM, DRAPE_E_CANCELLED, DRAPE_E_INTERNAL};
 	size_t n = sizeof all / sizeof all[0];
 	for (size_t i = 0; i < n; i++)
 		for (size_t j = i + 1; j < n; j++)

@@ -9,31 +9,51 @@
 
 #include <string.h>
 
-typedef struct v3 { double x, y, z; } v3;
-static v3 sub(v3 a, v3 b) { return (v3){a.x - b.x, a.y - b.y, a.z - b.z}; }
-static v3 add(v3 a, v3 b) { return (v3){a.x + b.x, a.y + b.y, a.z + b.z}; }
-static v3 mul(v3 a, double s) { return (v3){a.x * s, a.y * s, a.z * s}; }
-static double dot(v3 a, v3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+typedef struct v3 {
+	double x, y, z;
+} v3;
+static v3 sub(v3 a, v3 b)
+{
+	return (v3){a.x - b.x, a.y - b.y, a.z - b.z};
+}
+static v3 add(v3 a, v3 b)
+{
+	return (v3){a.x + b.x, a.y + b.y, a.z + b.z};
+}
+static v3 mul(v3 a, double s)
+{
+	return (v3){a.x * s, a.y * s, a.z * s};
+}
+static double dot(v3 a, v3 b)
+{
+	return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 
 /* Closest point on triangle abc to p (the Voronoi-region method). */
 static v3 closest_on_triangle(v3 p, v3 a, v3 b, v3 c)
 {
 	v3 ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
 	double d1 = dot(ab, ap), d2 = dot(ac, ap);
-	if (d1 <= 0 && d2 <= 0) return a;
+	if (d1 <= 0 && d2 <= 0)
+		return a;
 	v3 bp = sub(p, b);
 	double d3 = dot(ab, bp), d4 = dot(ac, bp);
-	if (d3 >= 0 && d4 <= d3) return b;
+	if (d3 >= 0 && d4 <= d3)
+		return b;
 	double vc = d1 * d4 - d3 * d2;
-	if (vc <= 0 && d1 >= 0 && d3 <= 0) return add(a, mul(ab, d1 / (d1 - d3)));
+	if (vc <= 0 && d1 >= 0 && d3 <= 0)
+		return add(a, mul(ab, d1 / (d1 - d3)));
 	v3 cp = sub(p, c);
 	double d5 = dot(ab, cp), d6 = dot(ac, cp);
-	if (d6 >= 0 && d5 <= d6) return c;
+	if (d6 >= 0 && d5 <= d6)
+		return c;
 	double vb = d5 * d2 - d1 * d6;
-	if (vb <= 0 && d2 >= 0 && d6 <= 0) return add(a, mul(ac, d2 / (d2 - d6)));
+	if (vb <= 0 && d2 >= 0 && d6 <= 0)
+		return add(a, mul(ac, d2 / (d2 - d6)));
 	double va = d3 * d6 - d5 * d4;
 	if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
-		return add(b, mul(sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))));
+		return add(b,
+		           mul(sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))));
 	double den = 1 / (va + vb + vc);
 	return add(a, add(mul(ab, vb * den), mul(ac, vc * den)));
 }
@@ -166,10 +186,11 @@ TEST(open_edge_extends_the_plane)
 				continue;
 			const int32_t *o = g->origin + 3 * brick;
 			double x = ((double)o[0] + (off >> 6)) * g->voxel_size,
-			       y = ((double)o[1] + (off >> 3 & 7)) * g->voxel_size;
+			       y = ((double)o[1] + (off >> 3 & 7)) *
+			           g->voxel_size;
 			const float *v = g->value + 3 * (512 * brick + off);
-			/* every voxel maps to the plane z = 0 straight below it,
-			 * also past the quad's open edges */
+			/* every voxel maps to the plane z = 0 straight below
+			 * it, also past the quad's open edges */
 			double d = fabs(v[0] - x) + fabs(v[1] - y) + fabs(v[2]);
 			worst = d > worst ? d : worst;
 			if (x < 0 || x > 1 || y < 0 || y > 1)
@@ -206,7 +227,8 @@ TEST(trilinear_lookup_projects_onto_a_plane)
 	for (int k = 0; k < 200; k++) {
 		float p[3] = {(float)hash_unit(3 * (uint64_t)k),
 		              (float)hash_unit(3 * (uint64_t)k + 1),
-		              (float)(0.04 * (hash_unit(3 * (uint64_t)k + 2) - 0.5))},
+		              (float)(0.04 *
+		                      (hash_unit(3 * (uint64_t)k + 2) - 0.5))},
 		      q[3];
 		CHECK(drape_bake_closest(b, p, q));
 		CHECK_NEAR(q[0], p[0], 1e-6);

@@ -269,15 +269,15 @@ TEST(a_tabulated_map_answers_as_the_exact_one)
 	o.threads = 2;
 	CHECK(drape_map_new(b, s, &o, &t2, &e) == DRAPE_OK);
 	if (t1 && t2) {
-		size_t n = 20000, moved = 0, far = 0, same_flag = 0, same_threads = 0,
-		       identity_kept = 0, identities = 0;
+		size_t n = 20000, moved = 0, far = 0, same_flag = 0,
+		       same_threads = 0, identity_kept = 0, identities = 0;
 		double sum_d = 0, worst = 0;
 		uint64_t st = 11;
 		for (size_t i = 0; i < n; i++) {
 			/* half on the floor z = 0, half on the wall x = 0 */
 			float u = unit(&st), v = unit(&st);
-			float y[3] = {i % 2 ? 0 : u, v, i % 2 ? u : 0}, xe[3], xt[3],
-			      x2[3], qe[4], qt[4], q2[4];
+			float y[3] = {i % 2 ? 0 : u, v, i % 2 ? u : 0}, xe[3],
+			      xt[3], x2[3], qe[4], qt[4], q2[4];
 			int me = drape_map_eval(m, y, xe, qe);
 			int mt = drape_map_eval(t1, y, xt, qt);
 			drape_map_eval(t2, y, x2, q2);
@@ -290,19 +290,21 @@ TEST(a_tabulated_map_answers_as_the_exact_one)
 				continue;
 			}
 			moved++;
-			double d = sqrt((double)(xe[0] - xt[0]) * (xe[0] - xt[0]) +
-			                (double)(xe[1] - xt[1]) * (xe[1] - xt[1]) +
-			                (double)(xe[2] - xt[2]) * (xe[2] - xt[2])) /
-			           sum.voxel_size;
+			double d =
+			    sqrt((double)(xe[0] - xt[0]) * (xe[0] - xt[0]) +
+			         (double)(xe[1] - xt[1]) * (xe[1] - xt[1]) +
+			         (double)(xe[2] - xt[2]) * (xe[2] - xt[2])) /
+			    sum.voxel_size;
 			sum_d += d;
 			worst = d > worst ? d : worst;
 			far += d > 0.5;
 		}
-		printf("# %zu of %zu queries moved; tabulated vs exact: mean %.4f, "
-		       "worst %.3f voxels, %zu over half a voxel; %zu identities "
-		       "kept of %zu\n",
-		       moved, n, moved ? sum_d / (double)moved : 0, worst, far,
-		       identity_kept, identities);
+		printf(
+		    "# %zu of %zu queries moved; tabulated vs exact: mean %.4f, "
+		    "worst %.3f voxels, %zu over half a voxel; %zu identities "
+		    "kept of %zu\n",
+		    moved, n, moved ? sum_d / (double)moved : 0, worst, far,
+		    identity_kept, identities);
 		CHECK(moved > n / 10);
 		CHECK(same_flag == n);
 		CHECK(identity_kept == identities);

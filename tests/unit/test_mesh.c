@@ -109,8 +109,9 @@ TEST(off_reads_polygons_and_reports_truncation)
 {
 	mesh m;
 	drape_error e;
-	const char *p = put_text("t.off", "OFF\n# comment\n4 1 0\n0 0 0\n1 0 0\n"
-	                                  "1 1 0\n0 1 0\n4 0 1 2 3\n");
+	const char *p =
+	    put_text("t.off", "OFF\n# comment\n4 1 0\n0 0 0\n1 0 0\n"
+	                      "1 1 0\n0 1 0\n4 0 1 2 3\n");
 	CHECK(read1(p, &m, &e) == DRAPE_OK);
 	CHECK(m.triangle_count == 2);
 	mesh_free(&m);
@@ -196,7 +197,8 @@ TEST(stl_ascii_and_binary)
 	unsigned char buf[84 + 100];
 	memset(buf, 0, sizeof buf);
 	buf[80] = 2;
-	float tri[2][9] = {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {1, 0, 0, 1, 1, 0, 0, 1, 0}};
+	float tri[2][9] = {{0, 0, 0, 1, 0, 0, 0, 1, 0},
+	                   {1, 0, 0, 1, 1, 0, 0, 1, 0}};
 	for (int t = 0; t < 2; t++)
 		memcpy(buf + 84 + 50 * t + 12, tri[t], 36);
 	p = put("b.stl", buf, sizeof buf);
@@ -246,9 +248,11 @@ TEST(failed_file_leaves_mesh_as_before)
 	mesh m;
 	drape_error e;
 	mesh_init(&m);
-	const char *p = put_text("ok.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+	const char *p =
+	    put_text("ok.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
 	CHECK(mesh_read_file(&m, p, 0, NULL, &e) == DRAPE_OK);
-	p = put_text("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n");
+	p = put_text("bad.obj",
+	             "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n");
 	CHECK(mesh_read_file(&m, p, 1, NULL, &e) == DRAPE_E_INPUT);
 	CHECK(m.vertex_count == 3 && m.triangle_count == 1);
 	mesh_free(&m);
@@ -259,8 +263,9 @@ TEST(open_edges_of_closed_and_open_shapes)
 	mesh m;
 	drape_error e;
 	/* a tetrahedron is closed */
-	const char *p = put_text("tet.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
-	                                    "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n");
+	const char *p =
+	    put_text("tet.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+	                        "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n");
 	CHECK(read1(p, &m, &e) == DRAPE_OK);
 	CHECK(mesh_find_open_edges(&m, &e) == DRAPE_OK);
 	for (size_t t = 0; t < m.triangle_count; t++)

@@ -42,7 +42,6 @@ static char *block(const char *body)
 	return text;
 }
 
-
 /* ---- a reader that stands in for POV-Ray's parser ----------------------- */
 
 typedef struct mock {
@@ -85,7 +84,8 @@ static void mock_scan(mock *m)
 			q = strchr(m->p, '>') + 1;
 		m->tok.kind = DRAPE_TOKEN_OTHER;
 	}
-	snprintf(m->tok.text, sizeof m->tok.text, "%.*s", (int)(q - m->p), m->p);
+	snprintf(m->tok.text, sizeof m->tok.text, "%.*s", (int)(q - m->p),
+	         m->p);
 	m->after = q;
 }
 
@@ -163,7 +163,7 @@ static int read_text(drape_povray_scene *s, const char *text, const char *dir,
 	mock_scan(&m);
 	drape_source_pos at = m.tok.pos; /* the word "drape" */
 	mock_take(&m);
-	drape_reader r = {&m,         mock_peek,   mock_skip,
+	drape_reader r = {&m,          mock_peek,   mock_skip,
 	                  mock_number, mock_vector, mock_string};
 	int b = api()->read_block(s, &r, at, dir, f);
 	if (reader_failed)
@@ -184,9 +184,10 @@ TEST(a_solved_block_maps_the_target_to_the_source)
 	const drape_povray_api *a = api();
 	drape_povray_scene *s = a->scene_new();
 	drape_povray_failure f;
-	int b = read_text(s, block("  shadow light 2\n  texture\n"
-	                           "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"
-	                           "  region { <0.5, 0.5, 0>, 0.3 }\n"),
+	int b = read_text(s,
+	                  block("  shadow light 2\n  texture\n"
+	                        "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"
+	                        "  region { <0.5, 0.5, 0>, 0.3 }\n"),
 	                  "", &f, NULL);
 	CHECK(b == 0);
 	CHECK(a->solve(s, 2, &f) == 0);
@@ -228,8 +229,9 @@ TEST(a_shadow_point_is_lifted_a_voxel_along_the_turned_normal)
 	const drape_povray_api *a = api();
 	drape_povray_scene *s = a->scene_new();
 	drape_povray_failure f;
-	CHECK(read_text(s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
-	                "", &f, NULL) == 0);
+	CHECK(read_text(
+	          s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
+	          "", &f, NULL) == 0);
 	CHECK(a->solve(s, 1, &f) == 0);
 	double y[3] = {0.6, 0.5, 0}, on[3], lifted[3], n[3] = {0, 0, 5};
 	CHECK(a->map_point(s, 0, y, NULL, on) == 1);
@@ -250,10 +252,12 @@ TEST(blocks_on_one_bake_share_it)
 	const drape_povray_api *a = api();
 	drape_povray_scene *s = a->scene_new();
 	drape_povray_failure f;
-	CHECK(read_text(s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
-	                "", &f, NULL) == 0);
-	CHECK(read_text(s, block("  texture\n  drag <0.3, 0.3, 0>, <0.3, 0.4, 0>\n"),
-	                "", &f, NULL) == 1);
+	CHECK(read_text(
+	          s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
+	          "", &f, NULL) == 0);
+	CHECK(read_text(
+	          s, block("  texture\n  drag <0.3, 0.3, 0>, <0.3, 0.4, 0>\n"),
+	          "", &f, NULL) == 1);
 	CHECK(a->solve(s, 1, &f) == 0);
 	double y[3] = {0.3, 0.4, 0}, x[3];
 	CHECK(a->map_point(s, 1, y, NULL, x) == 1);
@@ -269,31 +273,36 @@ TEST(failures_name_the_block_and_position)
 	int reader_failed = 0;
 	/* the reader's own failure (a malformed vector) stops the grammar
 	 * and is reported as the reader's */
-	CHECK(read_text(s, "drape {\n  shadow\n  drag <0.5, 0.5 0>, <1, 1, 0>\n}\n",
-	                "", &f, &reader_failed) == -1);
+	CHECK(read_text(
+	          s, "drape {\n  shadow\n  drag <0.5, 0.5 0>, <1, 1, 0>\n}\n",
+	          "", &f, &reader_failed) == -1);
 	CHECK(reader_failed == 1);
 	/* the grammar's errors are at the reader's positions */
-	CHECK(read_text(s, "drape {\n  shadow\n  drag <0.5, 0.5, 0> <1, 1, 0>\n}\n",
-	                "", &f, &reader_failed) == -1);
+	CHECK(read_text(
+	          s, "drape {\n  shadow\n  drag <0.5, 0.5, 0> <1, 1, 0>\n}\n",
+	          "", &f, &reader_failed) == -1);
 	CHECK(reader_failed == 0);
 	CHECK(f.line == 3 && f.column == 22);
-	CHECK_STR_CONTAINS(f.message, "expected ',' between the drag's two points");
+	CHECK_STR_CONTAINS(f.message,
+	                   "expected ',' between the drag's two points");
 	CHECK(read_text(s, "drape {\n  shadows\n}\n", "", &f, NULL) == -1);
 	CHECK(f.line == 2 && f.column == 3);
 	CHECK_STR_CONTAINS(f.message, "unknown element 'shadows'");
 	CHECK(read_text(s, "drape {\n  shadow\n}\n", "", &f, NULL) == -1);
 	CHECK_STR_CONTAINS(f.message, "no bake");
 	CHECK(f.line == 1);
-	CHECK(read_text(s, "drape {\n  shadow\n  bake \"/no/such.vdb\"\n}\n", "",
-	                &f, NULL) == 0);
+	CHECK(read_text(s, "drape {\n  shadow\n  bake \"/no/such.vdb\"\n}\n",
+	                "", &f, NULL) == 0);
 	CHECK(a->solve(s, 1, &f) == -1);
 	CHECK(f.block == 0 && f.line == 3 && f.column == 3);
 	CHECK_STR_CONTAINS(f.message, "/no/such.vdb");
 	a->scene_free(s);
 
 	s = a->scene_new();
-	CHECK(read_text(s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"
-	                         "  pin <5, 5, 5>\n"), "", &f, NULL) == 0);
+	CHECK(read_text(s,
+	                block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"
+	                      "  pin <5, 5, 5>\n"),
+	                "", &f, NULL) == 0);
 	CHECK(a->solve(s, 1, &f) == -1);
 	CHECK(f.line == 5);
 	CHECK_STR_CONTAINS(f.message, "farther than 3 voxels");
@@ -318,38 +327,48 @@ TEST(binding_errors_name_the_element_at_fault)
 	const drape_povray_api *a = api();
 	drape_povray_failure f;
 	char one[2000];
-	snprintf(one, sizeof one, "%s", block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"));
+	snprintf(one, sizeof one, "%s",
+	         block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"));
 	const char *light3[] = {block("  texture\n  shadow light 3\n"
 	                              "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
 	                        NULL};
 	drape_povray_scene *s = solved(light3);
 	CHECK(a->bind(s, 1, 1, 1, &f) == -1);
 	CHECK(f.block == 0 && f.line == 4 && f.column == 3);
-	CHECK_STR_CONTAINS(f.message, "shadow light 3: the scene has 1 light source");
+	CHECK_STR_CONTAINS(f.message,
+	                   "shadow light 3: the scene has 1 light source");
 	CHECK(a->bind(s, 3, 1, 1, &f) == 0);
 	CHECK(a->block_of(s, DRAPE_SHADOW, 2) == 0);
 	CHECK(a->block_of(s, DRAPE_SHADOW, 0) == -1);
 	CHECK(a->block_of(s, DRAPE_SHADOW, 3) == -1);
 	a->scene_free(s);
 
-	const char *twice[] = {one, block("  reflection\n  shadow light 1\n"
-	                                  "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
+	const char *twice[] = {one,
+	                       block("  reflection\n  shadow light 1\n"
+	                             "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
 	                       NULL};
 	s = solved(twice);
 	CHECK(a->bind(s, 2, 1, 1, &f) == -1);
 	CHECK(f.block == 1 && f.line == 4);
-	CHECK_STR_CONTAINS(f.message, "the shadow of light 1 is already moved by an earlier drape block");
+	CHECK_STR_CONTAINS(
+	    f.message,
+	    "the shadow of light 1 is already moved by an earlier drape block");
 	a->scene_free(s);
 
 	char tex[2000];
-	snprintf(tex, sizeof tex, "%s", block("  texture\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"));
-	const char *textures[] = {tex, block("  shadow\n  texture\n"
-	                                     "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
-	                          NULL};
+	snprintf(tex, sizeof tex, "%s",
+	         block("  texture\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"));
+	const char *textures[] = {
+	    tex,
+	    block("  shadow\n  texture\n"
+	          "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
+	    NULL};
 	s = solved(textures);
 	CHECK(a->bind(s, 1, 1, 1, &f) == -1);
 	CHECK(f.block == 1 && f.line == 4);
-	CHECK_STR_CONTAINS(f.message, "the texture is already moved by an earlier drape block");
+	CHECK_STR_CONTAINS(
+	    f.message,
+	    "the texture is already moved by an earlier drape block");
 	a->scene_free(s);
 }
 
@@ -365,9 +384,11 @@ TEST(every_uncomputed_edit_is_warned_of_at_its_element)
 	CHECK(a->bind(s, 1, 0, 0, &f) == 0);
 	CHECK(a->warnings(s, &w) == 2);
 	CHECK(w[0].block == 0 && w[0].line == 4 && w[0].column == 3);
-	CHECK_STR_CONTAINS(w[0].message, "a caustic edit, but the scene has no photons");
+	CHECK_STR_CONTAINS(w[0].message,
+	                   "a caustic edit, but the scene has no photons");
 	CHECK(w[1].line == 5);
-	CHECK_STR_CONTAINS(w[1].message, "an indirect edit, but the scene has no radiosity");
+	CHECK_STR_CONTAINS(w[1].message,
+	                   "an indirect edit, but the scene has no radiosity");
 	/* the shadow is bound all the same */
 	CHECK(a->block_of(s, DRAPE_SHADOW, 0) == 0);
 	CHECK(a->bind(s, 1, 1, 0, &f) == 0);
@@ -382,8 +403,9 @@ TEST(a_relative_bake_is_found_beside_the_scene)
 	const drape_povray_api *a = api();
 	drape_povray_scene *s = a->scene_new();
 	drape_povray_failure f;
-	CHECK(read_text(s, "drape {\n  bake \"plane.vdb\"\n  shadow\n"
-	                   "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n}\n",
+	CHECK(read_text(s,
+	                "drape {\n  bake \"plane.vdb\"\n  shadow\n"
+	                "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n}\n",
 	                fixture_dir, &f, NULL) == 0);
 	CHECK(a->solve(s, 1, &f) == 0);
 	a->scene_free(s);
@@ -430,7 +452,8 @@ TEST(a_reflection_leaves_x_about_the_turned_normal)
 	CHECK(ray_turn(x, q, 0.0, from, in, n, 0.01, o, d) == 1);
 	CHECK_NEAR(d[0], -h, 1e-12);
 	CHECK_NEAR(d[2], -h, 1e-12);
-	CHECK_NEAR(o[0], 1 - 0.01, 1e-12); /* off x towards -x: it leaves that way */
+	CHECK_NEAR(o[0], 1 - 0.01,
+	           1e-12); /* off x towards -x: it leaves that way */
 	/* a zero normal: nothing to reflect about, the ray is kept */
 	double zero[3] = {0, 0, 0};
 	o[0] = 7;

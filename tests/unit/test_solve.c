@@ -17,15 +17,17 @@ TEST(plane_drag_is_a_rigid_translation)
 	drape_bake *b;
 	drape_solve_report r;
 	drape_solution_points p;
-	drape_solution *s = solve_scene("plane", 4, 128, 8000,
-	                                  "drape { texture drag <0.5, 0.5, 0>, <0.6, 0.52, 0> }", &b, &r, &p);
+	drape_solution *s = solve_scene(
+	    "plane", 4, 128, 8000,
+	    "drape { texture drag <0.5, 0.5, 0>, <0.6, 0.52, 0> }", &b, &r, &p);
 	CHECK(s != NULL);
 	if (!s)
 		return;
 	double worst = 0;
 	for (size_t i = 0; i < p.count; i++) {
 		double dx = p.x[i] - p.rest_x[i] - 0.1,
-		       dy = p.y[i] - p.rest_y[i] - 0.02, dz = p.z[i] - p.rest_z[i];
+		       dy = p.y[i] - p.rest_y[i] - 0.02,
+		       dz = p.z[i] - p.rest_z[i];
 		double d = sqrt(dx * dx + dy * dy + dz * dz);
 		worst = d > worst ? d : worst;
 	}
@@ -58,8 +60,8 @@ TEST(sphere_drag_is_a_rigid_rotation)
 	drape_bake *b;
 	drape_solve_report r;
 	drape_solution_points p;
-	drape_solution *s = solve_scene("sphere", 48, 128, 6000,
-	                                  text, &b, &r, &p);
+	drape_solution *s =
+	    solve_scene("sphere", 48, 128, 6000, text, &b, &r, &p);
 	CHECK(s != NULL);
 	if (!s)
 		return;
@@ -67,7 +69,8 @@ TEST(sphere_drag_is_a_rigid_rotation)
 	for (size_t i = 0; i < p.count; i++) {
 		double x = cos(th) * p.rest_x[i] - sin(th) * p.rest_y[i];
 		double y = sin(th) * p.rest_x[i] + cos(th) * p.rest_y[i];
-		double dx = p.x[i] - x, dy = p.y[i] - y, dz = p.z[i] - p.rest_z[i];
+		double dx = p.x[i] - x, dy = p.y[i] - y,
+		       dz = p.z[i] - p.rest_z[i];
 		double d = sqrt(dx * dx + dy * dy + dz * dz);
 		worst = d > worst ? d : worst;
 	}
@@ -133,7 +136,8 @@ TEST(drag_over_the_edge_slides_onto_the_wall)
 		for (size_t j = i + 1; j < p.count; j++) {
 			if (p.level[j] < 0 || u[j] < -0.95)
 				continue;
-			double d0 = hypot(ru[i] - ru[j], p.rest_y[i] - p.rest_y[j]);
+			double d0 =
+			    hypot(ru[i] - ru[j], p.rest_y[i] - p.rest_y[j]);
 			if (d0 > lim || !(d0 > 0))
 				continue;
 			double d1 = hypot(u[i] - u[j], p.y[i] - p.y[j]);
@@ -166,11 +170,11 @@ TEST(outside_the_region_nothing_moves)
 	drape_bake *b;
 	drape_solve_report r;
 	drape_solution_points p;
-	drape_solution *s = solve_scene(
-	    "plane", 4, 96, 4000,
-	    "drape { texture drag <0.5, 0.5, 0>, <0.55, 0.5, "
-	                          "0> region { <0.5, 0.5, 0>, 0.3 } }",
-	    &b, &r, &p);
+	drape_solution *s =
+	    solve_scene("plane", 4, 96, 4000,
+	                "drape { texture drag <0.5, 0.5, 0>, <0.55, 0.5, "
+	                "0> region { <0.5, 0.5, 0>, 0.3 } }",
+	                &b, &r, &p);
 	CHECK(s != NULL);
 	if (!s)
 		return;
@@ -198,11 +202,11 @@ TEST(opposite_drags_make_a_rotation_field)
 	drape_bake *b;
 	drape_solve_report r;
 	drape_solution_points p;
-	drape_solution *s = solve_scene(
-	    "plane", 4, 96, 5000,
-	    "drape { texture drag <0.4, 0.5, 0>, <0.4, "
-	                          "0.45, 0> drag <0.6, 0.5, 0>, <0.6, 0.55, 0> }",
-	    &b, &r, &p);
+	drape_solution *s =
+	    solve_scene("plane", 4, 96, 5000,
+	                "drape { texture drag <0.4, 0.5, 0>, <0.4, "
+	                "0.45, 0> drag <0.6, 0.5, 0>, <0.6, 0.55, 0> }",
+	                &b, &r, &p);
 	CHECK(s != NULL);
 	if (!s)
 		return;
@@ -247,7 +251,8 @@ TEST(sketch_carries_the_source_curve_onto_the_target)
 	for (size_t i = 0; i < p.count; i++) {
 		float rest[3] = {p.rest_x[i], p.rest_y[i], p.rest_z[i]};
 		float got[3] = {p.x[i], p.y[i], p.z[i]};
-		if (p.level[i] < 0 || dist_to_segment(rest, a, bb) > 0.25 * rM ||
+		if (p.level[i] < 0 ||
+		    dist_to_segment(rest, a, bb) > 0.25 * rM ||
 		    rest[0] < 0.32 || rest[0] > 0.68)
 			continue;
 		double d = dist_to_segment(got, ta, tb);
@@ -272,7 +277,8 @@ TEST(same_solution_for_one_and_two_threads)
 	                "<0.9, 0.9, 0> }";
 	drape_solve_report r;
 	drape_error e;
-	drape_solution *s1 = solve(b, t, &r, 1, &e), *s2 = solve(b, t, &r, 2, &e);
+	drape_solution *s1 = solve(b, t, &r, 1, &e),
+	               *s2 = solve(b, t, &r, 2, &e);
 	CHECK(s1 && s2);
 	if (s1 && s2) {
 		drape_solution_points a, c;

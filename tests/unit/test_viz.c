@@ -48,15 +48,17 @@ TEST(the_picture_shows_lines_where_points_moved)
 	size_t lines = 0, none = 1;
 	drape_error e;
 	CHECK(drape_viz_render(b, s, &o, &with, &w1, &h1, &lines, &e) == 0);
-	CHECK(drape_viz_render(b, NULL, &o, &without, &w2, &h2, &none, &e) == 0);
+	CHECK(drape_viz_render(b, NULL, &o, &without, &w2, &h2, &none, &e) ==
+	      0);
 	CHECK(w1 == 400 && h1 == 300 && w2 == 400 && h2 == 300);
 	if (with && without) {
 		counts a = count_pixels(with, w1, h1),
 		       c = count_pixels(without, w2, h2);
-		printf("# with the edit: %zu lines drawn, %zu ink, %zu red, %zu "
-		       "green, %zu surface pixels; without: %zu ink, %zu "
-		       "surface\n",
-		       lines, a.ink, a.red, a.green, a.surface, c.ink, c.surface);
+		printf(
+		    "# with the edit: %zu lines drawn, %zu ink, %zu red, %zu "
+		    "green, %zu surface pixels; without: %zu ink, %zu "
+		    "surface\n",
+		    lines, a.ink, a.red, a.green, a.surface, c.ink, c.surface);
 		CHECK(lines > 100 && none == 0);
 		CHECK(a.ink > 500 && c.ink == 0);
 		CHECK(a.red > 10 && a.green > 10 && c.red == 0 && c.green == 0);
