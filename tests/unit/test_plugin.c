@@ -322,6 +322,23 @@ static drape_povray_scene *solved(const char *const *texts)
 	return s;
 }
 
+/* Whether binding the two blocks first and second (to `lights` lights)
+ * fails at line `line` of the second with a message containing text. */
+static int bind_fails(const char *first, const char *second, int lights,
+                      int line, const char *text)
+{
+	const char *texts[] = {first, second, NULL};
+	drape_povray_scene *s = solved(texts);
+	drape_povray_failure f = {0, 0, 0, ""};
+	int ok = api()->bind(s, lights, 1, 1, &f) == -1 && f.block == 1 &&
+	         f.line == line && strstr(f.message, text) != NULL;
+	if (!ok)
+		printf("# bind: block %d line %d: %s\n", f.block, f.line,
+		       f.message);
+	api()->scene_free(s);
+	return ok;
+}
+
 TEST(binding_errors_name_the_element_at_fault)
 {
 	const drape_povray_api *a = api();
@@ -343,33 +360,21 @@ TEST(binding_errors_name_the_element_at_fault)
 	CHECK(a->block_of(s, DRAPE_SHADOW, 3) == -1);
 	a->scene_free(s);
 
-	const char *twice[] = {one,
-	                       block("  reflection\n  shadow light 1\n"
-	                             "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
-	                       NULL};
-	s = solved(twice);
-	CHECK(a->bind(s, 2, 1, 1, &f) == -1);
-	CHECK(f.block == 1 && f.line == 4);
-	CHECK_STR_CONTAINS(
-	    f.message,
-	    "the shadow of light 1 is already moved by an earlier drape block");
-	a->scene_free(s);
-
+	/* a second block for what the first already moves */
+	CHECK(bind_fails(one,
+	                 block("  reflection\n  shadow light 1\n"
+	                       "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
+	                 2, 4,
+	                 "the shadow of light 1 is already moved by an earlier "
+	                 "drape block"));
 	char tex[2000];
 	snprintf(tex, sizeof tex, "%s",
 	         block("  texture\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"));
-	const char *textures[] = {
+	CHECK(bind_fails(
 	    tex,
 	    block("  shadow\n  texture\n"
 	          "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
-	    NULL};
-	s = solved(textures);
-	CHECK(a->bind(s, 1, 1, 1, &f) == -1);
-	CHECK(f.block == 1 && f.line == 4);
-	CHECK_STR_CONTAINS(
-	    f.message,
-	    "the texture is already moved by an earlier drape block");
-	a->scene_free(s);
+	    1, 4, "the texture is already moved by an earlier drape block"));
 }
 
 TEST(every_uncomputed_edit_is_warned_of_at_its_element)
