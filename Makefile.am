@@ -102,7 +102,11 @@ check_PROGRAMS = tests/mkmesh \
 	tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
-	tests/imgtool
+	tests/imgtool tests/fuzz/replay_edits tests/fuzz/replay_mesh
+tests_fuzz_replay_edits_SOURCES = tests/fuzz/replay.c tests/fuzz/fuzz_edits.c
+tests_fuzz_replay_edits_LDADD = $(UNIT_LDADD)
+tests_fuzz_replay_mesh_SOURCES = tests/fuzz/replay.c tests/fuzz/fuzz_mesh.c
+tests_fuzz_replay_mesh_LDADD = $(UNIT_LDADD)
 tests_imgtool_SOURCES = tests/imgtool.c
 tests_imgtool_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
 tests_imgtool_LDADD = $(PNG_LIBS) -lm
@@ -136,7 +140,7 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
-	tests/test_library.sh tests/test_format.sh \
+	tests/test_library.sh tests/test_format.sh tests/fuzz/test_replay.sh \
 	$(POVRAY_TESTS) $(PREVIEW_TESTS)
 # renders by povray-drape (skipped until `make povray` built it); the
 # sanitizer run leaves them out: they test the same plug-in code that
@@ -161,7 +165,7 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 
 	bench/render bench/preview \
 	bench/bake bench/bake_bench.c bench/solve bench/solve_bench.c \
 	bench/map bench/map_bench.c \
-	tests/fuzz/run tests/fuzz/fuzz_edits.c tests/fuzz/fuzz_mesh.c \
+	tests/fuzz/run tests/fuzz/fuzz_edits.c tests/fuzz/fuzz_mesh.c tests/fuzz/replay.c tests/fuzz/test_replay.sh \
 	tests/fuzz/corpus
 
 # ---- benchmarks (built on demand: make bench) --------------------------------

@@ -5,7 +5,14 @@
  * scene point lands in a POV-Ray perspective camera's image, and whether
  * an edit changed pixels outside the part of the image it may reach.
  *
- *   imgtool diff A.png B.png [--max N] [--mean F] [--out DIFF.png]
+ * Exit status: 0 when the check holds, 1 when it does not, 2 when it
+ * could not be made (a missing or unreadable image, other sizes, bad
+ * arguments).  So a shell test never negates a command: "differs" is its
+ * own command, and a missing image fails it.
+ *
+ *   imgtool diff A.png B.png [--max N] [--mean F] [--over T --count N]
+ *                [--out DIFF.png]
+ *   imgtool differs A.png B.png [MIN-PIXELS]
  *   imgtool probe IMG.png COL ROW [RADIUS [--rgb]]
  *   imgtool project LX LY LZ  AX AY AZ  ANGLE  W H  X Y Z
  *   imgtool outside A.png B.png COL0 ROW0 COL1 ROW1
@@ -83,7 +90,8 @@ static int cmd_diff(int argc, char **argv)
 {
 	if (argc < 4)
 		return 2;
-	int max_ok = 0;
+	int max_ok = 0, over = -1;
+	long count_ok = 0;
 	double mean_ok = 0;
 	const char *out = NULL;
 	for (int i = 4; i + 1 < argc; i += 2) {
@@ -91,6 +99,10 @@ static int cmd_diff(int argc, char **argv)
 			max_ok = atoi(argv[i + 1]);
 		else if (!strcmp(argv[i], "--mean"))
 			mean_ok = atof(argv[i + 1]);
+		else if (!strcmp(argv[i], "--over"))
+			over = atoi(argv[i + 1]);
+		else if (!strcmp(argv[i], "--count"))
+			count_ok = atol(argv[i + 1]);
 		else if (!strcmp(argv[i], "--out"))
 			out = argv[i + 1];
 		else
@@ -99,7 +111,7 @@ static int cmd_diff(int argc, char **argv)
 	image a, b;
 	if (load_pair(argv[2], argv[3], &a, &b))
 		return 2;
-	size_t n = (size_t)a.w * a.h, differing = 0;
+	size_t n = (size_t)a.w * a.h, differing = 0, beyond = 0;
 	int worst = 0;
 	double sum = 0;
 	for (size_t i = 0; i < n; i++) {
@@ -111,11 +123,16 @@ static int cmd_diff(int argc, char **argv)
 		}
 		worst = px > worst ? px : worst;
 		differing += px > 0;
+		beyond += over >= 0 && px > over;
 	}
 	double mean = sum / (3.0 * n);
-	printf("max %d mean %.4f differing %zu of %zu\n", worst, mean,
-	       differing, n);
-	int bad = worst > max_ok || mean > mean_ok;
+	printf("max %d mean %.4f differing %zu of %zu", worst, mean, differing,
+	       n);
+	if (over >= 0)
+		printf(", %zu by more than %d", beyond, over);
+	printf("\n");
+	int bad = worst > max_ok || mean > mean_ok ||
+	          (over >= 0 && beyond > (size_t)count_ok);
 	if (bad && out) {
 		for (size_t i = 0; i < n; i++) {
 			int px = 0, grey = (a.rgb[3 * i] + a.rgb[3 * i + 1] +
@@ -136,6 +153,26 @@ static int cmd_diff(int argc, char **argv)
 	free(a.rgb);
 	free(b.rgb);
 	return bad;
+}
+
+/* 0 when at least MIN-PIXELS (1) pixels differ, 1 when fewer do. */
+static int cmd_differs(int argc, char **argv)
+{
+	if (argc < 4)
+		return 2;
+	long min_pixels = argc > 4 ? atol(argv[4]) : 1;
+	image a, b;
+	if (min_pixels < 1 || load_pair(argv[2], argv[3], &a, &b))
+		return 2;
+	size_t n = (size_t)a.w * a.h, differing = 0;
+	for (size_t i = 0; i < 3 * n; i += 3)
+		differing += a.rgb[i] != b.rgb[i] ||
+		             a.rgb[i + 1] != b.rgb[i + 1] ||
+		             a.rgb[i + 2] != b.rgb[i + 2];
+	printf("differing %zu of %zu\n", differing, n);
+	free(a.rgb);
+	free(b.rgb);
+	return differing >= (size_t)min_pixels ? 0 : 1;
 }
 
 static int cmd_probe(int argc, char **argv)
@@ -307,6 +344,8 @@ int main(int argc, char **argv)
 	int rc = 2;
 	if (argc >= 2 && !strcmp(argv[1], "diff"))
 		rc = cmd_diff(argc, argv);
+	else if (argc >= 2 && !strcmp(argv[1], "differs"))
+		rc = cmd_differs(argc, argv);
 	else if (argc >= 2 && !strcmp(argv[1], "probe"))
 		rc = cmd_probe(argc, argv);
 	else if (argc >= 2 && !strcmp(argv[1], "project"))

@@ -27,6 +27,8 @@ if command -v vdb_print >/dev/null 2>&1; then
 	run vdb_print -l "$tmp/scene.vdb"
 	check "vdb_print opens it and shows both grids and the attributes" \
 		sh -c "[ $rc -eq 0 ] && grep -q 'Name: closest_point' '$tmp/out' && grep -q 'Name: deformation_points' '$tmp/out' && grep -q 'drape_format: 1' '$tmp/out'"
+else
+	skip "vdb_print opens it and shows both grids and the attributes" "vdb_print is not installed (libopenvdb-tools, scripts/setup)"
 fi
 
 # Same inputs, same seed: same bytes, whatever the thread count.

@@ -31,9 +31,10 @@ for cmd in bake info; do
 	run "$DRAPE" $cmd --help
 	check "$cmd --help exits 0 with its usage" \
 		sh -c "[ $rc -eq 0 ] && grep -q '^usage: drape $cmd' '$tmp/out'"
+	cp "$tmp/out" "$tmp/dashdash-help"
 	run "$DRAPE" help $cmd
 	check "help $cmd equals $cmd --help" \
-		sh -c "[ $rc -eq 0 ] && grep -q '^usage: drape $cmd' '$tmp/out'"
+		sh -c "[ $rc -eq 0 ] && grep -q '^usage: drape $cmd' '$tmp/out' && cmp '$tmp/out' '$tmp/dashdash-help'"
 	run "$DRAPE" $cmd --no-such-option
 	check "$cmd rejects an unknown option with exit 1" \
 		sh -c "[ $rc -eq 1 ] && grep -q \"drape $cmd: unknown option '--no-such-option'\" '$tmp/err' && grep -q \"Try 'drape $cmd --help'\" '$tmp/err'"

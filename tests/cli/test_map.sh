@@ -13,7 +13,7 @@ E
 printf '0.55 0.5 0\n\n# far from the edit:\n0.05 0.05 0\n' >"$tmp/in"
 run sh -c "'$DRAPE' remap '$tmp/plane.vdb' '$tmp/sol.vdb' < '$tmp/in'"
 check "remap maps the drag target back near its source" \
-	sh -c "[ $rc -eq 0 ] && awk 'NR == 1 { d = \$1 - 0.5; exit !(d < 0.01 && d > -0.01) }' '$tmp/out'"
+	sh -c "[ $rc -eq 0 ] && awk 'NR == 1 { d = (\$1 - 0.5)^2 + (\$2 - 0.5)^2 + \$3^2; print \"distance to the source\", sqrt(d); ok = NF == 3 && d < 0.01^2 } END { exit !ok }' '$tmp/out'"
 check "remap copies blank and comment lines and keeps far points as they are" \
 	sh -c "[ \$(wc -l < '$tmp/out') -eq 4 ] && sed -n 2p '$tmp/out' | grep -qx '' && sed -n 3p '$tmp/out' | grep -q '^# far' && sed -n 4p '$tmp/out' | grep -qx '0.0500000007 0.0500000007 0'"
 

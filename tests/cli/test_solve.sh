@@ -19,8 +19,10 @@ check "solve exits 0 and reports both blocks" \
 
 if command -v vdb_print >/dev/null 2>&1; then
 	run vdb_print -l "$tmp/sol.vdb"
-	check "the solution opens in vdb_print with P, rest and orient" \
-		sh -c "[ $rc -eq 0 ] && grep -q 'Name: solution_0' '$tmp/out' && grep -q 'Name: solution_1' '$tmp/out'"
+	check "the solution opens in vdb_print, one point grid per block" \
+		sh -c "[ $rc -eq 0 ] && grep -q 'Name: solution_0' '$tmp/out' && grep -q 'Name: solution_1' '$tmp/out' && grep -q 'drape_kind: solution' '$tmp/out'"
+else
+	skip "the solution opens in vdb_print, one point grid per block" "vdb_print is not installed (libopenvdb-tools, scripts/setup)"
 fi
 
 run "$DRAPE" solve --json --block 1 "$tmp/plane.vdb" "$tmp/ok.drape" -o "$tmp/sol1.vdb"

@@ -77,10 +77,16 @@ render_checks() {
 	done
 }
 
+# The golden comparison: renders are deterministic (one render thread), so
+# the bound is tight: no channel off by more than 16, and at most 96
+# pixels (0.5 % of 160x120) off by more than 2.  A one-pixel shift of a
+# shadow's edge fails it.
+GOLDEN_TOLERANCE="--max 16 --mean 0.05 --over 2 --count 96"
+
 # golden_checks NAME...: each example's renders in $out against its
-# golden images tests/povray/golden/NAME.IMAGE.png (max and mean channel
-# difference); a failure leaves a diff image in $DIFF_DIR.
-# UPDATE_GOLDEN=1 rewrites the golden images from the renders.
+# golden images tests/povray/golden/NAME.IMAGE.png; a failure leaves a
+# diff image in $DIFF_DIR.  UPDATE_GOLDEN=1 rewrites the golden images
+# from the renders, and reports those cases as skipped, not passed.
 golden_checks() {
 	golden=$srcdir/tests/povray/golden
 	diffs=${DIFF_DIR:-$PWD/tests/povray/diff}
@@ -90,12 +96,49 @@ golden_checks() {
 			[ -f "$g" ] || continue
 			base=$(basename "$g" .png)
 			image=${base#*.}
+			name="$example/$image matches its golden image ($GOLDEN_TOLERANCE)"
 			if [ "${UPDATE_GOLDEN:-}" = 1 ]; then
 				cp "$out/$example/$image.png" "$g"
+				skip "$name" "UPDATE_GOLDEN=1 rewrote $g"
+				continue
 			fi
-			check "$example/$image matches its golden image (max 48, mean 0.1)" \
-				"$IMGTOOL" diff "$g" "$out/$example/$image.png" --max 48 --mean 0.1 \
+			# shellcheck disable=SC2086
+			check "$name" "$IMGTOOL" diff "$g" "$out/$example/$image.png" $GOLDEN_TOLERANCE \
 				--out "$diffs/$base.diff.png"
 		done
 	done
+}
+
+# stock_golden_checks NAME...: each example's unedited golden ("before")
+# against the same scene rendered by Debian's own povray, which shares no
+# code with Drape: the goldens are not only snapshots of our own output.
+stock_golden_checks() {
+	stock=$(command -v povray || true)
+	for example in "$@"; do
+		g=$srcdir/tests/povray/golden/$example.before.png
+		[ -f "$g" ] || continue
+		name="$example/before: its golden image is what Debian's povray renders"
+		if [ -z "$stock" ]; then
+			skip "$name" "Debian's povray is not installed (scripts/setup)"
+			continue
+		fi
+		check "$name" stock_matches "$example" "$g"
+	done
+}
+
+# stock_matches NAME GOLDEN: renders the example's "before" line with
+# Debian's povray and compares it with GOLDEN.
+stock_matches() {
+	ex=$(cd "$srcdir/examples/$1" && pwd)
+	dir=$tmp/out/$1
+	decl=""
+	for a in $(sed -n 's/^before[[:space:]]*//p' "$ex/renders"); do
+		case $a in *=*) decl="$decl Declare=$a" ;; *) decl="$decl $a" ;; esac
+	done
+	# shellcheck disable=SC2086
+	(cd "$dir" && povray "+I$ex/scene.pov" "+L$ex" +W160 +H120 -D -P -V +FN +WT1 \
+		"+O$dir/stock-before.png" $decl) >"$dir/stock-before.log" 2>&1 ||
+		{ tail -n 5 "$dir/stock-before.log"; return 1; }
+	# shellcheck disable=SC2086
+	"$IMGTOOL" diff "$2" "$dir/stock-before.png" $GOLDEN_TOLERANCE
 }

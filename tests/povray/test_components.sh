@@ -15,6 +15,7 @@ examples="reflection refraction caustic-ring indirect all-components"
 # ---- each example rendered, against its golden images ------------------
 render_checks $examples
 golden_checks $examples
+stock_golden_checks $examples
 
 # levels NAME IMAGE: sets s and t, the brightness of IMAGE at the pixels
 # of the example's Source and Target

@@ -29,12 +29,26 @@ fails_at() {
 	has_text "$tmp/err1" "File '$file' line $2: Parse Error: $3"
 }
 
-scene good <<'E'
+# expressions, macros, clock and #declare'd words give the block the same
+# values as literals would: at clock 1 the two scenes render the same
+# pixels, and the edit changes the render.  The receiver is the baked
+# plane z = 0 (as mesh2 from the same file), a sphere above it casts the
+# shadow that moves.
+"$DRAPE" mesh2pov "$tmp/plane.obj" >"$tmp/plane.inc"
+expression_scene() { # NAME BLOCK
+	cat >"$tmp/$1.pov" <<E
+#include "plane.inc"
 #declare pin = 0.5;                     // words of the block stay free
 #declare region = <0, 0, 1>;
 #macro Target(T) <0.5 + 0.1 * T, 0.5, 0> #end
-plane { y, 0 pigment { color rgb pin } }
-drape {
+camera { location <0.5, 0.5, 1.5> look_at <0.5, 0.5, 0> angle 60 }
+light_source { <0.5, 0.5, 3> color rgb 1 }
+object { plane_mesh pigment { color rgb 1 } }
+sphere { <0.5, 0.5, 0.3>, 0.1 pigment { color rgb <1, 0, 0> } }
+$2
+E
+}
+expression_scene good 'drape {
   bake concat("plane", ".vdb")
   shadow light 1
   texture
@@ -43,14 +57,31 @@ drape {
   region { <0.5, 0.5, 0>, 2 * pin }
   weights { distance 0.3 surface 1 }
   vcycles 5
+}'
+expression_scene literal 'drape {
+  bake "plane.vdb"
+  shadow light 1
+  texture
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+  pin <0.8, 0.5, 0>
+  region { <0.5, 0.5, 0>, 1 }
+  weights { distance 0.3 surface 1 }
+  vcycles 5
+}'
+expression_scene plain ''
+render_at_clock_1() { # NAME
+	run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +I$1.pov +W160 +H120 -D -P +FN +O$1.png +WT1 +K1"
+	[ "$rc" -eq 0 ] || { cat "$tmp/err"; return 1; }
 }
-E
-pov good
-check "expressions, macros, clock and #declare'd words parse and render" exit_is 0
+expressions_evaluate() {
+	render_at_clock_1 good && render_at_clock_1 literal && render_at_clock_1 plain &&
+		"$IMGTOOL" diff "$tmp/good.png" "$tmp/literal.png" --max 0 --mean 0 &&
+		"$IMGTOOL" differs "$tmp/good.png" "$tmp/plain.png" 50
+}
+check "expressions, macros, clock and #declare'd words read as their literal values" expressions_evaluate
 
 # a spot light's shadow moves like any other: the plane z = 0 under a
 # spot light, a sphere's shadow at its centre dragged to the right
-"$DRAPE" mesh2pov "$tmp/plane.obj" >"$tmp/plane.inc"
 for drape in 0 1; do
 	cat >"$tmp/spot$drape.pov" <<E
 #include "plane.inc"
@@ -194,8 +225,8 @@ drape {
 }
 E
 pov nocomponent
-check "a block without a component is an error" \
-	fails_at nocomponent 3 "drape: "
+check "a block without a component is an error at the block" \
+	fails_at nocomponent 3 "drape: the block names no component"
 
 # an edit of light the scene does not compute changes nothing: a warning
 # naming the block's line says so

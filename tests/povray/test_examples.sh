@@ -15,6 +15,7 @@ examples="shadow-wall two-lights decoupled texture-rock keyframed"
 # ---- each example rendered, against its golden images ------------------
 render_checks $examples
 golden_checks $examples
+stock_golden_checks $examples
 
 # ---- shadow-wall: the shadow went from the floor to the wall -------------
 sw=$out/shadow-wall
@@ -87,7 +88,7 @@ check "decoupled: without shadows, both blocks give the texture block's image" \
 	same_pixels "$dc/noshadow-after.png" "$dc/noshadow-texture-only.png"
 check "decoupled: on a plain floor, both blocks give the shadow block's image" \
 	same_pixels "$dc/plain-after.png" "$dc/plain-shadow-only.png"
-differs() { ! "$IMGTOOL" diff "$1" "$2" --max 0 --mean 0; }
+differs() { "$IMGTOOL" differs "$1" "$2"; } # fails when an image is missing
 check "decoupled: each block alone changes the image" \
 	sh -c "! '$IMGTOOL' diff '$dc/before.png' '$dc/shadow-only.png' --max 0 --mean 0 &&
 	       ! '$IMGTOOL' diff '$dc/before.png' '$dc/texture-only.png' --max 0 --mean 0"

@@ -187,26 +187,27 @@ texture_block() {
 		! grep -q '^ *shadow' "$tmp/texture.drape"
 }
 check "Tab switches to the texture component: the drag goes to a texture block" texture_block
-"$DRAPE" solve -q "$tmp/shadow-wall.vdb" "$tmp/texture.drape" -o "$tmp/texture.vdb" 2>/dev/null || true
+check "the saved texture edit solves" \
+	"$DRAPE" solve -q "$tmp/shadow-wall.vdb" "$tmp/texture.drape" -o "$tmp/texture.vdb"
 run preview --edits texture.drape --texture --screenshot "$tmp/texture-edited.png"
 cp "$tmp/texture-edited.png" "$tmp/texture-on.png"
 run preview --edits none.drape --texture --screenshot "$tmp/texture-plain.png"
 run preview --edits none.drape --screenshot "$tmp/texture-off.png"
 texture_moved() {
-	# the solid texture shows, and the texture edit moves it
-	"$IMGTOOL" diff "$tmp/texture-off.png" "$tmp/texture-plain.png" --max 255 --mean 255
-	"$IMGTOOL" diff "$tmp/texture-plain.png" "$tmp/texture-edited.png" --max 255 --mean 255
-	a=$("$IMGTOOL" diff "$tmp/texture-off.png" "$tmp/texture-plain.png" --max 255 --mean 255 | awk '{ print $6 }')
-	b=$("$IMGTOOL" diff "$tmp/texture-plain.png" "$tmp/texture-edited.png" --max 255 --mean 255 | awk '{ print $6 }')
-	[ "$a" -gt 50000 ] && [ "$b" -gt 10000 ]
+	# the solid texture shows (most of the frame changes), and the
+	# texture edit moves it (a good part of it changes again)
+	"$IMGTOOL" differs "$tmp/texture-off.png" "$tmp/texture-plain.png" 50000 &&
+		"$IMGTOOL" differs "$tmp/texture-plain.png" "$tmp/texture-edited.png" 10000
 }
 check "the solid texture is drawn (key T), and the texture edit moves it" texture_moved
 
 # ---- overlays, camera, HUD, key map -------------------------------------------
 printf 'key l\nscreenshot %s\n' "$tmp/lines.png" >"$tmp/lines.events"
 run preview --edits edits.drape --script "$tmp/lines.events"
-check "L draws the deformation lines" \
-	sh -c "! '$IMGTOOL' diff '$tmp/after.png' '$tmp/lines.png' --max 0 --mean 0 >/dev/null"
+lines_drawn() {
+	exit_is 0 && "$IMGTOOL" differs "$tmp/after.png" "$tmp/lines.png"
+}
+check "L draws the deformation lines" lines_drawn
 cat >"$tmp/camera.events" <<E
 press 320 240 alt
 move 380 250
@@ -228,12 +229,10 @@ run preview --edits none.drape --script "$tmp/middle.events"
 camera_moves() {
 	"$IMGTOOL" diff "$tmp/orbit-alt.png" "$tmp/orbit-middle.png" --max 0 --mean 0 || return 1
 	for f in orbit-alt framed zoomed; do
-		if "$IMGTOOL" diff "$tmp/camera-start.png" "$tmp/$f.png" --max 0 --mean 0 >/dev/null; then
-			echo "$f.png is the first frame"
-			return 1
-		fi
+		"$IMGTOOL" differs "$tmp/camera-start.png" "$tmp/$f.png" ||
+			{ echo "$f.png is the first frame, or missing"; return 1; }
 	done
-	"$IMGTOOL" diff "$tmp/framed.png" "$tmp/zoomed.png" --max 0 --mean 0 >/dev/null && return 1
+	"$IMGTOOL" differs "$tmp/framed.png" "$tmp/zoomed.png" || return 1
 	echo "alt+left and middle orbit alike; the orbit, frame-all and the wheel each change the view"
 }
 check "Alt+left and middle drags orbit; A frames all; the wheel zooms" camera_moves

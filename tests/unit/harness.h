@@ -50,6 +50,16 @@ static int harness_cases, harness_failed_cases, harness_case_failed;
 		}                                                              \
 	} while (0)
 
+/* The larger of a running maximum and d, where a NaN sticks: a loop
+ * written `worst = d > worst ? d : worst` lets a NaN through unseen, and
+ * a check of the maximum then passes on non-finite output. */
+static inline double worse(double worst, double d)
+{
+	if (isnan(worst))
+		return worst;
+	return d <= worst ? worst : d;
+}
+
 #define RUN(name)                                                              \
 	do {                                                                   \
 		harness_case_failed = 0;                                       \

@@ -61,7 +61,7 @@ TEST(levels_are_poisson_disk_nested_and_cover)
 				double d = dist2(b, i, x, y, z);
 				best = d < best ? d : best;
 			}
-			worst = sqrt(best) > worst ? sqrt(best) : worst;
+			worst = worse(worst, sqrt(best));
 		}
 		CHECK(worst <= 2 * r);
 	}

@@ -130,7 +130,7 @@ TEST(stored_points_are_exact_closest_points)
 		v3 on = brute_closest(&m, got);
 		double off_surface = sqrt(dot(sub(on, got), sub(on, got)));
 		double d = fabs(d_got - d_want) + off_surface;
-		worst = d > worst ? d : worst;
+		worst = worse(worst, d);
 		tested++;
 	}
 	printf("# %zu voxels, worst |stored - brute force| = %.3g\n", tested,
@@ -192,7 +192,7 @@ TEST(open_edge_extends_the_plane)
 			/* every voxel maps to the plane z = 0 straight below
 			 * it, also past the quad's open edges */
 			double d = fabs(v[0] - x) + fabs(v[1] - y) + fabs(v[2]);
-			worst = d > worst ? d : worst;
+			worst = worse(worst, d);
 			if (x < 0 || x > 1 || y < 0 || y > 1)
 				outside++;
 		}

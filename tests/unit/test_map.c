@@ -126,17 +126,20 @@ TEST(plane_translation_is_inverted)
 		double e = sqrt((g[0] - y[0]) * (g[0] - y[0]) +
 		                (g[1] - y[1]) * (g[1] - y[1]) +
 		                (g[2] - y[2]) * (g[2] - y[2]));
-		worst_round = e > worst_round ? e : worst_round;
+		worst_round = worse(worst_round, e);
 		double sx = x[0] - (y[0] - 0.1), sy = x[1] - (y[1] - 0.02);
 		double sh = sqrt(sx * sx + sy * sy);
-		worst_shift = sh > worst_shift ? sh : worst_shift;
+		worst_shift = worse(worst_shift, sh);
 		double off = fabs(x[2]) / sum.voxel_size;
-		worst_off = off > worst_off ? off : worst_off;
+		worst_off = worse(worst_off, off);
 	}
 	printf("# g(g^-1(y)) - y worst %.3g, x from y - (0.1, 0.02) worst "
 	       "%.3g, x off the surface worst %.3g voxels\n",
 	       worst_round, worst_shift, worst_off);
 	CHECK(worst_round <= 1e-4 * sqrt(2.0));
+	/* the design's bar: a plane and one drag is a rigid translation
+	 * within 1e-4 of the extent (here 1) */
+	CHECK(worst_shift <= 1e-4);
 	CHECK(worst_off <= 0.1);
 	close_scene(b, s, m);
 }
@@ -188,16 +191,20 @@ TEST(a_blend_between_two_sheets_still_lands_on_a_surface)
 	drape_bake_summary sum;
 	drape_bake_summarize(b, &sum);
 	double worst = 0;
+	int moved = 0;
 	for (int k = 0; k <= 20; k++) {
 		/* up the wall through the target */
 		float y[3] = {0, 0.5f, 0.02f + 0.01f * (float)k}, x[3];
-		drape_map_eval(m, y, x, NULL);
+		moved += drape_map_eval(m, y, x, NULL);
 		double off = fmin(fabs(x[0]), fabs(x[2])) / sum.voxel_size;
-		worst = off > worst ? off : worst;
+		worst = worse(worst, off);
 	}
-	printf("# up the wall through the target: mapped points at most %.3g "
-	       "voxels off the surface\n",
-	       worst);
+	printf(
+	    "# up the wall through the target: %d of 21 points moved, mapped "
+	    "points at most %.3g voxels off the surface\n",
+	    moved, worst);
+	/* all of them lie within the edit: an identity map must not pass */
+	CHECK(moved == 21);
 	CHECK(worst <= 0.1);
 	close_scene(b, s, m);
 }
@@ -225,7 +232,7 @@ TEST(continuous_across_the_edge_of_the_edit)
 			double d = sqrt((x[0] - prev[0]) * (x[0] - prev[0]) +
 			                (x[1] - prev[1]) * (x[1] - prev[1]) +
 			                (x[2] - prev[2]) * (x[2] - prev[2]));
-			worst = d > worst ? d : worst;
+			worst = worse(worst, d);
 		}
 		memcpy(prev, x, sizeof x);
 		/* beyond the region and the weight's reach */
@@ -296,7 +303,7 @@ TEST(a_tabulated_map_answers_as_the_exact_one)
 			         (double)(xe[2] - xt[2]) * (xe[2] - xt[2])) /
 			    sum.voxel_size;
 			sum_d += d;
-			worst = d > worst ? d : worst;
+			worst = worse(worst, d);
 			far += d > 0.5;
 		}
 		printf(

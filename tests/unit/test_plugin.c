@@ -14,6 +14,20 @@
 
 static char bake_path[400];
 
+static char *slurp(const char *path, size_t *size)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return NULL;
+	fseek(f, 0, SEEK_END);
+	long n = ftell(f);
+	fseek(f, 0, SEEK_SET);
+	char *p = malloc(n > 0 ? (size_t)n : 1);
+	*size = p ? fread(p, 1, (size_t)n, f) : 0;
+	fclose(f);
+	return p;
+}
+
 static drape_bake *bake_plane(void)
 {
 	const char *paths[1] = {fixture("plane", 4, ".obj")};
@@ -262,6 +276,36 @@ TEST(blocks_on_one_bake_share_it)
 	double y[3] = {0.3, 0.4, 0}, x[3];
 	CHECK(a->map_point(s, 1, y, NULL, x) == 1);
 	CHECK_NEAR(x[1], 0.3, 0.02);
+	a->scene_free(s);
+
+	/* shared, not read again: a block added after the file is gone still
+	 * solves on the bake read for the first; a block on another path does
+	 * not */
+	char copy[400], text[2000];
+	snprintf(copy, sizeof copy, "%s/copy.vdb", fixture_dir);
+	size_t n = 0;
+	char *bytes = slurp(bake_path, &n);
+	FILE *out = fopen(copy, "wb");
+	CHECK(bytes && out && fwrite(bytes, 1, n, out) == n);
+	if (out)
+		fclose(out);
+	free(bytes);
+	s = a->scene_new();
+	snprintf(text, sizeof text,
+	         "drape {\n  bake \"%s\"\n  shadow\n"
+	         "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n}\n",
+	         copy);
+	CHECK(read_text(s, text, "", &f, NULL) == 0);
+	CHECK(a->solve(s, 1, &f) == 0);
+	CHECK(unlink(copy) == 0);
+	CHECK(read_text(s, text, "", &f, NULL) == 1);
+	CHECK(a->solve(s, 1, &f) == 0);
+	snprintf(text, sizeof text,
+	         "drape {\n  bake \"%s.gone\"\n  texture\n"
+	         "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n}\n",
+	         copy);
+	CHECK(read_text(s, text, "", &f, NULL) == 2);
+	CHECK(a->solve(s, 1, &f) == -1);
 	a->scene_free(s);
 }
 

@@ -29,7 +29,7 @@ TEST(plane_drag_is_a_rigid_translation)
 		       dy = p.y[i] - p.rest_y[i] - 0.02,
 		       dz = p.z[i] - p.rest_z[i];
 		double d = sqrt(dx * dx + dy * dy + dz * dz);
-		worst = d > worst ? d : worst;
+		worst = worse(worst, d);
 	}
 	printf("# worst deviation from the translation: %.3g\n", worst);
 	CHECK(worst <= 1e-4 * sqrt(2.0));
@@ -72,7 +72,7 @@ TEST(sphere_drag_is_a_rigid_rotation)
 		double dx = p.x[i] - x, dy = p.y[i] - y,
 		       dz = p.z[i] - p.rest_z[i];
 		double d = sqrt(dx * dx + dy * dy + dz * dz);
-		worst = d > worst ? d : worst;
+		worst = worse(worst, d);
 	}
 	printf("# worst deviation from the rotation: %.3g (radius 1)\n", worst);
 	CHECK(worst <= 0.01);
@@ -119,9 +119,9 @@ TEST(drag_over_the_edge_slides_onto_the_wall)
 			continue;
 		n++;
 		double d = fmin(fabs(p.x[i]), fabs(p.z[i])) / sum.voxel_size;
-		surf = d > surf ? d : surf;
+		surf = worse(surf, d);
 		double e = hypot(u[i] - (ru[i] - slide), p.y[i] - p.rest_y[i]);
-		slip = e > slip ? e : slip;
+		slip = worse(slip, e);
 		if (ru[i] >= 0 && ru[i] < slide) {
 			on_floor++;
 			climbed += u[i] < 0;
@@ -143,7 +143,7 @@ TEST(drag_over_the_edge_slides_onto_the_wall)
 			double d1 = hypot(u[i] - u[j], p.y[i] - p.y[j]);
 			double e = fabs(d1 / d0 - 1);
 			ssum += e;
-			smax = e > smax ? e : smax;
+			smax = worse(smax, e);
 			over += e > 0.05;
 			pairs++;
 		}
@@ -256,7 +256,7 @@ TEST(sketch_carries_the_source_curve_onto_the_target)
 		    rest[0] < 0.32 || rest[0] > 0.68)
 			continue;
 		double d = dist_to_segment(got, ta, tb);
-		worst = d > worst ? d : worst;
+		worst = worse(worst, d);
 		n++;
 	}
 	printf("# %zu points on the source curve, worst distance to the "
