@@ -106,8 +106,56 @@ check "indirect: with direct light only the edit changes no pixel" \
 # ---- all-components ----------------------------------------------------------
 ac=$out/all-components
 check "all-components: the four edits change the render" \
-	sh -c "! '$IMGTOOL' diff '$ac/before.png' '$ac/after.png' --max 0 --mean 0"
+	"$IMGTOOL" differs "$ac/before.png" "$ac/after.png"
 check "all-components: without shadows, mirror and photons, the four edits give exactly the texture edit's image" \
 	same_pixels "$ac/plain-all.png" "$ac/plain-texture.png"
+
+# ---- a curved mirror: the reflection slides over a sphere ---------------
+# Every other receiver above is flat, so the normal the map turns (R^-1 n)
+# never changed direction there.  A mirror sphere (mkmesh sphere, baked)
+# under a camera on -z: a red ball is seen reflected at A; the edit drags
+# A's signal to B.  After it, B shows the red ball, A no longer does.
+# (Without a region the whole cloth turns like the sphere: near the far
+# silhouette the signal then comes from the sphere's back, which the eye
+# never saw, and its reflection for the eye is dark.  With a region, the
+# ball's image is squeezed at B today: the fidelity issue's subject.)
+curved=$tmp/curved
+mkdir -p "$curved"
+"$MKMESH" sphere 48 "$curved/sphere.obj"
+"$DRAPE" mesh2pov "$curved/sphere.obj" >"$curved/sphere.inc"
+"$DRAPE" bake -q -r 96 --points 6000 "$curved/sphere.obj" -o "$curved/sphere.vdb"
+cat >"$curved/scene.pov" <<'E'
+#include "sphere.inc"
+#ifndef (Drape) #declare Drape = 0; #end
+#declare A = <0.279448, 0.232873, -0.931493>;  // where the ball is seen
+#declare B = <-0.282216, -0.188144, -0.940721>;
+camera { location <0, 0, -4> look_at <0, 0, 0> angle 40 }
+light_source { <0, 5, -5> color rgb 1 shadowless }
+background { color rgb <0, 0, 0.3> }
+object { sphere_mesh pigment { color rgb 0 } finish { reflection 1 ambient 0 diffuse 0 } }
+// along the ray the eye's ray at A reflects into; seen only in the mirror
+sphere { <1.738174, 1.448478, -2.557661>, 0.35 pigment { color rgb <1, 0, 0> }
+         finish { ambient 1 diffuse 0 } no_image }
+#if (Drape)
+drape { bake "sphere.vdb" reflection drag A, B }
+#end
+E
+curved_render() { # NAME DRAPE
+	(cd "$curved" && "$POVRAY_DRAPE" +Iscene.pov +W160 +H120 -D -P +FN +WT1 +O$1.png Declare=Drape=$2) \
+		>"$curved/$1.log" 2>&1 || { tail -n 5 "$curved/$1.log"; return 1; }
+}
+red_at() { # IMAGE X Y Z: the red minus the other channels at the point's pixel
+	set -- "$1" $("$IMGTOOL" project 0 0 -4 0 0 0 40 160 120 "$2" "$3" "$4")
+	"$IMGTOOL" probe "$1" "$2" "$3" 1 --rgb | awk '{ print $1 - ($2 + $3) / 2 }'
+}
+reflection_slides_on_a_sphere() {
+	curved_render before 0 && curved_render after 1 || return 1
+	ba=$(red_at "$curved/before.png" 0.279448 0.232873 -0.931493) bb=$(red_at "$curved/before.png" -0.282216 -0.188144 -0.940721)
+	aa=$(red_at "$curved/after.png" 0.279448 0.232873 -0.931493) ab=$(red_at "$curved/after.png" -0.282216 -0.188144 -0.940721)
+	echo "red at A: before $ba, after $aa; at B: before $bb, after $ab"
+	awk -v ba="$ba" -v bb="$bb" -v aa="$aa" -v ab="$ab" 'BEGIN {
+		exit !(ba > 100 && bb < 30 && ab > 100 && aa < 30) }'
+}
+check "reflection on a curved mirror: the ball's reflection slides from A to B" reflection_slides_on_a_sphere
 
 done_testing

@@ -89,9 +89,10 @@ check "decoupled: without shadows, both blocks give the texture block's image" \
 check "decoupled: on a plain floor, both blocks give the shadow block's image" \
 	same_pixels "$dc/plain-after.png" "$dc/plain-shadow-only.png"
 differs() { "$IMGTOOL" differs "$1" "$2"; } # fails when an image is missing
-check "decoupled: each block alone changes the image" \
-	sh -c "! '$IMGTOOL' diff '$dc/before.png' '$dc/shadow-only.png' --max 0 --mean 0 &&
-	       ! '$IMGTOOL' diff '$dc/before.png' '$dc/texture-only.png' --max 0 --mean 0"
+each_alone() {
+	differs "$dc/before.png" "$dc/shadow-only.png" && differs "$dc/before.png" "$dc/texture-only.png"
+}
+check "decoupled: each block alone changes the image" each_alone
 
 # ---- texture-rock: the pattern at the target is the source's -------------
 tr=$out/texture-rock
@@ -120,5 +121,13 @@ frames_differ() {
 	done
 }
 check "keyframed: every frame differs from the one before" frames_differ
+# a frame of the animation is the scene at that clock, re-parsed and
+# re-solved: a single render at clock 0.5 gives frame 2's pixels exactly
+single_frame() {
+	render_image keyframed single-0.5 +WT1 +K0.5 Declare=Drape=1 &&
+		same_pixels "$kf/frame2.png" "$kf/single-0.5.png" &&
+		"$IMGTOOL" differs "$kf/frame1.png" "$kf/single-0.5.png"
+}
+check "keyframed: frame 2 of the animation is bitwise the single render at clock 0.5" single_frame
 
 done_testing

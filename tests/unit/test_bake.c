@@ -5,6 +5,7 @@
 
 #include "bake_internal.h"
 #include "hash.h"
+#include "sample.h"
 
 #include <string.h>
 #include <sys/stat.h>
@@ -37,7 +38,15 @@ TEST(levels_are_poisson_disk_nested_and_cover)
 	if (!b)
 		return;
 	CHECK(b->levels >= 3);
-	CHECK(b->point_count > 1500 && b->point_count < 6000);
+	/* --points N sets r_M from the sampling density SAMPLE_DENSITY (0.60
+	 * per r_M^2, measured on a closed mesh: bench/bake lands within 0.1 %
+	 * of N).  Greedy sampling jams near the density of random sequential
+	 * adsorption, 0.70 (discs of radius r_M / 2 covering 0.547); a small
+	 * open scene under a short hierarchy packs up to it.  So the count
+	 * lies between 0.9 N and 0.70 / 0.60 N, with 10 % to spare */
+	printf("# %zu finest points for 3000 asked\n", b->point_count);
+	CHECK(b->point_count >= 0.9 * 3000 &&
+	      b->point_count <= 1.1 * (0.70 / SAMPLE_DENSITY) * 3000);
 	for (int j = 0; j < b->levels; j++) {
 		size_t n = b->level_end[j];
 		double r = bake_level_radius(b, j), min2 = 1e300;
@@ -299,12 +308,19 @@ TEST(file_round_trip_is_exact)
 	CHECK(a->point_count == b->point_count && a->levels == b->levels);
 	CHECK(memcmp(a->level_end, b->level_end, sizeof a->level_end) == 0);
 	size_t n = a->point_count;
+	/* every attribute: positions (the id attribute restores their order,
+	 * the level their prefix), normals, objects */
 	CHECK(memcmp(a->px, b->px, n * 4) == 0 &&
 	      memcmp(a->py, b->py, n * 4) == 0 &&
-	      memcmp(a->pz, b->pz, n * 4) == 0 &&
-	      memcmp(a->nz, b->nz, n * 4) == 0 &&
-	      memcmp(a->object, b->object, n * 4) == 0);
+	      memcmp(a->pz, b->pz, n * 4) == 0);
+	CHECK(memcmp(a->nx, b->nx, n * 4) == 0 &&
+	      memcmp(a->ny, b->ny, n * 4) == 0 &&
+	      memcmp(a->nz, b->nz, n * 4) == 0);
+	CHECK(memcmp(a->object, b->object, n * 4) == 0);
 	CHECK(a->r0 == b->r0 && a->rM == b->rM && a->seed == b->seed);
+	CHECK(a->resolution == b->resolution && a->band == b->band);
+	CHECK(memcmp(a->bounds_min, b->bounds_min, sizeof a->bounds_min) == 0 &&
+	      memcmp(a->bounds_max, b->bounds_max, sizeof a->bounds_max) == 0);
 	CHECK(a->grid.brick_count == b->grid.brick_count);
 	CHECK(a->grid.voxel_size == b->grid.voxel_size);
 	size_t nb = a->grid.brick_count;
@@ -312,7 +328,10 @@ TEST(file_round_trip_is_exact)
 	CHECK(memcmp(a->grid.mask, b->grid.mask, nb * 64) == 0);
 	CHECK(memcmp(a->grid.value, b->grid.value, nb * 512 * 12) == 0);
 	CHECK(b->mesh_count == 1 &&
-	      a->meshes[0].checksum == b->meshes[0].checksum);
+	      a->meshes[0].checksum == b->meshes[0].checksum &&
+	      a->meshes[0].triangles == b->meshes[0].triangles &&
+	      a->meshes[0].degenerate == b->meshes[0].degenerate &&
+	      strcmp(a->meshes[0].name, b->meshes[0].name) == 0);
 	drape_bake_free(a);
 	drape_bake_free(b);
 }

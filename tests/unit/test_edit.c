@@ -4,6 +4,8 @@
 
 #include "drape.h"
 
+#include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -233,6 +235,124 @@ TEST(editing_handles)
 	drape_edit_free(ed);
 }
 
+/* ---- the writer's round trip on random edits (a property test) -------- */
+
+static uint64_t rng(uint64_t *s)
+{
+	*s = *s * 6364136223846793005ull + 1442695040888963407ull;
+	uint64_t x = *s;
+	x ^= x >> 33;
+	x *= 0xff51afd7ed558ccdull;
+	return x ^ (x >> 33);
+}
+
+/* A double of any sign and scale, now and then an exact small value. */
+static double random_number(uint64_t *s)
+{
+	uint64_t r = rng(s);
+	switch (r % 5) {
+	case 0: return (double)((int64_t)(r >> 8) % 2001 - 1000) / 8;
+	case 1: return 0;
+	default: {
+		double m = (double)(rng(s) >> 11) * 0x1.0p-53 * 2 - 1;
+		return ldexp(m, (int)(rng(s) % 120) - 60);
+	}
+	}
+}
+
+static void random_point(uint64_t *s, double p[3])
+{
+	for (int a = 0; a < 3; a++)
+		p[a] = random_number(s);
+}
+
+/* An edit built through the editing API, every element at random. */
+static drape_edit *random_edit(uint64_t *s)
+{
+	drape_edit *e = drape_edit_new();
+	static const char alphabet[] = "ab/ \"\\\\.-_09";
+	char bake[24];
+	size_t n = 1 + rng(s) % 20;
+	for (size_t i = 0; i < n; i++)
+		bake[i] = alphabet[rng(s) % (sizeof alphabet - 1)];
+	bake[n] = '\0';
+	if (rng(s) % 4)
+		drape_edit_set_bake(e, bake, NULL, NULL);
+	unsigned components = 1 + (unsigned)(rng(s) % 63);
+	for (unsigned c = 0; c < DRAPE_COMPONENT_COUNT; c++)
+		if (components & (1u << c))
+			drape_edit_add_component(e, 1u << c, 0, NULL, NULL);
+	for (uint64_t l = rng(s) % 3; l > 0; l--)
+		drape_edit_add_component(e, DRAPE_SHADOW, 1 + (int)(rng(s) % 9),
+		                         NULL, NULL);
+	for (uint64_t k = rng(s) % 4; k > 0; k--) {
+		double a[3], b[3];
+		random_point(s, a);
+		random_point(s, b);
+		if (rng(s) % 3)
+			drape_edit_add_drag(e, a, b, NULL, NULL);
+		else
+			drape_edit_add_pin(e, a, NULL, NULL);
+	}
+	if (rng(s) % 2) {
+		double c[3];
+		random_point(s, c);
+		drape_edit_set_region(e, c, 0.001 + (double)(rng(s) % 1000) / 7,
+		                      (int)(rng(s) % 2), NULL, NULL);
+	}
+	for (uint64_t k = rng(s) % 2; k > 0; k--) {
+		double from[12], to[12];
+		size_t nf = 2 + rng(s) % 3, nt = 2 + rng(s) % 3;
+		for (size_t i = 0; i < 3 * nf; i++)
+			from[i] = random_number(s);
+		for (size_t i = 0; i < 3 * nt; i++)
+			to[i] = random_number(s);
+		drape_edit_add_sketch(e, from, nf, to, nt,
+		                      2 + (int)(rng(s) % 64), NULL, NULL);
+	}
+	if (rng(s) % 2)
+		drape_edit_set_weights(e, (double)(rng(s) % 1001) / 1000,
+		                       (double)(rng(s) % 1001) / 1000, NULL);
+	if (rng(s) % 2)
+		drape_edit_set_vcycles(e, 1 + (int)(rng(s) % 1000), NULL);
+	return e;
+}
+
+TEST(random_edits_round_trip_through_the_canonical_form)
+{
+	uint64_t seed = 12345;
+	int failures = 0;
+	for (int trial = 0; trial < 300 && failures < 3; trial++) {
+		drape_edit_list *l = drape_edit_list_new();
+		for (uint64_t k = 1 + rng(&seed) % 3; k > 0; k--)
+			drape_edit_list_add(l, random_edit(&seed), NULL);
+		char *text = NULL, *again = NULL;
+		drape_edit_list *m = NULL;
+		drape_error e;
+		int ok = drape_edits_format(l, &text, &e) == DRAPE_OK &&
+		         drape_edits_parse(text, strlen(text), "random", &m,
+		                           &e) == DRAPE_OK &&
+		         drape_edit_list_count(m) == drape_edit_list_count(l);
+		for (size_t i = 0; ok && i < drape_edit_list_count(l); i++)
+			ok = drape_edit_equal(drape_edit_list_get(l, i),
+			                      drape_edit_list_get(m, i));
+		/* and the form is canonical: writing it again changes nothing
+		 */
+		ok = ok && drape_edits_format(m, &again, &e) == DRAPE_OK &&
+		     strcmp(text, again) == 0;
+		if (!ok) {
+			failures++;
+			printf("# trial %d: %s\n%s\n", trial, e.message,
+			       text ? text : "");
+		}
+		CHECK(ok);
+		free(text);
+		free(again);
+		drape_edit_list_free(l);
+		drape_edit_list_free(m);
+	}
+}
+
 int main(void)
 {
 	RUN(editing_handles);
@@ -242,5 +362,6 @@ int main(void)
 	RUN(errors_name_line_and_column);
 	RUN(never_reads_past_the_end);
 	RUN(empty_input_is_an_empty_list);
+	RUN(random_edits_round_trip_through_the_canonical_form);
 	return harness_done();
 }

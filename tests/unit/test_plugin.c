@@ -546,6 +546,49 @@ TEST(an_eye_on_the_surface_keeps_its_own_direction_turned)
 	CHECK_NEAR(d[2], sqrt(0.5), 1e-12);
 }
 
+TEST(blocks_on_two_bakes_each_map_on_their_own)
+{
+	/* a second bake: the corner (floor z = 0 and wall x = 0, [0, 1]) */
+	const char *paths[1] = {fixture("corner", 4, ".obj")};
+	drape_bake_options o;
+	drape_bake_options_init(&o);
+	o.resolution = 64;
+	o.points = 3000;
+	drape_bake *c = NULL;
+	drape_error e;
+	char corner[400], text[2000];
+	snprintf(corner, sizeof corner, "%s/corner.vdb", fixture_dir);
+	CHECK(drape_bake_meshes(paths, 1, &o, NULL, &c, &e) == DRAPE_OK &&
+	      drape_bake_write(c, corner, &e) == DRAPE_OK);
+	drape_bake_free(c);
+	const drape_povray_api *a = api();
+	drape_povray_scene *s = a->scene_new();
+	drape_povray_failure f;
+	CHECK(read_text(
+	          s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
+	          "", &f, NULL) == 0);
+	snprintf(text, sizeof text,
+	         "drape {\n  bake \"%s\"\n  texture\n"
+	         "  drag <0.5, 0.5, 0>, <0, 0.5, 0.3>\n}\n",
+	         corner);
+	CHECK(read_text(s, text, "", &f, NULL) == 1);
+	CHECK(a->solve(s, 1, &f) == 0);
+	CHECK(a->bind(s, 1, 1, 1, &f) == 0);
+	CHECK(a->block_of(s, DRAPE_SHADOW, 0) == 0);
+	CHECK(a->block_of(s, DRAPE_TEXTURE, 0) == 1);
+	/* the plane's block maps on the plane, the corner's on the corner:
+	 * the wall point takes its texture from the floor */
+	double y0[3] = {0.6, 0.5, 0}, x0[3], y1[3] = {0, 0.5, 0.3}, x1[3];
+	CHECK(a->map_point(s, 0, y0, NULL, x0) == 1);
+	CHECK_NEAR(x0[0], 0.5, 0.02);
+	CHECK(a->map_point(s, 1, y1, NULL, x1) == 1);
+	CHECK_NEAR(x1[2], 0, 0.02);
+	CHECK_NEAR(x1[0], 0.5, 0.05);
+	/* and the wall is off the plane's bake: its block leaves it */
+	CHECK(a->map_point(s, 0, y1, NULL, x0) == 0);
+	a->scene_free(s);
+}
+
 int main(void)
 {
 	drape_bake *b = bake_plane();
@@ -559,6 +602,7 @@ int main(void)
 	RUN(abi_is_versioned);
 	RUN(a_solved_block_maps_the_target_to_the_source);
 	RUN(blocks_on_one_bake_share_it);
+	RUN(blocks_on_two_bakes_each_map_on_their_own);
 	RUN(a_shadow_point_is_lifted_a_voxel_along_the_turned_normal);
 	RUN(failures_name_the_block_and_position);
 	RUN(binding_errors_name_the_element_at_fault);
