@@ -102,11 +102,13 @@ check_PROGRAMS = tests/mkmesh \
 	tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
-	tests/imgtool tests/fuzz/replay_edits tests/fuzz/replay_mesh
+	tests/imgtool tests/vdb_forge tests/fuzz/replay_edits tests/fuzz/replay_mesh
 tests_fuzz_replay_edits_SOURCES = tests/fuzz/replay.c tests/fuzz/fuzz_edits.c
 tests_fuzz_replay_edits_LDADD = $(UNIT_LDADD)
 tests_fuzz_replay_mesh_SOURCES = tests/fuzz/replay.c tests/fuzz/fuzz_mesh.c
 tests_fuzz_replay_mesh_LDADD = $(UNIT_LDADD)
+tests_vdb_forge_SOURCES = tests/vdb_forge.cpp
+tests_vdb_forge_LDADD = $(OPENVDB_LIBS)
 tests_imgtool_SOURCES = tests/imgtool.c
 tests_imgtool_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
 tests_imgtool_LDADD = $(PNG_LIBS) -lm
@@ -139,7 +141,7 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
-	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
+	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh tests/cli/test_damaged.sh \
 	tests/test_library.sh tests/test_format.sh tests/fuzz/test_replay.sh \
 	$(POVRAY_TESTS) $(PREVIEW_TESTS)
 # renders by povray-drape (skipped until `make povray` built it); the
@@ -152,7 +154,7 @@ POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_examples.sh \
 	tests/povray/test_components.sh tests/povray/test_regression.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 \
-	tests/test_library.sh tests/test_format.sh src/preview/.clang-format tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
+	tests/test_library.sh tests/test_format.sh tests/cli/test_damaged.sh src/preview/.clang-format tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
 	tests/povray/lib.sh tests/povray/test_errors.sh \
 	tests/povray/test_examples.sh tests/povray/test_components.sh \
