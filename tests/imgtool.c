@@ -18,6 +18,8 @@
  *   imgtool outside A.png B.png COL0 ROW0 COL1 ROW1
  *   imgtool shadow LIT.png UNSHADOWED.png
  *   imgtool gain WITH.png WITHOUT.png [MIN]
+ *   imgtool near WITH.png WITHOUT.png COL ROW RADIUS [MIN]
+ *   imgtool contrib WITH.png WITHOUT.png COL ROW RADIUS
  */
 #include <math.h>
 #include <png.h>
@@ -339,6 +341,76 @@ static int cmd_gain(int argc, char **argv)
 	                                argc > 4 ? atoi(argv[4]) : 30);
 }
 
+/* imgtool near WITH WITHOUT COL ROW RADIUS [MIN]: how much of the disc of
+ * RADIUS pixels around COL, ROW holds the component (WITH differs from
+ * WITHOUT by MIN at least, 30 by default, in the sum of the channels):
+ * prints "FRACTION PIXELS". */
+static int cmd_near(int argc, char **argv)
+{
+	if (argc < 7)
+		return 2;
+	image a, b;
+	if (load_pair(argv[2], argv[3], &a, &b))
+		return 2;
+	double col = atof(argv[4]), row = atof(argv[5]), r = atof(argv[6]);
+	int min = argc > 7 ? atoi(argv[7]) : 30;
+	size_t in = 0, hit = 0;
+	for (int y = 0; y < a.h; y++)
+		for (int x = 0; x < a.w; x++) {
+			if ((x - col) * (x - col) + (y - row) * (y - row) >
+			    r * r)
+				continue;
+			size_t i = 3 * ((size_t)y * a.w + x);
+			int d = abs(a.rgb[i] + a.rgb[i + 1] + a.rgb[i + 2] -
+			            b.rgb[i] - b.rgb[i + 1] - b.rgb[i + 2]);
+			in++;
+			hit += d >= min;
+		}
+	free(a.rgb);
+	free(b.rgb);
+	if (!in) {
+		fprintf(stderr, "imgtool: %g,%g is outside the image\n", col,
+		        row);
+		return 2;
+	}
+	printf("%.3f %zu\n", (double)hit / (double)in, in);
+	return 0;
+}
+
+/* imgtool contrib WITH WITHOUT COL ROW RADIUS: what a component adds
+ * there, WITH - WITHOUT per channel, averaged over the disc (signed):
+ * prints "R G B". */
+static int cmd_contrib(int argc, char **argv)
+{
+	if (argc < 7)
+		return 2;
+	image a, b;
+	if (load_pair(argv[2], argv[3], &a, &b))
+		return 2;
+	double col = atof(argv[4]), row = atof(argv[5]), r = atof(argv[6]);
+	double sum[3] = {0, 0, 0};
+	size_t in = 0;
+	for (int y = 0; y < a.h; y++)
+		for (int x = 0; x < a.w; x++) {
+			if ((x - col) * (x - col) + (y - row) * (y - row) >
+			    r * r)
+				continue;
+			size_t i = 3 * ((size_t)y * a.w + x);
+			for (int c = 0; c < 3; c++)
+				sum[c] += a.rgb[i + c] - b.rgb[i + c];
+			in++;
+		}
+	free(a.rgb);
+	free(b.rgb);
+	if (!in) {
+		fprintf(stderr, "imgtool: %g,%g is outside the image\n", col,
+		        row);
+		return 2;
+	}
+	printf("%.1f %.1f %.1f\n", sum[0] / in, sum[1] / in, sum[2] / in);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	int rc = 2;
@@ -356,6 +428,10 @@ int main(int argc, char **argv)
 		rc = cmd_gain(argc, argv);
 	else if (argc >= 2 && !strcmp(argv[1], "shadow"))
 		rc = cmd_shadow(argc, argv);
+	else if (argc >= 2 && !strcmp(argv[1], "near"))
+		rc = cmd_near(argc, argv);
+	else if (argc >= 2 && !strcmp(argv[1], "contrib"))
+		rc = cmd_contrib(argc, argv);
 	if (rc == 2)
 		fprintf(stderr, "usage: see the comment at the top of "
 		                "tests/imgtool.c\n");

@@ -63,6 +63,22 @@ exit_is() {
 	return 1
 }
 
+# check_todo NAME WHY CMD...: a case for a bar not met yet, reported with
+# TAP's TODO (automake counts a failure as expected and a pass as XPASS,
+# which the test command fails on, so that the marker is removed).
+check_todo() {
+	name=$1 why=$2
+	shift 2
+	tap_n=$((tap_n + 1))
+	if "$@" >"$tmp/check.log" 2>&1; then
+		sed 's/^/# /' "$tmp/check.log"
+		echo "ok $tap_n - $name # TODO $why"
+	else
+		sed 's/^/# /' "$tmp/check.log"
+		echo "not ok $tap_n - $name # TODO $why"
+	fi
+}
+
 # skip NAME WHY: a case that cannot run here, counted as TAP SKIP.
 skip() {
 	tap_n=$((tap_n + 1))

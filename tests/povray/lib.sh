@@ -77,6 +77,61 @@ render_checks() {
 	done
 }
 
+# voxel_px NAME X Y Z: the example's bake voxel at that point, in pixels of
+# the 160x120 render
+voxel_px() {
+	n=$1
+	shift
+	v=$("$DRAPE" info --json "$tmp/out/$n/$n.vdb" | sed 's/.*"voxel_size":\([^,]*\),.*/\1/')
+	# shellcheck disable=SC2046
+	set -- $(pixel_of "$n" "$@") $(pixel_of "$n" $(awk -v x="$1" -v y="$2" -v z="$3" -v v="$v" 'BEGIN { print x + v, y, z }'))
+	awk -v a="$1" -v b="$2" -v c="$3" -v d="$4" 'BEGIN { print sqrt((c - a) ^ 2 + (d - b) ^ 2) }'
+}
+
+# signal_arrived NAME BEFORE AFTER OFF-BEFORE OFF-AFTER SX SY SZ TX TY TZ
+# [MIN]: where the edited component went.  Its signal is what a render
+# with the component has and the render without it (OFF-*) has not (MIN
+# in the sum of the channels, 30 by default).  It must fill most of a
+# small disc around the drag's source before the edit and around its
+# target after it; the disc's radius is the bake's voxel projected at the
+# target plus a pixel, at least two pixels.
+signal_arrived() {
+	n=$1 b=$2 a=$3 ob=$4 oa=$5
+	shift 5
+	min=${7:-30}
+	dir=$tmp/out/$n
+	r=$(voxel_px "$n" "$4" "$5" "$6" | awk '{ r = $1 + 1; print r < 2 ? 2 : r }')
+	set -- $(pixel_of "$n" "$1" "$2" "$3") $(pixel_of "$n" "$4" "$5" "$6")
+	sb=$("$IMGTOOL" near "$dir/$b.png" "$dir/$ob.png" "$1" "$2" "$r" "$min") || return 1
+	ta=$("$IMGTOOL" near "$dir/$a.png" "$dir/$oa.png" "$3" "$4" "$r" "$min") || return 1
+	tb=$("$IMGTOOL" near "$dir/$b.png" "$dir/$ob.png" "$3" "$4" "$r" "$min") || return 1
+	echo "disc of $r px: the signal fills ${sb%% *} of it at the source ($1,$2) before, ${tb%% *} at the target ($3,$4) before and ${ta%% *} there after"
+	awk -v sb="${sb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(sb >= 0.5 && ta >= 0.5) }'
+}
+
+# signal_carried NAME BEFORE AFTER OFF-BEFORE OFF-AFTER SX SY SZ TX TY TZ:
+# the component's own contribution (a render with it minus the render
+# without it) at the drag's target after the edit is what it was at the
+# source before: within 35 % of how far the target's own contribution was
+# from the source's (which must differ by 20 at least, or the check could
+# not tell).  Discs as in signal_arrived.
+signal_carried() {
+	n=$1 b=$2 a=$3 ob=$4 oa=$5
+	shift 5
+	dir=$tmp/out/$n
+	r=$(voxel_px "$n" "$4" "$5" "$6" | awk '{ r = $1 + 1; print r < 2 ? 2 : r }')
+	set -- $(pixel_of "$n" "$1" "$2" "$3") $(pixel_of "$n" "$4" "$5" "$6")
+	sb=$("$IMGTOOL" contrib "$dir/$b.png" "$dir/$ob.png" "$1" "$2" "$r") || return 1
+	tb=$("$IMGTOOL" contrib "$dir/$b.png" "$dir/$ob.png" "$3" "$4" "$r") || return 1
+	ta=$("$IMGTOOL" contrib "$dir/$a.png" "$dir/$oa.png" "$3" "$4" "$r") || return 1
+	echo "disc of $r px; the component's contribution: at the source ($1,$2) before: $sb; at the target ($3,$4) before: $tb, after: $ta"
+	echo "$sb $tb $ta" | awk '{
+		ref = sqrt(($4 - $1) ^ 2 + ($5 - $2) ^ 2 + ($6 - $3) ^ 2)
+		moved = sqrt(($7 - $1) ^ 2 + ($8 - $2) ^ 2 + ($9 - $3) ^ 2)
+		printf "target after vs source before: %.1f; target before vs source before: %.1f\n", moved, ref
+		exit !(ref >= 20 && moved <= 0.35 * ref) }'
+}
+
 # The golden comparison: renders are deterministic (one render thread), so
 # the bound is tight: no channel off by more than 16, and at most 96
 # pixels (0.5 % of 160x120) off by more than 2.  A one-pixel shift of a

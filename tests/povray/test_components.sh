@@ -110,6 +110,16 @@ check "all-components: the four edits change the render" \
 check "all-components: without shadows, mirror and photons, the four edits give exactly the texture edit's image" \
 	same_pixels "$ac/plain-all.png" "$ac/plain-texture.png"
 
+# ---- where each signal went: measured, not only "changed" ----------------
+# The component's own contribution (with it minus without it) at the drag
+# target after the edit is what it was at the source before.
+carried() { # NAME OFF-IMAGE-PREFIX: with the example's Source and Target
+	signal_carried "$1" before after "$2-before" "$2-after" \
+		$(declared_of "$1" Source) $(declared_of "$1" Target)
+}
+check "reflection: the reflection seen at the source is seen at the target after the edit" carried reflection matte
+check "refraction: what the glass shows at the source it shows at the target after the edit" carried refraction opaque
+
 # ---- a curved mirror: the reflection slides over a sphere ---------------
 # Every other receiver above is flat, so the normal the map turns (R^-1 n)
 # never changed direction there.  A mirror sphere (mkmesh sphere, baked)

@@ -39,6 +39,14 @@ shadow_moved_to_target() {
 		exit !(ar < br - 12 && da < db / 4 && a < 0.67 * b) }'
 }
 check "shadow-wall: the shadow mask moved up from the floor to the drag target on the wall" shadow_moved_to_target
+# measured at the target itself, in a disc of the bake's voxel (the source,
+# under the box, is hidden from the camera)
+shadow_arrived() {
+	set -- $(drags_of "$srcdir/examples/shadow-wall/edits.drape")
+	signal_arrived shadow-wall before after noshadow noshadow "$@" || true
+	awk -v tb="${tb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(tb < 0.2 && ta >= 0.8) }'
+}
+check "shadow-wall: the shadow fills the drag target's disc after the edit, and did not before" shadow_arrived
 
 # the map is read by all render threads at once: two threads must give
 # the single thread's pixels (the scene has no jitter)
