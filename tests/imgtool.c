@@ -19,7 +19,7 @@
  *   imgtool shadow LIT.png UNSHADOWED.png
  *   imgtool gain WITH.png WITHOUT.png [MIN]
  *   imgtool near WITH.png WITHOUT.png COL ROW RADIUS [MIN]
- *   imgtool contrib WITH.png WITHOUT.png COL ROW RADIUS
+ *   imgtool contrib WITH.png WITHOUT.png|- COL ROW RADIUS
  */
 #include <math.h>
 #include <png.h>
@@ -385,8 +385,17 @@ static int cmd_contrib(int argc, char **argv)
 	if (argc < 7)
 		return 2;
 	image a, b;
-	if (load_pair(argv[2], argv[3], &a, &b))
+	if (!strcmp(argv[3], "-")) { /* no WITHOUT: the colour itself */
+		if (load(argv[2], &a))
+			return 2;
+		b.w = a.w;
+		b.h = a.h;
+		b.rgb = calloc((size_t)3 * a.w * a.h, 1);
+		if (!b.rgb)
+			return 2;
+	} else if (load_pair(argv[2], argv[3], &a, &b)) {
 		return 2;
+	}
 	double col = atof(argv[4]), row = atof(argv[5]), r = atof(argv[6]);
 	double sum[3] = {0, 0, 0};
 	size_t in = 0;

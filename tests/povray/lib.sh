@@ -121,9 +121,13 @@ signal_carried() {
 	dir=$tmp/out/$n
 	r=$(voxel_px "$n" "$4" "$5" "$6" | awk '{ r = $1 + 1; print r < 2 ? 2 : r }')
 	set -- $(pixel_of "$n" "$1" "$2" "$3") $(pixel_of "$n" "$4" "$5" "$6")
-	sb=$("$IMGTOOL" contrib "$dir/$b.png" "$dir/$ob.png" "$1" "$2" "$r") || return 1
-	tb=$("$IMGTOOL" contrib "$dir/$b.png" "$dir/$ob.png" "$3" "$4" "$r") || return 1
-	ta=$("$IMGTOOL" contrib "$dir/$a.png" "$dir/$oa.png" "$3" "$4" "$r") || return 1
+	# OFF "-": the component is the colour itself (a texture)
+	offb=$dir/$ob.png offa=$dir/$oa.png
+	[ "$ob" != - ] || offb=-
+	[ "$oa" != - ] || offa=-
+	sb=$("$IMGTOOL" contrib "$dir/$b.png" "$offb" "$1" "$2" "$r") || return 1
+	tb=$("$IMGTOOL" contrib "$dir/$b.png" "$offb" "$3" "$4" "$r") || return 1
+	ta=$("$IMGTOOL" contrib "$dir/$a.png" "$offa" "$3" "$4" "$r") || return 1
 	echo "disc of $r px; the component's contribution: at the source ($1,$2) before: $sb; at the target ($3,$4) before: $tb, after: $ta"
 	echo "$sb $tb $ta" | awk '{
 		ref = sqrt(($4 - $1) ^ 2 + ($5 - $2) ^ 2 + ($6 - $3) ^ 2)

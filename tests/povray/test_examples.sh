@@ -69,6 +69,13 @@ light1_moved() {
 	awk -v b="$b" -v a="$a" 'BEGIN { exit !(a < 0.85 * b) }'
 }
 check "two-lights: light 1's shadow reaches its drag target" light1_moved
+# measured: light 1's own contribution (the render minus the one with light
+# 1 dark) at the target after the edit is the source's before
+light1_carried() {
+	signal_carried two-lights before after light2-before light2-after \
+		$(drags_of "$srcdir/examples/two-lights/edits.drape")
+}
+check "two-lights: what light 1 gives the source before, it gives the target after" light1_carried
 
 # pixels outside the region of influence (its sphere, widened by the map's
 # reach 3 sigma <= 3 r_M < 0.1) are bitwise unchanged
@@ -101,6 +108,16 @@ each_alone() {
 	differs "$dc/before.png" "$dc/shadow-only.png" && differs "$dc/before.png" "$dc/texture-only.png"
 }
 check "decoupled: each block alone changes the image" each_alone
+# the shadow block's drag: the shadow's own contribution (the render minus
+# the one without shadows) at its target after the edit is the source's
+# before; today it has 60 % of the source's darkness there
+decoupled_shadow_carried() {
+	signal_carried decoupled texture-only after noshadow-texture-only noshadow-after \
+		$(drags_of "$srcdir/examples/decoupled/edits.drape" | head -n 1)
+}
+check_todo "decoupled: the shadow at the shadow block's target is the source's" \
+	"60 % of the source's darkness arrives (-70 against -116 in the channels; issue 16)" \
+	decoupled_shadow_carried
 
 # ---- texture-rock: the pattern at the target is the source's -------------
 tr=$out/texture-rock
@@ -116,6 +133,11 @@ texture_slid() {
 	awk -v s="$s" -v t="$t" -v a="$a" 'BEGIN { d = a - s; if (d < 0) d = -d; e = t - s; if (e < 0) e = -e; exit !(d < 12 && e > 40) }'
 }
 check "texture-rock: after the edit the target shows the source's pigment" texture_slid
+texture_carried() {
+	signal_carried texture-rock flat-before flat-after - - \
+		$(declared_of texture-rock Source) $(declared_of texture-rock Target)
+}
+check "texture-rock: the pigment at the target after the edit is the source's, in a voxel's disc" texture_carried
 check "texture-rock: Drape and the space deformation give different images" \
 	differs "$tr/after.png" "$tr/space.png"
 
