@@ -49,7 +49,7 @@ libdrapevdb_la_LIBADD = $(OPENVDB_LIBS) $(CGAL_LIBS)
 # ---- the drape command -------------------------------------------------------
 bin_PROGRAMS = drape
 drape_SOURCES = src/cli/cli.h src/cli/main.c src/cli/commands.c \
-	src/cli/util.c src/cli/progress_bar.c \
+	src/cli/util.c src/cli/progress_bar.c src/cli/output_guard.c \
 	src/cli/cmd_bake.c src/cli/cmd_info.c src/cli/cmd_solve.c \
 	src/cli/cmd_remap.c src/cli/cmd_viz.c src/cli/cmd_mesh2pov.c
 drape_LDADD = libdrape.la -lm
@@ -142,7 +142,7 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh tests/cli/test_damaged.sh \
-	tests/test_library.sh tests/test_format.sh tests/fuzz/test_replay.sh \
+	tests/cli/test_outputs.sh tests/test_library.sh tests/test_format.sh tests/fuzz/test_replay.sh \
 	$(POVRAY_TESTS) $(PREVIEW_TESTS)
 # renders by povray-drape (skipped until `make povray` built it); the
 # sanitizer run leaves them out: they test the same plug-in code that
@@ -154,7 +154,7 @@ POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_examples.sh \
 	tests/povray/test_components.sh tests/povray/test_regression.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 \
-	tests/test_library.sh tests/test_format.sh tests/cli/test_damaged.sh src/preview/.clang-format tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
+	tests/test_library.sh tests/test_format.sh tests/cli/test_damaged.sh tests/cli/test_outputs.sh src/preview/.clang-format tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
 	tests/povray/lib.sh tests/povray/test_errors.sh \
 	tests/povray/test_examples.sh tests/povray/test_components.sh \

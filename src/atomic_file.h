@@ -7,7 +7,9 @@
 
 /* Writes data to a temporary file beside path, flushes it to disk and
  * renames it over path: readers see the old file or the new one, never a
- * part.  On failure the temporary file is removed and path is untouched. */
+ * part.  Only a regular file is replaced (a link to one is followed);
+ * its permission bits are kept.  On failure the temporary file is removed
+ * and path is untouched.  See atomic_file.c. */
 drape_status file_write_atomic(const char *path, const void *data, size_t size,
                                drape_error *err);
 

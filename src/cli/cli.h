@@ -5,6 +5,7 @@
 
 #include "drape.h"
 
+#include <signal.h>
 #include <stdio.h>
 #include <time.h>
 
@@ -36,6 +37,14 @@ int cli_usage(const char *cmd, const char *fmt, ...)
 
 /* Parses a whole string as a number in [lo, hi]; 0 on success. */
 int cli_parse_long(const char *s, long lo, long hi, long *out);
+
+/* A usage error (CLI_EXIT_USAGE, printed) when output is the same file as
+ * one of the inputs; CLI_EXIT_OK otherwise (output_guard.c). */
+int cli_refuse_input_as_output(const char *cmd, const char *output,
+                               const char *const *inputs, size_t count);
+/* SIGINT, SIGTERM and SIGHUP wait while an output is written. */
+void cli_hold_signals(sigset_t *saved);
+void cli_release_signals(const sigset_t *saved);
 int cli_parse_double(const char *s, double lo, double hi, double *out);
 
 /*

@@ -180,6 +180,11 @@ int cli_bake(int argc, char **argv)
 	if (code != CLI_EXIT_OK)
 		return code;
 
+	code = cli_refuse_input_as_output("bake", output,
+	                                  (const char *const *)argv + optind,
+	                                  (size_t)(argc - optind));
+	if (code != CLI_EXIT_OK)
+		return code;
 	cli_progress bar;
 	cli_progress_init(&bar, quiet);
 	drape_progress hook = cli_progress_hook(&bar);
@@ -191,7 +196,10 @@ int cli_bake(int argc, char **argv)
 	if (!st) {
 		if (hook.fn)
 			hook.fn(hook.user, "write", 0, 1);
+		sigset_t saved;
+		cli_hold_signals(&saved);
 		st = drape_bake_write(bake, output, &err);
+		cli_release_signals(&saved);
 		if (!st && hook.fn)
 			hook.fn(hook.user, "write", 1, 1);
 	}

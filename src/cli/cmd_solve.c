@@ -175,6 +175,10 @@ int cli_solve(int argc, char **argv)
 	if (rc != CLI_EXIT_OK)
 		return rc;
 	const char *bake_path = argv[optind], *edits_path = argv[optind + 1];
+	rc = cli_refuse_input_as_output("solve", a.output,
+	                                (const char *const *)argv + optind, 2);
+	if (rc != CLI_EXIT_OK)
+		return rc;
 
 	drape_error err;
 	drape_edit_list *edits = NULL;
@@ -200,10 +204,15 @@ int cli_solve(int argc, char **argv)
 	} else {
 		rc = solve_blocks(&a, solver, bake, edits, edits_path, sols,
 		                  &nsol);
-		if (rc == CLI_EXIT_OK &&
-		    drape_solutions_write((const drape_solution *const *)sols,
-		                          nsol, a.output, &err))
-			rc = cli_fail(&err);
+		if (rc == CLI_EXIT_OK) {
+			sigset_t saved;
+			cli_hold_signals(&saved);
+			if (drape_solutions_write(
+			        (const drape_solution *const *)sols, nsol,
+			        a.output, &err))
+				rc = cli_fail(&err);
+			cli_release_signals(&saved);
+		}
 	}
 done:
 	for (size_t i = 0; i < nsol; i++)

@@ -169,12 +169,17 @@ int cli_viz(int argc, char **argv)
 		return code;
 	const char *bake_path = argv[optind];
 	const char *sol_path = optind + 2 == argc ? argv[optind + 1] : NULL;
+	const char *inputs[2] = {bake_path, sol_path};
+	code = cli_refuse_input_as_output("viz", output, inputs, 2);
+	if (code != CLI_EXIT_OK)
+		return code;
 	drape_error err;
 	drape_bake *bake = NULL;
 	drape_solution **sols = NULL;
 	size_t nsol = 0, lines = 0;
 	unsigned char *rgb = NULL;
 	int w = 0, h = 0, rc = CLI_EXIT_OK;
+	drape_status st;
 	if (drape_bake_read(bake_path, &bake, &err) ||
 	    (sol_path && drape_solutions_read(sol_path, &sols, &nsol, &err))) {
 		rc = cli_fail(&err);
@@ -186,8 +191,15 @@ int cli_viz(int argc, char **argv)
 		goto done;
 	}
 	if (drape_viz_render(bake, sol_path ? sols[block] : NULL, &vo, &rgb, &w,
-	                     &h, &lines, &err) ||
-	    drape_png_write(output, rgb, w, h, &err)) {
+	                     &h, &lines, &err)) {
+		rc = cli_fail(&err);
+		goto done;
+	}
+	sigset_t saved;
+	cli_hold_signals(&saved);
+	st = drape_png_write(output, rgb, w, h, &err);
+	cli_release_signals(&saved);
+	if (st) {
 		rc = cli_fail(&err);
 		goto done;
 	}
