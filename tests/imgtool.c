@@ -341,82 +341,81 @@ static int cmd_gain(int argc, char **argv)
 	                                argc > 4 ? atoi(argv[4]) : 30);
 }
 
+/* Over the disc of radius r around col, row: the pixel count, how many
+ * differ by min at least in the sum of the channels, and the per-channel
+ * sums of a - b.  Frees both images; 2 when the disc misses the image. */
+typedef struct disc {
+	size_t in, hit;
+	double sum[3];
+} disc;
+
+static int disc_of(image *a, image *b, double col, double row, double r,
+                   int min, disc *out)
+{
+	memset(out, 0, sizeof *out);
+	for (int y = 0; y < a->h; y++)
+		for (int x = 0; x < a->w; x++) {
+			if ((x - col) * (x - col) + (y - row) * (y - row) >
+			    r * r)
+				continue;
+			size_t i = 3 * ((size_t)y * a->w + x);
+			int d = 0;
+			for (int c = 0; c < 3; c++) {
+				out->sum[c] += a->rgb[i + c] - b->rgb[i + c];
+				d += a->rgb[i + c] - b->rgb[i + c];
+			}
+			out->in++;
+			out->hit += abs(d) >= min;
+		}
+	free(a->rgb);
+	free(b->rgb);
+	if (!out->in) {
+		fprintf(stderr, "imgtool: %g,%g is outside the image\n", col,
+		        row);
+		return 2;
+	}
+	return 0;
+}
+
 /* imgtool near WITH WITHOUT COL ROW RADIUS [MIN]: how much of the disc of
  * RADIUS pixels around COL, ROW holds the component (WITH differs from
  * WITHOUT by MIN at least, 30 by default, in the sum of the channels):
  * prints "FRACTION PIXELS". */
 static int cmd_near(int argc, char **argv)
 {
-	if (argc < 7)
-		return 2;
 	image a, b;
-	if (load_pair(argv[2], argv[3], &a, &b))
+	disc d;
+	if (argc < 7 || load_pair(argv[2], argv[3], &a, &b) ||
+	    disc_of(&a, &b, atof(argv[4]), atof(argv[5]), atof(argv[6]),
+	            argc > 7 ? atoi(argv[7]) : 30, &d))
 		return 2;
-	double col = atof(argv[4]), row = atof(argv[5]), r = atof(argv[6]);
-	int min = argc > 7 ? atoi(argv[7]) : 30;
-	size_t in = 0, hit = 0;
-	for (int y = 0; y < a.h; y++)
-		for (int x = 0; x < a.w; x++) {
-			if ((x - col) * (x - col) + (y - row) * (y - row) >
-			    r * r)
-				continue;
-			size_t i = 3 * ((size_t)y * a.w + x);
-			int d = abs(a.rgb[i] + a.rgb[i + 1] + a.rgb[i + 2] -
-			            b.rgb[i] - b.rgb[i + 1] - b.rgb[i + 2]);
-			in++;
-			hit += d >= min;
-		}
-	free(a.rgb);
-	free(b.rgb);
-	if (!in) {
-		fprintf(stderr, "imgtool: %g,%g is outside the image\n", col,
-		        row);
-		return 2;
-	}
-	printf("%.3f %zu\n", (double)hit / (double)in, in);
+	printf("%.3f %zu\n", (double)d.hit / (double)d.in, d.in);
 	return 0;
 }
 
-/* imgtool contrib WITH WITHOUT COL ROW RADIUS: what a component adds
- * there, WITH - WITHOUT per channel, averaged over the disc (signed):
- * prints "R G B". */
+/* imgtool contrib WITH WITHOUT|- COL ROW RADIUS: what a component adds
+ * there, WITH - WITHOUT per channel, averaged over the disc (signed; "-":
+ * the colour itself): prints "R G B". */
 static int cmd_contrib(int argc, char **argv)
 {
 	if (argc < 7)
 		return 2;
 	image a, b;
-	if (!strcmp(argv[3], "-")) { /* no WITHOUT: the colour itself */
+	if (!strcmp(argv[3], "-")) {
 		if (load(argv[2], &a))
 			return 2;
 		b.w = a.w;
 		b.h = a.h;
-		b.rgb = calloc((size_t)3 * a.w * a.h, 1);
-		if (!b.rgb)
+		if (!(b.rgb = calloc((size_t)3 * a.w * a.h, 1)))
 			return 2;
 	} else if (load_pair(argv[2], argv[3], &a, &b)) {
 		return 2;
 	}
-	double col = atof(argv[4]), row = atof(argv[5]), r = atof(argv[6]);
-	double sum[3] = {0, 0, 0};
-	size_t in = 0;
-	for (int y = 0; y < a.h; y++)
-		for (int x = 0; x < a.w; x++) {
-			if ((x - col) * (x - col) + (y - row) * (y - row) >
-			    r * r)
-				continue;
-			size_t i = 3 * ((size_t)y * a.w + x);
-			for (int c = 0; c < 3; c++)
-				sum[c] += a.rgb[i + c] - b.rgb[i + c];
-			in++;
-		}
-	free(a.rgb);
-	free(b.rgb);
-	if (!in) {
-		fprintf(stderr, "imgtool: %g,%g is outside the image\n", col,
-		        row);
+	disc d;
+	if (disc_of(&a, &b, atof(argv[4]), atof(argv[5]), atof(argv[6]), 1, &d))
 		return 2;
-	}
-	printf("%.1f %.1f %.1f\n", sum[0] / in, sum[1] / in, sum[2] / in);
+	printf("%.1f %.1f %.1f\n", d.sum[0] / d.in, d.sum[1] / d.in,
+	       d.sum[2] / d.in);
 	return 0;
 }
 

@@ -12,6 +12,7 @@
 #include <dirent.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -58,6 +59,21 @@ static inline double worse(double worst, double d)
 	if (isnan(worst))
 		return worst;
 	return d <= worst ? worst : d;
+}
+
+/* A whole file, malloc'ed (NULL when it cannot be read). */
+static inline char *slurp(const char *path, size_t *size)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return NULL;
+	fseek(f, 0, SEEK_END);
+	long n = ftell(f);
+	fseek(f, 0, SEEK_SET);
+	char *p = malloc(n > 0 ? (size_t)n : 1);
+	*size = p ? fread(p, 1, n > 0 ? (size_t)n : 0, f) : 0;
+	fclose(f);
+	return p;
 }
 
 #define RUN(name)                                                              \

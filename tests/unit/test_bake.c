@@ -86,20 +86,6 @@ TEST(levels_are_poisson_disk_nested_and_cover)
 	drape_bake_free(b);
 }
 
-static char *slurp(const char *path, size_t *size)
-{
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return NULL;
-	fseek(f, 0, SEEK_END);
-	long n = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	char *p = malloc((size_t)n + 1);
-	*size = fread(p, 1, (size_t)n, f);
-	fclose(f);
-	return p;
-}
-
 TEST(same_bytes_for_one_and_two_threads)
 {
 	drape_error e;

@@ -14,20 +14,6 @@
 
 static char bake_path[400];
 
-static char *slurp(const char *path, size_t *size)
-{
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return NULL;
-	fseek(f, 0, SEEK_END);
-	long n = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	char *p = malloc(n > 0 ? (size_t)n : 1);
-	*size = p ? fread(p, 1, (size_t)n, f) : 0;
-	fclose(f);
-	return p;
-}
-
 static drape_bake *bake_plane(void)
 {
 	const char *paths[1] = {fixture("plane", 4, ".obj")};
