@@ -412,7 +412,7 @@ typedef struct drape_reader {
 	                       drape_error *err);
 	drape_status (*vector)(void *user, const char *what, double out[3],
 	                       drape_error *err);
-	/* *out is malloc'ed, NUL-terminated */
+	/* *out is malloc'ed, NUL-terminated, and set only on success */
 	drape_status (*string)(void *user, const char *what, char **out,
 	                       drape_error *err);
 } drape_reader;

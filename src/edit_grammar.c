@@ -268,8 +268,10 @@ static drape_status parse_bake(grammar *g, drape_edit *e)
 		return g->st;
 	drape_status st = g->r->string(
 	    g->r->user, "a file name in quotes after 'bake'", &path, g->err);
-	if (st)
+	if (st) {
+		free(path); /* NULL, unless a reader set it and then failed */
 		return reader_failed(g, st);
+	}
 	if (e->bake)
 		fail_at(g, at, "'bake' given twice in one block%s", "");
 	else

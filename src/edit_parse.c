@@ -382,10 +382,15 @@ static drape_status text_string(void *user, const char *what, char **out,
 		return ps->st;
 	if (ps->tok.kind != T_STRING)
 		return fail_here(ps, "expected %s", what);
-	*out = ps->string;
+	char *s = ps->string;
 	ps->string = NULL;
 	next(ps);
-	return ps->st;
+	if (ps->st) { /* the token after the string was bad: no string out */
+		free(s);
+		return ps->st;
+	}
+	*out = s;
+	return DRAPE_OK;
 }
 
 drape_status drape_edits_parse(const char *text, size_t size, const char *name,

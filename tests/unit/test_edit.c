@@ -155,6 +155,10 @@ TEST(errors_name_line_and_column)
 	expect_error("drape { texture < }", 1, 17,
 	             "unexpected '<' in a drape block");
 	expect_error("drape { bake \"x.vdb }", 1, 14, "unterminated string");
+	/* a bad token right after a string: the string is not leaked (the
+	 * sanitizer run checks; the fuzz corpus found it) */
+	expect_error("drape { bake \"x.vdb\" @ }", 1, 22,
+	             "unexpected character '@'");
 	expect_error("drape { texture /* open", 1, 17, "unterminated comment");
 	expect_error("drape { shadow light 1.5 }", 1, 22,
 	             "a light number must be a whole number");
