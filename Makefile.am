@@ -27,6 +27,7 @@ libdrapecore_la_SOURCES = \
 	src/point_hash.h src/point_hash.c \
 	src/sample.h src/sample.c \
 	src/bake_internal.h src/bake_data.c src/bake.c \
+	src/scan.h src/scan.c src/scan_grid.c src/bake_scan.c \
 	src/edit_internal.h src/edit.c src/edit_parse.c src/edit_grammar.c src/edit_write.c \
 	src/knn.h src/knn.c src/rotation.h src/vec3.h \
 	src/solver_internal.h src/solver_build.c \
@@ -100,7 +101,7 @@ AM_TESTS_ENVIRONMENT = \
 
 check_PROGRAMS = tests/mkmesh \
 	tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
-	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
+	tests/unit/test_bake tests/unit/test_scan tests/unit/test_edit tests/unit/test_solve \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/imgtool tests/vdb_forge tests/fuzz/replay_edits tests/fuzz/replay_mesh
 tests_fuzz_replay_edits_SOURCES = tests/fuzz/replay.c tests/fuzz/fuzz_edits.c
@@ -124,6 +125,8 @@ tests_unit_test_grid_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h te
 tests_unit_test_grid_LDADD = $(UNIT_LDADD)
 tests_unit_test_bake_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/test_bake.c
 tests_unit_test_bake_LDADD = $(UNIT_LDADD)
+tests_unit_test_scan_SOURCES = tests/unit/harness.h tests/unit/test_scan.c
+tests_unit_test_scan_LDADD = $(UNIT_LDADD)
 tests_unit_test_edit_SOURCES = tests/unit/harness.h tests/unit/test_edit.c
 tests_unit_test_edit_LDADD = $(UNIT_LDADD)
 tests_unit_test_solve_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_solve.c
@@ -138,7 +141,7 @@ tests_unit_test_plugin_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/plugin
 tests_unit_test_plugin_LDADD = $(UNIT_LDADD)
 
 TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
-	tests/unit/test_bake tests/unit/test_edit tests/unit/test_solve \
+	tests/unit/test_bake tests/unit/test_scan tests/unit/test_edit tests/unit/test_solve \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh tests/cli/test_damaged.sh \

@@ -25,7 +25,7 @@ void drape_bake_options_init(drape_bake_options *opt)
 	opt->seed = 1;
 }
 
-static drape_status check_options(const drape_bake_options *o, drape_error *err)
+drape_status bake_check_options(const drape_bake_options *o, drape_error *err)
 {
 	if (o->resolution < DRAPE_RESOLUTION_MIN ||
 	    o->resolution > DRAPE_RESOLUTION_MAX)
@@ -49,10 +49,10 @@ static drape_status check_options(const drape_bake_options *o, drape_error *err)
 	return DRAPE_OK;
 }
 
-/* Chooses r0, rM and the level count from the options (see drape(1)). */
-static drape_status choose_spacing(struct drape_bake *b,
-                                   const drape_bake_options *o, double area,
-                                   double diagonal, drape_error *err)
+/* Chooses r0 and the level count from the options (see drape(1)). */
+drape_status bake_choose_spacing(const drape_bake_options *o, double area,
+                                 double diagonal, double *r0_out,
+                                 int *levels_out, drape_error *err)
 {
 	double r0 = o->r0 > 0 ? o->r0 : DEFAULT_R0_FRACTION * diagonal;
 	int levels = o->levels > 0 ? o->levels : DEFAULT_LEVELS;
@@ -70,10 +70,20 @@ static drape_status choose_spacing(struct drape_bake *b,
 	if (!(r0 > 0) || !isfinite(r0))
 		return err_fail(err, DRAPE_E_INPUT,
 		                "cannot choose a point spacing for this scene");
-	b->r0 = r0;
-	b->levels = levels;
-	b->rM = bake_level_radius(b, levels - 1);
+	*r0_out = r0;
+	*levels_out = levels;
 	return DRAPE_OK;
+}
+
+static drape_status choose_spacing(struct drape_bake *b,
+                                   const drape_bake_options *o, double area,
+                                   double diagonal, drape_error *err)
+{
+	drape_status st =
+	    bake_choose_spacing(o, area, diagonal, &b->r0, &b->levels, err);
+	if (!st)
+		b->rM = bake_level_radius(b, b->levels - 1);
+	return st;
 }
 
 /* ---- triangles in, copied into the bake's mesh --------------------------- */
@@ -267,7 +277,7 @@ drape_status drape_bake_triangles(const drape_triangles *tri,
 		drape_bake_options_init(&defaults);
 		opt = &defaults;
 	}
-	drape_status st = check_options(opt, err);
+	drape_status st = bake_check_options(opt, err);
 	if (st)
 		return st;
 	size_t objects = tri->object_count ? tri->object_count : 1;
@@ -311,7 +321,7 @@ drape_status drape_bake_meshes(const char *const *paths, size_t count,
 	if (!paths || count == 0 || !out)
 		return err_fail(err, DRAPE_E_INVALID, "no meshes to bake");
 	*out = NULL;
-	drape_status st = opt ? check_options(opt, err) : DRAPE_OK;
+	drape_status st = opt ? bake_check_options(opt, err) : DRAPE_OK;
 	if (st)
 		return st;
 	drape_mesh *mesh = NULL;
@@ -402,6 +412,11 @@ drape_status drape_bake_object_info(const drape_bake *b, size_t i,
 	if (degenerate)
 		*degenerate = b->meshes[i].degenerate;
 	return DRAPE_OK;
+}
+
+uint64_t drape_bake_object_samples(const drape_bake *b, size_t i)
+{
+	return b && i < b->mesh_count ? b->meshes[i].samples : 0;
 }
 
 drape_status drape_bake_min_distance(const drape_bake *b, int level,

@@ -18,6 +18,7 @@ typedef struct bake_mesh_info {
 	uint64_t checksum;
 	uint64_t triangles;
 	uint64_t degenerate;
+	uint64_t samples; /* a scene object's surface samples (0: a mesh) */
 } bake_mesh_info;
 
 struct drape_bake {
@@ -45,6 +46,14 @@ struct drape_bake {
 /* Allocates the point arrays for n points. */
 drape_status bake_alloc_points(struct drape_bake *b, size_t n,
                                drape_error *err);
+
+/* The options' values in range, and not over-determined. */
+drape_status bake_check_options(const drape_bake_options *o, drape_error *err);
+
+/* r0 and the level count for a surface of this area and bounds diagonal. */
+drape_status bake_choose_spacing(const drape_bake_options *o, double area,
+                                 double diagonal, double *r0, int *levels,
+                                 drape_error *err);
 
 /* The radius of level j: r0 / 2^j, and rM on the finest level. */
 double bake_level_radius(const struct drape_bake *b, int level);

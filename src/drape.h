@@ -178,6 +178,81 @@ DRAPE_API drape_status drape_bake_meshes(const char *const *paths, size_t count,
                                          const drape_progress *progress,
                                          drape_bake **out, drape_error *err);
 
+/*
+ * Surfaces known only through rays: a renderer's scene of planes,
+ * primitives and CSG, whatever it can intersect.  The bake samples each
+ * object with rays along the three axes, a fraction of a voxel apart
+ * (tri-dexel sampling: exact surface points and normals), and asks for a
+ * few more rays where it refines closest points; nothing is tessellated.
+ */
+typedef struct drape_surface_hit {
+	double t;         /* along the ray: origin + t * direction */
+	double normal[3]; /* at the hit, either orientation, any length > 0 */
+} drape_surface_hit;
+
+typedef struct drape_surface_object {
+	const char *name; /* for `drape info`, e.g. "Ball (sphere, a.pov:3)" */
+	/* Its bounding box, or infinite != 0 (a plane, an unbounded
+	 * quadric): then it is clipped to the bake box.  An object whose box
+	 * holds every other finite one and is over 4 times their size (a sky
+	 * sphere) is treated as infinite too. */
+	double bounds_min[3], bounds_max[3];
+	int infinite;
+} drape_surface_object;
+
+typedef struct drape_surfaces {
+	size_t object_count;
+	const drape_surface_object *objects;
+	/*
+	 * Every intersection of object `object` with the ray origin +
+	 * t * direction (direction of unit length), 0 < t < t_max, in any
+	 * order: writes at most `capacity` of them to hits and returns how
+	 * many there are (more than capacity: asked again with room), or -1
+	 * when it cannot.  Called from up to `threads` threads at once, each
+	 * with its own `thread` in [0, threads).
+	 */
+	int (*intersect)(void *user, int thread, size_t object,
+	                 const double origin[3], const double direction[3],
+	                 double t_max, drape_surface_hit *hits, int capacity);
+	void *user;
+	int threads; /* at most this many calls at once (>= 1) */
+} drape_surfaces;
+
+/* The sampled surfaces, before the grid and the points are built. */
+typedef struct drape_scan drape_scan;
+
+/*
+ * Samples the surfaces inside box (x0, y0, z0, x1, y1, z1; NULL: the
+ * bounds of the finite objects grown by DRAPE_SCAN_MARGIN of their
+ * longest side on every side).  The scan keeps a pointer to s: it must
+ * outlive the scan.  Progress phase: "scan".
+ */
+#define DRAPE_SCAN_MARGIN 0.1
+DRAPE_API drape_status drape_scan_surfaces(const drape_surfaces *s,
+                                           const double *box,
+                                           const drape_bake_options *opt,
+                                           const drape_progress *progress,
+                                           drape_scan **out, drape_error *err);
+
+/* What the scan found: the box, and per object its samples and whether
+ * it was clipped to the box (infinite, or a backdrop). */
+DRAPE_API void drape_scan_box(const drape_scan *scan, double box[6]);
+DRAPE_API uint64_t drape_scan_object_samples(const drape_scan *scan,
+                                             size_t object, int *clipped);
+
+/* A key for everything the bake of this scan depends on: the samples'
+ * positions and normals, the options, the format and libdrape's version.
+ * Equal keys, equal bakes (a cache's name). */
+DRAPE_API uint64_t drape_scan_key(const drape_scan *scan);
+
+/* Bakes a scan: the closest-point grid (refined with the surfaces'
+ * rays) and the deformation points.  Phases "grid", "sampling". */
+DRAPE_API drape_status drape_bake_scan(const drape_scan *scan,
+                                       const drape_progress *progress,
+                                       drape_bake **out, drape_error *err);
+
+DRAPE_API void drape_scan_free(drape_scan *scan);
+
 /* Writes the bake as an OpenVDB file, atomically (temporary file in the
  * same folder, then rename).  Same bake, same bytes. */
 DRAPE_API drape_status drape_bake_write(const drape_bake *bake,
@@ -212,6 +287,10 @@ DRAPE_API void drape_bake_summarize(const drape_bake *bake,
 DRAPE_API drape_status drape_bake_object_info(
     const drape_bake *bake, size_t i, const char **name, uint64_t *checksum,
     uint64_t *triangles, uint64_t *degenerate, drape_error *err);
+
+/* The surface samples object i of a scene bake had (0 for a mesh). */
+DRAPE_API uint64_t drape_bake_object_samples(const drape_bake *bake,
+                                             size_t i);
 
 /* The smallest distance between two points of level j (measured). */
 DRAPE_API drape_status drape_bake_min_distance(const drape_bake *bake,

@@ -12,8 +12,6 @@
 
 /* Candidates per r_M^2 of area: dense enough that greedy elimination gets
  * close to a maximal Poisson-disk set. */
-#define CANDIDATES_PER_AREA 10.0
-#define MAX_CANDIDATES ((size_t)200 * 1000 * 1000)
 
 static double triangle_area(const mesh *m, size_t t, double n[3])
 {
@@ -35,25 +33,43 @@ double sample_surface_area(const mesh *m)
 	return sum;
 }
 
-typedef struct candidates {
-	size_t count;
-	float *x, *y, *z;
-	uint32_t *tri;
-	uint32_t *order; /* random permutation */
-} candidates;
-
-static void candidates_free(candidates *c)
+void sample_candidates_free(sample_candidates *c)
 {
 	free(c->x);
 	free(c->y);
 	free(c->z);
-	free(c->tri);
+	free(c->nx);
+	free(c->ny);
+	free(c->nz);
+	free(c->object);
 	free(c->order);
 	memset(c, 0, sizeof *c);
 }
 
+drape_status sample_candidates_alloc(sample_candidates *c, size_t n,
+                                     drape_error *err)
+{
+	size_t alloc = n ? n : 1;
+	memset(c, 0, sizeof *c);
+	c->count = n;
+	c->x = malloc(alloc * sizeof *c->x);
+	c->y = malloc(alloc * sizeof *c->y);
+	c->z = malloc(alloc * sizeof *c->z);
+	c->nx = malloc(alloc * sizeof *c->nx);
+	c->ny = malloc(alloc * sizeof *c->ny);
+	c->nz = malloc(alloc * sizeof *c->nz);
+	c->object = malloc(alloc * sizeof *c->object);
+	c->order = malloc(alloc * sizeof *c->order);
+	if (!c->x || !c->y || !c->z || !c->nx || !c->ny || !c->nz ||
+	    !c->object || !c->order) {
+		sample_candidates_free(c);
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+	}
+	return DRAPE_OK;
+}
+
 /* LSD radix sort of (key, index) pairs by 32-bit key. */
-static int radix_order(const uint32_t *key, size_t n, uint32_t *order)
+int sample_radix_order(const uint32_t *key, size_t n, uint32_t *order)
 {
 	uint32_t *tmp = malloc((n ? n : 1) * sizeof *tmp);
 	uint32_t *kbuf = malloc((n ? n : 1) * sizeof *kbuf);
@@ -89,8 +105,8 @@ static int radix_order(const uint32_t *key, size_t n, uint32_t *order)
 }
 
 static drape_status make_candidates(const mesh *m, double density,
-                                    uint64_t seed, int threads, candidates *c,
-                                    drape_error *err)
+                                    uint64_t seed, int threads,
+                                    sample_candidates *c, drape_error *err)
 {
 	size_t nt = m->triangle_count;
 	size_t *first = malloc((nt + 1) * sizeof *first);
@@ -104,7 +120,7 @@ static drape_status make_candidates(const mesh *m, double density,
 		size_t n = (size_t)whole +
 		           (hash_unit(seed ^ hash_mix64(2 * t)) < e - whole);
 		first[t + 1] = first[t] + n;
-		if (first[t + 1] > MAX_CANDIDATES) {
+		if (first[t + 1] > SAMPLE_MAX_CANDIDATES) {
 			free(first);
 			return err_fail(err, DRAPE_E_INPUT,
 			                "too many deformation points for this "
@@ -113,19 +129,14 @@ static drape_status make_candidates(const mesh *m, double density,
 		}
 	}
 	size_t n = first[nt];
-	c->count = n;
-	size_t alloc = n ? n : 1;
-	c->x = malloc(alloc * sizeof *c->x);
-	c->y = malloc(alloc * sizeof *c->y);
-	c->z = malloc(alloc * sizeof *c->z);
-	c->tri = malloc(alloc * sizeof *c->tri);
-	c->order = malloc(alloc * sizeof *c->order);
-	uint32_t *key = malloc(alloc * sizeof *key);
-	if (!c->x || !c->y || !c->z || !c->tri || !c->order || !key) {
+	drape_status st = sample_candidates_alloc(c, n, err);
+	uint32_t *key = st ? NULL : malloc((n ? n : 1) * sizeof *key);
+	if (st || !key) {
 		free(first);
-		free(key);
-		candidates_free(c);
-		return err_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
+		sample_candidates_free(c);
+		return st ? st
+		          : err_fail(err, DRAPE_E_NOMEM,
+		                     "out of memory sampling");
 	}
 	/* Counter-based randomness: the same points for any thread count. */
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -133,6 +144,8 @@ static drape_status make_candidates(const mesh *m, double density,
 		const double *a = m->xyz + 3 * m->tri[3 * t];
 		const double *b = m->xyz + 3 * m->tri[3 * t + 1];
 		const double *cc = m->xyz + 3 * m->tri[3 * t + 2];
+		double nrm[3];
+		triangle_area(m, t, nrm);
 		for (size_t i = first[t]; i < first[t + 1]; i++) {
 			uint64_t h = hash_mix64(seed ^ hash_mix64(2 * i + 1));
 			double r1 = sqrt(hash_unit(h)),
@@ -141,15 +154,18 @@ static drape_status make_candidates(const mesh *m, double density,
 			c->x[i] = (float)(wa * a[0] + wb * b[0] + wc * cc[0]);
 			c->y[i] = (float)(wa * a[1] + wb * b[1] + wc * cc[1]);
 			c->z[i] = (float)(wa * a[2] + wb * b[2] + wc * cc[2]);
-			c->tri[i] = (uint32_t)t;
+			c->nx[i] = (float)nrm[0];
+			c->ny[i] = (float)nrm[1];
+			c->nz[i] = (float)nrm[2];
+			c->object[i] = (int32_t)m->object[t];
 			key[i] = (uint32_t)(hash_mix64(h) >> 32);
 		}
 	}
 	free(first);
-	int failed = radix_order(key, n, c->order);
+	int failed = sample_radix_order(key, n, c->order);
 	free(key);
 	if (failed) {
-		candidates_free(c);
+		sample_candidates_free(c);
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
 	}
 	return DRAPE_OK;
@@ -213,19 +229,12 @@ static int by_key(const void *a, const void *b)
 	return p->id < q->id ? -1 : p->id > q->id;
 }
 
-static drape_status morton_sort_levels(const mesh *m, const float *x,
-                                       const float *y, const float *z,
-                                       uint32_t *ids, const size_t *level_end,
-                                       int levels, drape_error *err)
+static drape_status morton_sort_levels(const double lo[3], const double hi[3],
+                                       const float *x, const float *y,
+                                       const float *z, uint32_t *ids,
+                                       const size_t *level_end, int levels,
+                                       drape_error *err)
 {
-	double lo[3] = {INFINITY, INFINITY, INFINITY},
-	       hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-	for (size_t v = 0; v < m->vertex_count; v++)
-		for (int a = 0; a < 3; a++) {
-			double t = m->xyz[3 * v + a];
-			lo[a] = t < lo[a] ? t : lo[a];
-			hi[a] = t > hi[a] ? t : hi[a];
-		}
 	double ext = 0;
 	for (int a = 0; a < 3; a++)
 		ext = hi[a] - lo[a] > ext ? hi[a] - lo[a] : ext;
@@ -258,20 +267,42 @@ static drape_status morton_sort_levels(const mesh *m, const float *x,
 drape_status sample_hierarchy(const mesh *m, struct drape_bake *b, int threads,
                               const drape_progress *progress, drape_error *err)
 {
-	const int L = b->levels;
-	if (L < 1 || L > DRAPE_MAX_LEVELS || !(b->rM > 0))
+	if (!(b->rM > 0))
 		return err_fail(err, DRAPE_E_INVALID, "bad sampling settings");
 	if (threads <= 0)
 		threads = omp_get_max_threads();
-	double density = CANDIDATES_PER_AREA / (b->rM * b->rM);
-	candidates c;
-	memset(&c, 0, sizeof c);
-	if (progress_report(progress, "sampling", 0, (uint64_t)L + 1))
+	if (progress_report(progress, "sampling", 0, (uint64_t)b->levels + 1))
 		return err_fail(err, DRAPE_E_CANCELLED, "cancelled");
+	double lo[3] = {INFINITY, INFINITY, INFINITY},
+	       hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+	for (size_t v = 0; v < m->vertex_count; v++)
+		for (int a = 0; a < 3; a++) {
+			double t = m->xyz[3 * v + a];
+			lo[a] = t < lo[a] ? t : lo[a];
+			hi[a] = t > hi[a] ? t : hi[a];
+		}
+	sample_candidates c;
+	double density = SAMPLE_CANDIDATES_PER_AREA / (b->rM * b->rM);
 	drape_status st =
 	    make_candidates(m, density, b->seed, threads, &c, err);
 	if (st)
 		return st;
+	st = sample_hierarchy_of(&c, lo, hi, b, progress, err);
+	sample_candidates_free(&c);
+	return st;
+}
+
+drape_status sample_hierarchy_of(const sample_candidates *cand,
+                                 const double lo[3], const double hi[3],
+                                 struct drape_bake *b,
+                                 const drape_progress *progress,
+                                 drape_error *err)
+{
+	const int L = b->levels;
+	if (L < 1 || L > DRAPE_MAX_LEVELS || !(b->rM > 0))
+		return err_fail(err, DRAPE_E_INVALID, "bad sampling settings");
+	const sample_candidates c = *cand;
+	drape_status st = DRAPE_OK;
 
 	/* G: the finest level, a Poisson-disk set of radius rM. */
 	uint32_t *g = malloc((c.count ? c.count : 1) * sizeof *g);
@@ -325,7 +356,8 @@ drape_status sample_hierarchy(const mesh *m, struct drape_bake *b, int threads,
 	/* prev now lists G level-major: coarsest points first.  Within each
 	 * level, order the points along a Morton curve, so that neighbours in
 	 * space are near in memory for the solver's and the map's loops. */
-	st = morton_sort_levels(m, c.x, c.y, c.z, prev, b->level_end, L, err);
+	st = morton_sort_levels(lo, hi, c.x, c.y, c.z, prev, b->level_end, L,
+	                        err);
 	if (st)
 		goto done;
 	st = bake_alloc_points(b, nprev, err);
@@ -333,22 +365,19 @@ drape_status sample_hierarchy(const mesh *m, struct drape_bake *b, int threads,
 		goto done;
 	for (size_t i = 0; i < nprev; i++) {
 		uint32_t id = prev[i];
-		double n[3];
-		triangle_area(m, c.tri[id], n);
 		b->px[i] = c.x[id];
 		b->py[i] = c.y[id];
 		b->pz[i] = c.z[id];
-		b->nx[i] = (float)n[0];
-		b->ny[i] = (float)n[1];
-		b->nz[i] = (float)n[2];
-		b->object[i] = (int32_t)m->object[c.tri[id]];
+		b->nx[i] = c.nx[id];
+		b->ny[i] = c.ny[id];
+		b->nz[i] = c.nz[id];
+		b->object[i] = c.object[id];
 	}
 done:
 	free(g);
 	free(level_ids);
 	free(prev);
 	free(level_of);
-	candidates_free(&c);
 	return st;
 }
 

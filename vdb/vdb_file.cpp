@@ -151,6 +151,9 @@ openvdb::MetaMap bake_metadata(const drape_bake &b)
 		             Int64Metadata(int64_t(b.meshes[i].triangles)));
 		m.insertMeta(key("mesh_", i, "_degenerate"),
 		             Int64Metadata(int64_t(b.meshes[i].degenerate)));
+		if (b.meshes[i].samples)
+			m.insertMeta(key("mesh_", i, "_samples"),
+			             Int64Metadata(int64_t(b.meshes[i].samples)));
 	}
 	return m;
 }
@@ -417,11 +420,12 @@ extern "C" drape_status dvdb_decode_bake(const char *path, struct drape_bake *b,
 		b->mesh_count = size_t(meshes);
 		for (size_t i = 0; i < b->mesh_count; i++) {
 			std::string name, sum;
-			int64_t tris = 0, degen = 0;
+			int64_t tris = 0, degen = 0, samples = 0;
 			get_meta(*meta, key("mesh_", i, "_name"), name);
 			get_meta(*meta, key("mesh_", i, "_checksum"), sum);
 			get_meta(*meta, key("mesh_", i, "_triangles"), tris);
 			get_meta(*meta, key("mesh_", i, "_degenerate"), degen);
+			get_meta(*meta, key("mesh_", i, "_samples"), samples);
 			b->meshes[i].name = strdup(name.c_str());
 			if (!b->meshes[i].name)
 				return err_fail(err, DRAPE_E_NOMEM,
@@ -430,6 +434,7 @@ extern "C" drape_status dvdb_decode_bake(const char *path, struct drape_bake *b,
 			    strtoull(sum.c_str(), nullptr, 16);
 			b->meshes[i].triangles = uint64_t(tris);
 			b->meshes[i].degenerate = uint64_t(degen);
+			b->meshes[i].samples = uint64_t(samples < 0 ? 0 : samples);
 		}
 
 		openvdb::Vec3SGrid::Ptr vg;
