@@ -20,10 +20,10 @@ static drape_status name_objects(const struct drape_scan *sc,
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	for (size_t i = 0; i < sc->object_count; i++)
 		sum[i] = HASH_FNV1A64_START;
-	for (size_t k = 0; k < sc->count; k++) {
-		const double p[3] = {sc->x[k], sc->y[k], sc->z[k]};
-		sum[sc->object[k]] =
-		    hash_fnv1a64_update(sum[sc->object[k]], p, sizeof p);
+	for (size_t k = 0; k < sc->grid.count; k++) {
+		const double p[3] = {sc->grid.x[k], sc->grid.y[k], sc->grid.z[k]};
+		sum[sc->grid.object[k]] =
+		    hash_fnv1a64_update(sum[sc->grid.object[k]], p, sizeof p);
 	}
 	for (size_t i = 0; i < sc->object_count; i++) {
 		const char *given = sc->surfaces->objects[i].name;
@@ -48,8 +48,8 @@ static void sample_bounds(const struct drape_scan *sc, double lo[3],
 		lo[a] = INFINITY;
 		hi[a] = -INFINITY;
 	}
-	for (size_t k = 0; k < sc->count; k++) {
-		const double p[3] = {sc->x[k], sc->y[k], sc->z[k]};
+	for (size_t k = 0; k < sc->grid.count; k++) {
+		const double p[3] = {sc->grid.x[k], sc->grid.y[k], sc->grid.z[k]};
 		for (int a = 0; a < 3; a++) {
 			lo[a] = fmin(lo[a], p[a]);
 			hi[a] = fmax(hi[a], p[a]);

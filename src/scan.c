@@ -278,25 +278,24 @@ static row *plan_rows(const struct drape_scan *sc, size_t *count)
 	return rows ? rows : malloc(sizeof *rows);
 }
 
-static void scan_free_samples(struct drape_scan *sc)
+static void samples_free(scan_samples *s)
 {
-	free(sc->x);
-	free(sc->y);
-	free(sc->z);
-	free(sc->nx);
-	free(sc->ny);
-	free(sc->nz);
-	free(sc->area_of);
-	free(sc->object);
-	sc->x = sc->y = sc->z = NULL;
-	sc->nx = sc->ny = sc->nz = sc->area_of = NULL;
-	sc->object = NULL;
-	sc->count = 0;
+	free(s->x);
+	free(s->y);
+	free(s->z);
+	free(s->nx);
+	free(s->ny);
+	free(s->nz);
+	free(s->area_of);
+	free(s->object);
+	memset(s, 0, sizeof *s);
 }
 
-/* Gathers the rows' samples in row order: the same for any thread count. */
-static drape_status gather_rows(struct drape_scan *sc, const row *rows,
-                                row_samples *out, size_t n_rows,
+/* Gathers the rows' samples in row order: the same for any thread count.
+ * per_object (may be NULL): each object's count. */
+static drape_status gather_rows(const row *rows, row_samples *out,
+                                size_t n_rows, scan_samples *s,
+                                uint64_t *per_object, double *area,
                                 drape_error *err)
 {
 	size_t total = 0;
@@ -308,44 +307,46 @@ static drape_status gather_rows(struct drape_scan *sc, const row *rows,
 		                "(lower --resolution or --points)",
 		                total);
 	size_t alloc = total ? total : 1;
-	sc->x = malloc(alloc * sizeof *sc->x);
-	sc->y = malloc(alloc * sizeof *sc->y);
-	sc->z = malloc(alloc * sizeof *sc->z);
-	sc->nx = malloc(alloc * sizeof *sc->nx);
-	sc->ny = malloc(alloc * sizeof *sc->ny);
-	sc->nz = malloc(alloc * sizeof *sc->nz);
-	sc->area_of = malloc(alloc * sizeof *sc->area_of);
-	sc->object = malloc(alloc * sizeof *sc->object);
-	if (!sc->x || !sc->y || !sc->z || !sc->nx || !sc->ny || !sc->nz ||
-	    !sc->area_of || !sc->object)
+	s->x = malloc(alloc * sizeof *s->x);
+	s->y = malloc(alloc * sizeof *s->y);
+	s->z = malloc(alloc * sizeof *s->z);
+	s->nx = malloc(alloc * sizeof *s->nx);
+	s->ny = malloc(alloc * sizeof *s->ny);
+	s->nz = malloc(alloc * sizeof *s->nz);
+	s->area_of = malloc(alloc * sizeof *s->area_of);
+	s->object = malloc(alloc * sizeof *s->object);
+	if (!s->x || !s->y || !s->z || !s->nx || !s->ny || !s->nz ||
+	    !s->area_of || !s->object)
 		return err_fail(err, DRAPE_E_NOMEM,
 		                "out of memory for %zu surface samples", total);
-	memset(sc->object_samples, 0,
-	       sc->object_count * sizeof *sc->object_samples);
 	size_t k = 0;
-	sc->area = 0;
+	double sum = 0;
 	for (size_t r = 0; r < n_rows; r++) {
 		const row_samples *rs = &out[r];
 		for (size_t i = 0; i < rs->count; i++, k++) {
-			sc->x[k] = rs->xyz[3 * i];
-			sc->y[k] = rs->xyz[3 * i + 1];
-			sc->z[k] = rs->xyz[3 * i + 2];
-			sc->nx[k] = rs->normal[3 * i];
-			sc->ny[k] = rs->normal[3 * i + 1];
-			sc->nz[k] = rs->normal[3 * i + 2];
-			sc->area_of[k] = rs->area[i];
-			sc->object[k] = (uint32_t)rows[r].object;
-			sc->area += rs->area[i];
+			s->x[k] = rs->xyz[3 * i];
+			s->y[k] = rs->xyz[3 * i + 1];
+			s->z[k] = rs->xyz[3 * i + 2];
+			s->nx[k] = rs->normal[3 * i];
+			s->ny[k] = rs->normal[3 * i + 1];
+			s->nz[k] = rs->normal[3 * i + 2];
+			s->area_of[k] = rs->area[i];
+			s->object[k] = (uint32_t)rows[r].object;
+			sum += rs->area[i];
 		}
-		sc->object_samples[rows[r].object] += rs->count;
+		if (per_object)
+			per_object[rows[r].object] += rs->count;
 	}
-	sc->count = total;
+	s->count = total;
+	if (area)
+		*area = sum;
 	return DRAPE_OK;
 }
 
-/* Casts every row's rays at the scan's spacing. */
-static drape_status cast_rays(struct drape_scan *sc, int threads,
-                              const drape_progress *progress,
+/* Casts every row's rays at the scan's spacing into s; the grid's set
+ * also counts each object's samples and the area. */
+static drape_status cast_rays(struct drape_scan *sc, scan_samples *s,
+                              int threads, const drape_progress *progress,
                               drape_error *err)
 {
 	size_t n_rows = 0;
@@ -384,8 +385,14 @@ static drape_status cast_rays(struct drape_scan *sc, int threads,
 		st = err_fail(err, DRAPE_E_NOMEM, "out of memory scanning");
 	if (!st) {
 		progress_report(progress, "scan", n_rows, n_rows);
-		scan_free_samples(sc);
-		st = gather_rows(sc, rows, out, n_rows, err);
+		samples_free(s);
+		int counting = s == &sc->grid;
+		if (counting)
+			memset(sc->object_samples, 0,
+			       sc->object_count * sizeof *sc->object_samples);
+		st = gather_rows(rows, out, n_rows, s,
+		                 counting ? sc->object_samples : NULL,
+		                 counting ? &sc->area : NULL, err);
 	}
 done:
 	for (size_t r = 0; out && r < n_rows; r++) {
@@ -424,15 +431,16 @@ static drape_status choose_point_spacing(struct drape_scan *sc, double *want,
 		lo[a] = INFINITY;
 		hi[a] = -INFINITY;
 	}
-	for (size_t i = 0; i < sc->count; i++) {
-		const double p[3] = {sc->x[i], sc->y[i], sc->z[i]};
+	const scan_samples *g = &sc->grid;
+	for (size_t i = 0; i < g->count; i++) {
+		const double p[3] = {g->x[i], g->y[i], g->z[i]};
 		for (int a = 0; a < 3; a++) {
 			lo[a] = fmin(lo[a], p[a]);
 			hi[a] = fmax(hi[a], p[a]);
 		}
 	}
 	for (int a = 0; a < 3; a++)
-		diag2 += sc->count ? (hi[a] - lo[a]) * (hi[a] - lo[a]) : 0;
+		diag2 += g->count ? (hi[a] - lo[a]) * (hi[a] - lo[a]) : 0;
 	drape_status st = bake_choose_spacing(&sc->opt, sc->area, sqrt(diag2),
 	                                      &sc->r0, &sc->levels, err);
 	if (st)
@@ -483,25 +491,27 @@ drape_status drape_scan_surfaces(const drape_surfaces *s, const double *box,
 	sc->voxel = longest_side(sc->box, sc->box + 3) / sc->opt.resolution;
 	sc->spacing = sc->voxel / RAYS_PER_VOXEL;
 	double want = 0;
-	st = cast_rays(sc, threads, progress, err);
+	st = cast_rays(sc, &sc->grid, threads, progress, err);
 	if (!st)
 		st = choose_point_spacing(sc, &want, err);
-	/* Points finer than the rays: rays as fine as the points need (the
-	 * count grows as the square: refuse what cannot fit). */
+	/* Points finer than the rays: for them, rays as fine as they need
+	 * (the count grows as the square: refuse what cannot fit). */
 	if (!st && want < 0.5 * sc->spacing) {
 		double grow = (sc->spacing / want) * (sc->spacing / want);
-		if ((double)sc->count * grow > (double)SAMPLE_MAX_CANDIDATES)
+		double coarse = sc->spacing;
+		if ((double)sc->grid.count * grow > (double)SAMPLE_MAX_CANDIDATES)
 			st = err_fail(err, DRAPE_E_INPUT,
 			              "the points asked for need about %.0f "
 			              "surface samples: too many (lower "
 			              "--points or raise --r0)",
-			              (double)sc->count * grow);
+			              (double)sc->grid.count * grow);
 		else {
 			sc->spacing = want;
-			st = cast_rays(sc, threads, progress, err);
+			st = cast_rays(sc, &sc->fine, threads, progress, err);
+			sc->spacing = coarse;
 		}
 	}
-	if (!st && sc->count == 0)
+	if (!st && sc->grid.count == 0)
 		st = err_fail(err, DRAPE_E_INPUT,
 		              "no surface inside the bake box (%g, %g, %g) - "
 		              "(%g, %g, %g)",
@@ -530,6 +540,18 @@ uint64_t drape_scan_object_samples(const drape_scan *scan, size_t object,
 	return scan->object_samples[object];
 }
 
+static uint64_t hash_samples(uint64_t h, const scan_samples *s)
+{
+	h = hash_fnv1a64_update(h, &s->count, sizeof s->count);
+	h = hash_fnv1a64_update(h, s->x, s->count * sizeof *s->x);
+	h = hash_fnv1a64_update(h, s->y, s->count * sizeof *s->y);
+	h = hash_fnv1a64_update(h, s->z, s->count * sizeof *s->z);
+	h = hash_fnv1a64_update(h, s->nx, s->count * sizeof *s->nx);
+	h = hash_fnv1a64_update(h, s->ny, s->count * sizeof *s->ny);
+	h = hash_fnv1a64_update(h, s->nz, s->count * sizeof *s->nz);
+	return hash_fnv1a64_update(h, s->object, s->count * sizeof *s->object);
+}
+
 uint64_t drape_scan_key(const drape_scan *sc)
 {
 	uint64_t h = HASH_FNV1A64_START;
@@ -545,14 +567,8 @@ uint64_t drape_scan_key(const drape_scan *sc)
 	h = hash_fnv1a64_update(h, &o->points, sizeof o->points);
 	h = hash_fnv1a64_update(h, &o->seed, sizeof o->seed);
 	h = hash_fnv1a64_update(h, sc->box, sizeof sc->box);
-	h = hash_fnv1a64_update(h, &sc->count, sizeof sc->count);
-	h = hash_fnv1a64_update(h, sc->x, sc->count * sizeof *sc->x);
-	h = hash_fnv1a64_update(h, sc->y, sc->count * sizeof *sc->y);
-	h = hash_fnv1a64_update(h, sc->z, sc->count * sizeof *sc->z);
-	h = hash_fnv1a64_update(h, sc->nx, sc->count * sizeof *sc->nx);
-	h = hash_fnv1a64_update(h, sc->ny, sc->count * sizeof *sc->ny);
-	h = hash_fnv1a64_update(h, sc->nz, sc->count * sizeof *sc->nz);
-	h = hash_fnv1a64_update(h, sc->object, sc->count * sizeof *sc->object);
+	h = hash_samples(h, &sc->grid);
+	h = hash_samples(h, &sc->fine);
 	for (size_t i = 0; i < sc->object_count; i++) {
 		const char *name = sc->surfaces->objects[i].name;
 		if (name)
@@ -564,26 +580,27 @@ uint64_t drape_scan_key(const drape_scan *sc)
 drape_status scan_candidates(const struct drape_scan *sc, uint64_t seed,
                              sample_candidates *c, drape_error *err)
 {
-	drape_status st = sample_candidates_alloc(c, sc->count, err);
-	uint32_t *key = st ? NULL : malloc((sc->count + 1) * sizeof *key);
+	const scan_samples *s = sc->fine.count ? &sc->fine : &sc->grid;
+	drape_status st = sample_candidates_alloc(c, s->count, err);
+	uint32_t *key = st ? NULL : malloc((s->count + 1) * sizeof *key);
 	if (st || !key) {
 		sample_candidates_free(c);
 		return st ? st
 		          : err_fail(err, DRAPE_E_NOMEM,
 		                     "out of memory sampling");
 	}
-	for (size_t i = 0; i < sc->count; i++) {
-		c->x[i] = (float)sc->x[i];
-		c->y[i] = (float)sc->y[i];
-		c->z[i] = (float)sc->z[i];
-		c->nx[i] = sc->nx[i];
-		c->ny[i] = sc->ny[i];
-		c->nz[i] = sc->nz[i];
-		c->object[i] = (int32_t)sc->object[i];
+	for (size_t i = 0; i < s->count; i++) {
+		c->x[i] = (float)s->x[i];
+		c->y[i] = (float)s->y[i];
+		c->z[i] = (float)s->z[i];
+		c->nx[i] = s->nx[i];
+		c->ny[i] = s->ny[i];
+		c->nz[i] = s->nz[i];
+		c->object[i] = (int32_t)s->object[i];
 		key[i] = (uint32_t)(hash_mix64(seed ^ hash_mix64(2 * i + 1)) >>
 		                    32);
 	}
-	int failed = sample_radix_order(key, sc->count, c->order);
+	int failed = sample_radix_order(key, s->count, c->order);
 	free(key);
 	if (failed) {
 		sample_candidates_free(c);
@@ -596,7 +613,8 @@ void drape_scan_free(drape_scan *sc)
 {
 	if (!sc)
 		return;
-	scan_free_samples(sc);
+	samples_free(&sc->grid);
+	samples_free(&sc->fine);
 	free(sc->object_samples);
 	free(sc->clipped);
 	free(sc);

@@ -13,21 +13,27 @@
 #include "grid.h"
 #include "sample.h"
 
-struct drape_scan {
-	const drape_surfaces *surfaces;
-	drape_bake_options opt;
-	double box[6];
-	double voxel;   /* the bake's voxel: the box's longest side / resolution */
-	double spacing; /* between parallel rays */
-	double area;    /* of all samples */
-	double r0, rM;  /* the spacing the points will have */
-	int levels;
-
+typedef struct scan_samples {
 	size_t count;
 	double *x, *y, *z;
 	float *nx, *ny, *nz; /* unit normals, as the surfaces gave them */
 	float *area_of;      /* the area each sample stands for */
 	uint32_t *object;
+} scan_samples;
+
+struct drape_scan {
+	const drape_surfaces *surfaces;
+	drape_bake_options opt;
+	double box[6];
+	double voxel;   /* the bake's voxel: the box's longest side / resolution */
+	double spacing; /* between parallel rays (the grid's samples) */
+	double area;    /* of all samples */
+	double r0, rM;  /* the spacing the points will have */
+	int levels;
+
+	/* the samples the grid is built from, rays spacing apart; and where
+	 * the points are finer than those, a finer set for them alone */
+	scan_samples grid, fine;
 
 	size_t object_count;
 	uint64_t *object_samples;

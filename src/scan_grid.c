@@ -110,13 +110,13 @@ static drape_status sort_into_bricks(const struct drape_scan *sc, int reach,
 	int64_t c[3];
 	for (int a = 0; a < 3; a++)
 		bk->base[a] = INT64_MAX;
-	for (size_t i = 0; i < sc->count; i++) {
-		voxel_of(v, sc->x[i], sc->y[i], sc->z[i], c);
+	for (size_t i = 0; i < sc->grid.count; i++) {
+		voxel_of(v, sc->grid.x[i], sc->grid.y[i], sc->grid.z[i], c);
 		for (int a = 0; a < 3; a++)
 			if (floor_div8(c[a]) - reach < bk->base[a])
 				bk->base[a] = floor_div8(c[a]) - reach;
 	}
-	size_t n = sc->count;
+	size_t n = sc->grid.count;
 	uint64_t *keys = calloc(n ? n : 1, sizeof *keys);
 	uint32_t *order = malloc((n ? n : 1) * sizeof *order);
 	bk->sample = order;
@@ -125,7 +125,7 @@ static drape_status sort_into_bricks(const struct drape_scan *sc, int reach,
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory for the grid");
 	}
 	for (size_t i = 0; i < n; i++) {
-		voxel_of(v, sc->x[i], sc->y[i], sc->z[i], c);
+		voxel_of(v, sc->grid.x[i], sc->grid.y[i], sc->grid.z[i], c);
 		int64_t b[3] = {floor_div8(c[0]), floor_div8(c[1]),
 		                floor_div8(c[2])};
 		for (int a = 0; a < 3; a++)
@@ -234,10 +234,11 @@ typedef struct grid_job {
 	double v, band, h;
 	int margin, dim; /* local cells: the brick and margin voxels round */
 	int reach;
-	/* cell offsets by Chebyshev ring: ring r is [ring_first[r],
-	 * ring_first[r + 1]) */
-	size_t *ring_first;
-	int *ring_offset;
+	/* the cell offsets within margin, nearest first, and the least
+	 * distance a sample in that cell can have from the query */
+	size_t offsets;
+	int *offset;
+	double *offset_reach;
 } grid_job;
 
 typedef struct sheet {
@@ -253,16 +254,16 @@ static double dot3(const double a[3], const double b[3])
 
 static void sample_pos(const struct drape_scan *sc, uint32_t i, double p[3])
 {
-	p[0] = sc->x[i];
-	p[1] = sc->y[i];
-	p[2] = sc->z[i];
+	p[0] = sc->grid.x[i];
+	p[1] = sc->grid.y[i];
+	p[2] = sc->grid.z[i];
 }
 
 static void sample_normal(const struct drape_scan *sc, uint32_t i, double n[3])
 {
-	n[0] = sc->nx[i];
-	n[1] = sc->ny[i];
-	n[2] = sc->nz[i];
+	n[0] = sc->grid.nx[i];
+	n[1] = sc->grid.ny[i];
+	n[2] = sc->grid.nz[i];
 }
 
 /* q projected on the plane through s with unit normal n. */
@@ -339,11 +340,16 @@ static int foot_on_sheet(const grid_job *job, worker *w, int thread,
 	int found = 0;
 	for (int k = 0; k < NEWTON_RAYS; k++) {
 		on_plane(q, at, plane_n, target);
-		/* q in the plane: on the surface only where the sheet is */
+		/* q in the plane: on the surface where a ray across the
+		 * plane meets it at q (past a disc's rim it does not) */
 		if (dist3(q, target) < 1e-9 * job->v) {
-			if (dist3(q, at) > 2 * job->h)
+			double o[3], hp[3];
+			for (int a = 0; a < 3; a++)
+				o[a] = q[a] + job->h * plane_n[a];
+			if (!probe(job, w, thread, object, o, q, 1e-3 * job->v,
+			           hp, hn))
 				break;
-			memcpy(p, target, sizeof target);
+			memcpy(p, hp, sizeof hp);
 			return 1;
 		}
 		double hp[3];
@@ -387,6 +393,56 @@ static int on_edge(const double q[3], const double s1[3], const double n1[3],
 	return 1;
 }
 
+/* A curved sheet's plane at its sample meets the other's along a line
+ * tangent to the edge there, off it elsewhere: tangent planes taken at
+ * the edge point found, a step into each sheet, move the line onto the
+ * edge where q sees it (a cylinder's rim).  Updates e. */
+static void edge_refine(const grid_job *job, worker *w, int thread,
+                        uint32_t object, const double q[3], double si[3],
+                        double ni[3], double sj[3], double nj[3], double e[3])
+{
+	for (int it = 0; it < 2; it++) {
+		double u[3] = {ni[1] * nj[2] - ni[2] * nj[1],
+		               ni[2] * nj[0] - ni[0] * nj[2],
+		               ni[0] * nj[1] - ni[1] * nj[0]};
+		double ul = sqrt(dot3(u, u));
+		if (!(ul > 0))
+			return;
+		for (int a = 0; a < 3; a++)
+			u[a] /= ul;
+		double *s[2] = {si, sj}, *n[2] = {ni, nj};
+		double moved = 0;
+		for (int k = 0; k < 2; k++) {
+			/* a step from e into sheet k, across the edge */
+			double t[3];
+			for (int a = 0; a < 3; a++)
+				t[a] = s[k][a] - e[a];
+			double along = dot3(t, u);
+			for (int a = 0; a < 3; a++)
+				t[a] -= along * u[a];
+			double tl = sqrt(dot3(t, t));
+			if (!(tl > 0))
+				continue;
+			double target[3], hp[3], hn[3];
+			for (int a = 0; a < 3; a++)
+				target[a] = e[a] + 0.25 * job->h * t[a] / tl;
+			if (!probe(job, w, thread, object, q, target, job->h,
+			           hp, hn) ||
+			    fabs(dot3(hn, n[k])) < SHEET_COS)
+				continue;
+			moved += dist3(hp, s[k]);
+			memcpy(s[k], hp, sizeof hp);
+			memcpy(n[k], hn, sizeof hn);
+		}
+		double f[3];
+		if (!on_edge(q, si, ni, sj, nj, f))
+			return;
+		memcpy(e, f, sizeof f);
+		if (moved < 1e-6 * job->v)
+			return;
+	}
+}
+
 /* Where three planes meet; 0 when they do not in one point. */
 static int on_corner(const double *s[3], const double *n[3], double out[3])
 {
@@ -411,10 +467,10 @@ typedef struct voxel_query {
 	int64_t cell[3]; /* q's cell in the worker's local cells */
 } voxel_query;
 
-/* The local cell of ring offset k around the query, or -1 outside. */
-static long ring_cell(const grid_job *job, const voxel_query *vq, size_t k)
+/* The local cell at offset k from the query, or -1 outside. */
+static long offset_cell(const grid_job *job, const voxel_query *vq, size_t k)
 {
-	const int *d = job->ring_offset + 3 * k;
+	const int *d = job->offset + 3 * k;
 	int64_t c[3];
 	for (int a = 0; a < 3; a++) {
 		c[a] = vq->cell[a] + d[a];
@@ -440,13 +496,13 @@ static void see_sheet(const struct drape_scan *sc, uint32_t id,
 		return;
 	sample_normal(sc, id, n);
 	double off[3] = {p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]};
-	uint32_t s0_object = sc->object[sheets[0].rep];
-	if (sc->object[id] != s0_object || fabs(dot3(n, n0)) < 1 - 1e-9 ||
+	uint32_t s0_object = sc->grid.object[sheets[0].rep];
+	if (sc->grid.object[id] != s0_object || fabs(dot3(n, n0)) < 1 - 1e-9 ||
 	    fabs(dot3(off, n0)) > 1e-6 * v)
 		*flat = 0;
 	int k = 0;
 	while (k < *n_sheets &&
-	       !(sc->object[sheets[k].rep] == sc->object[id] &&
+	       !(sc->grid.object[sheets[k].rep] == sc->grid.object[id] &&
 	         fabs(dot3(sheets[k].n, n)) > SHEET_COS))
 		k++;
 	if (k == *n_sheets) {
@@ -472,26 +528,24 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 	const double *q = vq->q;
 	uint32_t s0 = UINT32_MAX;
 	double d0 = INFINITY;
-	for (int r = 0; r <= job->margin; r++) {
-		for (size_t k = job->ring_first[r]; k < job->ring_first[r + 1];
-		     k++) {
-			long c = ring_cell(job, vq, k);
-			for (uint32_t i = c < 0 ? 0 : w->cell_first[c];
-			     c >= 0 && i < w->cell_first[c + 1]; i++) {
-				uint32_t id = w->cell_item[i];
-				double p[3];
-				sample_pos(sc, id, p);
-				double d = dist3(p, q);
-				if (d < d0 || (d == d0 && id < s0)) {
-					d0 = d;
-					s0 = id;
-				}
+	const double limit = job->band + job->h;
+	for (size_t k = 0; k < job->offsets; k++) {
+		if (job->offset_reach[k] > d0 || job->offset_reach[k] > limit)
+			break;
+		long c = offset_cell(job, vq, k);
+		for (uint32_t i = c < 0 ? 0 : w->cell_first[c];
+		     c >= 0 && i < w->cell_first[c + 1]; i++) {
+			uint32_t id = w->cell_item[i];
+			double p[3];
+			sample_pos(sc, id, p);
+			double d = dist3(p, q);
+			if (d < d0 || (d == d0 && id < s0)) {
+				d0 = d;
+				s0 = id;
 			}
 		}
-		if (d0 <= (r + 0.5) * job->v)
-			break;
 	}
-	if (s0 == UINT32_MAX || d0 > job->band + 2 * job->h)
+	if (s0 == UINT32_MAX || d0 > limit)
 		return INFINITY;
 
 	/* the sheets seen within d0 + 2h, each by its nearest sample */
@@ -503,17 +557,14 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 	sheets[0].rep = s0;
 	sheets[0].dist = d0;
 	memcpy(sheets[0].n, n0, sizeof n0);
-	const double reach = d0 + 2 * job->h;
-	const int rings = (int)ceil(reach / job->v + 0.5);
-	for (int r = 0; r <= rings && r <= job->margin; r++) {
-		for (size_t k = job->ring_first[r]; k < job->ring_first[r + 1];
-		     k++) {
-			long c = ring_cell(job, vq, k);
-			for (uint32_t i = c < 0 ? 0 : w->cell_first[c];
-			     c >= 0 && i < w->cell_first[c + 1]; i++)
-				see_sheet(sc, w->cell_item[i], q, p0, n0, reach,
-				          job->v, sheets, &n_sheets, &flat);
-		}
+	const double reach = d0 + job->h;
+	for (size_t k = 0; k < job->offsets && job->offset_reach[k] <= reach;
+	     k++) {
+		long c = offset_cell(job, vq, k);
+		for (uint32_t i = c < 0 ? 0 : w->cell_first[c];
+		     c >= 0 && i < w->cell_first[c + 1]; i++)
+			see_sheet(sc, w->cell_item[i], q, p0, n0, reach, job->v,
+			          sheets, &n_sheets, &flat);
 	}
 	if (flat) {
 		on_plane(q, p0, n0, out);
@@ -527,7 +578,7 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 		double s[3], n[3];
 		sample_pos(sc, sheets[k].rep, s);
 		sample_normal(sc, sheets[k].rep, n);
-		if (foot_on_sheet(job, w, thread, sc->object[sheets[k].rep], q,
+		if (foot_on_sheet(job, w, thread, sc->grid.object[sheets[k].rep], q,
 		                  s, n, cand) &&
 		    dist3(q, cand) < best) {
 			best = dist3(q, cand);
@@ -536,8 +587,8 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 	}
 	for (int i = 0; i < n_sheets; i++)
 		for (int j = i + 1; j < n_sheets; j++) {
-			uint32_t oi = sc->object[sheets[i].rep];
-			if (oi != sc->object[sheets[j].rep])
+			uint32_t oi = sc->grid.object[sheets[i].rep];
+			if (oi != sc->grid.object[sheets[j].rep])
 				continue;
 			double si[3], ni[3], sj[3], nj[3], e[3];
 			sample_pos(sc, sheets[i].rep, si);
@@ -547,6 +598,9 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 			if (!on_edge(q, si, ni, sj, nj, e) ||
 			    dist3(q, e) > d0 + edge_tol)
 				continue;
+			edge_refine(job, w, thread, oi, q, si, ni, sj, nj, e);
+			if (dist3(q, e) > d0 + edge_tol)
+				continue;
 			if (probe(job, w, thread, oi, q, e, edge_tol, cand,
 			          hn) &&
 			    dist3(q, cand) < best) {
@@ -554,7 +608,7 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 				memcpy(out, cand, sizeof cand);
 			}
 			for (int k = j + 1; k < n_sheets; k++) {
-				if (sc->object[sheets[k].rep] != oi)
+				if (sc->grid.object[sheets[k].rep] != oi)
 					continue;
 				double sk[3], nk[3], c[3];
 				sample_pos(sc, sheets[k].rep, sk);
@@ -649,7 +703,7 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
 		     k < bk->first[found[f] + 1]; k++) {
 			uint32_t id = bk->sample[k];
 			int64_t c[3];
-			voxel_of(job->v, sc->x[id], sc->y[id], sc->z[id], c);
+			voxel_of(job->v, sc->grid.x[id], sc->grid.y[id], sc->grid.z[id], c);
 			int64_t l[3];
 			int inside = 1;
 			for (int a = 0; a < 3; a++) {
@@ -671,7 +725,7 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
 	for (size_t k = 0; k < kept; k++) {
 		uint32_t id = w->near[k];
 		int64_t c[3];
-		voxel_of(job->v, sc->x[id], sc->y[id], sc->z[id], c);
+		voxel_of(job->v, sc->grid.x[id], sc->grid.y[id], sc->grid.z[id], c);
 		size_t cell =
 		    ((size_t)(c[0] - o[0] + job->margin) * dim +
 		     (size_t)(c[1] - o[1] + job->margin)) *
@@ -719,30 +773,46 @@ static int fill_brick(const grid_job *job, worker *w, int thread,
 	return 0;
 }
 
-static int make_rings(grid_job *job)
+typedef struct offset_len {
+	int d[3];
+	int len2;
+} offset_len;
+
+static int by_length(const void *a, const void *b)
+{
+	const offset_len *p = a, *q = b;
+	if (p->len2 != q->len2)
+		return p->len2 < q->len2 ? -1 : 1;
+	return memcmp(p->d, q->d, sizeof p->d);
+}
+
+static int make_offsets(grid_job *job)
 {
 	int m = job->margin, side = 2 * m + 1;
-	job->ring_first = malloc((size_t)(m + 2) * sizeof *job->ring_first);
-	job->ring_offset =
-	    malloc(3 * (size_t)side * (size_t)side * (size_t)side * sizeof(int));
-	if (!job->ring_first || !job->ring_offset)
+	size_t n = (size_t)side * (size_t)side * (size_t)side;
+	offset_len *all = malloc(n * sizeof *all);
+	job->offset = malloc(3 * n * sizeof *job->offset);
+	job->offset_reach = malloc(n * sizeof *job->offset_reach);
+	if (!all || !job->offset || !job->offset_reach) {
+		free(all);
 		return -1;
-	size_t k = 0;
-	for (int r = 0; r <= m; r++) {
-		job->ring_first[r] = k;
-		for (int dx = -r; dx <= r; dx++)
-			for (int dy = -r; dy <= r; dy++)
-				for (int dz = -r; dz <= r; dz++) {
-					if (abs(dx) != r && abs(dy) != r &&
-					    abs(dz) != r)
-						continue;
-					job->ring_offset[3 * k] = dx;
-					job->ring_offset[3 * k + 1] = dy;
-					job->ring_offset[3 * k + 2] = dz;
-					k++;
-				}
 	}
-	job->ring_first[m + 1] = k;
+	size_t k = 0;
+	for (int dx = -m; dx <= m; dx++)
+		for (int dy = -m; dy <= m; dy++)
+			for (int dz = -m; dz <= m; dz++)
+				all[k++] = (offset_len){
+				    {dx, dy, dz}, dx * dx + dy * dy + dz * dz};
+	qsort(all, n, sizeof *all, by_length);
+	for (k = 0; k < n; k++) {
+		memcpy(job->offset + 3 * k, all[k].d, sizeof all[k].d);
+		/* a sample lies within half a voxel of its cell's centre on
+		 * every axis */
+		job->offset_reach[k] =
+		    (sqrt((double)all[k].len2) - 0.8660254037844387) * job->v;
+	}
+	job->offsets = n;
+	free(all);
 	return 0;
 }
 
@@ -763,7 +833,7 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	bricks bk;
 	memset(&bk, 0, sizeof bk);
 	job.bk = &bk;
-	if (make_rings(&job))
+	if (make_offsets(&job))
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory for the grid");
 	uint64_t *keys = NULL;
 	size_t n_keys = 0;
@@ -799,8 +869,8 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	free(workers);
 	free(keys);
 	bricks_free(&bk);
-	free(job.ring_first);
-	free(job.ring_offset);
+	free(job.offset);
+	free(job.offset_reach);
 	if (!st) {
 		grid_drop_empty_bricks(g);
 		st = grid_index(g, err);

@@ -11,6 +11,7 @@
 #include "../../src/bake_internal.h"
 
 #include <stdint.h>
+#include <time.h>
 
 typedef struct shape shape;
 struct shape {
@@ -450,7 +451,13 @@ static void exact_closest(const scene *sc, const double q[3], double out[3])
  * (worst distance over the extent) and each level's spacing. */
 static void check_accuracy(const scene *sc, const double *box, int resolution)
 {
+	struct timespec t0, t1;
+	clock_gettime(CLOCK_MONOTONIC, &t0);
 	drape_bake *bake = bake_scene(sc, box, resolution, 0);
+	clock_gettime(CLOCK_MONOTONIC, &t1);
+	printf("# %s: baked in %.2f s\n", sc->shapes[0]->name,
+	       (double)(t1.tv_sec - t0.tv_sec) +
+	           1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
 	CHECK(bake != NULL);
 	if (!bake)
 		return;
