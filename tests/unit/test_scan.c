@@ -412,11 +412,12 @@ static void scene_of(scene *sc, const shape *a, const shape *b)
 }
 
 static drape_bake *bake_scene(const scene *sc, const double *box,
-                              int resolution, int threads)
+                              int resolution, int threads, double r0)
 {
 	drape_bake_options opt;
 	drape_bake_options_init(&opt);
 	opt.resolution = resolution;
+	opt.r0 = r0;
 	opt.threads = threads;
 	drape_scan *scan = NULL;
 	drape_bake *bake = NULL;
@@ -453,7 +454,8 @@ static void check_accuracy(const scene *sc, const double *box, int resolution)
 {
 	struct timespec t0, t1;
 	clock_gettime(CLOCK_MONOTONIC, &t0);
-	drape_bake *bake = bake_scene(sc, box, resolution, 0);
+	/* points about a voxel apart: from the grid's own samples */
+	drape_bake *bake = bake_scene(sc, box, resolution, 0, 0.4);
 	clock_gettime(CLOCK_MONOTONIC, &t1);
 	printf("# %s: baked in %.2f s\n", sc->shapes[0]->name,
 	       (double)(t1.tv_sec - t0.tv_sec) +
@@ -597,8 +599,10 @@ TEST(threads_same_bytes)
 	char p1[64], p2[64];
 	snprintf(p1, sizeof p1, "%s/1.vdb", a);
 	snprintf(p2, sizeof p2, "%s/2.vdb", a);
-	drape_bake *b1 = bake_scene(&sc, NULL, 32, 1);
-	drape_bake *b2 = bake_scene(&sc, NULL, 32, 2);
+	/* the default points are finer than a voxel at this resolution:
+	 * their own rays */
+	drape_bake *b1 = bake_scene(&sc, NULL, 32, 1, 0);
+	drape_bake *b2 = bake_scene(&sc, NULL, 32, 2, 0);
 	CHECK(b1 && b2);
 	if (b1 && b2) {
 		CHECK(drape_bake_write(b1, p1, NULL) == DRAPE_OK);
