@@ -51,7 +51,8 @@ libdrapevdb_la_LIBADD = $(OPENVDB_LIBS) $(CGAL_LIBS)
 bin_PROGRAMS = drape
 drape_SOURCES = src/cli/cli.h src/cli/main.c src/cli/commands.c \
 	src/cli/util.c src/cli/progress_bar.c src/cli/output_guard.c \
-	src/cli/cmd_bake.c src/cli/cmd_info.c src/cli/cmd_solve.c \
+	src/cli/cmd_bake.c src/cli/cli_scene.h src/cli/cmd_bake_scene.c \
+	src/cli/cmd_info.c src/cli/cmd_solve.c \
 	src/cli/cmd_remap.c src/cli/cmd_viz.c src/cli/cmd_mesh2pov.c
 drape_LDADD = libdrape.la -lm
 
@@ -74,7 +75,7 @@ endif
 # ---- drape-povray.so: the plug-in povray-drape loads -----------------------
 pkglib_LTLIBRARIES = drape-povray.la
 drape_povray_la_SOURCES = plugin/drape_povray.h plugin/drape_povray.c \
-	plugin/ray_turn.h plugin/ray_turn.c
+	plugin/ray_turn.h plugin/ray_turn.c plugin/scene_bake.h plugin/scene_bake.c
 drape_povray_la_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/plugin
 drape_povray_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden
 drape_povray_la_LIBADD = libdrape.la -lm
@@ -136,7 +137,8 @@ tests_unit_test_map_LDADD = $(UNIT_LDADD)
 tests_unit_test_viz_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_viz.c
 tests_unit_test_viz_LDADD = $(UNIT_LDADD)
 tests_unit_test_plugin_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/test_plugin.c \
-	plugin/drape_povray.c plugin/drape_povray.h plugin/ray_turn.c plugin/ray_turn.h
+	plugin/drape_povray.c plugin/drape_povray.h plugin/ray_turn.c plugin/ray_turn.h \
+	plugin/scene_bake.c plugin/scene_bake.h
 tests_unit_test_plugin_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/plugin
 tests_unit_test_plugin_LDADD = $(UNIT_LDADD)
 

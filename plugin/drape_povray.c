@@ -12,6 +12,7 @@
  */
 #include "drape_povray.h"
 #include "ray_turn.h"
+#include "scene_bake.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -30,7 +31,8 @@ typedef struct loaded_bake {
 
 typedef struct block {
 	drape_edit *edit;
-	char *bake_path; /* resolved against dir when relative */
+	char *bake_path; /* resolved against dir when relative; NULL: the
+	                    scene's own bake */
 	size_t bake;     /* index into scene->bakes once solved */
 	drape_solution *solution;
 	drape_map *map;
@@ -44,6 +46,8 @@ struct drape_povray_scene {
 	size_t block_count;
 	loaded_bake *bakes;
 	size_t bake_count;
+	drape_bake *scene_bake; /* of the blocks that name none, until loaded */
+	char *scene_bake_label;
 	/* after bind: the block of each component (-1: none), of each
 	 * light's shadow, and what bind warned of */
 	int component_block[DRAPE_COMPONENT_COUNT];
@@ -94,6 +98,8 @@ static void scene_free(drape_povray_scene *s)
 		drape_bake_free(s->bakes[i].bake);
 		free(s->bakes[i].path);
 	}
+	drape_bake_free(s->scene_bake);
+	free(s->scene_bake_label);
 	free(s->blocks);
 	free(s->bakes);
 	free(s->shadow_block);
@@ -127,17 +133,12 @@ static int read_block(drape_povray_scene *s, const drape_reader *reader,
 		        err.message);
 		return -1;
 	}
-	if (!drape_edit_bake(e)) {
-		drape_edit_free(e);
-		fail_at(f, index, at,
-		        "the block names no bake (add: bake \"scene.vdb\")");
-		return -1;
-	}
 	block *grown = realloc(s->blocks, (s->block_count + 1) * sizeof *grown);
-	char *path = resolve(drape_edit_bake(e), dir);
+	char *path =
+	    drape_edit_bake(e) ? resolve(drape_edit_bake(e), dir) : NULL;
 	if (grown)
 		s->blocks = grown;
-	if (!grown || !path) {
+	if (!grown || (drape_edit_bake(e) && !path)) {
 		free(path);
 		drape_edit_free(e);
 		fail_at(f, index, at, "out of memory");
@@ -154,8 +155,14 @@ static int read_block(drape_povray_scene *s, const drape_reader *reader,
 static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
                      drape_povray_failure *f)
 {
+	const char *path = b->bake_path ? b->bake_path : s->scene_bake_label;
+	if (!path) {
+		fail_at(f, index, (drape_source_pos){0, 0},
+		        "the block names no bake, and the scene was not baked");
+		return -1;
+	}
 	for (size_t i = 0; i < s->bake_count; i++)
-		if (strcmp(s->bakes[i].path, b->bake_path) == 0) {
+		if (strcmp(s->bakes[i].path, path) == 0) {
 			b->bake = i;
 			return 0;
 		}
@@ -170,7 +177,10 @@ static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
 	loaded_bake lb = {0};
 	drape_error err;
 	char msg[2 * DRAPE_ERROR_TEXT + 64];
-	if (drape_bake_read(b->bake_path, &lb.bake, &err)) {
+	if (!b->bake_path) {
+		lb.bake = s->scene_bake;
+		s->scene_bake = NULL;
+	} else if (drape_bake_read(b->bake_path, &lb.bake, &err)) {
 		snprintf(msg, sizeof msg, "cannot read the bake \"%s\": %s",
 		         b->bake_path, err.message);
 		fail_at(f, index, drape_edit_bake_pos(b->edit), msg);
@@ -184,7 +194,7 @@ static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
 	drape_bake_summary sum;
 	drape_bake_summarize(lb.bake, &sum);
 	lb.voxel = sum.voxel_size;
-	lb.path = strdup(b->bake_path);
+	lb.path = strdup(path);
 	if (!lb.path) {
 		drape_solver_free(lb.solver);
 		drape_bake_free(lb.bake);
@@ -468,12 +478,52 @@ static int turn_ray(const drape_povray_scene *s, int blk, double ior,
 #define TEXT_OF(x) #x
 #define VERSION_OF(a, b, c) TEXT_OF(a) "." TEXT_OF(b) "." TEXT_OF(c)
 
+static int wants_scene_bake(const drape_povray_scene *s)
+{
+	for (size_t i = 0; i < s->block_count; i++)
+		if (!s->blocks[i].bake_path)
+			return 1;
+	return 0;
+}
+
+static int bake_scene(drape_povray_scene *s, const drape_surfaces *surfaces,
+                      const char *const *idents, const char *options,
+                      const char *output, const char *cache_dir, char *log,
+                      size_t log_size, drape_povray_failure *f)
+{
+	scene_bake_text label, said, why;
+	drape_bake *bake = NULL;
+	int rc = scene_bake_run(surfaces, idents, options, output, cache_dir,
+	                        &bake, &label, &said, &why);
+	if (log && log_size)
+		snprintf(log, log_size, "%s", said.text);
+	if (rc) {
+		fail(f, -1, why.text);
+		return -1;
+	}
+	if (!bake)
+		return 0;
+	char *copy = strdup(label.text);
+	if (!copy) {
+		drape_bake_free(bake);
+		fail(f, -1, "out of memory");
+		return -1;
+	}
+	drape_bake_free(s->scene_bake);
+	free(s->scene_bake_label);
+	s->scene_bake = bake;
+	s->scene_bake_label = copy;
+	return 0;
+}
+
 static const drape_povray_api api = {
     DRAPE_POVRAY_ABI,
     VERSION_OF(DRAPE_VERSION_MAJOR, DRAPE_VERSION_MINOR, DRAPE_VERSION_PATCH),
     scene_new,
     scene_free,
     read_block,
+    wants_scene_bake,
+    bake_scene,
     solve,
     bind,
     warnings,

@@ -6,11 +6,12 @@
  * grammar.  So POV-Ray hands the plug-in a drape_reader (drape.h) over its
  * own parser (expressions, #declare, macros, clock) and libdrape reads the
  * block through it; positions in errors are the scene's.  After parsing,
- * the plug-in loads the bakes, solves every block, binds each component
- * (each light's shadow) to the block that moves it, and then answers the
- * render threads' shading queries: where a shading point takes its signal
- * from, lifted off its surface, or which ray a remapped reflection sends.
- * POV-Ray keeps only what needs its own types.
+ * the plug-in bakes the scene's own surfaces where a block names no bake
+ * (through POV-Ray's rays: drape_surfaces), loads the bakes, solves every
+ * block, binds each component (each light's shadow) to the block that moves it,
+ * and then answers the render threads' shading queries: where a shading point
+ * takes its signal from, lifted off its surface, or which ray a remapped
+ * reflection sends. POV-Ray keeps only what needs its own types.
  *
  * The renderer asks for the table with drape_povray_entry(ABI) and refuses
  * a plug-in whose abi differs: any change to this struct, or to drape.h's
@@ -28,7 +29,7 @@
 extern "C" {
 #endif
 
-#define DRAPE_POVRAY_ABI 3
+#define DRAPE_POVRAY_ABI 4
 #define DRAPE_POVRAY_ENTRY "drape_povray_entry"
 
 /* All drape { } blocks of one frame. */
@@ -59,6 +60,27 @@ typedef struct drape_povray_api {
 	int (*read_block)(drape_povray_scene *scene, const drape_reader *reader,
 	                  drape_source_pos at, const char *dir,
 	                  drape_povray_failure *failure);
+
+	/* 1 when a block names no bake: it wants the scene's own. */
+	int (*wants_scene_bake)(const drape_povray_scene *scene);
+
+	/*
+	 * Bakes the scene's surfaces, every object POV-Ray can intersect.
+	 * idents[i]: the identifier object i was #declared with ("": none).
+	 * options: drape bake's, as "resolution=N band=V r0=R levels=L
+	 * points=N seed=S threads=N box=x0,y0,z0,x1,y1,z1 only=A,B
+	 * exclude=C,D" (any of them; NULL: the defaults).  With output (drape
+	 * bake SCENE.pov) the bake is written there.  Without, it is the bake
+	 * of the blocks that name none: read from cache_dir, where its file
+	 * is named by the scan's key (drape_scan_key), baked and written
+	 * there first when missing.  log: one line on what was done.  Returns
+	 * 0, or -1.
+	 */
+	int (*bake_scene)(drape_povray_scene *scene,
+	                  const drape_surfaces *surfaces,
+	                  const char *const *idents, const char *options,
+	                  const char *output, const char *cache_dir, char *log,
+	                  size_t log_size, drape_povray_failure *failure);
 
 	/* Loads the bakes and solves every block (threads: 0 for all cores;
 	 * the result does not depend on it).  Returns 0, or -1. */

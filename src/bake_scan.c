@@ -21,7 +21,8 @@ static drape_status name_objects(const struct drape_scan *sc,
 	for (size_t i = 0; i < sc->object_count; i++)
 		sum[i] = HASH_FNV1A64_START;
 	for (size_t k = 0; k < sc->grid.count; k++) {
-		const double p[3] = {sc->grid.x[k], sc->grid.y[k], sc->grid.z[k]};
+		const double p[3] = {sc->grid.x[k], sc->grid.y[k],
+		                     sc->grid.z[k]};
 		sum[sc->grid.object[k]] =
 		    hash_fnv1a64_update(sum[sc->grid.object[k]], p, sizeof p);
 	}
@@ -49,7 +50,8 @@ static void sample_bounds(const struct drape_scan *sc, double lo[3],
 		hi[a] = -INFINITY;
 	}
 	for (size_t k = 0; k < sc->grid.count; k++) {
-		const double p[3] = {sc->grid.x[k], sc->grid.y[k], sc->grid.z[k]};
+		const double p[3] = {sc->grid.x[k], sc->grid.y[k],
+		                     sc->grid.z[k]};
 		for (int a = 0; a < 3; a++) {
 			lo[a] = fmin(lo[a], p[a]);
 			hi[a] = fmax(hi[a], p[a]);
@@ -66,8 +68,8 @@ drape_status drape_bake_scan(const drape_scan *sc,
 		return err_fail(err, DRAPE_E_INVALID, "no scan to bake");
 	*out = NULL;
 	struct drape_bake *b = calloc(1, sizeof *b);
-	if (!b || !(b->meshes = calloc(sc->object_count + 1,
-	                               sizeof *b->meshes))) {
+	if (!b ||
+	    !(b->meshes = calloc(sc->object_count + 1, sizeof *b->meshes))) {
 		free(b);
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	}

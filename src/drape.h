@@ -289,8 +289,7 @@ DRAPE_API drape_status drape_bake_object_info(
     uint64_t *triangles, uint64_t *degenerate, drape_error *err);
 
 /* The surface samples object i of a scene bake had (0 for a mesh). */
-DRAPE_API uint64_t drape_bake_object_samples(const drape_bake *bake,
-                                             size_t i);
+DRAPE_API uint64_t drape_bake_object_samples(const drape_bake *bake, size_t i);
 
 /* The smallest distance between two points of level j (measured). */
 DRAPE_API drape_status drape_bake_min_distance(const drape_bake *bake,

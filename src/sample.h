@@ -49,9 +49,8 @@ drape_status sample_hierarchy(const mesh *m, struct drape_bake *b, int threads,
 
 /* The same from any candidates; lo, hi: the bounds the points' Morton
  * order is taken in. */
-drape_status sample_hierarchy_of(const sample_candidates *c,
-                                 const double lo[3], const double hi[3],
-                                 struct drape_bake *b,
+drape_status sample_hierarchy_of(const sample_candidates *c, const double lo[3],
+                                 const double hi[3], struct drape_bake *b,
                                  const drape_progress *progress,
                                  drape_error *err);
 

@@ -24,7 +24,8 @@
 static int is_finite_box(const drape_surface_object *o)
 {
 	for (int a = 0; a < 3; a++)
-		if (!isfinite(o->bounds_min[a]) || !isfinite(o->bounds_max[a]) ||
+		if (!isfinite(o->bounds_min[a]) ||
+		    !isfinite(o->bounds_max[a]) ||
 		    o->bounds_max[a] < o->bounds_min[a])
 			return 0;
 	return !o->infinite;
@@ -87,22 +88,25 @@ static drape_status choose_box(struct drape_scan *sc, const double *given,
 		for (int a = 0; a < 3; a++)
 			if (!isfinite(given[a]) || !isfinite(given[a + 3]) ||
 			    !(given[a + 3] > given[a]))
-				return err_fail(err, DRAPE_E_INVALID,
-				                "the box must have x0 < x1, y0 < "
-				                "y1 and z0 < z1");
+				return err_fail(
+				    err, DRAPE_E_INVALID,
+				    "the box must have x0 < x1, y0 < "
+				    "y1 and z0 < z1");
 		memcpy(sc->box, given, sizeof sc->box);
 		return DRAPE_OK;
 	}
 	double lo[3], hi[3];
 	if (!others_bounds(s, sc->clipped, SIZE_MAX, lo, hi))
-		return err_fail(err, DRAPE_E_INPUT,
-		                "the scene has no finite object to size the bake "
-		                "by: give the box (--box x0,y0,z0,x1,y1,z1)");
+		return err_fail(
+		    err, DRAPE_E_INPUT,
+		    "the scene has no finite object to size the bake "
+		    "by: give the box (--box x0,y0,z0,x1,y1,z1)");
 	double margin = DRAPE_SCAN_MARGIN * longest_side(lo, hi);
 	if (!(margin > 0))
-		return err_fail(err, DRAPE_E_INPUT,
-		                "the finite objects have no extent: give the box "
-		                "(--box x0,y0,z0,x1,y1,z1)");
+		return err_fail(
+		    err, DRAPE_E_INPUT,
+		    "the finite objects have no extent: give the box "
+		    "(--box x0,y0,z0,x1,y1,z1)");
 	for (int a = 0; a < 3; a++) {
 		sc->box[a] = lo[a] - margin;
 		sc->box[a + 3] = hi[a] + margin;
@@ -195,11 +199,10 @@ static int scan_row(const struct drape_scan *sc, const row *r, scan_worker *w,
 	const uint64_t seed = sc->opt.seed;
 	for (int64_t j = r->j0; j < r->j1; j++) {
 		/* jittered in its cell: no lattice pattern in the points */
-		uint64_t key = hash_mix64(seed ^ hash_mix64(
-		                              ((uint64_t)r->object << 40) ^
-		                              ((uint64_t)a << 62) ^
-		                              ((uint64_t)r->i << 20) ^
-		                              (uint64_t)j));
+		uint64_t key = hash_mix64(
+		    seed ^ hash_mix64(((uint64_t)r->object << 40) ^
+		                      ((uint64_t)a << 62) ^
+		                      ((uint64_t)r->i << 20) ^ (uint64_t)j));
 		double o[3], d[3] = {0, 0, 0};
 		o[a] = box[a] - lead;
 		o[b] = box[b] + ((double)r->i + hash_unit(key)) * h;
@@ -207,8 +210,8 @@ static int scan_row(const struct drape_scan *sc, const row *r, scan_worker *w,
 		d[a] = 1;
 		if (o[b] > box[b + 3] || o[c] > box[c + 3])
 			continue;
-		int n = ray_hits(sc->surfaces, w, thread, r->object, o, d,
-		                 t_max);
+		int n =
+		    ray_hits(sc->surfaces, w, thread, r->object, o, d, t_max);
 		if (n < 0)
 			return n == -1 ? -1 : -2;
 		for (int k = 0; k < n; k++) {
@@ -246,8 +249,10 @@ static row *plan_rows(const struct drape_scan *sc, size_t *count)
 			lo[a] = sc->box[a];
 			hi[a] = sc->box[a + 3];
 			if (!sc->clipped[obj]) {
-				lo[a] = fmax(lo[a], s->objects[obj].bounds_min[a]);
-				hi[a] = fmin(hi[a], s->objects[obj].bounds_max[a]);
+				lo[a] =
+				    fmax(lo[a], s->objects[obj].bounds_min[a]);
+				hi[a] =
+				    fmin(hi[a], s->objects[obj].bounds_max[a]);
 			}
 		}
 		if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2])
@@ -269,8 +274,8 @@ static row *plan_rows(const struct drape_scan *sc, size_t *count)
 					}
 					rows = grown;
 				}
-				rows[n++] = (row){obj, a, i, j0 < 0 ? 0 : j0,
-				                  j1};
+				rows[n++] =
+				    (row){obj, a, i, j0 < 0 ? 0 : j0, j1};
 			}
 		}
 	}
@@ -368,12 +373,13 @@ static drape_status cast_rays(struct drape_scan *sc, scan_samples *s,
 		size_t end = start + ROWS_PER_STEP < n_rows
 		                 ? start + ROWS_PER_STEP
 		                 : n_rows;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) \
-    reduction(min : failed)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)             \
+    reduction(min                                                              \
+              : failed)
 		for (size_t r = start; r < end; r++) {
 			int t = omp_get_thread_num();
-			int rc = scan_row(sc, &rows[r], &workers[t], t,
-			                  &out[r]);
+			int rc =
+			    scan_row(sc, &rows[r], &workers[t], t, &out[r]);
 			failed = rc < failed ? rc : failed;
 		}
 	}
@@ -471,7 +477,8 @@ drape_status drape_scan_surfaces(const drape_surfaces *s, const double *box,
 	else
 		drape_bake_options_init(&sc->opt);
 	sc->object_count = s->object_count;
-	sc->object_samples = calloc(s->object_count, sizeof *sc->object_samples);
+	sc->object_samples =
+	    calloc(s->object_count, sizeof *sc->object_samples);
 	sc->clipped = calloc(s->object_count, 1);
 	if (!sc->object_samples || !sc->clipped)
 		st = err_fail(err, DRAPE_E_NOMEM, "out of memory");
@@ -483,8 +490,8 @@ drape_status drape_scan_surfaces(const drape_surfaces *s, const double *box,
 		drape_scan_free(sc);
 		return st;
 	}
-	int threads = sc->opt.threads > 0 ? sc->opt.threads
-	                                   : omp_get_max_threads();
+	int threads =
+	    sc->opt.threads > 0 ? sc->opt.threads : omp_get_max_threads();
 	if (s->threads > 0 && threads > s->threads)
 		threads = s->threads;
 	sc->opt.threads = threads;
@@ -499,7 +506,8 @@ drape_status drape_scan_surfaces(const drape_surfaces *s, const double *box,
 	if (!st && want < 0.5 * sc->spacing) {
 		double grow = (sc->spacing / want) * (sc->spacing / want);
 		double coarse = sc->spacing;
-		if ((double)sc->grid.count * grow > (double)SAMPLE_MAX_CANDIDATES)
+		if ((double)sc->grid.count * grow >
+		    (double)SAMPLE_MAX_CANDIDATES)
 			st = err_fail(err, DRAPE_E_INPUT,
 			              "the points asked for need about %.0f "
 			              "surface samples: too many (lower "
@@ -597,8 +605,8 @@ drape_status scan_candidates(const struct drape_scan *sc, uint64_t seed,
 		c->ny[i] = s->ny[i];
 		c->nz[i] = s->nz[i];
 		c->object[i] = (int32_t)s->object[i];
-		key[i] = (uint32_t)(hash_mix64(seed ^ hash_mix64(2 * i + 1)) >>
-		                    32);
+		key[i] =
+		    (uint32_t)(hash_mix64(seed ^ hash_mix64(2 * i + 1)) >> 32);
 	}
 	int failed = sample_radix_order(key, s->count, c->order);
 	free(key);

@@ -25,7 +25,8 @@ struct drape_scan {
 	const drape_surfaces *surfaces;
 	drape_bake_options opt;
 	double box[6];
-	double voxel;   /* the bake's voxel: the box's longest side / resolution */
+	double
+	    voxel; /* the bake's voxel: the box's longest side / resolution */
 	double spacing; /* between parallel rays (the grid's samples) */
 	double area;    /* of all samples */
 	double r0, rM;  /* the spacing the points will have */

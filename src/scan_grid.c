@@ -122,7 +122,8 @@ static drape_status sort_into_bricks(const struct drape_scan *sc, int reach,
 	bk->sample = order;
 	if (!keys || !order) {
 		free(keys);
-		return err_fail(err, DRAPE_E_NOMEM, "out of memory for the grid");
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory for the grid");
 	}
 	for (size_t i = 0; i < n; i++) {
 		voxel_of(v, sc->grid.x[i], sc->grid.y[i], sc->grid.z[i], c);
@@ -131,15 +132,17 @@ static drape_status sort_into_bricks(const struct drape_scan *sc, int reach,
 		for (int a = 0; a < 3; a++)
 			if (b[a] - bk->base[a] + reach >= (int64_t)KEY_MASK) {
 				free(keys);
-				return err_fail(err, DRAPE_E_INPUT,
-				                "the scene is too large for its "
-				                "voxel: lower --resolution");
+				return err_fail(
+				    err, DRAPE_E_INPUT,
+				    "the scene is too large for its "
+				    "voxel: lower --resolution");
 			}
 		keys[i] = brick_key(bk, b[0], b[1], b[2]);
 	}
 	if (radix_order64(keys, n, order)) {
 		free(keys);
-		return err_fail(err, DRAPE_E_NOMEM, "out of memory for the grid");
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory for the grid");
 	}
 	size_t runs = 0;
 	for (size_t i = 0; i < n; i++)
@@ -148,7 +151,8 @@ static drape_status sort_into_bricks(const struct drape_scan *sc, int reach,
 	bk->first = malloc((runs + 1) * sizeof *bk->first);
 	if (!bk->key || !bk->first) {
 		free(keys);
-		return err_fail(err, DRAPE_E_NOMEM, "out of memory for the grid");
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory for the grid");
 	}
 	size_t r = 0;
 	for (size_t i = 0; i < n; i++)
@@ -173,7 +177,8 @@ static drape_status band_bricks(const bricks *bk, int reach, uint64_t **out,
 	if (!keys || !order || n >= UINT32_MAX) {
 		free(keys);
 		free(order);
-		return err_fail(err, DRAPE_E_NOMEM, "out of memory for the grid");
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory for the grid");
 	}
 	size_t k = 0;
 	for (size_t i = 0; i < bk->count; i++) {
@@ -185,13 +190,15 @@ static drape_status band_bricks(const bricks *bk, int reach, uint64_t **out,
 				for (int dz = -reach; dz <= reach; dz++)
 					keys[k++] = (uint64_t)(bx + dx)
 					                << (2 * KEY_BITS) |
-					            (uint64_t)(by + dy) << KEY_BITS |
+					            (uint64_t)(by + dy)
+					                << KEY_BITS |
 					            (uint64_t)(bz + dz);
 	}
 	if (radix_order64(keys, n, order)) {
 		free(keys);
 		free(order);
-		return err_fail(err, DRAPE_E_NOMEM, "out of memory for the grid");
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory for the grid");
 	}
 	size_t u = 0;
 	for (size_t i = 0; i < n; i++)
@@ -201,7 +208,8 @@ static drape_status band_bricks(const bricks *bk, int reach, uint64_t **out,
 	if (!unique) {
 		free(keys);
 		free(order);
-		return err_fail(err, DRAPE_E_NOMEM, "out of memory for the grid");
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory for the grid");
 	}
 	for (size_t i = 0; i < u; i++)
 		unique[i] = keys[order[i]];
@@ -332,8 +340,8 @@ static int probe(const grid_job *job, worker *w, int thread, uint32_t object,
 /* The foot of q on the sheet through its sample: Newton steps from the
  * tangent plane, each a ray to the plane's foot.  1 with the point. */
 static int foot_on_sheet(const grid_job *job, worker *w, int thread,
-                         uint32_t object, const double q[3],
-                         const double s[3], const double n[3], double p[3])
+                         uint32_t object, const double q[3], const double s[3],
+                         const double n[3], double p[3])
 {
 	double target[3], hn[3], plane_n[3] = {n[0], n[1], n[2]};
 	double at[3] = {s[0], s[1], s[2]};
@@ -485,9 +493,9 @@ static long offset_cell(const grid_job *job, const voxel_query *vq, size_t k)
 /* Sample id, if within reach of q: flat stays 1 while every sample lies
  * in the plane of (p0, n0) on its object; sheets gather by normal. */
 static void see_sheet(const struct drape_scan *sc, uint32_t id,
-                      const double q[3], const double p0[3],
-                      const double n0[3], double reach, double v,
-                      sheet *sheets, int *n_sheets, int *flat)
+                      const double q[3], const double p0[3], const double n0[3],
+                      double reach, double v, sheet *sheets, int *n_sheets,
+                      int *flat)
 {
 	double p[3], n[3];
 	sample_pos(sc, id, p);
@@ -578,8 +586,9 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 		double s[3], n[3];
 		sample_pos(sc, sheets[k].rep, s);
 		sample_normal(sc, sheets[k].rep, n);
-		if (foot_on_sheet(job, w, thread, sc->grid.object[sheets[k].rep], q,
-		                  s, n, cand) &&
+		if (foot_on_sheet(job, w, thread,
+		                  sc->grid.object[sheets[k].rep], q, s, n,
+		                  cand) &&
 		    dist3(q, cand) < best) {
 			best = dist3(q, cand);
 			memcpy(out, cand, sizeof cand);
@@ -674,7 +683,8 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
 	const bricks *bk = job->bk;
 	size_t n = 0, side = (size_t)(2 * job->reach + 1);
 	if (side * side * side > w->cap_found) {
-		long *grown = realloc(w->found, side * side * side * sizeof *grown);
+		long *grown =
+		    realloc(w->found, side * side * side * sizeof *grown);
 		if (!grown)
 			return -1;
 		w->found = grown;
@@ -685,9 +695,9 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
 	for (int dx = -job->reach; dx <= job->reach; dx++)
 		for (int dy = -job->reach; dy <= job->reach; dy++)
 			for (int dz = -job->reach; dz <= job->reach; dz++) {
-				long i = brick_find(
-				    bk, brick_key(bk, b[0] + dx, b[1] + dy,
-				                  b[2] + dz));
+				long i = brick_find(bk, brick_key(bk, b[0] + dx,
+				                                  b[1] + dy,
+				                                  b[2] + dz));
 				if (i >= 0) {
 					found[nf++] = i;
 					n += bk->first[i + 1] - bk->first[i];
@@ -703,7 +713,8 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
 		     k < bk->first[found[f] + 1]; k++) {
 			uint32_t id = bk->sample[k];
 			int64_t c[3];
-			voxel_of(job->v, sc->grid.x[id], sc->grid.y[id], sc->grid.z[id], c);
+			voxel_of(job->v, sc->grid.x[id], sc->grid.y[id],
+			         sc->grid.z[id], c);
 			int64_t l[3];
 			int inside = 1;
 			for (int a = 0; a < 3; a++) {
@@ -712,8 +723,9 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
 			}
 			if (!inside)
 				continue;
-			size_t cell = ((size_t)l[0] * dim + (size_t)l[1]) * dim +
-			              (size_t)l[2];
+			size_t cell =
+			    ((size_t)l[0] * dim + (size_t)l[1]) * dim +
+			    (size_t)l[2];
 			w->near[kept++] = id;
 			w->cell_first[cell + 1]++;
 		}
@@ -725,19 +737,19 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
 	for (size_t k = 0; k < kept; k++) {
 		uint32_t id = w->near[k];
 		int64_t c[3];
-		voxel_of(job->v, sc->grid.x[id], sc->grid.y[id], sc->grid.z[id], c);
-		size_t cell =
-		    ((size_t)(c[0] - o[0] + job->margin) * dim +
-		     (size_t)(c[1] - o[1] + job->margin)) *
-		        dim +
-		    (size_t)(c[2] - o[2] + job->margin);
+		voxel_of(job->v, sc->grid.x[id], sc->grid.y[id], sc->grid.z[id],
+		         c);
+		size_t cell = ((size_t)(c[0] - o[0] + job->margin) * dim +
+		               (size_t)(c[1] - o[1] + job->margin)) *
+		                  dim +
+		              (size_t)(c[2] - o[2] + job->margin);
 		fill[next[cell]++] = id;
 	}
 	return 0;
 }
 
-static int fill_brick(const grid_job *job, worker *w, int thread,
-                      uint64_t key, offset_grid *g, size_t index)
+static int fill_brick(const grid_job *job, worker *w, int thread, uint64_t key,
+                      offset_grid *g, size_t index)
 {
 	const bricks *bk = job->bk;
 	int64_t b[3] = {(int64_t)(key >> (2 * KEY_BITS)) + bk->base[0],
@@ -761,8 +773,8 @@ static int fill_brick(const grid_job *job, worker *w, int thread,
 					vq.cell[a] = c[a] - o[a] + job->margin;
 				}
 				double p[3];
-				double d = closest_for_voxel(job, w, thread,
-				                             &vq, p);
+				double d =
+				    closest_for_voxel(job, w, thread, &vq, p);
 				if (!(d < job->band))
 					continue;
 				unsigned off = (unsigned)(x * 64 + y * 8 + z);
@@ -834,7 +846,8 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	memset(&bk, 0, sizeof bk);
 	job.bk = &bk;
 	if (make_offsets(&job))
-		return err_fail(err, DRAPE_E_NOMEM, "out of memory for the grid");
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory for the grid");
 	uint64_t *keys = NULL;
 	size_t n_keys = 0;
 	drape_status st = sort_into_bricks(sc, job.reach, &bk, err);
@@ -848,11 +861,13 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	if (!st) {
 		g->voxel_size = sc->voxel;
 		int failed = 0;
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads) \
-    reduction(| : failed)
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)             \
+    reduction(|                                                                \
+              : failed)
 		for (size_t i = 0; i < n_keys; i++) {
 			int t = omp_get_thread_num();
-			failed |= fill_brick(&job, &workers[t], t, keys[i], g, i);
+			failed |=
+			    fill_brick(&job, &workers[t], t, keys[i], g, i);
 		}
 		if (failed)
 			st = err_fail(err, DRAPE_E_NOMEM,

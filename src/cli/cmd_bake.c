@@ -1,21 +1,34 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 #define _GNU_SOURCE
 #include "cli.h"
+#include "cli_scene.h"
 
 #include <getopt.h>
 #include <stdint.h>
 #include <string.h>
+#include <strings.h>
 
 static void usage(FILE *out)
 {
 	fprintf(
 	    out,
-	    "usage: drape bake [options] MESH... -o SCENE.vdb\n"
+	    "usage: drape bake [options] SCENE.pov -o SCENE.vdb\n"
+	    "       drape bake [options] MESH... -o SCENE.vdb\n"
 	    "\n"
-	    "Bakes the scene's meshes (OBJ, PLY, OFF, STL; each file one\n"
-	    "object, numbered from 0 in command-line order) into one\n"
-	    "OpenVDB file: the closest-point grid 'closest_point' and the\n"
-	    "deformation point hierarchy 'deformation_points'.\n"
+	    "Bakes a POV-Ray scene's surfaces, or meshes (OBJ, PLY, OFF,\n"
+	    "STL; each file one object, numbered from 0 in command-line\n"
+	    "order), into one OpenVDB file: the closest-point grid\n"
+	    "'closest_point' and the deformation point hierarchy\n"
+	    "'deformation_points'.\n"
+	    "\n"
+	    "A scene is parsed by povray-drape (includes, macros, clock,\n"
+	    "POV-Ray's configuration) and every top-level object the camera\n"
+	    "can see is sampled with POV-Ray's own rays: planes, primitives,\n"
+	    "CSG, isosurfaces, text, meshes.  Each is one object of the bake.\n"
+	    "Infinite objects and backdrops (a sky sphere) are cut by the\n"
+	    "bake box: the finite objects' bounds grown by 10%% of their\n"
+	    "longest side.  Lights, looks_like and no_image objects are left\n"
+	    "out.\n"
 	    "\n"
 	    "options:\n"
 	    "  -o, --output FILE     the .vdb to write (required)\n"
@@ -32,6 +45,18 @@ static void usage(FILE *out)
 	    "      --seed S          random seed (1); same inputs and seed\n"
 	    "                        give the same file\n"
 	    "  -j, --threads N       worker threads (all cores)\n"
+	    "scenes only:\n"
+	    "      --box X0,Y0,Z0,X1,Y1,Z1  the bake box (instead of the\n"
+	    "                        finite objects' bounds and margin)\n"
+	    "      --only A,B        bake only the objects written\n"
+	    "                        object { A ... }, object { B ... }\n"
+	    "      --exclude A,B     bake all objects but those\n"
+	    "      --clock V         POV-Ray's clock (+K V)\n"
+	    "      --declare N=V     POV-Ray's Declare=N=V\n"
+	    "      --library DIR     POV-Ray's include path +L DIR\n"
+	    "      --povray OPT      any POV-Ray option, as povray takes it\n"
+	    "                        (repeat for more)\n"
+	    "  environment: DRAPE_POVRAY, the povray-drape to run\n"
 	    "  -q, --quiet           no progress bar\n"
 	    "  -h, --help            this text\n");
 }
@@ -41,8 +66,36 @@ enum { HELP_SHOWN = -1 };
 
 /* The options into opt; CLI_EXIT_OK to go on, HELP_SHOWN, or the exit
  * code. */
+static int add_povray(cli_scene_options *so, const char *prefix,
+                      const char *value)
+{
+	if (so->argc == CLI_SCENE_MAX_ARGS)
+		return cli_usage("bake", "too many POV-Ray options");
+	char *slot = so->storage[so->argc];
+	if ((size_t)snprintf(slot, sizeof so->storage[0], "%s%s", prefix,
+	                     value) >= sizeof so->storage[0])
+		return cli_usage("bake", "POV-Ray option too long: '%s'",
+		                 value);
+	so->argv[so->argc++] = slot;
+	return CLI_EXIT_OK;
+}
+
+static int check_box(const char *v)
+{
+	double b[6];
+	char tail;
+	if (sscanf(v, "%lf,%lf,%lf,%lf,%lf,%lf%c", &b[0], &b[1], &b[2], &b[3],
+	           &b[4], &b[5], &tail) != 6 ||
+	    !(b[0] < b[3] && b[1] < b[4] && b[2] < b[5]))
+		return cli_usage("bake",
+		                 "--box wants X0,Y0,Z0,X1,Y1,Z1 with X0 < X1, "
+		                 "Y0 < Y1, Z0 < Z1, not '%s'",
+		                 v);
+	return CLI_EXIT_OK;
+}
+
 static int parse_options(int argc, char **argv, drape_bake_options *opt,
-                         const char **output, int *quiet)
+                         const char **output, int *quiet, cli_scene_options *so)
 {
 	static const struct option longopts[] = {
 	    {"output", required_argument, NULL, 'o'},
@@ -55,7 +108,15 @@ static int parse_options(int argc, char **argv, drape_bake_options *opt,
 	    {"threads", required_argument, NULL, 'j'},
 	    {"quiet", no_argument, NULL, 'q'},
 	    {"help", no_argument, NULL, 'h'},
+	    {"box", required_argument, NULL, 'B'},
+	    {"only", required_argument, NULL, 'O'},
+	    {"exclude", required_argument, NULL, 'X'},
+	    {"clock", required_argument, NULL, 'K'},
+	    {"declare", required_argument, NULL, 'D'},
+	    {"library", required_argument, NULL, 'L'},
+	    {"povray", required_argument, NULL, 'P'},
 	    {NULL, 0, NULL, 0}};
+	int code;
 	int c;
 	long v;
 	optind = 1;
@@ -129,6 +190,38 @@ static int parse_options(int argc, char **argv, drape_bake_options *opt,
 			break;
 		case 'q': *quiet = 1; break;
 		case 'h': usage(stdout); return HELP_SHOWN;
+		case 'B':
+			if ((code = check_box(optarg)) != CLI_EXIT_OK)
+				return code;
+			so->box = optarg;
+			break;
+		case 'O': so->only = optarg; break;
+		case 'X': so->exclude = optarg; break;
+		case 'K':
+			if ((code = add_povray(so, "+K", optarg)) !=
+			    CLI_EXIT_OK)
+				return code;
+			break;
+		case 'D':
+			if (!strchr(optarg, '='))
+				return cli_usage(
+				    "bake",
+				    "--declare wants NAME=VALUE, not "
+				    "'%s'",
+				    optarg);
+			if ((code = add_povray(so, "Declare=", optarg)) !=
+			    CLI_EXIT_OK)
+				return code;
+			break;
+		case 'L':
+			if ((code = add_povray(so, "+L", optarg)) !=
+			    CLI_EXIT_OK)
+				return code;
+			break;
+		case 'P':
+			if ((code = add_povray(so, "", optarg)) != CLI_EXIT_OK)
+				return code;
+			break;
 		case ':':
 			return cli_usage("bake", "option '%s' needs a value",
 			                 argv[optind - 1]);
@@ -140,7 +233,7 @@ static int parse_options(int argc, char **argv, drape_bake_options *opt,
 	if (!*output)
 		return cli_usage("bake", "no output file: give -o SCENE.vdb");
 	if (optind >= argc)
-		return cli_usage("bake", "no meshes to bake");
+		return cli_usage("bake", "no scene or meshes to bake");
 	if (opt->points && opt->r0 > 0 && opt->levels > 0)
 		return cli_usage(
 		    "bake", "give at most two of --r0, --levels, --points");
@@ -168,23 +261,43 @@ static void print_summary(const drape_bake *bake, const char *output)
 	fputc('\n', stderr);
 }
 
+static int is_scene(const char *path)
+{
+	size_t n = strlen(path);
+	return n > 4 && strcasecmp(path + n - 4, ".pov") == 0;
+}
+
 int cli_bake(int argc, char **argv)
 {
 	drape_bake_options opt;
 	drape_bake_options_init(&opt);
 	const char *output = NULL;
 	int quiet = 0;
-	int code = parse_options(argc, argv, &opt, &output, &quiet);
+	cli_scene_options so;
+	memset(&so, 0, sizeof so);
+	int code = parse_options(argc, argv, &opt, &output, &quiet, &so);
 	if (code == HELP_SHOWN)
 		return CLI_EXIT_OK;
 	if (code != CLI_EXIT_OK)
 		return code;
+	int scenes = 0;
+	for (int i = optind; i < argc; i++)
+		scenes += is_scene(argv[i]);
+	if (scenes && argc - optind > 1)
+		return cli_usage("bake", "bake one scene alone, not with other "
+		                         "scenes or meshes");
+	if (!scenes && (so.box || so.only || so.exclude || so.argc))
+		return cli_usage("bake",
+		                 "--box, --only, --exclude and POV-Ray's "
+		                 "options are for scenes (.pov)");
 
 	code = cli_refuse_input_as_output("bake", output,
 	                                  (const char *const *)argv + optind,
 	                                  (size_t)(argc - optind));
 	if (code != CLI_EXIT_OK)
 		return code;
+	if (scenes)
+		return cli_bake_scene(argv[optind], output, &opt, &so, quiet);
 	cli_progress bar;
 	cli_progress_init(&bar, quiet);
 	drape_progress hook = cli_progress_hook(&bar);

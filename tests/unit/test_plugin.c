@@ -318,11 +318,18 @@ TEST(failures_name_the_block_and_position)
 	CHECK(read_text(s, "drape {\n  shadows\n}\n", "", &f, NULL) == -1);
 	CHECK(f.line == 2 && f.column == 3);
 	CHECK_STR_CONTAINS(f.message, "unknown element 'shadows'");
-	CHECK(read_text(s, "drape {\n  shadow\n}\n", "", &f, NULL) == -1);
-	CHECK_STR_CONTAINS(f.message, "no bake");
-	CHECK(f.line == 1);
+	/* a block without a bake wants the scene's own: unbaked, it fails */
+	CHECK(a->wants_scene_bake(s) == 0);
+	CHECK(read_text(s, "drape {\n  shadow\n}\n", "", &f, NULL) == 0);
+	CHECK(a->wants_scene_bake(s) == 1);
+	CHECK(a->solve(s, 1, &f) == -1);
+	CHECK(f.block == 0);
+	CHECK_STR_CONTAINS(f.message, "the scene was not baked");
+	a->scene_free(s);
+	s = a->scene_new();
 	CHECK(read_text(s, "drape {\n  shadow\n  bake \"/no/such.vdb\"\n}\n",
 	                "", &f, NULL) == 0);
+	CHECK(a->wants_scene_bake(s) == 0);
 	CHECK(a->solve(s, 1, &f) == -1);
 	CHECK(f.block == 0 && f.line == 3 && f.column == 3);
 	CHECK_STR_CONTAINS(f.message, "/no/such.vdb");
@@ -575,6 +582,77 @@ TEST(blocks_on_two_bakes_each_map_on_their_own)
 	a->scene_free(s);
 }
 
+/* A unit square z = 0 as a renderer's surface: hits of rays only. */
+static int square_hits(void *user, int thread, size_t object, const double o[3],
+                       const double d[3], double t_max, drape_surface_hit *hits,
+                       int cap)
+{
+	(void)user;
+	(void)thread;
+	(void)object;
+	if (d[2] == 0)
+		return 0;
+	double t = -o[2] / d[2], x = o[0] + t * d[0], y = o[1] + t * d[1];
+	if (!(t > 0 && t < t_max) || x < 0 || x > 1 || y < 0 || y > 1)
+		return 0;
+	if (cap > 0) {
+		hits[0].t = t;
+		hits[0].normal[0] = hits[0].normal[1] = 0;
+		hits[0].normal[2] = 1;
+	}
+	return 1;
+}
+
+TEST(a_block_without_a_bake_uses_the_scenes_cached_one)
+{
+	const drape_povray_api *a = api();
+	char dir[] = "/tmp/drape-plugin-XXXXXX";
+	CHECK(mkdtemp(dir) != NULL);
+	char prefix[64], out[64];
+	snprintf(prefix, sizeof prefix, "%s/cache/scene", dir);
+	snprintf(out, sizeof out, "%s/out.vdb", dir);
+	drape_surface_object obj = {
+	    "Square (polygon, scene.pov:3)", {0, 0, 0}, {1, 1, 0}, 0};
+	drape_surfaces surf = {1, &obj, square_hits, NULL, 1};
+	const char *idents[] = {"Square"};
+	char log[512];
+	drape_povray_failure f;
+	/* bake only: written where asked; a wrong identifier is named */
+	CHECK(a->bake_scene(NULL, &surf, idents, "resolution=32 only=Nope", out,
+	                    NULL, log, sizeof log, &f) == -1);
+	CHECK_STR_CONTAINS(f.message, "Nope");
+	CHECK(a->bake_scene(NULL, &surf, idents,
+	                    "resolution=32 only=Square box=-1,-1,-1,2,2,1", out,
+	                    NULL, log, sizeof log, &f) == 0);
+	CHECK(access(out, R_OK) == 0);
+	CHECK_STR_CONTAINS(log, out);
+	CHECK(a->bake_scene(NULL, &surf, idents, "resolution=32 box=1,2", out,
+	                    NULL, log, sizeof log, &f) == -1);
+	CHECK_STR_CONTAINS(f.message, "six numbers");
+
+	for (int round = 0; round < 2; round++) {
+		drape_povray_scene *s = a->scene_new();
+		CHECK(read_text(s,
+		                "drape {\n  shadow\n"
+		                "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"
+		                "  region { <0.5, 0.5, 0>, 0.3 }\n}\n",
+		                "", &f, NULL) == 0);
+		CHECK(a->wants_scene_bake(s) == 1);
+		CHECK(a->bake_scene(s, &surf, idents, "resolution=32", NULL,
+		                    prefix, log, sizeof log, &f) == 0);
+		/* baked into the cache once, read from it after */
+		CHECK_STR_CONTAINS(log, round == 0 ? "baked" : "unchanged");
+		CHECK(a->solve(s, 1, &f) == 0);
+		double y[3] = {0.6, 0.5, 0}, x[3];
+		CHECK(a->map_point(s, 0, y, NULL, x) == 1);
+		CHECK_NEAR(x[0], 0.5, 0.02);
+		a->scene_free(s);
+	}
+	char cmd[128];
+	snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+	CHECK(system(cmd) == 0);
+}
+
 int main(void)
 {
 	drape_bake *b = bake_plane();
@@ -589,6 +667,7 @@ int main(void)
 	RUN(a_solved_block_maps_the_target_to_the_source);
 	RUN(blocks_on_one_bake_share_it);
 	RUN(blocks_on_two_bakes_each_map_on_their_own);
+	RUN(a_block_without_a_bake_uses_the_scenes_cached_one);
 	RUN(a_shadow_point_is_lifted_a_voxel_along_the_turned_normal);
 	RUN(failures_name_the_block_and_position);
 	RUN(binding_errors_name_the_element_at_fault);

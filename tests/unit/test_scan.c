@@ -30,8 +30,8 @@ static double dot(const double a[3], const double b[3])
 	return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static int push(drape_surface_hit *out, int n, int cap, double t,
-                double t_max, const double nrm[3])
+static int push(drape_surface_hit *out, int n, int cap, double t, double t_max,
+                const double nrm[3])
 {
 	if (!(t > 0 && t < t_max))
 		return n;
@@ -193,7 +193,8 @@ static int cylinder_hits(const shape *s, const double o[3], const double d[3],
 	}
 	if (d[2] != 0)
 		for (int k = 0; k < 2; k++) {
-			double z = k ? s->hi[2] : s->lo[2], t = (z - o[2]) / d[2];
+			double z = k ? s->hi[2] : s->lo[2],
+			       t = (z - o[2]) / d[2];
 			double x = o[0] + t * d[0], y = o[1] + t * d[1];
 			static const double up[3] = {0, 0, 1};
 			if (x * x + y * y <= s->a * s->a)
@@ -207,8 +208,8 @@ static void cylinder_closest(const shape *s, const double q[3], double out[3])
 	double r = hypot(q[0], q[1]), ux = r > 0 ? q[0] / r : 1,
 	       uy = r > 0 ? q[1] / r : 0;
 	double z = fmin(fmax(q[2], s->lo[2]), s->hi[2]);
-	double c[3][3] = {{s->a * ux, s->a * uy, z}, {0, 0, s->lo[2]},
-	                  {0, 0, s->hi[2]}};
+	double c[3][3] = {
+	    {s->a * ux, s->a * uy, z}, {0, 0, s->lo[2]}, {0, 0, s->hi[2]}};
 	double rr = fmin(r, s->a);
 	for (int k = 1; k < 3; k++) {
 		c[k][0] = rr * ux;
@@ -358,7 +359,8 @@ static void dent_closest(const shape *s, const double q[3], double out[3])
 	                 r > 0 ? s->a * q[1] / r : 0, 1};
 	double e[3] = {q[0] - dent_c[0], q[1] - dent_c[1], q[2] - dent_c[2]};
 	double l = sqrt(dot(e, e));
-	double sp[3] = {dent_c[0] + s->a * e[0] / l, dent_c[1] + s->a * e[1] / l,
+	double sp[3] = {dent_c[0] + s->a * e[0] / l,
+	                dent_c[1] + s->a * e[1] / l,
 	                dent_c[2] + s->a * e[2] / l};
 	memcpy(cand[n++], sp[2] <= s->hi[2] ? sp : rim, sizeof sp);
 	double best = INFINITY;
@@ -377,9 +379,9 @@ static void dent_closest(const shape *s, const double q[3], double out[3])
 
 /* ---- the renderer's side ---- */
 
-static int intersect(void *user, int thread, size_t object,
-                     const double o[3], const double d[3], double t_max,
-                     drape_surface_hit *hits, int cap)
+static int intersect(void *user, int thread, size_t object, const double o[3],
+                     const double d[3], double t_max, drape_surface_hit *hits,
+                     int cap)
 {
 	(void)thread;
 	const shape *s = ((const shape **)user)[object];
@@ -471,11 +473,12 @@ static void check_accuracy(const scene *sc, const double *box, int resolution)
 		for (unsigned o = 0; o < DRAPE_BRICK_VOXELS; o++) {
 			if (!(g.mask[8 * b + (o >> 6)] >> (o & 63) & 1))
 				continue;
-			double q[3] = {(g.origin[3 * b] + (int)(o >> 6)) * v,
-			               (g.origin[3 * b + 1] + (int)(o >> 3 & 7)) *
-			                   v,
-			               (g.origin[3 * b + 2] + (int)(o & 7)) * v};
-			const float *c = g.closest + 3 * (DRAPE_BRICK_VOXELS * b + o);
+			double q[3] = {
+			    (g.origin[3 * b] + (int)(o >> 6)) * v,
+			    (g.origin[3 * b + 1] + (int)(o >> 3 & 7)) * v,
+			    (g.origin[3 * b + 2] + (int)(o & 7)) * v};
+			const float *c =
+			    g.closest + 3 * (DRAPE_BRICK_VOXELS * b + o);
 			double exact[3];
 			exact_closest(sc, q, exact);
 			double e[3] = {c[0] - exact[0], c[1] - exact[1],
@@ -485,10 +488,12 @@ static void check_accuracy(const scene *sc, const double *box, int resolution)
 			double dq[3] = {c[0] - q[0], c[1] - q[1], c[2] - q[2]},
 			       de[3] = {exact[0] - q[0], exact[1] - q[1],
 			                exact[2] - q[2]};
-			double tie = fabs(sqrt(dot(dq, dq)) - sqrt(dot(de, de))) / v;
+			double tie =
+			    fabs(sqrt(dot(dq, dq)) - sqrt(dot(de, de))) / v;
 			double on[3], cd[3] = {c[0], c[1], c[2]};
 			exact_closest(sc, cd, on);
-			double off[3] = {on[0] - c[0], on[1] - c[1], on[2] - c[2]};
+			double off[3] = {on[0] - c[0], on[1] - c[1],
+			                 on[2] - c[2]};
 			if (tie < 1e-3 && sqrt(dot(off, off)) / v < 1e-3)
 				err = fmin(err, tie);
 			if (getenv("SCAN_DEBUG") && err > 0.1)
@@ -516,8 +521,7 @@ static void check_accuracy(const scene *sc, const double *box, int resolution)
 	printf("# %s: %zu active voxels, %.2f %% within 0.1 voxel, worst "
 	       "%.3f voxel; %zu points, worst %.2g of the extent off\n",
 	       sc->shapes[0]->name, active, 100 * fraction, worst,
-	       bake->point_count,
-	       worst_point);
+	       bake->point_count, worst_point);
 	CHECK(active > 100);
 	CHECK(fraction >= 0.99);
 	CHECK(worst <= 0.5);
@@ -531,18 +535,25 @@ static void check_accuracy(const scene *sc, const double *box, int resolution)
 	drape_bake_free(bake);
 }
 
-static shape sphere = {"sphere", sphere_hits, sphere_closest,
-                       {-1, -1, -1}, {1, 1, 1}, 0, 1, 0};
-static shape plane = {"plane", plane_hits, plane_closest,
-                      {0, 0, 0}, {0, 0, 0}, 1, 0, 0};
-static shape box = {"box", box_hits, box_closest,
-                    {-1, -0.5, -0.25}, {1, 0.5, 0.25}, 0, 0, 0};
-static shape cylinder = {"cylinder", cylinder_hits, cylinder_closest,
-                         {-0.5, -0.5, -1}, {0.5, 0.5, 1}, 0, 0.5, 0};
-static shape torus = {"torus", torus_hits, torus_closest,
-                      {-1.3, -1.3, -0.3}, {1.3, 1.3, 0.3}, 0, 1, 0.3};
-static shape dent = {"difference", dent_hits, dent_closest,
-                     {-1, -1, -1}, {1, 1, 1}, 0, 0.6, 0};
+static shape sphere = {
+    "sphere", sphere_hits, sphere_closest, {-1, -1, -1}, {1, 1, 1}, 0, 1, 0};
+static shape plane = {
+    "plane", plane_hits, plane_closest, {0, 0, 0}, {0, 0, 0}, 1, 0, 0};
+static shape box = {"box",          box_hits, box_closest, {-1, -0.5, -0.25},
+                    {1, 0.5, 0.25}, 0,        0,           0};
+static shape cylinder = {"cylinder",
+                         cylinder_hits,
+                         cylinder_closest,
+                         {-0.5, -0.5, -1},
+                         {0.5, 0.5, 1},
+                         0,
+                         0.5,
+                         0};
+static shape torus = {
+    "torus", torus_hits, torus_closest, {-1.3, -1.3, -0.3}, {1.3, 1.3, 0.3}, 0,
+    1,       0.3};
+static shape dent = {"difference", dent_hits, dent_closest, {-1, -1, -1},
+                     {1, 1, 1},    0,         0.6,          0};
 
 #define RES 48
 
@@ -609,7 +620,8 @@ TEST(threads_same_bytes)
 		CHECK(drape_bake_write(b2, p2, NULL) == DRAPE_OK);
 		size_t n1 = 0, n2 = 0;
 		char *s1 = slurp(p1, &n1), *s2 = slurp(p2, &n2);
-		CHECK(s1 && s2 && n1 == n2 && n1 > 0 && memcmp(s1, s2, n1) == 0);
+		CHECK(s1 && s2 && n1 == n2 && n1 > 0 &&
+		      memcmp(s1, s2, n1) == 0);
 		free(s1);
 		free(s2);
 	}

@@ -23,6 +23,8 @@
  *******************************************************************************/
 
 #include <ctype.h>
+#include <stdio.h>
+#include <unistd.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -251,13 +253,125 @@ void Parser::Parse_Drape()
 	}
 }
 
-// After the whole frame is parsed, when the lights are known: solve.
+// ---- the top-level objects, for scene bakes --------------------------------
+
+// Parse_Frame, before a top-level object: where it starts, and its word.
+void Parser::Drape_Object_Begin()
+{
+	DrapeObjectNote note;
+	note.first = sceneData->objects.size();
+	note.last = note.first;
+	note.pos = DrapeReader::Here(*this);
+	if(Token.Token_String != NULL)
+		note.keyword = Token.Token_String;
+	drapeObjects.list.push_back(note);
+	drapeObjects.open = true;
+	drapeObjects.innerObjects = 0;
+}
+
+// Parse_Frame, after Link_To_Frame: what the object became.
+void Parser::Drape_Object_End()
+{
+	if(drapeObjects.open && !drapeObjects.list.empty())
+		drapeObjects.list.back().last = sceneData->objects.size();
+	drapeObjects.open = false;
+}
+
+// Parse_Object, at `object {`: the first one is the top-level object's own.
+void Parser::Drape_Object_Inner()
+{
+	if(drapeObjects.open)
+		drapeObjects.innerObjects++;
+}
+
+// Parse_Object, at an object identifier: `object { Name` names the
+// top-level object, when nothing else came first.
+void Parser::Drape_Object_Identifier()
+{
+	if(!drapeObjects.open || drapeObjects.list.empty() || (drapeObjects.innerObjects != 1))
+		return;
+	DrapeObjectNote& note = drapeObjects.list.back();
+	if((note.keyword == "object") && note.identifier.empty() && (Token.Token_String != NULL))
+		note.identifier = Token.Token_String;
+	drapeObjects.innerObjects++;
+}
+
+// ---- after the whole frame is parsed ----------------------------------------
+
+namespace
+{
+
+// The cache of scene bakes: $DRAPE_CACHE, else drape-cache/ beside the
+// scene; files are named after the scene and the scan's key.
+std::string CachePrefix(const UCS2String& input)
+{
+	std::string scene = UCS2toASCIIString(input), dir = ".", stem = scene;
+	if(scene.rfind('/') != std::string::npos)
+	{
+		dir = scene.substr(0, scene.rfind('/'));
+		stem = scene.substr(scene.rfind('/') + 1);
+	}
+	if(stem.rfind('.') != std::string::npos && stem.rfind('.') > 0)
+		stem = stem.substr(0, stem.rfind('.'));
+	const char *env = getenv("DRAPE_CACHE");
+	if((env != NULL) && (env[0] != '\0'))
+		return std::string(env) + "/" + stem;
+	return dir + "/drape-cache/" + stem;
+}
+
+}
+
+// drape bake SCENE.pov runs povray-drape with $DRAPE_BAKE_OUTPUT: the scene
+// is parsed as for a render, baked into that file, and the process ends
+// there (0; 2 with a message when the bake fails), before any render.
+void Parser::Drape_Bake_Only(const char *output)
+{
+	std::string message, log;
+	if(sceneData->drape == NULL)
+	{
+		sceneData->drape = new DrapeEdits();
+		if(!sceneData->drape->Load(message))
+			Error("%s", message.c_str());
+	}
+	DrapeSceneSurfaces surfaces(sceneData, drapeObjects.list);
+	if(surfaces.Count() == 0)
+		Error("drape bake: the scene has no object the camera can see");
+	bool ok = sceneData->drape->BakeScene(surfaces, getenv("DRAPE_BAKE_OPTIONS"), output, "", log, message);
+	fflush(stdout);
+	if(!ok)
+	{
+		fprintf(stderr, "drape: %s\n", message.c_str());
+		fflush(stderr);
+		_exit(2);
+	}
+	if(!log.empty())
+		fprintf(stderr, "%s\n", log.c_str());
+	fflush(stderr);
+	_exit(0);
+}
+
+// When the lights are known: bake the scene where a block asks for it,
+// then solve.
 void Parser::Drape_Solve()
 {
+	const char *output = getenv("DRAPE_BAKE_OUTPUT");
+	if((output != NULL) && (output[0] != '\0'))
+		Drape_Bake_Only(output);
 	if(sceneData->drape == NULL)
 		return;
-	std::string message;
+	std::string message, log;
 	DrapeSourcePos where;
+	if(sceneData->drape->WantsSceneBake())
+	{
+		DrapeSceneSurfaces surfaces(sceneData, drapeObjects.list);
+		if(surfaces.Count() == 0)
+			Error("drape: the scene has no object the camera can see, to bake");
+		if(!sceneData->drape->BakeScene(surfaces, getenv("DRAPE_BAKE_OPTIONS"), NULL,
+		                                CachePrefix(sceneData->inputFile), log, message))
+			Error("drape: the scene's bake: %s", message.c_str());
+		if(!log.empty())
+			fprintf(stderr, "%s\n", log.c_str());
+	}
 	if(!sceneData->drape->Solve((int)sceneData->lightSources.size(), sceneData->photonSettings.photonsEnabled,
 	                            sceneData->radiositySettings.radiosityEnabled, message, where))
 		DrapeReader::ErrorAt(*this, where, message);

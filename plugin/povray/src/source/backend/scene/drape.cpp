@@ -132,6 +132,28 @@ bool DrapeEdits::ReadBlock(const drape_reader& reader, const std::string& dir, s
 	return true;
 }
 
+bool DrapeEdits::WantsSceneBake() const
+{
+	return api->wants_scene_bake(scene) != 0;
+}
+
+bool DrapeEdits::BakeScene(const DrapeSceneSurfaces& surfaces, const char *options, const char *output,
+                           const std::string& cachePrefix, std::string& log, std::string& message)
+{
+	drape_povray_failure failure;
+	char said[4096];
+	said[0] = '\0';
+	int rc = api->bake_scene(scene, surfaces.Surfaces(), surfaces.Identifiers(), options, output,
+	                         cachePrefix.c_str(), said, sizeof(said), &failure);
+	log = said;
+	if(rc < 0)
+	{
+		message = failure.message;
+		return false;
+	}
+	return true;
+}
+
 bool DrapeEdits::Solve(int light_count, bool photons, bool radiosity, std::string& message, DrapeSourcePos& where)
 {
 	drape_povray_failure failure;

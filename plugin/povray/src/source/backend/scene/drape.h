@@ -25,15 +25,62 @@
 struct drape_povray_api;
 struct drape_povray_scene;
 struct drape_reader;
+struct drape_surfaces;
+struct drape_surface_hit;
 
 namespace pov
 {
+
+class SceneData;
 
 /// Where in the scene an element of a drape { } block was written.
 struct DrapeSourcePos
 {
 	UCS2String file;
 	POV_LONG line, column, offset;
+};
+
+/// A top-level object of the scene, as the parser met it: the range of
+/// sceneData->objects it became (a union may be split into its parts),
+/// where it was written, its first word, and the identifier of an
+/// `object { Name ... }`.
+struct DrapeObjectNote
+{
+	size_t first, last;
+	DrapeSourcePos pos;
+	std::string keyword, identifier;
+};
+
+/// The notes, and where the parser is inside the top-level object now.
+struct DrapeObjectNotes
+{
+	std::vector<DrapeObjectNote> list;
+	bool open;        ///< inside a top-level object
+	int innerObjects; ///< `object {` words met inside it
+	DrapeObjectNotes() : open(false), innerObjects(0) {}
+};
+
+/// The scene's objects as libdrape's drape_surfaces: each top-level
+/// object one, intersected by POV-Ray itself (every shape, CSG included),
+/// from as many threads as the machine has, each with its own thread data.
+class DrapeSceneSurfaces
+{
+	public:
+		DrapeSceneSurfaces(shared_ptr<SceneData> sd, const std::vector<DrapeObjectNote>& notes);
+		~DrapeSceneSurfaces();
+		const drape_surfaces *Surfaces() const { return surfaces; }
+		const char *const *Identifiers() const { return identPtrs.empty() ? NULL : &identPtrs[0]; }
+		size_t Count() const { return pieces.size(); }
+	private:
+		static int Intersect(void *user, int thread, size_t object, const double origin[3],
+		                     const double direction[3], double t_max, drape_surface_hit *hits, int capacity);
+		shared_ptr<SceneData> sceneData;
+		std::vector< std::vector<ObjectPtr> > pieces;
+		std::vector<std::string> names, idents;
+		std::vector<const char *> identPtrs;
+		std::vector<void *> threadData;
+		void *objects; ///< drape_surface_object[]
+		drape_surfaces *surfaces;
 };
 
 class DrapeEdits
@@ -54,6 +101,16 @@ class DrapeEdits
 		/// False with a message and where.
 		bool ReadBlock(const drape_reader& reader, const std::string& dir, std::string& message,
 		               DrapeSourcePos& where);
+
+		/// True when a block names no bake: it wants the scene's own.
+		bool WantsSceneBake() const;
+
+		/// Bakes the scene's surfaces: into output (drape bake
+		/// SCENE.pov), or for the blocks that name no bake, through the
+		/// cache cachePrefix-KEY.vdb.  options: drape bake's (NULL: the
+		/// defaults).  log: what was done.  False with a message.
+		bool BakeScene(const DrapeSceneSurfaces& surfaces, const char *options, const char *output,
+		               const std::string& cachePrefix, std::string& log, std::string& message);
 
 		/// Solves every block, then binds each component (and each of
 		/// light_count lights' shadow) to the one block that moves it.

@@ -1,0 +1,198 @@
+/*******************************************************************************
+ * drapesurfaces.cpp
+ *
+ * Drape: the scene's objects as surfaces libdrape can bake.  libdrape
+ * samples each top-level object with rays along the three axes and refines
+ * closest points with a few more; here POV-Ray answers them with its own
+ * intersection code, so every shape it can render (planes, quadrics,
+ * isosurfaces, blobs, lathes, text, height fields, meshes, CSG with its
+ * transforms, clipped_by and bounded_by) is baked as it renders, with no
+ * tessellation and no second implementation of its shapes.
+ *
+ * Light sources (and their looks_like) and no_image objects are left out:
+ * the camera never sees them, so no signal on them can be edited.
+ *
+ * ---------------------------------------------------------------------------
+ * Part of povray-drape, a patched POV-Ray 3.7 (AGPL-3.0-or-later, like
+ * POV-Ray itself).
+ * SPDX-License-Identifier: AGPL-3.0-or-later
+ *******************************************************************************/
+
+#include <cxxabi.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cmath>
+#include <typeinfo>
+
+// frame.h must always be the first POV file included (pulls in platform config)
+#include "backend/frame.h"
+#include "backend/scene/drape.h"
+#include "backend/scene/objects.h"
+#include "backend/scene/scene.h"
+#include "backend/scene/threaddata.h"
+
+#include "drape_povray.h"
+
+// this must be the last file included
+#include "base/povdebug.h"
+
+namespace pov
+{
+
+namespace
+{
+
+/// The shape's POV-Ray name, from its class: "sphere", "plane", "union".
+std::string TypeName(ObjectPtr object)
+{
+	int status = 0;
+	char *name = abi::__cxa_demangle(typeid(*object).name(), NULL, NULL, &status);
+	std::string type = (status == 0 && name != NULL) ? name : typeid(*object).name();
+	free(name);
+	if(type.rfind("::") != std::string::npos)
+		type = type.substr(type.rfind("::") + 2);
+	if(type.compare(0, 3, "CSG") == 0)
+		type = type.substr(3);
+	for(size_t i = 0; i < type.size(); i++)
+		type[i] = tolower(type[i]);
+	return type;
+}
+
+bool Camera_Sees(ObjectPtr object)
+{
+	return ((object->Type & LIGHT_SOURCE_OBJECT) == 0) && !Test_Flag(object, NO_IMAGE_FLAG);
+}
+
+}
+
+DrapeSceneSurfaces::DrapeSceneSurfaces(shared_ptr<SceneData> sd, const std::vector<DrapeObjectNote>& notes) :
+	sceneData(sd), objects(NULL), surfaces(NULL)
+{
+	std::vector<drape_surface_object> list;
+	for(size_t i = 0; i < notes.size(); i++)
+	{
+		const DrapeObjectNote& note = notes[i];
+		std::vector<ObjectPtr> parts;
+		for(size_t k = note.first; (k < note.last) && (k < sd->objects.size()); k++)
+			if(Camera_Sees(sd->objects[k]))
+				parts.push_back(sd->objects[k]);
+		if(parts.empty())
+			continue;
+		drape_surface_object o;
+		o.infinite = 0;
+		for(int a = 0; a < 3; a++)
+		{
+			o.bounds_min[a] = HUGE_VAL;
+			o.bounds_max[a] = -HUGE_VAL;
+		}
+		for(size_t k = 0; k < parts.size(); k++)
+		{
+			const BBOX& box = parts[k]->BBox;
+			if(Test_Flag(parts[k], INFINITE_FLAG))
+				o.infinite = 1;
+			for(int a = 0; a < 3; a++)
+			{
+				if(box.Lengths[a] >= BOUND_HUGE * 0.5)
+					o.infinite = 1;
+				o.bounds_min[a] = std::min(o.bounds_min[a], (double)box.Lower_Left[a]);
+				o.bounds_max[a] = std::max(o.bounds_max[a], (double)box.Lower_Left[a] + box.Lengths[a]);
+			}
+		}
+		std::string type = (note.keyword == "object" || note.keyword.empty()) ? TypeName(parts[0]) : note.keyword;
+		std::string file = UCS2toASCIIString(note.pos.file);
+		if(file.rfind('/') != std::string::npos)
+			file = file.substr(file.rfind('/') + 1);
+		char where[64];
+		snprintf(where, sizeof(where), ":%ld", (long)note.pos.line);
+		std::string name = type + " (" + file + where + ")";
+		if(!note.identifier.empty())
+			name = note.identifier + " (" + type + ", " + file + where + ")";
+		pieces.push_back(parts);
+		names.push_back(name);
+		idents.push_back(note.identifier);
+		list.push_back(o);
+	}
+	drape_surface_object *array = new drape_surface_object[list.size() + 1];
+	for(size_t i = 0; i < list.size(); i++)
+	{
+		array[i] = list[i];
+		array[i].name = names[i].c_str();
+	}
+	objects = array;
+	for(size_t i = 0; i < idents.size(); i++)
+		identPtrs.push_back(idents[i].c_str());
+
+	long cores = sysconf(_SC_NPROCESSORS_ONLN);
+	int threads = (cores < 1) ? 1 : (cores > 64) ? 64 : (int)cores;
+	for(int t = 0; t < threads; t++)
+		threadData.push_back(new SceneThreadData(sd));
+
+	surfaces = new drape_surfaces;
+	surfaces->object_count = list.size();
+	surfaces->objects = array;
+	surfaces->intersect = Intersect;
+	surfaces->user = this;
+	surfaces->threads = threads;
+}
+
+DrapeSceneSurfaces::~DrapeSceneSurfaces()
+{
+	for(size_t t = 0; t < threadData.size(); t++)
+		delete (SceneThreadData *)threadData[t];
+	delete[] (drape_surface_object *)objects;
+	delete surfaces;
+}
+
+// Every hit of one top-level object's parts along the ray, as the render
+// finds them (a bounded_by that misses the ray hides them, as it does for
+// the camera).
+int DrapeSceneSurfaces::Intersect(void *user, int thread, size_t object, const double origin[3],
+                                  const double direction[3], double t_max, drape_surface_hit *hits, int capacity)
+{
+	DrapeSceneSurfaces& s = *(DrapeSceneSurfaces *)user;
+	if((thread < 0) || (thread >= (int)s.threadData.size()) || (object >= s.pieces.size()))
+		return -1;
+	try
+	{
+		TraceThreadData *td = (TraceThreadData *)s.threadData[thread];
+		VECTOR o, d;
+		Make_Vector(o, origin[X], origin[Y], origin[Z]);
+		Make_Vector(d, direction[X], direction[Y], direction[Z]);
+		Ray ray(o, d);
+		int n = 0;
+		const std::vector<ObjectPtr>& parts = s.pieces[object];
+		for(size_t k = 0; k < parts.size(); k++)
+		{
+			ObjectPtr part = parts[k];
+			if(!part->Bound.empty() && !Ray_In_Bound(ray, part->Bound, td))
+				continue;
+			IStack stack(td->stackPool);
+			if(!part->All_Intersections(ray, stack, td))
+				continue;
+			for(; stack->size() > 0; stack->pop())
+			{
+				Intersection& hit = stack->top();
+				if(!(hit.Depth > 0.0) || !(hit.Depth < t_max))
+					continue;
+				if(n < capacity)
+				{
+					VECTOR normal;
+					hit.Object->Normal(normal, &hit, td);
+					hits[n].t = hit.Depth;
+					hits[n].normal[X] = normal[X];
+					hits[n].normal[Y] = normal[Y];
+					hits[n].normal[Z] = normal[Z];
+				}
+				n++;
+			}
+		}
+		return n;
+	}
+	catch(...)
+	{
+		return -1;
+	}
+}
+
+}
