@@ -193,9 +193,10 @@ typedef struct drape_surface_hit {
 typedef struct drape_surface_object {
 	const char *name; /* for `drape info`, e.g. "Ball (sphere, a.pov:3)" */
 	/* Its bounding box, or infinite != 0 (a plane, an unbounded
-	 * quadric): then it is clipped to the bake box.  An object whose box
-	 * holds every other finite one and is over 4 times their size (a sky
-	 * sphere) is treated as infinite too. */
+	 * quadric, a union holding one): then it is clipped to the bake box
+	 * and its bounds are those of its finite parts, which size the box
+	 * (none: min > max).  An object whose box holds every other finite
+	 * one and is over 4 times their size (a sky sphere) is clipped too. */
 	double bounds_min[3], bounds_max[3];
 	int infinite;
 } drape_surface_object;

@@ -21,16 +21,6 @@
 
 /* ---- the box ------------------------------------------------------------- */
 
-static int is_finite_box(const drape_surface_object *o)
-{
-	for (int a = 0; a < 3; a++)
-		if (!isfinite(o->bounds_min[a]) ||
-		    !isfinite(o->bounds_max[a]) ||
-		    o->bounds_max[a] < o->bounds_min[a])
-			return 0;
-	return !o->infinite;
-}
-
 static double longest_side(const double lo[3], const double hi[3])
 {
 	double e = 0;
@@ -39,7 +29,18 @@ static double longest_side(const double lo[3], const double hi[3])
 	return e;
 }
 
-/* The bounds of the finite objects other than skip (SIZE_MAX: none). */
+/* Bounds that can size the box: finite, not empty. */
+static int has_bounds(const drape_surface_object *o)
+{
+	for (int a = 0; a < 3; a++)
+		if (!isfinite(o->bounds_min[a]) || !isfinite(o->bounds_max[a]) ||
+		    o->bounds_max[a] < o->bounds_min[a])
+			return 0;
+	return 1;
+}
+
+/* The bounds of the finite objects (and of infinite ones' finite parts)
+ * other than skip (SIZE_MAX: none); backdrops left out. */
 static int others_bounds(const drape_surfaces *s, const uint8_t *clipped,
                          size_t skip, double lo[3], double hi[3])
 {
@@ -49,7 +50,7 @@ static int others_bounds(const drape_surfaces *s, const uint8_t *clipped,
 		hi[a] = -INFINITY;
 	}
 	for (size_t i = 0; i < s->object_count; i++) {
-		if (i == skip || clipped[i])
+		if (i == skip || clipped[i] == 2 || !has_bounds(&s->objects[i]))
 			continue;
 		any = 1;
 		for (int a = 0; a < 3; a++) {
@@ -68,7 +69,7 @@ static drape_status choose_box(struct drape_scan *sc, const double *given,
 {
 	const drape_surfaces *s = sc->surfaces;
 	for (size_t i = 0; i < s->object_count; i++)
-		sc->clipped[i] = !is_finite_box(&s->objects[i]);
+		sc->clipped[i] = s->objects[i].infinite || !has_bounds(&s->objects[i]);
 	for (size_t i = 0; i < s->object_count; i++) {
 		if (sc->clipped[i])
 			continue;
@@ -499,6 +500,12 @@ drape_status drape_scan_surfaces(const drape_surfaces *s, const double *box,
 	sc->spacing = sc->voxel / RAYS_PER_VOXEL;
 	double want = 0;
 	st = cast_rays(sc, &sc->grid, threads, progress, err);
+	if (!st && sc->grid.count == 0)
+		st = err_fail(err, DRAPE_E_INPUT,
+		              "no surface inside the bake box (%g, %g, %g) - "
+		              "(%g, %g, %g)",
+		              sc->box[0], sc->box[1], sc->box[2], sc->box[3],
+		              sc->box[4], sc->box[5]);
 	if (!st)
 		st = choose_point_spacing(sc, &want, err);
 	/* Points finer than the rays: for them, rays as fine as they need
@@ -519,12 +526,6 @@ drape_status drape_scan_surfaces(const drape_surfaces *s, const double *box,
 			sc->spacing = coarse;
 		}
 	}
-	if (!st && sc->grid.count == 0)
-		st = err_fail(err, DRAPE_E_INPUT,
-		              "no surface inside the bake box (%g, %g, %g) - "
-		              "(%g, %g, %g)",
-		              sc->box[0], sc->box[1], sc->box[2], sc->box[3],
-		              sc->box[4], sc->box[5]);
 	if (st) {
 		drape_scan_free(sc);
 		return st;

@@ -152,8 +152,9 @@ openvdb::MetaMap bake_metadata(const drape_bake &b)
 		m.insertMeta(key("mesh_", i, "_degenerate"),
 		             Int64Metadata(int64_t(b.meshes[i].degenerate)));
 		if (b.meshes[i].samples)
-			m.insertMeta(key("mesh_", i, "_samples"),
-			             Int64Metadata(int64_t(b.meshes[i].samples)));
+			m.insertMeta(
+			    key("mesh_", i, "_samples"),
+			    Int64Metadata(int64_t(b.meshes[i].samples)));
 	}
 	return m;
 }
@@ -434,7 +435,8 @@ extern "C" drape_status dvdb_decode_bake(const char *path, struct drape_bake *b,
 			    strtoull(sum.c_str(), nullptr, 16);
 			b->meshes[i].triangles = uint64_t(tris);
 			b->meshes[i].degenerate = uint64_t(degen);
-			b->meshes[i].samples = uint64_t(samples < 0 ? 0 : samples);
+			b->meshes[i].samples =
+			    uint64_t(samples < 0 ? 0 : samples);
 		}
 
 		openvdb::Vec3SGrid::Ptr vg;

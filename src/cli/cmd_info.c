@@ -97,8 +97,8 @@ static void print_json(const drape_bake *bake, const info *in)
 		printf("%s{\"object\":%zu,\"name\":", i ? "," : "", i);
 		json_string(name);
 		printf(",\"checksum\":\"%016" PRIx64 "\",\"triangles\":%" PRIu64
-		       ",\"degenerate\":%" PRIu64 "}",
-		       sum, tris, degen);
+		       ",\"degenerate\":%" PRIu64 ",\"samples\":%" PRIu64 "}",
+		       sum, tris, degen, drape_bake_object_samples(bake, i));
 	}
 	printf("]}\n");
 }
@@ -124,13 +124,19 @@ static void print_text(const drape_bake *bake, const info *in)
 		printf("  %5d %10" PRIu64 " %10.6g %14.6g\n", j,
 		       s->level_points[j], s->level_radius[j],
 		       in->min_distance[j]);
-	printf("meshes\n");
+	printf("objects\n");
 	for (size_t i = 0; i < s->mesh_count; i++) {
 		const char *name;
 		uint64_t sum, tris, degen;
 		drape_bake_object_info(bake, i, &name, &sum, &tris, &degen,
 		                       NULL);
-		printf("  %zu  %s  %" PRIu64 " triangles", i, name, tris);
+		uint64_t samples = drape_bake_object_samples(bake, i);
+		if (samples)
+			printf("  %zu  %s  %" PRIu64 " surface samples", i, name,
+			       samples);
+		else
+			printf("  %zu  %s  %" PRIu64 " triangles", i, name,
+			       tris);
 		if (degen)
 			printf(" (%" PRIu64 " degenerate skipped)", degen);
 		printf("  checksum %016" PRIx64 "\n", sum);

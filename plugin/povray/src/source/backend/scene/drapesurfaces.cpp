@@ -31,6 +31,7 @@
 #include "backend/scene/objects.h"
 #include "backend/scene/scene.h"
 #include "backend/scene/threaddata.h"
+#include "backend/shape/csg.h"
 
 #include "drape_povray.h"
 
@@ -57,6 +58,47 @@ std::string TypeName(ObjectPtr object)
 	for(size_t i = 0; i < type.size(); i++)
 		type[i] = tolower(type[i]);
 	return type;
+}
+
+bool Is_Infinite(const BBOX& box)
+{
+	for(int a = 0; a < 3; a++)
+		if(box.Lengths[a] >= BOUND_HUGE * 0.5)
+			return true;
+	return false;
+}
+
+/// The bounds of an object's finite parts: its box when finite, else the
+/// union of a union's finite children, the overlap of an intersection's;
+/// false when it has none.
+bool Finite_Bounds(ObjectPtr object, double lo[3], double hi[3])
+{
+	if(!Is_Infinite(object->BBox))
+	{
+		for(int a = 0; a < 3; a++)
+		{
+			lo[a] = object->BBox.Lower_Left[a];
+			hi[a] = lo[a] + object->BBox.Lengths[a];
+		}
+		return true;
+	}
+	CSG *csg = dynamic_cast<CSG *>(object);
+	if(csg == NULL)
+		return false;
+	bool overlap = (dynamic_cast<CSGIntersection *>(object) != NULL), any = false;
+	for(size_t k = 0; k < csg->children.size(); k++)
+	{
+		double l[3], h[3];
+		if(!Finite_Bounds(csg->children[k], l, h))
+			continue;
+		for(int a = 0; a < 3; a++)
+		{
+			lo[a] = !any ? l[a] : overlap ? std::max(lo[a], l[a]) : std::min(lo[a], l[a]);
+			hi[a] = !any ? h[a] : overlap ? std::min(hi[a], h[a]) : std::max(hi[a], h[a]);
+		}
+		any = true;
+	}
+	return any;
 }
 
 bool Camera_Sees(ObjectPtr object)
@@ -88,15 +130,18 @@ DrapeSceneSurfaces::DrapeSceneSurfaces(shared_ptr<SceneData> sd, const std::vect
 		}
 		for(size_t k = 0; k < parts.size(); k++)
 		{
-			const BBOX& box = parts[k]->BBox;
-			if(Test_Flag(parts[k], INFINITE_FLAG))
+			// POV-Ray's own test (Link_To_Frame): a box too large to
+			// bound.  An infinite object's finite parts still size the
+			// bake box (a floor plane in a union with the furniture).
+			double lo[3], hi[3];
+			if(Is_Infinite(parts[k]->BBox))
 				o.infinite = 1;
+			if(!Finite_Bounds(parts[k], lo, hi))
+				continue;
 			for(int a = 0; a < 3; a++)
 			{
-				if(box.Lengths[a] >= BOUND_HUGE * 0.5)
-					o.infinite = 1;
-				o.bounds_min[a] = std::min(o.bounds_min[a], (double)box.Lower_Left[a]);
-				o.bounds_max[a] = std::max(o.bounds_max[a], (double)box.Lower_Left[a] + box.Lengths[a]);
+				o.bounds_min[a] = std::min(o.bounds_min[a], lo[a]);
+				o.bounds_max[a] = std::max(o.bounds_max[a], hi[a]);
 			}
 		}
 		std::string type = (note.keyword == "object" || note.keyword.empty()) ? TypeName(parts[0]) : note.keyword;
