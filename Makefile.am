@@ -96,6 +96,7 @@ AM_TESTS_ENVIRONMENT = \
 	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1; export UBSAN_OPTIONS; \
 	DRAPE_BUILD='$(abs_top_builddir)'; export DRAPE_BUILD; \
 	IMGTOOL='$(abs_top_builddir)/tests/imgtool'; export IMGTOOL; \
+	GRID_CHECK='$(abs_top_builddir)/tests/grid_check'; export GRID_CHECK; \
 	POVRAY_DRAPE='$(abs_top_builddir)/povray/povray-drape'; export POVRAY_DRAPE; \
 	DRAPE_POVRAY_PLUGIN='$(abs_top_builddir)/.libs/drape-povray.so'; export DRAPE_POVRAY_PLUGIN; \
 	DRAPE_PREVIEW='$(abs_top_builddir)/drape-preview'; export DRAPE_PREVIEW;
@@ -104,7 +105,7 @@ check_PROGRAMS = tests/mkmesh \
 	tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_bake tests/unit/test_scan tests/unit/test_edit tests/unit/test_solve \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
-	tests/imgtool tests/vdb_forge tests/fuzz/replay_edits tests/fuzz/replay_mesh
+	tests/imgtool tests/grid_check tests/vdb_forge tests/fuzz/replay_edits tests/fuzz/replay_mesh
 tests_fuzz_replay_edits_SOURCES = tests/fuzz/replay.c tests/fuzz/fuzz_edits.c
 tests_fuzz_replay_edits_LDADD = $(UNIT_LDADD)
 tests_fuzz_replay_mesh_SOURCES = tests/fuzz/replay.c tests/fuzz/fuzz_mesh.c
@@ -114,6 +115,8 @@ tests_vdb_forge_LDADD = $(OPENVDB_LIBS)
 tests_imgtool_SOURCES = tests/imgtool.c
 tests_imgtool_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
 tests_imgtool_LDADD = $(PNG_LIBS) -lm
+tests_grid_check_SOURCES = tests/grid_check.c
+tests_grid_check_LDADD = libdrape.la -lm
 tests_mkmesh_SOURCES = tests/mkmesh.c
 tests_mkmesh_LDADD = -lm
 # the C++ adapter is linked statically here: its runtime is named
@@ -155,13 +158,13 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 # the GL companion under Xvfb (skipped when it is not built); left out of
 # the sanitizer run too: Mesa's own allocations are not ours to check
 PREVIEW_TESTS = tests/preview/test_preview.sh
-POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_examples.sh \
+POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_scene_bake.sh tests/povray/test_examples.sh \
 	tests/povray/test_components.sh tests/povray/test_regression.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 \
 	tests/test_library.sh tests/test_format.sh tests/cli/test_damaged.sh tests/cli/test_outputs.sh src/preview/.clang-format tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
-	tests/povray/lib.sh tests/povray/test_errors.sh \
+	tests/povray/lib.sh tests/povray/test_errors.sh tests/povray/test_scene_bake.sh \
 	tests/povray/test_examples.sh tests/povray/test_components.sh \
 	tests/povray/test_regression.sh tests/povray/golden \
 	tests/preview/test_preview.sh \

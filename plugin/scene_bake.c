@@ -272,6 +272,17 @@ int scene_bake_run(const drape_surfaces *surfaces, const char *const *idents,
 		free(c.objects);
 		return -1;
 	}
+	/* the box of the whole scene, whichever objects are baked in it */
+	if (!r.has_box && (r.only[0] || r.exclude[0])) {
+		drape_error berr;
+		if (drape_surfaces_box(surfaces, r.box, &berr)) {
+			say(why, "%s", berr.message);
+			free(c.index);
+			free(c.objects);
+			return -1;
+		}
+		r.has_box = 1;
+	}
 	drape_progress hook = {r.progress ? show_progress : NULL, NULL};
 	double t0 = seconds();
 	drape_error err;

@@ -235,6 +235,11 @@ DRAPE_API drape_status drape_scan_surfaces(const drape_surfaces *s,
                                            const drape_progress *progress,
                                            drape_scan **out, drape_error *err);
 
+/* The box drape_scan_surfaces would choose for these surfaces: to bake
+ * some objects of a scene in the box of all of them. */
+DRAPE_API drape_status drape_surfaces_box(const drape_surfaces *s,
+                                          double box[6], drape_error *err);
+
 /* What the scan found: the box, and per object its samples and whether
  * it was clipped to the box (infinite, or a backdrop). */
 DRAPE_API void drape_scan_box(const drape_scan *scan, double box[6]);

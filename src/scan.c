@@ -29,11 +29,23 @@ static double longest_side(const double lo[3], const double hi[3])
 	return e;
 }
 
+static drape_status check_surfaces(const drape_surfaces *s, drape_error *err)
+{
+	if (!s || !s->intersect || (s->object_count && !s->objects))
+		return err_fail(err, DRAPE_E_INVALID, "no surfaces to scan");
+	if (s->object_count == 0)
+		return err_fail(err, DRAPE_E_INPUT, "the scene has no objects");
+	if (s->object_count >= UINT32_MAX / 2)
+		return err_fail(err, DRAPE_E_INPUT, "too many objects");
+	return DRAPE_OK;
+}
+
 /* Bounds that can size the box: finite, not empty. */
 static int has_bounds(const drape_surface_object *o)
 {
 	for (int a = 0; a < 3; a++)
-		if (!isfinite(o->bounds_min[a]) || !isfinite(o->bounds_max[a]) ||
+		if (!isfinite(o->bounds_min[a]) ||
+		    !isfinite(o->bounds_max[a]) ||
 		    o->bounds_max[a] < o->bounds_min[a])
 			return 0;
 	return 1;
@@ -64,17 +76,18 @@ static int others_bounds(const drape_surfaces *s, const uint8_t *clipped,
 /* Infinite objects and backdrops (a box holding all the others and over
  * BACKDROP_RATIO times their size: a sky sphere) are clipped to the box;
  * the box is the others' bounds grown by the margin, unless given. */
-static drape_status choose_box(struct drape_scan *sc, const double *given,
+static drape_status choose_box(const drape_surfaces *s, const double *given,
+                               uint8_t *clipped, double box[6],
                                drape_error *err)
 {
-	const drape_surfaces *s = sc->surfaces;
 	for (size_t i = 0; i < s->object_count; i++)
-		sc->clipped[i] = s->objects[i].infinite || !has_bounds(&s->objects[i]);
+		clipped[i] =
+		    s->objects[i].infinite || !has_bounds(&s->objects[i]);
 	for (size_t i = 0; i < s->object_count; i++) {
-		if (sc->clipped[i])
+		if (clipped[i])
 			continue;
 		double lo[3], hi[3];
-		if (!others_bounds(s, sc->clipped, i, lo, hi))
+		if (!others_bounds(s, clipped, i, lo, hi))
 			continue;
 		const drape_surface_object *o = &s->objects[i];
 		int holds = 1;
@@ -83,7 +96,7 @@ static drape_status choose_box(struct drape_scan *sc, const double *given,
 			         o->bounds_max[a] >= hi[a];
 		if (holds && longest_side(o->bounds_min, o->bounds_max) >
 		                 BACKDROP_RATIO * longest_side(lo, hi))
-			sc->clipped[i] = 2;
+			clipped[i] = 2;
 	}
 	if (given) {
 		for (int a = 0; a < 3; a++)
@@ -93,11 +106,11 @@ static drape_status choose_box(struct drape_scan *sc, const double *given,
 				    err, DRAPE_E_INVALID,
 				    "the box must have x0 < x1, y0 < "
 				    "y1 and z0 < z1");
-		memcpy(sc->box, given, sizeof sc->box);
+		memcpy(box, given, 6 * sizeof *box);
 		return DRAPE_OK;
 	}
 	double lo[3], hi[3];
-	if (!others_bounds(s, sc->clipped, SIZE_MAX, lo, hi))
+	if (!others_bounds(s, clipped, SIZE_MAX, lo, hi))
 		return err_fail(
 		    err, DRAPE_E_INPUT,
 		    "the scene has no finite object to size the bake "
@@ -109,10 +122,25 @@ static drape_status choose_box(struct drape_scan *sc, const double *given,
 		    "the finite objects have no extent: give the box "
 		    "(--box x0,y0,z0,x1,y1,z1)");
 	for (int a = 0; a < 3; a++) {
-		sc->box[a] = lo[a] - margin;
-		sc->box[a + 3] = hi[a] + margin;
+		box[a] = lo[a] - margin;
+		box[a + 3] = hi[a] + margin;
 	}
 	return DRAPE_OK;
+}
+
+drape_status drape_surfaces_box(const drape_surfaces *s, double box[6],
+                                drape_error *err)
+{
+	drape_error_clear(err);
+	drape_status st = check_surfaces(s, err);
+	if (st)
+		return st;
+	uint8_t *clipped = calloc(s->object_count, 1);
+	if (!clipped)
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
+	st = choose_box(s, NULL, clipped, box, err);
+	free(clipped);
+	return st;
 }
 
 /* ---- rays along the axes ------------------------------------------------- */
@@ -417,17 +445,6 @@ done:
 
 /* ---- the scan ------------------------------------------------------------ */
 
-static drape_status check_surfaces(const drape_surfaces *s, drape_error *err)
-{
-	if (!s || !s->intersect || (s->object_count && !s->objects))
-		return err_fail(err, DRAPE_E_INVALID, "no surfaces to scan");
-	if (s->object_count == 0)
-		return err_fail(err, DRAPE_E_INPUT, "the scene has no objects");
-	if (s->object_count >= UINT32_MAX / 2)
-		return err_fail(err, DRAPE_E_INPUT, "too many objects");
-	return DRAPE_OK;
-}
-
 /* The spacing of the points from the sampled area; where the finest
  * points are closer than the rays allow, a finer scan. */
 static drape_status choose_point_spacing(struct drape_scan *sc, double *want,
@@ -486,7 +503,7 @@ drape_status drape_scan_surfaces(const drape_surfaces *s, const double *box,
 	if (!st)
 		st = bake_check_options(&sc->opt, err);
 	if (!st)
-		st = choose_box(sc, box, err);
+		st = choose_box(s, box, sc->clipped, sc->box, err);
 	if (st) {
 		drape_scan_free(sc);
 		return st;

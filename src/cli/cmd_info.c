@@ -132,8 +132,8 @@ static void print_text(const drape_bake *bake, const info *in)
 		                       NULL);
 		uint64_t samples = drape_bake_object_samples(bake, i);
 		if (samples)
-			printf("  %zu  %s  %" PRIu64 " surface samples", i, name,
-			       samples);
+			printf("  %zu  %s  %" PRIu64 " surface samples", i,
+			       name, samples);
 		else
 			printf("  %zu  %s  %" PRIu64 " triangles", i, name,
 			       tris);

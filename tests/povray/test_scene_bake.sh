@@ -1,0 +1,205 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Scene bakes: `drape bake SCENE.pov` samples POV-Ray's own shapes (planes,
+# primitives, CSG) through povray-drape, as accurately as the analytic
+# surfaces; a drape { } block without a bake bakes the scene itself into a
+# cache keyed by what the bake depends on; the errors name the file and
+# line.  POV-Ray's own sample scenes bake too.
+set -eu
+. "${srcdir:-.}/tests/tap.sh"
+. "$srcdir/tests/povray/lib.sh"
+skip_without_povray
+
+export DRAPE_POVRAY="$POVRAY_DRAPE"
+head() { # NAME: a scene's camera and light, then stdin
+	{ echo '#version 3.7;'
+	  echo 'global_settings { assumed_gamma 1.0 }'
+	  echo 'camera { location <0, 4, -6> look_at <0, 0.5, 0.5> angle 50 }'
+	  echo 'light_source { <-2, 6, -2> color rgb 1 }'
+	  cat; } >"$tmp/$1.pov"
+}
+
+# ---- accuracy on POV-Ray's shapes, against the exact closest points ----
+head sphere <<'EOF'
+sphere { <0.3, 0.2, 0.1>, 1 pigment { rgb 1 } }
+EOF
+head box <<'EOF'
+box { <-1, -0.5, -0.25>, <1, 0.5, 0.25> pigment { rgb 1 } }
+EOF
+# accurate SHAPE-ARGS...: 99 % of active voxels within 0.1 voxel of the
+# exact closest point, all within half a voxel
+accurate() {
+	set -- $("$GRID_CHECK" "$@")
+	echo "$1 active voxels, $2 within 0.1 voxel, worst $3 voxel"
+	awk -v n="$1" -v f="$2" -v w="$3" 'BEGIN { exit !(n > 1000 && f >= 0.99 && w <= 0.5) }'
+}
+run "$DRAPE" bake -q -r 64 "$tmp/sphere.pov" -o "$tmp/sphere.vdb"
+check "a POV-Ray sphere bakes to its exact closest points" \
+	accurate "$tmp/sphere.vdb" sphere 0.3 0.2 0.1 1
+run "$DRAPE" bake -q -r 64 "$tmp/box.pov" -o "$tmp/box.vdb"
+check "a POV-Ray box bakes to its exact closest points, edges and corners too" \
+	accurate "$tmp/box.vdb" box -1 -0.5 -0.25 1 0.5 0.25
+
+run "$DRAPE" bake -q -r 48 -j 1 "$tmp/box.pov" -o "$tmp/box1.vdb"
+run "$DRAPE" bake -q -r 48 -j 2 "$tmp/box.pov" -o "$tmp/box2.vdb"
+check "one and two threads bake the same bytes" cmp "$tmp/box1.vdb" "$tmp/box2.vdb"
+
+# ---- every kind of shape; each top-level object one object of the bake ----
+head shapes <<'EOF'
+#declare Floor = plane { y, 0 pigment { rgb 0.8 } }
+object { Floor }
+sphere { <-1, 0.6, 0>, 0.6 pigment { rgb 1 } }
+difference { box { -0.5, 0.5 } sphere { <0, 0.5, 0>, 0.3 } translate <1, 0.5, 0> pigment { rgb 1 } }
+torus { 0.5, 0.15 translate <0, 0.15, 1.5> pigment { rgb 1 } }
+cylinder { <1.5, 0, 1.5>, <1.5, 1, 1.5>, 0.3 pigment { rgb 1 } }
+lathe { linear_spline 3, <0, 0>, <0.4, 0.5>, <0, 1> translate <-1.5, 0, 1.5> pigment { rgb 1 } }
+isosurface { function { x * x + y * y + z * z - 0.09 } contained_by { box { -0.4, 0.4 } } translate <0, 0.4, -1> pigment { rgb 1 } }
+text { ttf "timrom.ttf" "D" 0.2, 0 scale 0.6 translate <-0.3, 0, -1.5> pigment { rgb 1 } }
+light_source { <0, 3, 0> color rgb 0.2 looks_like { sphere { 0, 0.1 } } }
+sphere { 0, 0.2 no_image translate <2, 1, -1> }
+EOF
+run "$DRAPE" bake -r 64 "$tmp/shapes.pov" -o "$tmp/shapes.vdb"
+check "a scene of planes, primitives, CSG, lathes, isosurfaces and text bakes" \
+	exit_is 0
+run "$DRAPE" info "$tmp/shapes.vdb"
+listed() { # TEXT...: each listed by drape info with its samples
+	for t in "$@"; do
+		grep -q "$t.*surface samples" "$tmp/out" || { echo "not listed: $t"; cat "$tmp/out"; return 1; }
+	done
+}
+check "drape info lists each object with its POV-Ray type and file:line" \
+	listed "0  Floor (plane, shapes.pov:6)" "1  sphere (shapes.pov:7)" \
+	"2  difference (shapes.pov:8)" "3  torus (shapes.pov:9)" "4  cylinder (shapes.pov:10)" \
+	"5  lathe (shapes.pov:11)" "6  isosurface (shapes.pov:12)" "7  text (shapes.pov:13)"
+check "lights, their looks_like and no_image objects are left out" \
+	sh -c "! grep -q '^  8 ' '$tmp/out'"
+
+run "$DRAPE" bake -q -r 32 --only Floor "$tmp/shapes.pov" -o "$tmp/floor.vdb"
+run "$DRAPE" info "$tmp/floor.vdb"
+check "--only bakes the objects written object { Name }" \
+	sh -c "grep -q '0  Floor (plane' '$tmp/out' && ! grep -q '^  1 ' '$tmp/out'"
+run "$DRAPE" bake -q -r 32 --only Nope "$tmp/shapes.pov" -o "$tmp/nope.vdb"
+check "an --only name no object has is named" \
+	sh -c "[ $rc = 2 ] && grep -q 'object { Nope }' '$tmp/err' && [ ! -e '$tmp/nope.vdb' ]"
+run "$DRAPE" bake -q -r 32 --exclude Floor "$tmp/shapes.pov" -o "$tmp/nofloor.vdb"
+run "$DRAPE" info "$tmp/nofloor.vdb"
+check "--exclude leaves the named objects out" \
+	sh -c "! grep -q 'Floor' '$tmp/out' && grep -q '0  sphere' '$tmp/out'"
+
+# ---- errors ----
+printf 'camera { location -5*z look_at 0 }\nsphere { 0, 1\n' >"$tmp/bad.pov"
+run "$DRAPE" bake -q "$tmp/bad.pov" -o "$tmp/bad.vdb"
+check "a scene that does not parse: POV-Ray's message with file and line, exit 2, no file" \
+	sh -c "[ $rc = 2 ] && grep -q \"File '.*bad.pov' line 2: Parse Error\" '$tmp/err' && [ ! -e '$tmp/bad.vdb' ]"
+head planeonly <<'EOF'
+plane { y, 0 pigment { rgb 1 } }
+EOF
+run "$DRAPE" bake -q "$tmp/planeonly.pov" -o "$tmp/planeonly.vdb"
+check "no finite object: an error that names --box" \
+	sh -c "[ $rc = 2 ] && grep -q -- '--box' '$tmp/err' && [ ! -e '$tmp/planeonly.vdb' ]"
+run "$DRAPE" bake -q -r 32 --box -2,-1,-2,2,1,2 "$tmp/planeonly.pov" -o "$tmp/planeonly.vdb"
+check "--box bakes a plane clipped to the box" exit_is 0
+run "$DRAPE" bake -q --box 1,2,3 "$tmp/planeonly.pov" -o "$tmp/x.vdb"
+check "a bad --box is a usage error" exit_is 1
+run "$DRAPE" bake -q "$tmp/missing.pov" -o "$tmp/x.vdb"
+check "a missing scene: exit 2, named" sh -c "[ $rc = 2 ] && grep -q missing.pov '$tmp/err'"
+run "$DRAPE" bake -q --clock 0.5 "$tmp/sphere.pov" "$tmp/box.pov" -o "$tmp/x.vdb"
+check "one scene at a time" exit_is 1
+printf 'sphere { 0, 1 translate x * clock * 2 }\n' | head clocked
+run "$DRAPE" bake -q -r 32 --clock 1 "$tmp/clocked.pov" -o "$tmp/clock1.vdb"
+run "$DRAPE" info --json "$tmp/clock1.vdb"
+check "--clock reaches POV-Ray's clock" \
+	sh -c "grep -q '\"bounds_max\":\[3' '$tmp/out' || grep -q '\"bounds_max\":\[2.9' '$tmp/out'"
+
+# ---- a block without a bake: the scene bakes itself, once ----
+head drag <<'EOF'
+background { rgb <0.6, 0.7, 0.9> }
+#declare Floor = plane { y, 0 pigment { rgb 0.8 } }
+object { Floor }
+sphere { <-1, 0.6, 0>, 0.6 pigment { rgb <1, 0.3, 0.2> } }
+sphere { <1.5, 0.8, 1.5>, 0.8 pigment { rgb <0.3, 0.6, 1> } }
+#ifndef (Drape) #declare Drape = 1; #end
+#if (Drape)
+drape {
+  shadow light 1
+  drag <-0.889, 0, 0.222>, <0.4, 0, -0.9>
+  region { <-0.3, 0, -0.3>, 2.2 }
+}
+#end
+EOF
+export DRAPE_CACHE="$tmp/cache" DRAPE_BAKE_OPTIONS="resolution=96"
+render() { # SCENE IMAGE [OPTIONS]
+	s=$1 i=$2
+	shift 2
+	(cd "$tmp" && "$POVRAY_DRAPE" "+I$s.pov" +W160 +H120 -D -P +FN "+O$i.png" +WT1 -GS -GR "$@") >"$tmp/$i.log" 2>&1
+}
+render drag after || true
+check "the first render bakes the scene into the cache" \
+	sh -c "grep -q 'baked the scene' '$tmp/after.log' && [ \$(ls '$tmp/cache' | wc -l) = 1 ]"
+render drag after2 || true
+check "a render of the unchanged scene reuses the bake" \
+	sh -c "grep -q 'unchanged' '$tmp/after2.log' && ! grep -q 'baked the scene' '$tmp/after2.log' && [ \$(ls '$tmp/cache' | wc -l) = 1 ]"
+render drag before Declare=Drape=0 || true
+# the shadow's centre is hidden behind the sphere: a visible point of it
+moved_shadow() {
+	set -- $("$IMGTOOL" project 0 4 -6 0 0.5 0.5 50 160 120 0.4 0 -0.9) \
+		$("$IMGTOOL" project 0 4 -6 0 0.5 0.5 50 160 120 -0.4 0 0.5)
+	tb=$("$IMGTOOL" probe "$tmp/before.png" "$1" "$2" 1)
+	ta=$("$IMGTOOL" probe "$tmp/after.png" "$1" "$2" 1)
+	sb=$("$IMGTOOL" probe "$tmp/before.png" "$3" "$4" 1)
+	sa=$("$IMGTOOL" probe "$tmp/after.png" "$3" "$4" 1)
+	echo "target ($1,$2): $tb before, $ta after; source ($3,$4): $sb before, $sa after"
+	awk -v tb="$tb" -v ta="$ta" -v sb="$sb" -v sa="$sa" 'BEGIN { exit !(ta < tb - 40 && sa > sb + 40) }'
+}
+check "the shadow is where the drag put it, on a plane: dark at the target, gone from the source" \
+	moved_shadow
+sed 's/<1.5, 0.8, 1.5>/<1.5, 0.8, 1.6>/' "$tmp/drag.pov" >"$tmp/moved.pov"
+cp "$tmp/drag.pov" "$tmp/drag.keep"
+cp "$tmp/moved.pov" "$tmp/drag.pov"
+render drag after3 || true
+check "a changed scene bakes again, into a file of its own" \
+	sh -c "grep -q 'baked the scene' '$tmp/after3.log' && [ \$(ls '$tmp/cache' | wc -l) = 2 ]"
+cp "$tmp/drag.keep" "$tmp/drag.pov"
+export DRAPE_CACHE="$tmp/cache2"
+render drag p1 & p1=$!
+render drag p2 & p2=$!
+rc1=0 rc2=0
+wait $p1 || rc1=$?
+wait $p2 || rc2=$?
+shared_cache() {
+	echo "exit statuses $rc1 $rc2; cache: $(ls "$tmp/cache2" | tr '\n' ' ')"
+	[ "$rc1" = 0 ] && [ "$rc2" = 0 ] && [ "$(ls "$tmp/cache2" | wc -l)" = 1 ] &&
+		"$DRAPE" info "$tmp"/cache2/*.vdb >/dev/null && cmp "$tmp/p1.png" "$tmp/p2.png"
+}
+check "two frames rendered at once share the cache without corrupting it" shared_cache
+unset DRAPE_CACHE DRAPE_BAKE_OPTIONS
+
+# ---- POV-Ray's own sample scenes ----
+samples=/usr/share/doc/povray/examples
+if [ -d "$samples" ]; then
+	for s in advanced/glasschess/glasschess.pov advanced/woodbox.pov lights/spotlite.pov \
+		advanced/biscuit.pov advanced/chess2.pov advanced/benchmark/benchmark.pov \
+		objects/blob.pov objects/lathe1a.pov objects/isosurfaces.pov objects/csg/cliptst2.pov \
+		objects/ttf1.pov; do
+		f=$samples/$s
+		if [ ! -f "$f" ]; then
+			skip "the sample scene $s bakes" "not in this povray-examples"
+			continue
+		fi
+		run sh -c "cd '$(dirname "$f")' && '$DRAPE' bake -q -r 64 '$f' -o '$tmp/sample.vdb'"
+		check "the sample scene $s bakes" exit_is 0
+		rm -f "$tmp/sample.vdb"
+	done
+	# an intersection of infinite quadrics has no box POV-Ray knows:
+	# the user gives one
+	f=$samples/objects/csg/intee1.pov
+	if [ -f "$f" ]; then
+		run sh -c "cd '$(dirname "$f")' && '$DRAPE' bake -q -r 64 '$f' -o '$tmp/sample.vdb'"
+		check "intee1.pov, infinite quadrics intersected, asks for --box" \
+			sh -c "[ $rc = 2 ] && grep -q -- --box '$tmp/err'"
+		run sh -c "cd '$(dirname "$f")' && '$DRAPE' bake -q -r 64 --box -12,-12,-12,12,12,12 '$f' -o '$tmp/sample.vdb'"
+		check "intee1.pov bakes in the box given" exit_is 0
+	fi
+else
+	skip "POV-Ray's sample scenes bake" "povray-examples is not installed"
+fi
+done_testing
