@@ -232,6 +232,7 @@ typedef struct worker {
 	uint32_t *cell_item;
 	size_t cap_found;
 	long *found; /* the bricks with samples within reach */
+	uint8_t *in_band, *pass; /* cells + 1: a sample within reach */
 	drape_surface_hit *hits;
 	int hit_cap;
 } worker;
@@ -246,6 +247,7 @@ typedef struct grid_job {
 	 * distance a sample in that cell can have from the query */
 	size_t offsets;
 	int *offset;
+	long *offset_cell; /* the same, as a step in the local cells */
 	double *offset_reach;
 } grid_job;
 
@@ -472,23 +474,9 @@ static int on_corner(const double *s[3], const double *n[3], double out[3])
 
 typedef struct voxel_query {
 	double q[3];
-	int64_t cell[3]; /* q's cell in the worker's local cells */
+	long cell; /* q's cell in the worker's local cells: every offset
+	              within the margin stays inside them */
 } voxel_query;
-
-/* The local cell at offset k from the query, or -1 outside. */
-static long offset_cell(const grid_job *job, const voxel_query *vq, size_t k)
-{
-	const int *d = job->offset + 3 * k;
-	int64_t c[3];
-	for (int a = 0; a < 3; a++) {
-		c[a] = vq->cell[a] + d[a];
-		if (c[a] < 0 || c[a] >= job->dim)
-			return -1;
-	}
-	return (long)(((size_t)c[0] * (size_t)job->dim + (size_t)c[1]) *
-	                  (size_t)job->dim +
-	              (size_t)c[2]);
-}
 
 /* Sample id, if within reach of q: flat stays 1 while every sample lies
  * in the plane of (p0, n0) on its object; sheets gather by normal. */
@@ -540,9 +528,9 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 	for (size_t k = 0; k < job->offsets; k++) {
 		if (job->offset_reach[k] > d0 || job->offset_reach[k] > limit)
 			break;
-		long c = offset_cell(job, vq, k);
-		for (uint32_t i = c < 0 ? 0 : w->cell_first[c];
-		     c >= 0 && i < w->cell_first[c + 1]; i++) {
+		long c = vq->cell + job->offset_cell[k];
+		for (uint32_t i = w->cell_first[c]; i < w->cell_first[c + 1];
+		     i++) {
 			uint32_t id = w->cell_item[i];
 			double p[3];
 			sample_pos(sc, id, p);
@@ -568,9 +556,9 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 	const double reach = d0 + job->h;
 	for (size_t k = 0; k < job->offsets && job->offset_reach[k] <= reach;
 	     k++) {
-		long c = offset_cell(job, vq, k);
-		for (uint32_t i = c < 0 ? 0 : w->cell_first[c];
-		     c >= 0 && i < w->cell_first[c + 1]; i++)
+		long c = vq->cell + job->offset_cell[k];
+		for (uint32_t i = w->cell_first[c]; i < w->cell_first[c + 1];
+		     i++)
 			see_sheet(sc, w->cell_item[i], q, p0, n0, reach, job->v,
 			          sheets, &n_sheets, &flat);
 	}
@@ -668,7 +656,13 @@ static int worker_reserve(worker *w, size_t near, size_t cells)
 		uint32_t *d = realloc(w->cell_next, (cells + 1) * sizeof *d);
 		if (d)
 			w->cell_next = d;
-		if (!c || !d)
+		uint8_t *e = realloc(w->in_band, cells + 1);
+		if (e)
+			w->in_band = e;
+		uint8_t *f = realloc(w->pass, cells + 1);
+		if (f)
+			w->pass = f;
+		if (!c || !d || !e || !f)
 			return -1;
 		w->cells = cells;
 	}
@@ -748,6 +742,44 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
 	return 0;
 }
 
+/* in_band[c]: a sample within the band (and a ray spacing) of cell c may
+ * exist: an occupied cell within that many cells on every axis (a max
+ * filter, axis by axis).  Voxels without one are outside the band. */
+static void near_cells(const grid_job *job, worker *w)
+{
+	const long dim = job->dim, cells = dim * dim * dim;
+	const long r = (long)ceil((job->band + job->h) / job->v + 0.87);
+	uint8_t *a = w->in_band, *b = w->pass;
+	for (long c = 0; c < cells; c++)
+		a[c] = w->cell_first[c + 1] > w->cell_first[c];
+	const long stride[3] = {dim * dim, dim, 1};
+	for (int axis = 0; axis < 3; axis++) {
+		/* every line along the axis: a window of 2r + 1 cells */
+		const long st = stride[axis], s1 = stride[(axis + 1) % 3],
+		           s2 = stride[(axis + 2) % 3];
+		for (long i = 0; i < dim; i++)
+			for (long j = 0; j < dim; j++) {
+				const long base = i * s1 + j * s2;
+				long count = 0;
+				for (long k = 0; k < r && k < dim; k++)
+					count += a[base + k * st];
+				for (long k = 0; k < dim; k++) {
+					if (k + r < dim)
+						count += a[base + (k + r) * st];
+					if (k - r - 1 >= 0)
+						count -= a[base + (k - r - 1) * st];
+					b[base + k * st] = count > 0;
+				}
+			}
+		uint8_t *t = a;
+		a = b;
+		b = t;
+	}
+	/* three passes: the result is in the second buffer */
+	if (a != w->in_band)
+		memcpy(w->in_band, a, (size_t)cells);
+}
+
 static int fill_brick(const grid_job *job, worker *w, int thread, uint64_t key,
                       offset_grid *g, size_t index)
 {
@@ -760,18 +792,21 @@ static int fill_brick(const grid_job *job, worker *w, int thread, uint64_t key,
 		return -1;
 	for (int a = 0; a < 3; a++)
 		g->origin[3 * index + a] = (int32_t)o[a];
+	near_cells(job, w);
 	uint64_t *mask = g->mask + 8 * index;
 	float *value = g->value + 3 * GRID_BRICK_VOXELS * index;
 	memset(mask, 0, 8 * sizeof *mask);
+	const long dim = job->dim, m = job->margin;
 	for (int x = 0; x < 8; x++)
 		for (int y = 0; y < 8; y++)
 			for (int z = 0; z < 8; z++) {
 				voxel_query vq;
 				int64_t c[3] = {o[0] + x, o[1] + y, o[2] + z};
-				for (int a = 0; a < 3; a++) {
+				for (int a = 0; a < 3; a++)
 					vq.q[a] = (double)c[a] * job->v;
-					vq.cell[a] = c[a] - o[a] + job->margin;
-				}
+				vq.cell = ((x + m) * dim + (y + m)) * dim + z + m;
+				if (!w->in_band[vq.cell])
+					continue;
 				double p[3];
 				double d =
 				    closest_for_voxel(job, w, thread, &vq, p);
@@ -804,8 +839,9 @@ static int make_offsets(grid_job *job)
 	size_t n = (size_t)side * (size_t)side * (size_t)side;
 	offset_len *all = malloc(n * sizeof *all);
 	job->offset = malloc(3 * n * sizeof *job->offset);
+	job->offset_cell = malloc(n * sizeof *job->offset_cell);
 	job->offset_reach = malloc(n * sizeof *job->offset_reach);
-	if (!all || !job->offset || !job->offset_reach) {
+	if (!all || !job->offset || !job->offset_cell || !job->offset_reach) {
 		free(all);
 		return -1;
 	}
@@ -818,6 +854,9 @@ static int make_offsets(grid_job *job)
 	qsort(all, n, sizeof *all, by_length);
 	for (k = 0; k < n; k++) {
 		memcpy(job->offset + 3 * k, all[k].d, sizeof all[k].d);
+		job->offset_cell[k] =
+		    ((long)all[k].d[0] * job->dim + all[k].d[1]) * job->dim +
+		    all[k].d[2];
 		/* a sample lies within half a voxel of its cell's centre on
 		 * every axis */
 		job->offset_reach[k] =
@@ -878,6 +917,8 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 		free(workers[t].cell_first);
 		free(workers[t].cell_next);
 		free(workers[t].found);
+		free(workers[t].in_band);
+		free(workers[t].pass);
 		free(workers[t].cell_item);
 		free(workers[t].hits);
 	}
@@ -886,6 +927,7 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	bricks_free(&bk);
 	free(job.offset);
 	free(job.offset_reach);
+	free(job.offset_cell);
 	if (!st) {
 		grid_drop_empty_bricks(g);
 		st = grid_index(g, err);
