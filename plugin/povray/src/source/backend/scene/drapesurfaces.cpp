@@ -205,11 +205,24 @@ int DrapeSceneSurfaces::Intersect(void *user, int thread, size_t object, const d
 		Make_Vector(o, origin[X], origin[Y], origin[Z]);
 		Make_Vector(d, direction[X], direction[Y], direction[Z]);
 		Ray ray(o, d);
+		// each part's box first, as Find_Intersection does: a union split
+		// into many parts is one object here, and most rays miss most
+		BBOX_VECT origin, invdir;
+		for(int a = 0; a < 3; a++)
+		{
+			origin[a] = o[a];
+			invdir[a] = 1.0 / d[a];
+		}
+		ObjectBase::BBoxDirection variant =
+			(ObjectBase::BBoxDirection)((int(invdir[X] < 0.0) << 2) | (int(invdir[Y] < 0.0) << 1) | int(invdir[Z] < 0.0));
 		int n = 0;
 		const std::vector<ObjectPtr>& parts = s.pieces[object];
 		for(size_t k = 0; k < parts.size(); k++)
 		{
 			ObjectPtr part = parts[k];
+			DBL closest = t_max;
+			if(!part->Intersect_BBox(variant, origin, invdir, closest))
+				continue;
 			if(!part->Bound.empty() && !Ray_In_Bound(ray, part->Bound, td))
 				continue;
 			IStack stack(td->stackPool);
