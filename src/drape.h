@@ -196,7 +196,9 @@ typedef struct drape_surface_object {
 	 * quadric, a union holding one): then it is clipped to the bake box
 	 * and its bounds are those of its finite parts, which size the box
 	 * (none: min > max).  An object whose box holds every other finite
-	 * one and is over 4 times their size (a sky sphere) is clipped too. */
+	 * one, farther from them on every side than 4 times their size (a
+	 * sky sphere; not a room, whose floor the furniture stands on), is
+	 * clipped too. */
 	double bounds_min[3], bounds_max[3];
 	int infinite;
 } drape_surface_object;

@@ -13,7 +13,8 @@
 
 /* Rays per voxel along each axis of a ray lattice. */
 #define RAYS_PER_VOXEL 2.0
-/* A backdrop's box is this many times the size of all the others. */
+/* A backdrop's box is this many times the others' size away from them on
+ * every side. */
 #define BACKDROP_RATIO 4.0
 /* The rows of rays between progress reports. */
 #define ROWS_PER_STEP 256
@@ -73,8 +74,9 @@ static int others_bounds(const drape_surfaces *s, const uint8_t *clipped,
 	return any;
 }
 
-/* Infinite objects and backdrops (a box holding all the others and over
- * BACKDROP_RATIO times their size: a sky sphere) are clipped to the box;
+/* Infinite objects and backdrops (a box holding all the others, farther
+ * from them on every side than BACKDROP_RATIO times their size: a sky
+ * sphere) are clipped to the box;
  * the box is the others' bounds grown by the margin, unless given. */
 static drape_status choose_box(const drape_surfaces *s, const double *given,
                                uint8_t *clipped, double box[6],
@@ -89,13 +91,15 @@ static drape_status choose_box(const drape_surfaces *s, const double *given,
 		double lo[3], hi[3];
 		if (!others_bounds(s, clipped, i, lo, hi))
 			continue;
+		/* far from them on every side: a room's floor touches its
+		 * furniture, a sky sphere touches nothing */
 		const drape_surface_object *o = &s->objects[i];
-		int holds = 1;
-		for (int a = 0; a < 3; a++)
-			holds &= o->bounds_min[a] <= lo[a] &&
-			         o->bounds_max[a] >= hi[a];
-		if (holds && longest_side(o->bounds_min, o->bounds_max) >
-		                 BACKDROP_RATIO * longest_side(lo, hi))
+		double gap = INFINITY;
+		for (int a = 0; a < 3; a++) {
+			gap = fmin(gap, lo[a] - o->bounds_min[a]);
+			gap = fmin(gap, o->bounds_max[a] - hi[a]);
+		}
+		if (gap > BACKDROP_RATIO * longest_side(lo, hi))
 			clipped[i] = 2;
 	}
 	if (given) {

@@ -114,11 +114,19 @@ static drape_status snap_error(const solve_state *s, const solve_constraint *c,
                                const char *what, const double *p,
                                drape_error *err)
 {
-	return err_fail_at(err, DRAPE_E_INPUT, s->edit_name, c->pos.line,
-	                   c->pos.column,
-	                   "the %s <%g, %g, %g> is farther than %g voxels "
-	                   "from any surface of the bake",
-	                   what, p[0], p[1], p[2], SNAP_LIMIT_VOXELS);
+	const struct drape_bake *b = s->bake;
+	int outside = 0;
+	for (int a = 0; a < 3; a++)
+		outside |= p[a] < b->bounds_min[a] - b->grid.voxel_size ||
+		           p[a] > b->bounds_max[a] + b->grid.voxel_size;
+	return err_fail_at(
+	    err, DRAPE_E_INPUT, s->edit_name, c->pos.line, c->pos.column,
+	    "the %s <%g, %g, %g> is farther than %g voxels from any surface "
+	    "of the bake%s",
+	    what, p[0], p[1], p[2], SNAP_LIMIT_VOXELS,
+	    outside ? ", outside what it holds (a scene bake cuts planes at "
+	              "its box: give a larger one, --box)"
+	            : "");
 }
 
 drape_status solve_setup_constraints(solve_state *s, drape_error *err)

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // shadow-wall (paper Fig. 3): a box on a floor in front of a wall; its
 // shadow falls on the floor behind it.  The edit drags that shadow up onto
-// the wall without moving the light or the box.
+// the wall without moving the light or the box.  A plain POV-Ray scene:
+// the studio cove is CSG of boxes and a cylinder, baked as POV-Ray itself
+// sees it (drape bake scene.pov --only Room: the box only casts the shadow).
 //
 //   scripts/example shadow-wall          (before.png, after.png in out/)
 //
-// Render it yourself after `drape mesh2pov` wrote room.inc and box.inc and
-// `drape bake` wrote shadow-wall.vdb into the working folder:
+// Render it yourself:
+//   drape bake scene.pov --only Room --points 20000 -o shadow-wall.vdb
 //   povray-drape +Iscene.pov +W640 +H480 Declare=Drape=1
 #version 3.7;
 #ifndef (Drape)   #declare Drape = 1;   #end // 0: the unedited render
@@ -30,16 +32,23 @@ light_source {
   #if (!Shadows) shadowless #end
 }
 
-#include "room.inc"
-#include "box.inc"
-
+// a photo studio's cove: the floor y = 0 curves up into the back wall
+// z = 3 with radius 0.8
+#declare Room = merge {
+  box { <-3, -0.5, -2>, <3, 0, 3.5> }
+  box { <-3, -0.5, 3>, <3, 4, 3.5> }
+  difference {
+    box { <-3, -0.01, 2.2>, <3, 0.8, 3.01> }
+    cylinder { <-3.1, 0.8, 2.2>, <3.1, 0.8, 2.2>, 0.8 }
+  }
+}
 object {
-  room_mesh
+  Room
   pigment { color rgb <0.85, 0.85, 0.8> }
   finish { ambient 0.12 diffuse 0.85 }
 }
-object {
-  box_mesh
+box {
+  <-0.5, 0, 0>, <0.5, 1, 1>
   pigment { color rgb <0.75, 0.25, 0.15> }
   finish { ambient 0.12 diffuse 0.85 }
 }

@@ -11,7 +11,7 @@ skip_without_povray
 
 out=$tmp/out
 
-examples="shadow-wall two-lights decoupled texture-rock keyframed"
+examples="shadow-wall primitives two-lights decoupled texture-rock keyframed"
 # ---- each example rendered, against its golden images ------------------
 render_checks $examples
 golden_checks $examples
@@ -55,6 +55,16 @@ two_threads() {
 		same_pixels "$sw/after.png" "$sw/after-2threads.png"
 }
 check "shadow-wall: the edited render is the same on two render threads" two_threads
+
+# ---- primitives: a scene of primitives whose block names no bake ---------
+primitives_arrived() {
+	set -- $(drags_of "$srcdir/examples/primitives/edits.drape")
+	signal_arrived primitives before after noshadow noshadow "$@"
+}
+check "primitives: the block's shadow left its place on the floor plane for the drag's target" \
+	primitives_arrived
+check "primitives: the render baked the scene into the example's cache, once" \
+	sh -c "[ \$(ls '$out/primitives/drape-cache' | wc -l) = 1 ] && grep -q 'baked the scene' '$out/primitives/after.log'"
 
 # ---- two-lights: only light 1's shadow moves -----------------------------
 tl=$out/two-lights

@@ -11,7 +11,7 @@ if [ ! -x "$preview" ] || ! command -v xvfb-run >/dev/null 2>&1; then
 	echo "1..0 # SKIP drape-preview is not built, or no xvfb-run"
 	exit 0
 fi
-sh "$srcdir/examples/shadow-wall/generate" "$tmp"
+sh "$srcdir/examples/lib/cove/generate" "$tmp"
 "$DRAPE" bake -q --points 20000 "$tmp/room.obj" -o "$tmp/shadow-wall.vdb"
 # the example's own camera and light, so that the preview shows what
 # povray-drape renders, and points project to pixels as in imgtool

@@ -9,6 +9,8 @@
  * transforms, clipped_by and bounded_by) is baked as it renders, with no
  * tessellation and no second implementation of its shapes.
  *
+ * Normals point out of the solid, where the object has an inside.
+ *
  * Light sources (and their looks_like) and no_image objects are left out:
  * the camera never sees them, so no signal on them can be edited.
  *
@@ -99,6 +101,32 @@ bool Finite_Bounds(ObjectPtr object, double lo[3], double hi[3])
 		any = true;
 	}
 	return any;
+}
+
+/// POV-Ray's normals need not point out of the solid (a difference's
+/// cylinder points into its hole): the bake's points want one side, the
+/// outside, where the object has one (a step along the normal leaves it).
+void Outward(ObjectPtr object, const VECTOR p, VECTOR n, TraceThreadData *td)
+{
+	double len = sqrt(n[X] * n[X] + n[Y] * n[Y] + n[Z] * n[Z]);
+	if(!(len > 0.0))
+		return;
+	double size = 0.0;
+	for(int a = 0; a < 3; a++)
+		size = std::max(size, std::min((double)object->BBox.Lengths[a], 1e6));
+	double step = 1e-5 * std::max(size, 1.0) / len;
+	VECTOR ahead, behind;
+	for(int a = 0; a < 3; a++)
+	{
+		ahead[a] = p[a] + step * n[a];
+		behind[a] = p[a] - step * n[a];
+	}
+	if(object->Inside(ahead, td) && !object->Inside(behind, td))
+	{
+		n[X] = -n[X];
+		n[Y] = -n[Y];
+		n[Z] = -n[Z];
+	}
 }
 
 bool Camera_Sees(ObjectPtr object)
@@ -237,6 +265,7 @@ int DrapeSceneSurfaces::Intersect(void *user, int thread, size_t object, const d
 				{
 					VECTOR normal;
 					hit.Object->Normal(normal, &hit, td);
+					Outward(part, hit.IPoint, normal, td);
 					hits[n].t = hit.Depth;
 					hits[n].normal[X] = normal[X];
 					hits[n].normal[Y] = normal[Y];
