@@ -325,10 +325,22 @@ int scene_bake_run(const drape_surfaces *surfaces, const char *const *idents,
 			samples += drape_scan_object_samples(scan, i, NULL);
 		say(log,
 		    "drape: baked the scene's %zu objects (%zu surface samples) "
-		    "in %.2f s%s%s%s",
+		    "in %.2f s%s%s",
 		    c.surfaces.object_count, samples, seconds() - t0,
 		    written ? " into " : "; not kept: ",
-		    written ? target : werr.message, "");
+		    written ? target : werr.message);
+	}
+	/* an object no ray met in the box has nothing baked: say which */
+	for (size_t i = 0; i < c.surfaces.object_count; i++) {
+		int clipped = 0;
+		if (drape_scan_object_samples(scan, i, &clipped))
+			continue;
+		size_t used = strlen(log->text);
+		snprintf(log->text + used, sizeof log->text - used,
+		         "\ndrape: warning: %s has no surface inside the bake "
+		         "box%s; nothing of it is baked",
+		         c.objects[i].name ? c.objects[i].name : "an object",
+		         clipped == 2 ? " (a backdrop, cut by the box)" : "");
 	}
 	if (output) {
 		drape_bake_free(bake);

@@ -82,26 +82,54 @@ static drape_status choose_box(const drape_surfaces *s, const double *given,
                                uint8_t *clipped, double box[6],
                                drape_error *err)
 {
+	uint8_t *seen = calloc(s->object_count + 1, 1);
+	if (!seen)
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	for (size_t i = 0; i < s->object_count; i++)
 		clipped[i] =
 		    s->objects[i].infinite || !has_bounds(&s->objects[i]);
-	for (size_t i = 0; i < s->object_count; i++) {
-		if (clipped[i])
-			continue;
-		double lo[3], hi[3];
-		if (!others_bounds(s, clipped, i, lo, hi))
-			continue;
-		/* far from them on every side: a room's floor touches its
-		 * furniture, a sky sphere touches nothing */
-		const drape_surface_object *o = &s->objects[i];
-		double gap = INFINITY;
-		for (int a = 0; a < 3; a++) {
-			gap = fmin(gap, lo[a] - o->bounds_min[a]);
-			gap = fmin(gap, o->bounds_max[a] - hi[a]);
+	/* the smallest first: each object far from all the smaller ones kept
+	 * so far on every side is a backdrop (a room's floor touches its
+	 * furniture, a sky sphere, or two, touch nothing) */
+	double core_lo[3], core_hi[3];
+	int core = 0;
+	for (;;) {
+		size_t next = SIZE_MAX;
+		double size = INFINITY;
+		for (size_t i = 0; i < s->object_count; i++) {
+			double l = longest_side(s->objects[i].bounds_min,
+			                        s->objects[i].bounds_max);
+			if (clipped[i] || seen[i] ||
+			    !has_bounds(&s->objects[i]))
+				continue;
+			if (l < size) {
+				size = l;
+				next = i;
+			}
 		}
-		if (gap > BACKDROP_RATIO * longest_side(lo, hi))
-			clipped[i] = 2;
+		if (next == SIZE_MAX)
+			break;
+		seen[next] = 1;
+		const drape_surface_object *o = &s->objects[next];
+		double gap = core ? INFINITY : -INFINITY;
+		for (int a = 0; core && a < 3; a++) {
+			gap = fmin(gap, core_lo[a] - o->bounds_min[a]);
+			gap = fmin(gap, o->bounds_max[a] - core_hi[a]);
+		}
+		if (core &&
+		    gap > BACKDROP_RATIO * longest_side(core_lo, core_hi)) {
+			clipped[next] = 2;
+			continue;
+		}
+		for (int a = 0; a < 3; a++) {
+			core_lo[a] = core ? fmin(core_lo[a], o->bounds_min[a])
+			                  : o->bounds_min[a];
+			core_hi[a] = core ? fmax(core_hi[a], o->bounds_max[a])
+			                  : o->bounds_max[a];
+		}
+		core = 1;
 	}
+	free(seen);
 	if (given) {
 		for (int a = 0; a < 3; a++)
 			if (!isfinite(given[a]) || !isfinite(given[a + 3]) ||
