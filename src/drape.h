@@ -170,6 +170,18 @@ DRAPE_API void drape_mesh_triangles(const drape_mesh *mesh,
 DRAPE_API void drape_mesh_free(drape_mesh *mesh);
 
 /*
+ * Triangles of a bake's surfaces, made from the bake alone (a scene bake
+ * has no mesh files): where the signed distance its closest-point grid
+ * gives changes sign, by marching tetrahedra, each vertex on the surface.
+ * The sign is the side of the nearest deformation point's normal; each
+ * triangle belongs to that point's object, named as in the bake.  For
+ * drawing (drape-preview), not for baking again.
+ */
+DRAPE_API drape_status drape_bake_tessellate(const drape_bake *bake,
+                                             drape_mesh **out,
+                                             drape_error *err);
+
+/*
  * drape_mesh_read, then drape_bake_triangles.  Progress phases: "read",
  * "topology", "grid", "sampling".
  */

@@ -29,6 +29,13 @@ typedef struct mesh {
 	size_t degenerate;    /* faces skipped as degenerate */
 } mesh;
 
+/* The public drape_mesh: a mesh and its objects' names. */
+struct drape_mesh {
+	mesh m;
+	size_t count;
+	drape_object_info *info; /* names owned */
+};
+
 /* What reading one file added. */
 typedef struct mesh_file_stats {
 	size_t vertices, triangles, degenerate;

@@ -12,12 +12,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-struct drape_mesh {
-	mesh m;
-	size_t count;
-	drape_object_info *info; /* names owned */
-};
-
 void drape_mesh_free(drape_mesh *mesh)
 {
 	if (!mesh)

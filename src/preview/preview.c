@@ -68,10 +68,12 @@ static const char *const key_map[] = {
 
 static void usage(FILE *f)
 {
-	fprintf(f, "usage: drape-preview [options] scene.vdb MESH...\n"
+	fprintf(f, "usage: drape-preview [options] scene.vdb [MESH...]\n"
 	           "Shows the meshes with the edits of a .drape file applied to the\n"
 	           "light's shadow and to a solid texture, and edits them with the "
 	           "mouse.\n"
+	           "Without meshes (a bake of a POV-Ray scene: drape bake scene.pov)\n"
+	           "it draws the bake's own surfaces, tessellated from its grid.\n"
 	           "  --edits FILE      the drape { } file to show, edit and save "
 	           "(default\n"
 	           "                    edits.drape; its first shadow block and its "
@@ -192,7 +194,7 @@ static int parse_args(int argc, char **argv, options *o)
 	}
 	if (!o->edits)
 		o->edits = "edits.drape";
-	return o->bake && o->mesh_count ? 0 : -1;
+	return o->bake ? 0 : -1;
 }
 
 /* The meshes as flat-shaded triangles. */
@@ -200,7 +202,17 @@ static int load_meshes(const options *o, scene *s)
 {
 	drape_mesh *m = NULL;
 	drape_error e;
-	if (drape_mesh_read((const char *const *)o->meshes, (size_t)o->mesh_count, NULL, &m, &e)) {
+	drape_bake *bake = NULL;
+	/* no meshes (a scene bake of POV-Ray's shapes): drawn from the bake */
+	if (o->mesh_count == 0 &&
+	    (drape_bake_read(o->bake, &bake, &e) || drape_bake_tessellate(bake, &m, &e))) {
+		fprintf(stderr, "drape-preview: %s\n", e.message);
+		drape_bake_free(bake);
+		return -1;
+	}
+	drape_bake_free(bake);
+	if (o->mesh_count &&
+	    drape_mesh_read((const char *const *)o->meshes, (size_t)o->mesh_count, NULL, &m, &e)) {
 		fprintf(stderr, "drape-preview: %s\n", e.message);
 		return -1;
 	}
@@ -247,6 +259,8 @@ static int load_meshes(const options *o, scene *s)
  * is not remapped where it touches the floor's narrow band. */
 static void mark_baked(const options *o, scene *s)
 {
+	if (o->mesh_count == 0)
+		return; /* drawn from the bake: all of it is baked */
 	drape_bake_summary sum;
 	drape_bake_summarize(s->bake, &sum);
 	int *baked = calloc((size_t)o->mesh_count, sizeof *baked), any = 0;

@@ -313,8 +313,21 @@ printf 'press 1 2\nwiggle 3 4\n' >"$tmp/bad.events"
 run preview --edits edits.drape --script "$tmp/bad.events"
 check "a script with an unknown event fails naming its line" \
 	sh -c "[ $rc -ne 0 ] && grep -q 'bad.events:2: cannot read this event' '$tmp/err'"
-run "$preview" "$tmp/shadow-wall.vdb"
-check "no mesh is a usage error" exit_is 1
+# without meshes (a scene bake has none) the bake's own surfaces are drawn:
+# as the room's mesh is, but for its edges
+bare() { # MESH... : a screenshot of the room with no edits into $tmp/bare-N.png
+	n=$1
+	shift
+	(cd "$tmp" && xvfb-run -a -s "-screen 0 1280x720x24" "$preview" shadow-wall.vdb "$@" \
+		--size 640x480 --camera "$(echo $camera | tr ' ' ,)" --light -1.5,5,-4 --exit --no-hud \
+		--edits none.drape --screenshot "$tmp/bare-$n.png") >/dev/null 2>&1
+}
+drawn_from_the_bake() {
+	bare mesh room.obj && bare none &&
+		"$IMGTOOL" diff "$tmp/bare-mesh.png" "$tmp/bare-none.png" --max 255 --mean 3 &&
+		"$IMGTOOL" differs "$tmp/bare-none.png" "$tmp/before.png"
+}
+check "without meshes it draws the bake's own surfaces, as their mesh looks" drawn_from_the_bake
 printf 'drape {\n  bake "shadow-wall.vdb"\n  shadow\n  drag <0.8, 0, 1.35>, <0.8, 50, 1.35>\n}\n' >"$tmp/far.drape"
 run preview --edits far.drape
 check "a file whose edit does not solve is refused at its line, as drape solve does" \

@@ -632,6 +632,55 @@ TEST(threads_same_bytes)
 	rmdir(a);
 }
 
+/* The bake's own triangles lie on the surface and cover it. */
+TEST(tessellation_lies_on_the_surface)
+{
+	scene sc;
+	scene_of(&sc, &sphere, NULL);
+	drape_bake *bake = bake_scene(&sc, NULL, RES, 0, 0.4);
+	CHECK(bake != NULL);
+	if (!bake)
+		return;
+	drape_mesh *m = NULL;
+	drape_error err;
+	CHECK(drape_bake_tessellate(bake, &m, &err) == DRAPE_OK);
+	if (m) {
+		drape_triangles t;
+		drape_mesh_triangles(m, &t);
+		drape_grid_view g;
+		drape_bake_grid(bake, &g);
+		double worst = 0, area = 0;
+		for (size_t i = 0; i < t.triangle_count; i++) {
+			const double *p[3];
+			for (int c = 0; c < 3; c++)
+				p[c] = t.positions + 3 * t.indices[3 * i + c];
+			double u[3], w[3];
+			for (int a = 0; a < 3; a++) {
+				u[a] = p[1][a] - p[0][a];
+				w[a] = p[2][a] - p[0][a];
+			}
+			double n[3] = {u[1] * w[2] - u[2] * w[1],
+			               u[2] * w[0] - u[0] * w[2],
+			               u[0] * w[1] - u[1] * w[0]};
+			area += 0.5 * sqrt(dot(n, n));
+			for (int c = 0; c < 3; c++)
+				worst = worse(worst,
+				              fabs(sqrt(dot(p[c], p[c])) - 1) /
+				                  g.voxel_size);
+		}
+		double exact = 4 * 3.14159265358979323846;
+		printf("# tessellation: %zu triangles, vertices within %.3f "
+		       "voxel of the sphere, area %.4f (exact %.4f)\n",
+		       t.triangle_count, worst, area, exact);
+		CHECK(t.triangle_count > 1000);
+		CHECK(worst <= 0.1);
+		CHECK(fabs(area - exact) <= 0.03 * exact);
+		CHECK(t.object_count == 1);
+	}
+	drape_mesh_free(m);
+	drape_bake_free(bake);
+}
+
 /* A plane alone has nothing to size the box by; a sky sphere is no size. */
 TEST(box_choice)
 {
@@ -691,6 +740,7 @@ int main(void)
 	RUN(torus_exact);
 	RUN(difference_box_minus_sphere);
 	RUN(threads_same_bytes);
+	RUN(tessellation_lies_on_the_surface);
 	RUN(box_choice);
 	return harness_done();
 }
