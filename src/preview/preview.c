@@ -21,10 +21,16 @@
 #include <GLFW/glfw3.h>
 #include <epoxy/gl.h>
 
+#include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 enum { MAP_AUTO, MAP_GPU, MAP_CPU };
 
@@ -69,11 +75,13 @@ static const char *const key_map[] = {
 static void usage(FILE *f)
 {
 	fprintf(f, "usage: drape-preview [options] scene.vdb [MESH...]\n"
+	           "       drape-preview [options] SCENE.pov\n"
 	           "Shows the meshes with the edits of a .drape file applied to the\n"
 	           "light's shadow and to a solid texture, and edits them with the "
 	           "mouse.\n"
 	           "Without meshes (a bake of a POV-Ray scene: drape bake scene.pov)\n"
-	           "it draws the bake's own surfaces, tessellated from its grid.\n"
+	           "it draws the bake's own surfaces, tessellated from its grid; a\n"
+	           "SCENE.pov is baked first (drape bake, into drape-cache/ beside it).\n"
 	           "  --edits FILE      the drape { } file to show, edit and save "
 	           "(default\n"
 	           "                    edits.drape; its first shadow block and its "
@@ -195,6 +203,57 @@ static int parse_args(int argc, char **argv, options *o)
 	if (!o->edits)
 		o->edits = "edits.drape";
 	return o->bake ? 0 : -1;
+}
+
+/* drape-preview SCENE.pov: `drape bake SCENE.pov` (the drape beside this
+ * program, else on the PATH) into drape-cache/ beside the scene ($DRAPE_CACHE
+ * when set), as SCENE-preview.vdb; that bake is then shown. */
+static int bake_scene(const char *scene, char *out, size_t size)
+{
+	char dir[PATH_MAX], drape[PATH_MAX], exe[PATH_MAX];
+	const char *env = getenv("DRAPE_CACHE");
+	const char *slash = strrchr(scene, '/');
+	if (env && env[0])
+		snprintf(dir, sizeof dir, "%s", env);
+	else if (slash)
+		snprintf(dir, sizeof dir, "%.*s/drape-cache", (int)(slash - scene), scene);
+	else
+		snprintf(dir, sizeof dir, "drape-cache");
+	mkdir(dir, 0777);
+	const char *base = slash ? slash + 1 : scene;
+	size_t stem = strlen(base) - 4; /* less ".pov" */
+	if ((size_t)snprintf(out, size, "%s/%.*s-preview.vdb", dir, (int)stem, base) >= size)
+		return -1;
+	snprintf(drape, sizeof drape, "drape");
+	ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+	if (n > 0) {
+		exe[n] = '\0';
+		char *end = strrchr(exe, '/');
+		if (end) {
+			*end = '\0';
+			const char *tries[] = {"/drape", "/../drape"};
+			for (int i = 0; i < 2; i++)
+				if ((size_t)snprintf(drape, sizeof drape, "%s%s", exe, tries[i]) <
+				        sizeof drape &&
+				    access(drape, X_OK) == 0)
+					break;
+				else
+					snprintf(drape, sizeof drape, "drape");
+		}
+	}
+	fprintf(stderr, "drape-preview: baking %s into %s\n", scene, out);
+	pid_t pid = fork();
+	if (pid < 0)
+		return -1;
+	if (pid == 0) {
+		execlp(drape, drape, "bake", "-q", scene, "-o", out, (char *)NULL);
+		fprintf(stderr, "drape-preview: cannot run %s\n", drape);
+		_exit(127);
+	}
+	int status = 0;
+	while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
+		;
+	return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
 }
 
 /* The meshes as flat-shaded triangles. */
@@ -913,6 +972,15 @@ int main(int argc, char **argv)
 	if (parse_args(argc, argv, &a.o)) {
 		usage(stderr);
 		return 1;
+	}
+	static char scene_bake[PATH_MAX + 64];
+	size_t len = strlen(a.o.bake);
+	if (len > 4 && !strcasecmp(a.o.bake + len - 4, ".pov")) {
+		if (bake_scene(a.o.bake, scene_bake, sizeof scene_bake)) {
+			fprintf(stderr, "drape-preview: the scene %s did not bake\n", a.o.bake);
+			return 2;
+		}
+		a.o.bake = scene_bake;
 	}
 	a.stroke[0] = malloc(2 * 3 * MAX_STROKE * sizeof(double));
 	if (!a.stroke[0] || load_meshes(&a.o, &a.s) || load_edits(&a.o, &a.s))

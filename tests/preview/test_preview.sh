@@ -328,6 +328,22 @@ drawn_from_the_bake() {
 		"$IMGTOOL" differs "$tmp/bare-none.png" "$tmp/before.png"
 }
 check "without meshes it draws the bake's own surfaces, as their mesh looks" drawn_from_the_bake
+# a POV-Ray scene: baked by drape bake (povray-drape), then shown
+if [ -x "${POVRAY_DRAPE:-}" ]; then
+	cp "$srcdir/examples/primitives/scene.pov" "$srcdir/examples/primitives/edits.drape" "$tmp/"
+	mkdir -p "$tmp/pov"
+	mv "$tmp/scene.pov" "$tmp/edits.drape" "$tmp/pov/"
+	pov_scene() {
+		(cd "$tmp/pov" && DRAPE_POVRAY=$POVRAY_DRAPE xvfb-run -a -s "-screen 0 1280x720x24" \
+			"$preview" scene.pov --edits edits.drape --size 640x480 --camera 0,3,-6,0.2,0.5,0.4,45 \
+			--light -6,6,-2 --exit --no-hud --screenshot "$tmp/pov.png") >"$tmp/pov.log" 2>&1 &&
+			[ -f "$tmp/pov/drape-cache/scene-preview.vdb" ] &&
+			"$IMGTOOL" differs "$tmp/pov.png" "$tmp/bare-none.png"
+	}
+	check "a POV-Ray scene is baked into drape-cache/ and shown with its edit" pov_scene
+else
+	skip "a POV-Ray scene is baked into drape-cache/ and shown with its edit" "no povray-drape"
+fi
 printf 'drape {\n  bake "shadow-wall.vdb"\n  shadow\n  drag <0.8, 0, 1.35>, <0.8, 50, 1.35>\n}\n' >"$tmp/far.drape"
 run preview --edits far.drape
 check "a file whose edit does not solve is refused at its line, as drape solve does" \
