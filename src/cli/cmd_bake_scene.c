@@ -11,6 +11,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -73,6 +74,18 @@ static int option_text(const drape_bake_options *o, const cli_scene_options *so,
 	if (so->exclude && add_option(buf, size, " exclude=%s", so->exclude))
 		return -1;
 	return 0;
+}
+
+/* Ctrl-C (or SIGTERM, SIGHUP) stops povray-drape at once: its bake is
+ * written atomically, so a stopped run leaves no file at all.  POV-Ray's
+ * own SIGINT handling would let the bake finish and write it. */
+static volatile sig_atomic_t child_pid, stopped_by;
+
+static void stop_child(int sig)
+{
+	stopped_by = sig;
+	if (child_pid > 0)
+		kill((pid_t)child_pid, SIGKILL);
 }
 
 /* Copies the child's output after POV-Ray's banner, which ends at its
@@ -160,12 +173,27 @@ int cli_bake_scene(const char *scene, const char *output,
 		perror("drape: pipe");
 		return CLI_EXIT_INTERNAL;
 	}
+	/* the handlers before the fork, so that no signal finds the child
+	 * running and this process gone */
+	struct sigaction sa, old_int, old_term, old_hup;
+	memset(&sa, 0, sizeof sa);
+	sa.sa_handler = stop_child;
+	sigemptyset(&sa.sa_mask);
+	sigaction(SIGINT, &sa, &old_int);
+	sigaction(SIGTERM, &sa, &old_term);
+	sigaction(SIGHUP, &sa, &old_hup);
 	pid_t pid = fork();
 	if (pid < 0) {
 		perror("drape: fork");
+		sigaction(SIGINT, &old_int, NULL);
+		sigaction(SIGTERM, &old_term, NULL);
+		sigaction(SIGHUP, &old_hup, NULL);
 		return CLI_EXIT_INTERNAL;
 	}
 	if (pid == 0) {
+		sigaction(SIGINT, &old_int, NULL);
+		sigaction(SIGTERM, &old_term, NULL);
+		sigaction(SIGHUP, &old_hup, NULL);
 		dup2(pipefd[1], 1);
 		dup2(pipefd[1], 2);
 		close(pipefd[0]);
@@ -180,11 +208,24 @@ int cli_bake_scene(const char *scene, const char *output,
 		_exit(127);
 	}
 	close(pipefd[1]);
+	child_pid = pid;
+	if (stopped_by) /* a signal between the handlers and the fork */
+		kill(pid, SIGKILL);
 	relay(pipefd[0]);
 	close(pipefd[0]);
 	int status = 0;
 	while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
 		;
+	child_pid = 0;
+	sigaction(SIGINT, &old_int, NULL);
+	sigaction(SIGTERM, &old_term, NULL);
+	sigaction(SIGHUP, &old_hup, NULL);
+	if (stopped_by) {
+		fprintf(stderr,
+		        "drape: stopped by signal %d; nothing written\n",
+		        (int)stopped_by);
+		return 128 + (int)stopped_by;
+	}
 	if (WIFSIGNALED(status)) {
 		fprintf(stderr, "drape: povray-drape stopped by signal %d\n",
 		        WTERMSIG(status));

@@ -110,6 +110,22 @@ run "$DRAPE" info --json "$tmp/clock1.vdb"
 check "--clock reaches POV-Ray's clock" \
 	sh -c "grep -q '\"bounds_max\":\[3' '$tmp/out' || grep -q '\"bounds_max\":\[2.9' '$tmp/out'"
 
+# Ctrl-C: povray-drape is stopped at once, and nothing is written (a bake
+# at 1024 of a sphere takes many seconds; the signal waits for it to start)
+interrupted() {
+	"$DRAPE" bake -q -r 1024 "$tmp/sphere.pov" -o "$tmp/int.vdb" 2>"$tmp/int.err" &
+	p=$!
+	n=0
+	until pgrep -f "I$tmp/sphere.pov" >/dev/null || [ $n -ge 100 ]; do sleep 0.1; n=$((n + 1)); done
+	kill -INT $p
+	rc=0
+	wait $p || rc=$?
+	sleep 0.5
+	echo "exit status $rc; left: $(ls "$tmp" | grep int.vdb || true)"
+	[ "$rc" = 130 ] && ! ls "$tmp" | grep -q int.vdb && ! pgrep -f "I$tmp/sphere.pov" >/dev/null
+}
+check "Ctrl-C stops the bake: exit 130, no file, no povray-drape left running" interrupted
+
 # ---- a block without a bake: the scene bakes itself, once ----
 head drag <<'EOF'
 background { rgb <0.6, 0.7, 0.9> }
