@@ -231,7 +231,7 @@ typedef struct worker {
 	uint32_t *cell_next;  /* cells + 1: filling */
 	uint32_t *cell_item;
 	size_t cap_found;
-	long *found; /* the bricks with samples within reach */
+	long *found;             /* the bricks with samples within reach */
 	uint8_t *in_band, *pass; /* cells + 1: a sample within reach */
 	drape_surface_hit *hits;
 	int hit_cap;
@@ -767,7 +767,8 @@ static void near_cells(const grid_job *job, worker *w)
 					if (k + r < dim)
 						count += a[base + (k + r) * st];
 					if (k - r - 1 >= 0)
-						count -= a[base + (k - r - 1) * st];
+						count -=
+						    a[base + (k - r - 1) * st];
 					b[base + k * st] = count > 0;
 				}
 			}
@@ -804,7 +805,8 @@ static int fill_brick(const grid_job *job, worker *w, int thread, uint64_t key,
 				int64_t c[3] = {o[0] + x, o[1] + y, o[2] + z};
 				for (int a = 0; a < 3; a++)
 					vq.q[a] = (double)c[a] * job->v;
-				vq.cell = ((x + m) * dim + (y + m)) * dim + z + m;
+				vq.cell =
+				    ((x + m) * dim + (y + m)) * dim + z + m;
 				if (!w->in_band[vq.cell])
 					continue;
 				double p[3];
