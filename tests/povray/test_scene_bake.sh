@@ -154,6 +154,9 @@ check "the first render bakes the scene into the cache" \
 render drag after2 || true
 check "a render of the unchanged scene reuses the bake" \
 	sh -c "grep -q 'unchanged' '$tmp/after2.log' && ! grep -q 'baked the scene' '$tmp/after2.log' && [ \$(ls '$tmp/cache' | wc -l) = 1 ]"
+# (pixels: POV-Ray's PNGs carry the time of the render)
+check "the render that baked and the one that read the cache give the same pixels" \
+	"$IMGTOOL" diff "$tmp/after.png" "$tmp/after2.png" --max 0 --mean 0
 render drag before Declare=Drape=0 || true
 # the shadow's centre is hidden behind the sphere: a visible point of it
 moved_shadow() {
@@ -184,7 +187,8 @@ wait $p2 || rc2=$?
 shared_cache() {
 	echo "exit statuses $rc1 $rc2; cache: $(ls "$tmp/cache2" | tr '\n' ' ')"
 	[ "$rc1" = 0 ] && [ "$rc2" = 0 ] && [ "$(ls "$tmp/cache2" | wc -l)" = 1 ] &&
-		"$DRAPE" info "$tmp"/cache2/*.vdb >/dev/null && cmp "$tmp/p1.png" "$tmp/p2.png"
+		"$DRAPE" info "$tmp"/cache2/*.vdb >/dev/null &&
+		"$IMGTOOL" diff "$tmp/p1.png" "$tmp/p2.png" --max 0 --mean 0
 }
 check "two frames rendered at once share the cache without corrupting it" shared_cache
 unset DRAPE_CACHE DRAPE_BAKE_OPTIONS
