@@ -19,7 +19,7 @@
  *   imgtool shadow LIT.png UNSHADOWED.png
  *   imgtool gain WITH.png WITHOUT.png [MIN]
  *   imgtool near WITH.png WITHOUT.png COL ROW RADIUS [MIN]
- *   imgtool contrib WITH.png WITHOUT.png|- COL ROW RADIUS
+ *   imgtool contrib WITH.png WITHOUT.png|- COL ROW RADIUS   (linear light)
  */
 #include <math.h>
 #include <png.h>
@@ -349,8 +349,18 @@ typedef struct disc {
 	double sum[3];
 } disc;
 
+/* A channel value of POV-Ray's PNG (sRGB-encoded: File_Gamma's default)
+ * in linear light, 0..255: light adds up only there, so a component's
+ * contribution is a difference of linear values. */
+static double linear(unsigned char v)
+{
+	double c = v / 255.0;
+	return 255.0 *
+	       (c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4));
+}
+
 static int disc_of(image *a, image *b, double col, double row, double r,
-                   int min, disc *out)
+                   int min, int linear_sum, disc *out)
 {
 	memset(out, 0, sizeof *out);
 	for (int y = 0; y < a->h; y++)
@@ -361,8 +371,12 @@ static int disc_of(image *a, image *b, double col, double row, double r,
 			size_t i = 3 * ((size_t)y * a->w + x);
 			int d = 0;
 			for (int c = 0; c < 3; c++) {
-				out->sum[c] += a->rgb[i + c] - b->rgb[i + c];
-				d += a->rgb[i + c] - b->rgb[i + c];
+				unsigned char va = a->rgb[i + c],
+				              vb = b->rgb[i + c];
+				out->sum[c] += linear_sum
+				                   ? linear(va) - linear(vb)
+				                   : va - vb;
+				d += va - vb;
 			}
 			out->in++;
 			out->hit += abs(d) >= min;
@@ -387,15 +401,15 @@ static int cmd_near(int argc, char **argv)
 	disc d;
 	if (argc < 7 || load_pair(argv[2], argv[3], &a, &b) ||
 	    disc_of(&a, &b, atof(argv[4]), atof(argv[5]), atof(argv[6]),
-	            argc > 7 ? atoi(argv[7]) : 30, &d))
+	            argc > 7 ? atoi(argv[7]) : 30, 0, &d))
 		return 2;
 	printf("%.3f %zu\n", (double)d.hit / (double)d.in, d.in);
 	return 0;
 }
 
 /* imgtool contrib WITH WITHOUT|- COL ROW RADIUS: what a component adds
- * there, WITH - WITHOUT per channel, averaged over the disc (signed; "-":
- * the colour itself): prints "R G B". */
+ * there, WITH - WITHOUT per channel in linear light (0..255), averaged
+ * over the disc (signed; "-": the colour itself): prints "R G B". */
 static int cmd_contrib(int argc, char **argv)
 {
 	if (argc < 7)
@@ -412,7 +426,8 @@ static int cmd_contrib(int argc, char **argv)
 		return 2;
 	}
 	disc d;
-	if (disc_of(&a, &b, atof(argv[4]), atof(argv[5]), atof(argv[6]), 1, &d))
+	if (disc_of(&a, &b, atof(argv[4]), atof(argv[5]), atof(argv[6]), 1, 1,
+	            &d))
 		return 2;
 	printf("%.1f %.1f %.1f\n", d.sum[0] / d.in, d.sum[1] / d.in,
 	       d.sum[2] / d.in);

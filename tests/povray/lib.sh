@@ -111,7 +111,7 @@ signal_arrived() {
 
 # signal_carried NAME BEFORE AFTER OFF-BEFORE OFF-AFTER SX SY SZ TX TY TZ:
 # the component's own contribution (a render with it minus the render
-# without it) at the drag's target after the edit is what it was at the
+# without it, in linear light) at the drag's target after the edit is what it was at the
 # source before: within 35 % of how far the target's own contribution was
 # from the source's (which must differ by 20 at least, or the check could
 # not tell).  Discs as in signal_arrived.
