@@ -9,6 +9,9 @@
 #version 3.7;
 #ifndef (Drape)      #declare Drape = 1;      #end // 0: the unedited render
 #ifndef (Plain)      #declare Plain = 0;      #end // 1: no shadows, mirror or photons (tests)
+#ifndef (Shadows)    #declare Shadows = !Plain; #end // 0: no shadows (tests)
+#ifndef (Mirror)     #declare Mirror = !Plain;  #end // 0: a matte floor (tests)
+#ifndef (Photons)    #declare Photons = !Plain; #end // 0: no photons (tests)
 #ifndef (Shadow)     #declare Shadow = 1;     #end // 0: leave that edit out (tests)
 #ifndef (Reflection) #declare Reflection = 1; #end
 #ifndef (Caustic)    #declare Caustic = 1;    #end
@@ -16,7 +19,7 @@
 
 global_settings {
   assumed_gamma 1.0
-  #if (!Plain) photons { spacing 0.01 autostop 0 } #end
+  #if (Photons) photons { spacing 0.01 autostop 0 } #end
 }
 background { color rgb <0.3, 0.35, 0.45> }
 
@@ -27,7 +30,7 @@ camera {
 }
 light_source {
   <-2, 6, 4> color rgb 1.1
-  #if (Plain) shadowless #end
+  #if (!Shadows) shadowless #end
 }
 
 #include "floor.inc"
@@ -38,7 +41,7 @@ object {
     checker color rgb <0.7, 0.68, 0.62> color rgb <0.35, 0.34, 0.32>
     scale 0.5 translate <0.01, 0.01, 0.01>
   }
-  finish { ambient 0.1 diffuse 0.7 #if (!Plain) reflection 0.3 #end }
+  finish { ambient 0.1 diffuse 0.7 #if (Mirror) reflection 0.3 #end }
 }
 sphere {
   <-0.9, 0.45, 1.2>, 0.45
@@ -67,7 +70,7 @@ sphere {
   #if (Caustic)
     // the glass ball's caustic, behind it, is pulled forward
     drape { bake "all-components.vdb" caustic
-            drag <0.85, 0, 0.75>, <1.1, 0, -0.1>  region { <0.85, 0, 0.75>, 2.2 } }
+            drag <1.2, 0, 0.75>, <1.45, 0, -0.1>  region { <1.2, 0, 0.75>, 2.2 } }
   #end
   #if (Texture)
     // the checker slides along the floor at the back

@@ -5,7 +5,8 @@
 //
 //   scripts/example keyframed        (frame0.png .. frame4.png)
 #version 3.7;
-#ifndef (Drape) #declare Drape = 1; #end
+#ifndef (Drape)   #declare Drape = 1;   #end
+#ifndef (Shadows) #declare Shadows = 1; #end // 0: no shadows (tests)
 
 global_settings { assumed_gamma 1.0 }
 background { color rgb <0.6, 0.7, 0.9> }
@@ -15,7 +16,7 @@ camera {
   look_at  <0, 0.3, 1.0>
   angle 56
 }
-light_source { <-2.5, 5, -1.5> color rgb 1.1 }
+light_source { <-2.5, 5, -1.5> color rgb 1.1 #if (!Shadows) shadowless #end }
 
 #include "room.inc"
 #include "box.inc"
@@ -31,7 +32,8 @@ object {
   finish { ambient 0.12 diffuse 0.85 }
 }
 
-// the shadow's far corner, swung 60 degrees round the box's back corner
+// a point near the shadow's far corner, swung 45 degrees round the box's
+// front corner: out of the shadow, onto the lit floor beside it
 #macro Swing(P, Pivot, Degrees)
   (Pivot + vrotate(P - Pivot, <0, -Degrees, 0>))
 #end
@@ -41,8 +43,8 @@ object {
   drape {
     bake "keyframed.vdb"
     shadow light 1
-    drag Grab, Swing(Grab, <0.5, 0, 1>, 60 * clock)
-    pin <0.5, 0, 1>
-    region { <0.8, 0, 1.2>, 1.4 }
+    drag Grab, Swing(Grab, <0.5, 0, 0>, -45 * clock)
+    pin <0.5, 0, 0>
+    region { <0.8, 0, 1.2>, 2 }
   }
 #end

@@ -80,6 +80,11 @@ caustic_follows() {
 		exit !(da < db - 5 && at > 1.25 * bt) }'
 }
 check "caustic-ring: the caustic moved along the sketch to its target curve" caustic_follows
+# measured: the photons' own contribution (the render minus the one without
+# photons) at the sketch's target after the edit is the cusp's before
+check "caustic-ring: what the photons give the cusp before, they give the sketch's target after" \
+	signal_carried caustic-ring before after nophotons-before nophotons-after \
+	$(declared_of caustic-ring Source) $(declared_of caustic-ring Target)
 check "caustic-ring: without photons the edit changes no pixel (shadows, direct light)" \
 	same_pixels "$cr/nophotons-before.png" "$cr/nophotons-after.png"
 
@@ -93,6 +98,12 @@ indirect_moved() { # [EDITED-IMAGE]
 		exit !(at < 0.85 * bt && as > 1.1 * bs) }'
 }
 check "indirect: the indirect shadow left the table's foot for the drag target" indirect_moved
+# measured: the indirect light (the render minus the direct-only one, in
+# linear light) at the drag target after the edit is what the floor under
+# the table gets before
+check "indirect: what radiosity gives the floor under the table before, it gives the drag target after" \
+	signal_carried indirect before after direct-before direct-after \
+	$(declared_of indirect Source) $(declared_of indirect Target)
 # radiosity's cache is shared by the render threads; POV-Ray's own
 # multi-threaded radiosity differs from run to run, so this is checked
 # by its measure, not by its pixels
@@ -109,6 +120,30 @@ check "all-components: the four edits change the render" \
 	"$IMGTOOL" differs "$ac/before.png" "$ac/after.png"
 check "all-components: without shadows, mirror and photons, the four edits give exactly the texture edit's image" \
 	same_pixels "$ac/plain-all.png" "$ac/plain-texture.png"
+# each of the four edits measured where its drag went, against renders
+# with that component off (and every edit on)
+ac_drag() { # COMPONENT: "FX FY FZ TX TY TZ" of its block's drag
+	sed -n "/drape { bake \"all-components.vdb\" $1/,+1p" "$srcdir/examples/all-components/scene.pov" |
+		sed -n 's/.*drag[ \t]*<\([^>]*\)>[ \t]*,[ \t]*<\([^>]*\)>.*/\1 \2/p' | tr ',' ' '
+}
+check "all-components: the red ball's shadow left its source for the shadow drag's target" \
+	signal_arrived all-components before after noshadow-before noshadow-after $(ac_drag shadow)
+check_todo "all-components: what the mirror shows at the reflection drag's source, it shows at its target after" \
+	"40 % of the way off (17.8 against 44.2 in linear light; the map at the target answers 0.15, 6.5 voxels, from the source: issue 16)" \
+	signal_carried all-components before after matte-before matte-after $(ac_drag reflection)
+# the caustic's: where photons add 100 at least (the sum of the channels)
+check "all-components: the glass ball's caustic left its source for the caustic drag's target" \
+	signal_arrived all-components before after nophotons-before nophotons-after $(ac_drag caustic) 100
+# the texture drag starts on a checker edge, where a voxel's disc holds two
+# cells: measured a cell's width to the left of its source and target
+# (the map is a translation there)
+ac_texture() {
+	set -- $(ac_drag texture)
+	signal_carried all-components plain-before plain-all - - \
+		"$(awk -v x="$1" 'BEGIN { print x - 0.12 }')" "$2" "$3" \
+		"$(awk -v x="$4" 'BEGIN { print x - 0.12 }')" "$5" "$6"
+}
+check "all-components: the checker beside the texture drag's target after is the checker beside its source before" ac_texture
 
 # ---- where each signal went: measured, not only "changed" ----------------
 # The component's own contribution (with it minus without it) at the drag

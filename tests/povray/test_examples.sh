@@ -43,7 +43,9 @@ check "shadow-wall: the shadow mask moved up from the floor to the drag target o
 # under the box, is hidden from the camera)
 shadow_arrived() {
 	set -- $(drags_of "$srcdir/examples/shadow-wall/edits.drape")
-	signal_arrived shadow-wall before after noshadow noshadow "$@" || true
+	# its source is hidden: the disc there may be empty, the target's not
+	ta='' tb=''
+	signal_arrived shadow-wall before after noshadow noshadow "$@" || [ -n "${ta:-}" ] || return 1
 	awk -v tb="${tb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(tb < 0.2 && ta >= 0.8) }'
 }
 check "shadow-wall: the shadow fills the drag target's disc after the edit, and did not before" shadow_arrived
@@ -120,14 +122,23 @@ each_alone() {
 check "decoupled: each block alone changes the image" each_alone
 # the shadow block's drag: the shadow's own contribution (the render minus
 # the one without shadows) at its target after the edit is the source's
-# before; today it has 60 % of the source's darkness there
+# before; today it has 61 % of the source's darkness there
 decoupled_shadow_carried() {
 	signal_carried decoupled texture-only after noshadow-texture-only noshadow-after \
 		$(drags_of "$srcdir/examples/decoupled/edits.drape" | head -n 1)
 }
 check_todo "decoupled: the shadow at the shadow block's target is the source's" \
-	"60 % of the source's darkness arrives (-70 against -116 in the channels; issue 16)" \
+	"61 % of the source's darkness arrives (-71 against -117 in linear light; issue 16)" \
 	decoupled_shadow_carried
+
+# the texture block's drag, measured without shadows: the checker at its
+# target after the edit is the source's before
+decoupled_texture_carried() {
+	signal_carried decoupled noshadow-before noshadow-texture-only - - \
+		$(drags_of "$srcdir/examples/decoupled/edits.drape" | sed -n 2p)
+}
+check "decoupled: the checker at the texture block's target after is the source's before" \
+	decoupled_texture_carried
 
 # ---- texture-rock: the pattern at the target is the source's -------------
 tr=$out/texture-rock
@@ -169,5 +180,30 @@ single_frame() {
 		"$IMGTOOL" differs "$kf/frame1.png" "$kf/single-0.5.png"
 }
 check "keyframed: frame 2 of the animation is bitwise the single render at clock 0.5" single_frame
+# where each frame's shadow went: frame k is clock k/4, whose drag takes
+# Grab to Swing(Grab, <0.5, 0, 0>, -45 * clock) (scene.pov), a target on
+# lit floor that the shadow did not reach before
+keyframed_target() { # K: "X Y Z" of frame K's drag target
+	set -- "$1" $(declared_of keyframed Grab)
+	awk -v k="$1" -v x="$2" -v y="$3" -v z="$4" 'BEGIN {
+		a = 45 * k / 4 * atan2(0, -1) / 180; px = 0.5; pz = 0
+		dx = x - px; dz = z - pz
+		print px + dx * cos(a) + dz * sin(a), y, pz - dx * sin(a) + dz * cos(a) }'
+}
+keyframed_arrived() { # K
+	ta='' tb=''
+	signal_arrived keyframed before "frame$1" noshadow noshadow \
+		$(declared_of keyframed Grab) $(keyframed_target "$1") || [ -n "${ta:-}" ] || return 1
+	awk -v tb="${tb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(tb < 0.2 && ta >= 0.5) }'
+}
+for k in 1 2; do
+	check "keyframed: frame $k's shadow reaches that frame's drag target (lit floor before)" keyframed_arrived $k
+done
+check_todo "keyframed: frame 3's shadow reaches that frame's drag target" \
+	"the cloth is squeezed into a spike: 0.385 of the target's disc is shadowed (issue 16)" \
+	keyframed_arrived 3
+check_todo "keyframed: frame 4's shadow reaches that frame's drag target" \
+	"the cloth is squeezed into a spike: 0.077 of the target's disc is shadowed (issue 16)" \
+	keyframed_arrived 4
 
 done_testing
