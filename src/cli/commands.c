@@ -11,7 +11,7 @@ int cli_viz(int argc, char **argv);
 int cli_mesh2pov(int argc, char **argv);
 
 const cli_command cli_commands[] = {
-    {"bake", "bake meshes into an offset grid and deformation points",
+    {"bake", "bake a POV-Ray scene or meshes into an offset grid and points",
      cli_bake},
     {"info", "describe a bake (.vdb)", cli_info},
     {"solve", "solve drape { } edits on a bake's deformation points",

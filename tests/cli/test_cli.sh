@@ -27,7 +27,7 @@ run "$DRAPE" --frob
 check "unknown global option exits 1" \
 	sh -c "[ $rc -eq 1 ] && grep -q \"unknown option '--frob'\" '$tmp/err'"
 
-for cmd in bake info; do
+for cmd in bake info solve remap viz mesh2pov; do
 	run "$DRAPE" $cmd --help
 	check "$cmd --help exits 0 with its usage" \
 		sh -c "[ $rc -eq 0 ] && grep -q '^usage: drape $cmd' '$tmp/out'"

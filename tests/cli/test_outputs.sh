@@ -53,7 +53,7 @@ link_followed() {
 	cp "$tmp/plane.vdb" "$tmp/real.vdb"
 	ln -s real.vdb "$tmp/link.vdb"
 	"$DRAPE" bake -q -r 40 --points 800 "$tmp/plane.obj" -o "$tmp/link.vdb" &&
-		[ -L "$tmp/link.vdb" ] && ! cmp -s "$tmp/real.vdb" "$tmp/plane.vdb" &&
+		[ -L "$tmp/link.vdb" ] && [ -f "$tmp/real.vdb" ] && ! cmp -s "$tmp/real.vdb" "$tmp/plane.vdb" &&
 		"$DRAPE" info "$tmp/real.vdb" | grep -q '^grid        40 voxels'
 }
 check "a link as the output is followed: the link stays, its file gets the bake" link_followed

@@ -203,4 +203,43 @@ reflection_slides_on_a_sphere() {
 }
 check "reflection on a curved mirror: the ball's reflection slides from A to B" reflection_slides_on_a_sphere
 
+# ---- curved glass: what a glass sphere shows slides over it -------------
+# A glass sphere (the same mesh) under the same camera: a small red ball
+# behind it, on the ray by which the eye's ray at A leaves the glass (the
+# path through the sphere computed by Snell's law at ior 1.5, entering at
+# A and leaving at the back), is seen through A and not through B. The
+# edit drags what the glass shows at A to B; its region (1.5 round A)
+# leaves the back of the sphere, where the rays leave, unmoved.
+"$DRAPE" bake -q -r 96 --points 20000 "$curved/sphere.obj" -o "$curved/glass.vdb"
+cat >"$curved/glass.pov" <<'E'
+#include "sphere.inc"
+#ifndef (Drape) #declare Drape = 0; #end
+#declare A = <0.238095, 0.190476, -0.952381>;  // where the ball is seen
+#declare B = <-0.118771, -0.079181, -0.989759>;
+camera { location <0, 0, -4> look_at <0, 0, 0> angle 40 }
+light_source { <0, 5, -5> color rgb 1 shadowless }
+background { color rgb <0, 0, 0.3> }
+object { sphere_mesh pigment { color rgbf <1, 1, 1, 1> } finish { ambient 0 diffuse 0 }
+         interior { ior 1.5 } }
+sphere { <0.06307, 0.050456, 1.761008>, 0.06 pigment { color rgb <1, 0, 0> }
+         finish { ambient 1 diffuse 0 } }
+#if (Drape)
+drape { bake "glass.vdb" refraction drag A, B region { A, 1.5 } }
+#end
+E
+glass_render() { # NAME DRAPE
+	(cd "$curved" && "$POVRAY_DRAPE" +Iglass.pov +W160 +H120 -D -P +FN +WT1 +O$1.png Declare=Drape=$2) \
+		>"$curved/$1.log" 2>&1 || { tail -n 5 "$curved/$1.log"; return 1; }
+}
+refraction_slides_on_a_sphere() {
+	glass_render glass-before 0 && glass_render glass-after 1 || return 1
+	a=0.238095,0.190476,-0.952381 b=-0.118771,-0.079181,-0.989759
+	ba=$(red_at "$curved/glass-before.png" $(echo $a | tr , ' ')) bb=$(red_at "$curved/glass-before.png" $(echo $b | tr , ' '))
+	aa=$(red_at "$curved/glass-after.png" $(echo $a | tr , ' ')) ab=$(red_at "$curved/glass-after.png" $(echo $b | tr , ' '))
+	echo "red through the glass at A: before $ba, after $aa; at B: before $bb, after $ab"
+	awk -v ba="$ba" -v bb="$bb" -v aa="$aa" -v ab="$ab" 'BEGIN {
+		exit !(ba > 100 && bb < 30 && ab > 100 && aa < 30) }'
+}
+check "refraction through a curved glass: what the sphere shows at A, it shows at B" refraction_slides_on_a_sphere
+
 done_testing

@@ -70,7 +70,7 @@ printf 'key ctrl+z\nkey ctrl+shift+z\npress 100 400\nmove 110 400\nrelease 110 4
 cp "$tmp/edits.drape" "$tmp/first.drape"
 run preview --edits edits.drape --script "$tmp/second.events"
 check "a second save keeps the first file as edits.drape.bak" \
-	sh -c "[ $rc -eq 0 ] && cmp -s '$tmp/first.drape' '$tmp/edits.drape.bak' && ! cmp -s '$tmp/first.drape' '$tmp/edits.drape'"
+	sh -c "[ $rc -eq 0 ] && [ -f '$tmp/edits.drape' ] && cmp -s '$tmp/first.drape' '$tmp/edits.drape.bak' && ! cmp -s '$tmp/first.drape' '$tmp/edits.drape'"
 # the map per fragment on the GPU (llvmpipe runs it here, slowly) against
 # the library's map queried at every pixel on the CPU: two separate
 # implementations of the same blend and projection
@@ -80,9 +80,9 @@ run preview --edits edits.drape --map cpu --map-every-pixel --screenshot "$tmp/m
 maps_agree() {
 	grep -q 'map on the GPU' "$tmp/map-gpu.out" || { cat "$tmp/map-gpu.out"; return 1; }
 	echo "GPU map against the CPU map at every pixel:"
-	"$IMGTOOL" diff "$tmp/map-cpu.png" "$tmp/map-gpu.png" --max 255 --mean 0.1
+	"$IMGTOOL" diff "$tmp/map-cpu.png" "$tmp/map-gpu.png" --max 255 --mean 0.1 --over 48 --count 200
 }
-check "the GPU's map and the CPU's agree (mean difference under 0.1 of 255)" maps_agree
+check "the GPU's map and the CPU's agree (mean difference under 0.1 of 255; 200 pixels off by more than 48 at most, 40 measured)" maps_agree
 # at 1280x720 pixels are small beside sigma, and the CPU map shares a
 # query between the pixels of a block
 run preview --edits edits.drape --size 1280x720 --map cpu --screenshot "$tmp/map-shared.png" --stats
@@ -91,7 +91,7 @@ run preview --edits edits.drape --size 1280x720 --map cpu --map-every-pixel --sc
 blocks_agree() {
 	block=$(sed -n 's/.*; block \([0-9]*\);.*/\1/p' "$tmp/map-shared.out" | tail -1)
 	echo "block $block pixels across"
-	[ "${block:-1}" -gt 1 ] && "$IMGTOOL" diff "$tmp/map-each.png" "$tmp/map-shared.png" --max 255 --mean 0.1
+	[ "${block:-1}" -gt 1 ] && "$IMGTOOL" diff "$tmp/map-each.png" "$tmp/map-shared.png" --max 255 --mean 0.1 --over 48 --count 100
 }
 check "the CPU map's queries shared over blocks agree with a query per pixel" blocks_agree
 
@@ -236,13 +236,15 @@ camera_moves() {
 	echo "alt+left and middle orbit alike; the orbit, frame-all and the wheel each change the view"
 }
 check "Alt+left and middle drags orbit; A frames all; the wheel zooms" camera_moves
+hud_rc=0
 (cd "$tmp" && xvfb-run -a -s "-screen 0 1280x720x24" "$preview" shadow-wall.vdb room.obj \
 	box.obj --size 640x480 --camera "$(echo $camera | tr ' ' ,)" --light -1.5,5,-4 --exit \
-	--edits none.drape --screenshot "$tmp/hud.png") >/dev/null 2>&1 || true
+	--edits none.drape --screenshot "$tmp/hud.png") >/dev/null 2>&1 || hud_rc=$?
 run preview --edits none.drape --screenshot "$tmp/nohud.png"
 hud_drawn() {
 	# the HUD's box at the top left darkens the light wall, and it is all
 	# that differs
+	[ "$hud_rc" = 0 ] || { echo "the run with the HUD exited $hud_rc"; return 1; }
 	set -- $("$IMGTOOL" probe "$tmp/hud.png" 200 30 10) $("$IMGTOOL" probe "$tmp/nohud.png" 200 30 10)
 	echo "brightness at the HUD's box $1, without the HUD $2"
 	awk -v a="$1" -v b="$2" 'BEGIN { exit !(a < b - 60) }' &&
@@ -324,7 +326,7 @@ bare() { # MESH... : a screenshot of the room with no edits into $tmp/bare-N.png
 }
 drawn_from_the_bake() {
 	bare mesh room.obj && bare none &&
-		"$IMGTOOL" diff "$tmp/bare-mesh.png" "$tmp/bare-none.png" --max 255 --mean 3 &&
+		"$IMGTOOL" diff "$tmp/bare-mesh.png" "$tmp/bare-none.png" --max 255 --mean 3 --over 48 --count 3000 &&
 		"$IMGTOOL" differs "$tmp/bare-none.png" "$tmp/before.png"
 }
 check "without meshes it draws the bake's own surfaces, as their mesh looks" drawn_from_the_bake

@@ -521,6 +521,14 @@ TEST(a_refraction_bends_by_snell_and_falls_back_on_total_reflection)
 	CHECK_NEAR(dir[0], 0, 1e-12);
 	CHECK_NEAR(dir[1], 0.6, 1e-12);
 	CHECK_NEAR(dir[2], 0.8, 1e-12);
+	/* the same with the map turning 90 degrees about z (x to y, y to -x):
+	 * the kept ray is turned too, and leaves on the normal's side */
+	double h = sqrt(0.5), quarter[4] = {0, 0, h, h}, kept[3] = {0, 3, 4};
+	CHECK(ray_turn(x, quarter, 1.5, graze_from, in, n, 0.01, o, kept) == 1);
+	CHECK_NEAR(kept[0], -0.6, 1e-12);
+	CHECK_NEAR(kept[1], 0, 1e-12);
+	CHECK_NEAR(kept[2], 0.8, 1e-12);
+	CHECK_NEAR(o[2], 0.01, 1e-12);
 	/* a plain transmission (ior 1) goes straight on from x */
 	double t[3];
 	CHECK(ray_turn(x, still, 1.0, from, in, n, 0.01, o, t) == 1);
@@ -537,6 +545,14 @@ TEST(an_eye_on_the_surface_keeps_its_own_direction_turned)
 	CHECK(ray_turn(x, still, 0.0, x, in, n, 0.01, o, d) == 1);
 	CHECK_NEAR(d[1], sqrt(0.5), 1e-12);
 	CHECK_NEAR(d[2], sqrt(0.5), 1e-12);
+	/* the map turning 90 degrees about z: the incoming direction turns
+	 * with it, (0, 1, -1) to (-1, 0, -1), and is reflected about the
+	 * normal (which that turn keeps) */
+	double h = sqrt(0.5), quarter[4] = {0, 0, h, h};
+	CHECK(ray_turn(x, quarter, 0.0, x, in, n, 0.01, o, d) == 1);
+	CHECK_NEAR(d[0], -h, 1e-12);
+	CHECK_NEAR(d[1], 0, 1e-12);
+	CHECK_NEAR(d[2], h, 1e-12);
 }
 
 TEST(blocks_on_two_bakes_each_map_on_their_own)
