@@ -219,6 +219,37 @@ if [ -d "$samples" ]; then
 		run sh -c "cd '$(dirname "$f")' && '$DRAPE' bake -q -r 64 --box -12,-12,-12,12,12,12 '$f' -o '$tmp/sample.vdb'"
 		check "intee1.pov bakes in the box given" exit_is 0
 	fi
+	# a new user's edit of POV-Ray's own lights/spotlite.pov: a block
+	# appended, no bake file, and light 1's shadow of the sphere dragged
+	# over the checker plane towards the viewer, past its edge
+	f=$samples/lights/spotlite.pov
+	if [ -f "$f" ]; then
+		block='drape { shadow light 1 drag <-3.2, -2.01, -1.6>, <-3.2, -2.01, -3.2> region { <-3.2, -2.01, -2.4>, 4.5 } }'
+		{ cat "$f"; echo '#ifndef (Drape) #declare Drape = 1; #end'; echo "#if (Drape) $block #end"; } >"$tmp/spotlite.pov"
+		# the reference without shadows: the sphere casts none
+		awk '/^sphere \{ <0, 0, 0>, 2/ && !n { print; print "   no_shadow"; n = 1; next } { print }' \
+			"$tmp/spotlite.pov" >"$tmp/spotlite-noshadow.pov"
+		spot() { # SCENE IMAGE DRAPE
+			(cd "$tmp" && DRAPE_CACHE="$tmp/spot-cache" DRAPE_BAKE_OPTIONS="box=-6,-2.5,-5,6,2.5,5" \
+				"$POVRAY_DRAPE" "+I$1.pov" "+L$samples/lights" +W320 +H240 -D -P +FN +WT1 \
+				"+O$2.png" "Declare=Drape=$3") >"$tmp/$2.log" 2>&1 || { tail -n 5 "$tmp/$2.log"; return 1; }
+		}
+		# POV-Ray's camera there: direction 1.5, right 4/3, so 47.92 degrees
+		spot_pixel() { "$IMGTOOL" project 0 5 -12 0 0 0 47.92 320 240 "$@"; }
+		spotlite_shadow_moved() {
+			spot spotlite spot-before 0 && spot spotlite spot-after 1 &&
+				spot spotlite-noshadow spot-off-before 0 && spot spotlite-noshadow spot-off-after 1 || return 1
+			grep 'drape: baked' "$tmp/spot-after.log"
+			set -- $(spot_pixel -3.2 -2.01 -1.6) $(spot_pixel -3.2 -2.01 -3.2)
+			sb=$("$IMGTOOL" near "$tmp/spot-before.png" "$tmp/spot-off-before.png" "$1" "$2" 3) || return 1
+			tb=$("$IMGTOOL" near "$tmp/spot-before.png" "$tmp/spot-off-before.png" "$3" "$4" 3) || return 1
+			ta=$("$IMGTOOL" near "$tmp/spot-after.png" "$tmp/spot-off-after.png" "$3" "$4" 3) || return 1
+			echo "shadow in a 3-pixel disc: at the source ($1,$2) before ${sb%% *}; at the target ($3,$4) before ${tb%% *}, after ${ta%% *}"
+			awk -v sb="${sb%% *}" -v tb="${tb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(sb >= 0.5 && tb < 0.2 && ta >= 0.8) }'
+		}
+		check "lights/spotlite.pov with a drape block appended: light 1's shadow reaches the drag's target" \
+			spotlite_shadow_moved
+	fi
 else
 	skip "POV-Ray's sample scenes bake" "povray-examples is not installed"
 fi
