@@ -159,8 +159,40 @@ texture_carried() {
 		$(declared_of texture-rock Source) $(declared_of texture-rock Target)
 }
 check "texture-rock: the pigment at the target after the edit is the source's, in a voxel's disc" texture_carried
-check "texture-rock: Drape and the space deformation give different images" \
-	differs "$tr/after.png" "$tr/space.png"
+# Drape against the space deformation, measured: at the rock's vertices
+# near the target (on the side the camera sees), a pigment-only render
+# shows the pigment that the map's own answer (drape solve and remap of
+# the block) had before; the space deformation, which moves the texture
+# through the rock, does so at far fewer of them
+texture_vs_space() {
+	d=$tmp/out/texture-rock
+	src=$(declared_of texture-rock Source) dst=$(declared_of texture-rock Target)
+	set -- $src $dst
+	printf 'drape { bake "%s" texture drag <%s, %s, %s>, <%s, %s, %s> region { <%s, %s, %s>, 2 } }\n' \
+		"$d/texture-rock.vdb" "$1" "$2" "$3" "$4" "$5" "$6" "$1" "$2" "$3" >"$d/block.drape"
+	"$DRAPE" solve -q "$d/texture-rock.vdb" "$d/block.drape" -o "$d/block-solution.vdb" || return 1
+	# the rock's vertices within 0.3 of the target, on the side facing the camera
+	set -- $(camera_of texture-rock)
+	awk -v tx="$4" -v ty="$5" -v tz="$6" -v ex="$1" -v ey="$2" -v ez="$3" -v T="$dst" 'BEGIN { split(T, t, " ") }
+		$1 == "v" { dx = $2 - t[1]; dy = $3 - t[2]; dz = $4 - t[3]
+			if (dx * dx + dy * dy + dz * dz < 0.09 && $2 * (ex - $2) + $3 * (ey - $3) + $4 * (ez - $4) > 0) print $2, $3, $4 }' \
+		"$d/rock.obj" >"$d/near.txt"
+	"$DRAPE" remap "$d/texture-rock.vdb" "$d/block-solution.vdb" <"$d/near.txt" >"$d/from.txt" || return 1
+	n=0 drape_ok=0 space_ok=0
+	while read -r px py pz && read -r fx fy fz <&3; do
+		p=$(pixel_of texture-rock "$px" "$py" "$pz") f=$(pixel_of texture-rock "$fx" "$fy" "$fz")
+		s=$("$IMGTOOL" probe "$d/flat-before.png" $f 0 --rgb)
+		a=$("$IMGTOOL" probe "$d/flat-after.png" $p 0 --rgb)
+		w=$("$IMGTOOL" probe "$d/flat-space.png" $p 0 --rgb)
+		n=$((n + 1))
+		echo "$s $a" | awk '{ exit !(($1-$4)^2 + ($2-$5)^2 + ($3-$6)^2 < 40 ^ 2) }' && drape_ok=$((drape_ok + 1))
+		echo "$s $w" | awk '{ exit !(($1-$4)^2 + ($2-$5)^2 + ($3-$6)^2 < 40 ^ 2) }' && space_ok=$((space_ok + 1))
+	done <"$d/near.txt" 3<"$d/from.txt"
+	echo "$n surface points near the target: Drape shows the pigment of the point the map takes each from at $drape_ok, the space deformation at $space_ok"
+	[ "$n" -ge 20 ] && [ $((10 * drape_ok)) -ge $((9 * n)) ] && [ $((10 * (drape_ok - space_ok))) -ge $((2 * n)) ]
+}
+check "texture-rock: Drape carries the pigment along the rock's surface, the space deformation does not" \
+	texture_vs_space
 
 # ---- keyframed: frame 0 is the unedited image, the others move on --------
 kf=$out/keyframed
