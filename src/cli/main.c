@@ -2,6 +2,7 @@
 /* drape - the command-line front end: git-style subcommands. */
 #include "cli.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -71,7 +72,7 @@ static const char *closest_command(const char *name)
 	return best;
 }
 
-int main(int argc, char **argv)
+static int dispatch(int argc, char **argv)
 {
 	if (argc < 2) {
 		print_help(stderr);
@@ -113,4 +114,19 @@ int main(int argc, char **argv)
 		fprintf(stderr, "Did you mean '%s'?\n", hint);
 	fprintf(stderr, "Try 'drape --help' for the list of commands.\n");
 	return CLI_EXIT_USAGE;
+}
+
+/* Every command's standard output is checked once it is flushed: `drape
+ * info > /dev/full` (or a closed pipe, a full disk) fails, it does not
+ * report success over output that was never written. */
+int main(int argc, char **argv)
+{
+	int rc = dispatch(argc, argv);
+	if (fflush(stdout) != 0 || ferror(stdout)) {
+		fprintf(stderr, "drape: writing standard output failed: %s\n",
+		        strerror(errno));
+		if (rc == CLI_EXIT_OK)
+			rc = CLI_EXIT_INTERNAL;
+	}
+	return rc;
 }

@@ -56,4 +56,17 @@ run "$DRAPE" info
 check "info without a file exits 1" \
 	sh -c "[ $rc -eq 1 ] && grep -q 'exactly one .vdb' '$tmp/err'"
 
+# output that cannot be written is a failure, not a success
+if [ -w /dev/full ]; then
+	run sh -c "'$DRAPE' --help >/dev/full"
+	check "drape --help into a full device fails with exit 3 and says so" \
+		sh -c "[ $rc -eq 3 ] && grep -q 'writing standard output failed' '$tmp/err'"
+	"$MKMESH" plane 4 "$tmp/full.obj"
+	"$DRAPE" bake -q -r 16 --points 100 "$tmp/full.obj" -o "$tmp/full.vdb"
+	run sh -c "'$DRAPE' info '$tmp/full.vdb' >/dev/full"
+	check "drape info into a full device fails with exit 3" \
+		sh -c "[ $rc -eq 3 ] && grep -q 'writing standard output failed' '$tmp/err'"
+else
+	skip "output into a full device fails" "no writable /dev/full here"
+fi
 done_testing
