@@ -102,5 +102,20 @@ drape_status mesh_read_off(mesh_source *src, drape_error *err)
 		text_next_line(&c); /* ignore trailing colour values */
 	}
 	free(idx);
+	/* more faces than the header counts: a wrong count, not data to
+	 * drop without a word (comments after the last face are fine) */
+	for (;;) {
+		text_skip_space(&c);
+		if (c.p < c.end && *c.p == '#')
+			text_next_line(&c);
+		else
+			break;
+	}
+	if (!st && c.p < c.end)
+		st = err_fail_at(err, DRAPE_E_INPUT, src->path, c.line,
+		                 text_column(&c),
+		                 "data after the last of the %lu faces the "
+		                 "header counts (is its face count right?)",
+		                 nf);
 	return st;
 }

@@ -371,5 +371,28 @@ drape_status mesh_read_ply(mesh_source *src, drape_error *err)
 			st = read_record(&r, e, &ro, i, idx);
 	}
 	free(idx);
-	return st;
+	if (st)
+		return st;
+	/* data past the last element: the header's counts are wrong, and
+	 * what they leave out is not dropped without a word */
+	if (format == F_ASCII) {
+		text_skip_space(&r.text);
+		if (r.text.p < r.text.end)
+			return err_fail_at(err, DRAPE_E_INPUT, src->path,
+			                   r.text.line, text_column(&r.text),
+			                   "data after the last element the "
+			                   "header counts (are its counts "
+			                   "right?)");
+	} else {
+		while (r.p < r.end && (*r.p == '\n' || *r.p == '\r' ||
+		                       *r.p == ' ' || *r.p == '\t'))
+			r.p++;
+		if (r.p < r.end)
+			return err_fail_at(
+			    err, DRAPE_E_INPUT, src->path, 0, 0,
+			    "%zu bytes after the last element the header "
+			    "counts (are its counts right?)",
+			    (size_t)(r.end - r.p));
+	}
+	return DRAPE_OK;
 }

@@ -10,6 +10,14 @@
 
 void text_init(text_cursor *c, const char *data, size_t size)
 {
+	/* a UTF-8 byte order mark, as some editors on Windows write it, is
+	 * not text: the first line starts after it (its first vertex is not
+	 * taken for an unknown keyword) */
+	if (size >= 3 && (unsigned char)data[0] == 0xEF &&
+	    (unsigned char)data[1] == 0xBB && (unsigned char)data[2] == 0xBF) {
+		data += 3;
+		size -= 3;
+	}
 	c->p = data;
 	c->end = data + size;
 	c->line = 1;

@@ -49,6 +49,13 @@ TEST(obj_quads_are_triangulated_and_negative_indices_work)
 	CHECK(m.tri[0] == 0 && m.tri[1] == 1 && m.tri[2] == 2);
 	CHECK(m.tri[6] == 0 && m.tri[7] == 2 && m.tri[8] == 3);
 	mesh_free(&m);
+	/* a UTF-8 byte order mark before the first vertex: still a vertex */
+	p = put_text("bom.obj", "\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+	                        "f 1 2 3\n");
+	CHECK(read1(p, &m, &e) == DRAPE_OK);
+	CHECK(m.vertex_count == 3);
+	CHECK(m.triangle_count == 1);
+	mesh_free(&m);
 }
 
 TEST(obj_errors_name_file_and_line)
@@ -127,6 +134,14 @@ TEST(off_reads_polygons_and_reports_truncation)
 	CHECK_STR_CONTAINS(e.message, "out of range");
 	mesh_free(&m);
 
+	/* a face count short of the faces: refused at the first extra one */
+	p = put_text("extra.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n"
+	                          "3 0 1 2\n3 0 2 1\n");
+	CHECK(read1(p, &m, &e) == DRAPE_E_INPUT);
+	CHECK(e.line == 7);
+	CHECK_STR_CONTAINS(e.message, "data after the last of the 1 faces");
+	mesh_free(&m);
+
 	p = put_text("nooff.off", "PLY\n");
 	CHECK(read1(p, &m, &e) == DRAPE_E_INPUT);
 	CHECK_STR_CONTAINS(e.message, "must start with 'OFF'");
@@ -145,6 +160,16 @@ TEST(ply_ascii_and_both_binary_orders)
 	             "0 0 0 255\n1 0 0 0\n0 1 0 0\n3 0 1 2\n");
 	CHECK(read1(p, &m, &e) == DRAPE_OK);
 	CHECK(m.triangle_count == 1);
+	mesh_free(&m);
+	/* one face more than the header counts */
+	p = put_text("extra.ply",
+	             "ply\nformat ascii 1.0\nelement vertex 3\n"
+	             "property float x\nproperty float y\nproperty float z\n"
+	             "element face 1\n"
+	             "property list uchar int vertex_indices\nend_header\n"
+	             "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n");
+	CHECK(read1(p, &m, &e) == DRAPE_E_INPUT);
+	CHECK_STR_CONTAINS(e.message, "data after the last element");
 	mesh_free(&m);
 
 	for (int big = 0; big < 2; big++) {
