@@ -319,6 +319,19 @@ drape_status sample_hierarchy_of(const sample_candidates *cand,
 	            &ng, err);
 	if (st)
 		goto done;
+	if (!ng) {
+		/* a bake without points cannot be edited: say why now, not at
+		 * the first solve */
+		double d = 0;
+		for (int a = 0; a < 3; a++)
+			d += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+		st = err_fail(err, DRAPE_E_INPUT,
+		              "no deformation points: the point spacing (r0 "
+		              "%g, finest %g) leaves none on surfaces %g "
+		              "across; give a smaller --r0, or none",
+		              b->r0, b->rM, sqrt(d));
+		goto done;
+	}
 	if (progress_report(progress, "sampling", 1, (uint64_t)L + 1)) {
 		st = err_fail(err, DRAPE_E_CANCELLED, "cancelled");
 		goto done;

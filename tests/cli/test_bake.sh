@@ -77,4 +77,10 @@ else
 	tap_n=$((tap_n + 1))
 fi
 
+# a spacing larger than the surfaces leaves no point: refused, not a bake
+# of nothing that only a later solve would refuse
+run "$DRAPE" bake -q -r 32 --r0 1e9 "$tmp/corner.obj" -o "$tmp/nopoints.vdb"
+check "--r0 larger than the surfaces is refused with exit 2, and nothing is written" \
+	sh -c "[ $rc -eq 2 ] && grep -q 'no deformation points' '$tmp/err' && [ ! -e '$tmp/nopoints.vdb' ]"
+
 done_testing
