@@ -308,6 +308,7 @@ drape_status drape_bake_triangles(const drape_triangles *tri,
 		drape_bake_free(b);
 		return st;
 	}
+	bake_set_identity(b);
 	*out = b;
 	return DRAPE_OK;
 }
@@ -365,6 +366,7 @@ drape_status drape_bake_read(const char *path, drape_bake **out,
 		drape_bake_free(b);
 		return st;
 	}
+	bake_set_identity(b);
 	*out = b;
 	return DRAPE_OK;
 }

@@ -8,6 +8,8 @@
 
 #include "error_internal.h"
 
+#include "hash.h"
+
 #include <stdlib.h>
 
 drape_status bake_alloc_points(struct drape_bake *b, size_t n, drape_error *err)
@@ -49,4 +51,27 @@ void drape_bake_free(drape_bake *b)
 	free(b->object);
 	grid_free(&b->grid);
 	free(b);
+}
+
+void bake_set_identity(struct drape_bake *b)
+{
+	uint64_t h = HASH_FNV1A64_START;
+	const float *arrays[] = {b->px, b->py, b->pz, b->nx, b->ny, b->nz};
+	for (size_t a = 0; a < sizeof arrays / sizeof *arrays; a++)
+		if (arrays[a])
+			h = hash_fnv1a64_update(h, arrays[a],
+			                        b->point_count * sizeof(float));
+	if (b->object)
+		h = hash_fnv1a64_update(h, b->object,
+		                        b->point_count * sizeof *b->object);
+	uint64_t counts[2] = {b->seed, (uint64_t)b->levels};
+	h = hash_fnv1a64_update(h, counts, sizeof counts);
+	for (int j = 0; j < b->levels && j < DRAPE_MAX_LEVELS; j++) {
+		uint64_t e = b->level_end[j];
+		h = hash_fnv1a64_update(h, &e, sizeof e);
+	}
+	h = hash_fnv1a64_update(h, &b->grid.voxel_size,
+	                        sizeof b->grid.voxel_size);
+	/* 0 stands for "not recorded" in a solution: never a bake's own */
+	b->identity = h ? h : 1;
 }

@@ -41,7 +41,15 @@ struct drape_bake {
 	int32_t *object;
 
 	offset_grid grid;
+
+	/* a hash of what a solution depends on (bake_set_identity) */
+	uint64_t identity;
 };
+
+/* Sets b->identity from the points (positions, normals, objects,
+ * levels), the seed and the grid's spacing: a solution records it, and a
+ * reader refuses a solution whose bake has another. */
+void bake_set_identity(struct drape_bake *b);
 
 /* Allocates the point arrays for n points. */
 drape_status bake_alloc_points(struct drape_bake *b, size_t n,

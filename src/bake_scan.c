@@ -100,6 +100,7 @@ drape_status drape_bake_scan(const drape_scan *sc,
 		drape_bake_free(b);
 		return st;
 	}
+	bake_set_identity(b);
 	*out = b;
 	return DRAPE_OK;
 }

@@ -246,14 +246,17 @@ drape_status drape_map_new(const drape_bake *bake, const drape_solution *sol,
 	if (!bake || !sol || !out)
 		return err_fail(err, DRAPE_E_INVALID, "no bake or solution");
 	*out = NULL;
-	if (sol->bake_seed != bake->seed || sol->n != bake->point_count)
+	if (!solution_of_bake(sol, bake))
 		return err_fail(err, DRAPE_E_INPUT,
 		                "the solution belongs to another bake (%zu "
-		                "points, seed %llu; the bake has %zu, seed "
-		                "%llu)",
+		                "points, seed %llu, bake %016llx; the bake has "
+		                "%zu, seed %llu, and is %016llx): solve again "
+		                "on this bake",
 		                sol->n, (unsigned long long)sol->bake_seed,
+		                (unsigned long long)sol->bake_identity,
 		                bake->point_count,
-		                (unsigned long long)bake->seed);
+		                (unsigned long long)bake->seed,
+		                (unsigned long long)bake->identity);
 	double sigma = opt && opt->sigma > 0 ? opt->sigma : bake->rM;
 	if (!(sigma > 0) || !isfinite(sigma))
 		return err_fail(err, DRAPE_E_INVALID,

@@ -477,6 +477,7 @@ static drape_status alloc_work(solve_state *s, drape_solution **sol,
 	(*sol)->components = drape_edit_components(s->edit);
 	(*sol)->r_M = b->rM;
 	(*sol)->bake_seed = b->seed;
+	(*sol)->bake_identity = b->identity;
 	(*sol)->bake_points = b->point_count;
 	return DRAPE_OK;
 }
@@ -605,7 +606,7 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 		opt = &defaults;
 	}
 	const struct drape_bake *b = solver->bake;
-	if (warm && (warm->n != b->point_count || warm->bake_seed != b->seed))
+	if (warm && !solution_of_bake(warm, b))
 		return err_fail(err, DRAPE_E_INVALID,
 		                "the warm start comes from another bake");
 	solve_state s;

@@ -44,10 +44,20 @@ struct drape_solution {
 	unsigned components;
 	double r_M;
 	uint64_t bake_seed;
+	uint64_t bake_identity; /* the bake's identity; 0: not recorded */
 	size_t bake_points;
 };
 
 drape_solution *solution_alloc(size_t count);
+
+/* Whether s was solved on b: its point count, seed and (when recorded)
+ * identity are b's. */
+static inline int solution_of_bake(const drape_solution *s,
+                                   const struct drape_bake *b)
+{
+	return s->n == b->point_count && s->bake_seed == b->seed &&
+	       (!s->bake_identity || s->bake_identity == b->identity);
+}
 
 #ifdef __cplusplus
 }

@@ -471,7 +471,7 @@ drape_status drape_viz_render(const drape_bake *b, const drape_solution *s,
 		                h);
 	double fov =
 	    o.fov_degrees > 0 && o.fov_degrees < 170 ? o.fov_degrees : 40;
-	if (s && (s->bake_seed != b->seed || s->n != b->point_count))
+	if (s && !solution_of_bake(s, b))
 		return err_fail(err, DRAPE_E_INPUT,
 		                "the solution belongs to another bake");
 	camera cam;

@@ -15,6 +15,7 @@
 #include <openvdb/tools/PointIndexGrid.h>
 
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -38,6 +39,13 @@ const char *const kPointsName = "deformation_points";
 std::string key(const char *prefix, size_t i, const char *suffix)
 {
 	return std::string(prefix) + std::to_string(i) + suffix;
+}
+
+std::string hex64(uint64_t v)
+{
+	char hex[17];
+	snprintf(hex, sizeof hex, "%016" PRIx64, v);
+	return hex;
 }
 
 openvdb::Vec3SGrid::Ptr grid_to_vdb(const offset_grid &g)
@@ -396,6 +404,30 @@ extern "C" drape_status dvdb_decode_bake(const char *path, struct drape_bake *b,
 		    meshes < 0 || meshes > 1 << 20)
 			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                   "incomplete or bad Drape metadata");
+		/* the numbers every later step divides by or loops on: a
+		 * zero r0 would spin the solver's neighbour search, a NaN
+		 * bound would place every query nowhere */
+		auto positive = [](double v) {
+			return std::isfinite(v) && v > 0;
+		};
+		bool bounds_ok = true;
+		for (int k = 0; k < 3; k++)
+			bounds_ok = bounds_ok && std::isfinite(lo[k]) &&
+			            std::isfinite(hi[k]) && lo[k] <= hi[k];
+		double ratio = b->rM > 0 ? b->r0 / b->rM : 0;
+		if (!positive(b->band) || !positive(b->r0) ||
+		    !positive(b->rM) || b->resolution < 1 ||
+		    b->resolution > (1 << 16) ||
+		    std::fabs(ratio - std::ldexp(1.0, b->levels - 1)) >
+		        1e-3 * ratio ||
+		    !bounds_ok)
+			return err_fail_at(
+			    err, DRAPE_E_INPUT, path, 0, 0,
+			    "bad Drape metadata (resolution %d, band %g, r0 %g, "
+			    "rM %g over %d levels, or the bounds): the file is "
+			    "damaged; bake it again with drape bake",
+			    b->resolution, double(b->band), double(b->r0),
+			    double(b->rM), b->levels);
 		b->seed = uint64_t(seed);
 		for (int k = 0; k < 3; k++) {
 			b->bounds_min[k] = lo[k];
@@ -422,7 +454,12 @@ extern "C" drape_status dvdb_decode_bake(const char *path, struct drape_bake *b,
 		for (size_t i = 0; i < b->mesh_count; i++) {
 			std::string name, sum;
 			int64_t tris = 0, degen = 0, samples = 0;
-			get_meta(*meta, key("mesh_", i, "_name"), name);
+			if (!get_meta(*meta, key("mesh_", i, "_name"), name))
+				return err_fail_at(
+				    err, DRAPE_E_INPUT, path, 0, 0,
+				    "the metadata counts %d objects but names "
+				    "only %zu: the file is damaged",
+				    int(meshes), i);
 			get_meta(*meta, key("mesh_", i, "_checksum"), sum);
 			get_meta(*meta, key("mesh_", i, "_triangles"), tris);
 			get_meta(*meta, key("mesh_", i, "_degenerate"), degen);
@@ -502,6 +539,8 @@ extern "C" drape_status dvdb_encode_solutions(const drape_solution *const *sols,
 			             Int64Metadata(int64_t(s.bake_seed)));
 			g.insertMeta("bake_points",
 			             Int64Metadata(int64_t(s.n)));
+			g.insertMeta("bake_identity",
+			             StringMetadata(hex64(s.bake_identity)));
 			grids.push_back(pb.grid);
 		}
 		openvdb::MetaMap meta;
@@ -543,6 +582,10 @@ static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
 	s->r_M = rM;
 	s->bake_seed = uint64_t(seed);
 	s->bake_points = size_t(bake_points);
+	/* solutions written before it was recorded have none (0) */
+	std::string identity;
+	if (meta("bake_identity", identity))
+		s->bake_identity = strtoull(identity.c_str(), nullptr, 16);
 	std::vector<char> seen(n, 0);
 	for (auto leaf = pg.tree().cbeginLeaf(); leaf; ++leaf) {
 		for (const char *name : {"rest", "orient", "level", "id"})

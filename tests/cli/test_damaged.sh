@@ -36,6 +36,16 @@ check "a bake of 0 levels has bad metadata" \
 	refused nolevels "incomplete or bad Drape metadata" meta levels int32 0
 check "a bake of -1 meshes has bad metadata" \
 	refused meshes "incomplete or bad Drape metadata" meta mesh_count int32 -1
+# the numbers later steps divide by or loop on (r0 0 spun the solver's
+# neighbour search; NaN bounds and a mesh count of 1000 were accepted)
+check "a bake whose r0 is 0 is refused as damaged" \
+	refused r0zero "bad Drape metadata (resolution" meta r0 double 0
+check "a bake whose band is NaN is refused as damaged" \
+	refused bandnan "bad Drape metadata (resolution" meta band double nan
+check "a bake whose r0 does not fit rM and the levels is refused" \
+	refused r0off "bad Drape metadata (resolution" meta r0 double 1000
+check "a bake counting 1000 objects it does not name is refused" \
+	refused phantom "the metadata counts 1000 objects but names only 1" meta mesh_count int32 1000
 check "level sizes that shrink are refused" \
 	refused shrink "bad level sizes in the metadata" meta level_${last}_points int64 1
 check "a bake without its closest-point grid is refused" \
@@ -78,9 +88,20 @@ check "a solution with a bad point id is refused" \
 	solution_refused sbadid "bad point id -3" set-int solution_0 id -3
 seed_named() {
 	solution_refused sseed "the solution belongs to another bake" grid-meta solution_0 bake_seed int64 77 &&
-		has_text "$tmp/err" "seed 77; the bake has"
+		has_text "$tmp/err" "seed 77, bake " && has_text "$tmp/err" ", seed 1, and is "
 }
 check "a solution of another bake (its seed) is refused, naming both seeds" seed_named
+# the same point count and seed, but another bake: the mesh moved by a
+# thousandth (the solution records its bake's identity)
+other_bake() {
+	awk '$1 == "v" { printf "v %.6f %s %s\n", $2 + 0.001, $3, $4; next } { print }' \
+		"$tmp/plane.obj" >"$tmp/moved.obj"
+	"$DRAPE" bake -q -r 32 --points 800 "$tmp/moved.obj" -o "$tmp/moved.vdb" || return 1
+	run sh -c "echo '0.5 0.5 0' | '$DRAPE' remap '$tmp/moved.vdb' '$tmp/sol.vdb'"
+	[ "$rc" -eq 2 ] && has_text "$tmp/err" "the solution belongs to another bake" &&
+		has_text "$tmp/err" "solve again on this bake"
+}
+check "a solution of another bake with the same point count and seed is refused" other_bake
 
 # the forge itself changes only what it is asked to: an empty operation
 # list gives a file that reads as the original
