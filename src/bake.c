@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define DEFAULT_LEVELS 5
 #define DEFAULT_R0_FRACTION 0.05
@@ -229,6 +230,35 @@ static drape_status measure(struct drape_bake *b, const mesh *m,
 	return choose_spacing(b, opt, sample_surface_area(m), sqrt(diag2), err);
 }
 
+/* Peak bytes per voxel of the narrow band while the grid is built
+ * (measured: a unit plane at 1024 and 2048 peaks at 81 and 75 bytes per
+ * band voxel), and the share of the machine's memory a bake may ask. */
+#define BAKE_BYTES_PER_BAND_VOXEL 80.0
+#define BAKE_MEMORY_SHARE 0.8
+
+/* A resolution whose grid would not fit in memory is refused before any
+ * work, with the estimate: the band holds about area / h^2 * (2 band + 1)
+ * voxels. */
+static drape_status check_grid_memory(const mesh *m, double voxel, double band,
+                                      drape_error *err)
+{
+	double voxels =
+	    sample_surface_area(m) / (voxel * voxel) * (2 * band + 1);
+	double need = voxels * BAKE_BYTES_PER_BAND_VOXEL;
+	long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+	if (pages <= 0 || page <= 0)
+		return DRAPE_OK; /* unknown: let the allocation decide */
+	double have = (double)pages * (double)page;
+	if (need <= BAKE_MEMORY_SHARE * have)
+		return DRAPE_OK;
+	return err_fail(
+	    err, DRAPE_E_INPUT,
+	    "this resolution needs about %.1f GB for the grid (%.3g "
+	    "voxels in the band); the machine has %.1f GB: lower "
+	    "--resolution or --band",
+	    need / 1e9, voxels, have / 1e9);
+}
+
 static drape_status cancelled(const drape_progress *progress, const char *phase,
                               drape_error *err)
 {
@@ -247,6 +277,8 @@ static drape_status bake_surfaces(struct drape_bake *b, mesh *m,
 {
 	double voxel = 0;
 	drape_status st = measure(b, m, opt, &voxel, err);
+	if (!st)
+		st = check_grid_memory(m, voxel, opt->band, err);
 	if (!st)
 		st = cancelled(progress, "topology", err);
 	if (!st)

@@ -83,4 +83,17 @@ run "$DRAPE" bake -q -r 32 --r0 1e9 "$tmp/corner.obj" -o "$tmp/nopoints.vdb"
 check "--r0 larger than the surfaces is refused with exit 2, and nothing is written" \
 	sh -c "[ $rc -eq 2 ] && grep -q 'no deformation points' '$tmp/err' && [ ! -e '$tmp/nopoints.vdb' ]"
 
+# a resolution whose grid cannot fit in memory is refused before any work,
+# with the estimate (a unit box at 16384: some 900 GB; skipped where the
+# machine has that much)
+"$MKMESH" box 2 "$tmp/unitbox.obj"
+mem_kb=$(sed -n 's/^MemTotal: *\([0-9]*\) kB/\1/p' /proc/meminfo 2>/dev/null || echo 0)
+if [ "${mem_kb:-0}" -gt 0 ] && [ "$mem_kb" -lt 500000000 ]; then
+	run "$DRAPE" bake -q -r 16384 "$tmp/unitbox.obj" -o "$tmp/huge.vdb"
+	check "a resolution that cannot fit in memory is refused up front, with the estimate" \
+		sh -c "[ $rc -eq 2 ] && grep -q 'this resolution needs about' '$tmp/err' && [ ! -e '$tmp/huge.vdb' ]"
+else
+	skip "a resolution that cannot fit in memory is refused up front" "this machine has $mem_kb kB"
+fi
+
 done_testing
