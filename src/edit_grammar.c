@@ -289,6 +289,12 @@ static drape_status parse_drag(grammar *g, drape_edit *e)
 	vector(g, b, "as the drag's target");
 	if (g->st)
 		return g->st;
+	if (drape_edit_constraint_count(e) >= EDIT_MAX_CONSTRAINTS)
+		return fail_at(
+		    g, at, "%s",
+		    "more than " EDIT_STR(
+		        EDIT_MAX_CONSTRAINTS) " drags and pins in one "
+		                              "block");
 	return built(g, drape_edit_add_drag(e, a, b, &at, g->err));
 }
 
@@ -298,6 +304,12 @@ static drape_status parse_pin(grammar *g, drape_edit *e)
 	double a[3];
 	if (vector(g, a, "after 'pin'"))
 		return g->st;
+	if (drape_edit_constraint_count(e) >= EDIT_MAX_CONSTRAINTS)
+		return fail_at(
+		    g, at, "%s",
+		    "more than " EDIT_STR(
+		        EDIT_MAX_CONSTRAINTS) " drags and pins in one "
+		                              "block");
 	return built(g, drape_edit_add_pin(e, a, &at, g->err));
 }
 

@@ -10,6 +10,13 @@
 #define EDIT_DEFAULT_SKETCH_SAMPLES 16
 #define EDIT_MAX_SKETCH_SAMPLES 4096
 #define EDIT_MAX_SKETCH_POINTS 1024 /* control points per curve */
+/* Drags and pins in one block, and blocks in one file: each block is a
+ * solve of its own, and a file of thousands of blocks only exhausts
+ * memory; the limits say so at the line that passes them. */
+#define EDIT_MAX_CONSTRAINTS 65536
+#define EDIT_MAX_BLOCKS 256
+#define EDIT_STR_(x) #x
+#define EDIT_STR(x) EDIT_STR_(x)
 
 struct drape_edit {
 	char *bake;

@@ -420,6 +420,14 @@ drape_status drape_edits_parse(const char *text, size_t size, const char *name,
 			break;
 		}
 		drape_source_pos at = {ps.tok.line, ps.tok.column};
+		if (drape_edit_list_count(l) >= EDIT_MAX_BLOCKS) {
+			ps.st = err_fail_at(err, DRAPE_E_INPUT, ps.name,
+			                    at.line, at.column,
+			                    "more than %d drape blocks in one "
+			                    "file",
+			                    EDIT_MAX_BLOCKS);
+			break;
+		}
 		next(&ps);
 		drape_edit *e = NULL;
 		if (ps.st ||

@@ -129,6 +129,149 @@ static drape_status snap_error(const solve_state *s, const solve_constraint *c,
 	            : "");
 }
 
+/* Constraints sorted by their exact source, target and kind, so that
+ * duplicates sit side by side: O(n log n) for any number of drags. */
+static int by_constraint(const void *pa, const void *pb)
+{
+	const solve_constraint *a = pa, *b = pb;
+	for (int k = 0; k < 3; k++) {
+		if (a->from[k] != b->from[k])
+			return a->from[k] < b->from[k] ? -1 : 1;
+		if (a->to[k] != b->to[k])
+			return a->to[k] < b->to[k] ? -1 : 1;
+	}
+	if (a->is_pin != b->is_pin)
+		return a->is_pin - b->is_pin;
+	/* the first written first: the one kept names the lines */
+	if (a->pos.line != b->pos.line)
+		return a->pos.line < b->pos.line ? -1 : 1;
+	return (a->pos.column > b->pos.column) -
+	       (a->pos.column < b->pos.column);
+}
+
+static void merge_duplicates(solve_state *s)
+{
+	if (s->c < 2)
+		return;
+	qsort(s->constraints, s->c, sizeof *s->constraints, by_constraint);
+	size_t kept = 1;
+	for (size_t i = 1; i < s->c; i++) {
+		const solve_constraint *p = &s->constraints[kept - 1],
+		                       *q = &s->constraints[i];
+		if (!memcmp(p->from, q->from, sizeof p->from) &&
+		    !memcmp(p->to, q->to, sizeof p->to) &&
+		    p->is_pin == q->is_pin)
+			continue;
+		s->constraints[kept++] = *q;
+	}
+	s->c = kept;
+}
+
+/* A constraint's source cell of side `same`, for the contradiction test. */
+typedef struct source_cell {
+	int64_t c[3];
+	size_t i;
+} source_cell;
+
+static int by_cell(const void *pa, const void *pb)
+{
+	const source_cell *a = pa, *b = pb;
+	for (int k = 0; k < 3; k++)
+		if (a->c[k] != b->c[k])
+			return a->c[k] < b->c[k] ? -1 : 1;
+	return (a->i > b->i) - (a->i < b->i);
+}
+
+/* The first entry of cell c in the sorted cells, or n. */
+static size_t first_in_cell(const source_cell *cells, size_t n,
+                            const int64_t c[3])
+{
+	size_t lo = 0, hi = n;
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+		source_cell probe = {{c[0], c[1], c[2]}, 0};
+		if (by_cell(&cells[mid], &probe) < 0)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo;
+}
+
+static drape_status contradiction(const solve_state *s,
+                                  const solve_constraint *p,
+                                  const solve_constraint *q, drape_error *err)
+{
+	if (p->pos.line > q->pos.line ||
+	    (p->pos.line == q->pos.line && p->pos.column > q->pos.column)) {
+		const solve_constraint *t = p;
+		p = q;
+		q = t;
+	}
+	if (p->is_pin || q->is_pin) {
+		const solve_constraint *pin = p->is_pin ? p : q,
+		                       *other = p->is_pin ? q : p;
+		return err_fail_at(err, DRAPE_E_INPUT, s->edit_name,
+		                   other->pos.line, other->pos.column,
+		                   "this drag moves a point that the pin at "
+		                   "line %d holds in place",
+		                   pin->pos.line);
+	}
+	return err_fail_at(err, DRAPE_E_INPUT, s->edit_name, q->pos.line,
+	                   q->pos.column,
+	                   "the same point is dragged to two places (also at "
+	                   "line %d)",
+	                   p->pos.line);
+}
+
+/* Contradictions: one point, two destinations.  Sources in cells of the
+ * test's distance: only constraints in neighbouring cells are compared,
+ * so the test is O(n log n) rather than over every pair. */
+static drape_status find_contradiction(const solve_state *s, drape_error *err)
+{
+	double same = SAME_POINT * s->bake->rM;
+	size_t n = s->c;
+	if (n < 2)
+		return DRAPE_OK;
+	source_cell *cells = malloc(n * sizeof *cells);
+	if (!cells)
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
+	for (size_t i = 0; i < n; i++) {
+		for (int k = 0; k < 3; k++)
+			cells[i].c[k] =
+			    (int64_t)floor(s->constraints[i].from[k] / same);
+		cells[i].i = i;
+	}
+	qsort(cells, n, sizeof *cells, by_cell);
+	drape_status st = DRAPE_OK;
+	for (size_t a = 0; a < n && !st; a++) {
+		const solve_constraint *p = &s->constraints[cells[a].i];
+		for (int d = 0; d < 27 && !st; d++) {
+			int64_t c[3] = {cells[a].c[0] + d % 3 - 1,
+			                cells[a].c[1] + (d / 3) % 3 - 1,
+			                cells[a].c[2] + d / 9 - 1};
+			for (size_t b = first_in_cell(cells, n, c);
+			     b < n && cells[b].c[0] == c[0] &&
+			     cells[b].c[1] == c[1] && cells[b].c[2] == c[2];
+			     b++) {
+				if (cells[b].i <= cells[a].i)
+					continue;
+				const solve_constraint *q =
+				    &s->constraints[cells[b].i];
+				if (p->sketch >= 0 && p->sketch == q->sketch)
+					continue;
+				if (dist3(p->from, q->from) >= same ||
+				    dist3(p->to, q->to) < same)
+					continue;
+				st = contradiction(s, p, q, err);
+				break;
+			}
+		}
+	}
+	free(cells);
+	return st;
+}
+
 drape_status solve_setup_constraints(solve_state *s, drape_error *err)
 {
 	const drape_edit *e = s->edit;
@@ -197,35 +340,10 @@ drape_status solve_setup_constraints(solve_state *s, drape_error *err)
 			c->object = s->bake->object[id];
 	}
 
-	/* contradictions: one point, two destinations */
-	double same = SAME_POINT * s->bake->rM;
-	for (size_t a = 0; a < s->c; a++)
-		for (size_t b = a + 1; b < s->c; b++) {
-			const solve_constraint *p = &s->constraints[a],
-			                       *q = &s->constraints[b];
-			if (p->sketch >= 0 && p->sketch == q->sketch)
-				continue;
-			if (dist3(p->from, q->from) >= same ||
-			    dist3(p->to, q->to) < same)
-				continue;
-			if (p->is_pin || q->is_pin) {
-				const solve_constraint *pin = p->is_pin ? p : q,
-				                       *other =
-				                           p->is_pin ? q : p;
-				return err_fail_at(
-				    err, DRAPE_E_INPUT, s->edit_name,
-				    other->pos.line, other->pos.column,
-				    "this drag moves a point that the pin at "
-				    "line %d holds in place",
-				    pin->pos.line);
-			}
-			return err_fail_at(err, DRAPE_E_INPUT, s->edit_name,
-			                   q->pos.line, q->pos.column,
-			                   "the same point is dragged to two "
-			                   "places (also at line %d)",
-			                   p->pos.line);
-		}
-	return DRAPE_OK;
+	/* identical constraints (a drag written twice, a sketch sample on a
+	 * drag) are one: the solve would average them to the same target */
+	merge_duplicates(s);
+	return find_contradiction(s, err);
 }
 
 /* ---- binding constraints to the points of every level ------------------ */
@@ -237,8 +355,8 @@ drape_status solve_setup_constraints(solve_state *s, drape_error *err)
 #define NORMAL_POINTS 48
 
 /* The eigenvector of the symmetric 3x3 matrix c (row-major) with the
- * smallest eigenvalue, by the closed-form eigenvalues and a cross product
- * of two rows of c - l I.  Returns 0 when degenerate. */
+ * smallest eigenvalue, by the closed-form eigenvalues and a cross
+ * product of two rows of c - l I.  Returns 0 when degenerate. */
 static int smallest_eigenvector(const double c[9], double v[3])
 {
 	double p1 = c[1] * c[1] + c[2] * c[2] + c[5] * c[5];
@@ -283,9 +401,10 @@ static int smallest_eigenvector(const double c[9], double v[3])
 
 /*
  * Surface normal near p: the normal of the plane fitted to the nearest
- * finest points (smooth across the facets of a tessellated curved surface,
- * where a face normal is off by half the facet angle), oriented like their
- * face normals; their average where the fit is degenerate.
+ * finest points (smooth across the facets of a tessellated curved
+ * surface, where a face normal is off by half the facet angle),
+ * oriented like their face normals; their average where the fit is
+ * degenerate.
  */
 static void normal_near(const solve_state *s, const double p[3], double n[3])
 {
@@ -349,11 +468,12 @@ static int tangent(const double v[3], const double n[3], double t[3])
 
 /*
  * R_c carries the cloth's frame at x_c to y_c without twist: the
- * departure direction (towards y_c, in the tangent plane at x_c) goes to
- * the arrival direction (in the tangent plane at y_c), and the normal to
- * the normal.  It is the parallel transport along the drag for a plane, a
- * sphere's great circle, or over a box edge; a single drag then moves the
- * cloth rigidly instead of leaving it free to spin about the held point.
+ * departure direction (towards y_c, in the tangent plane at x_c) goes
+ * to the arrival direction (in the tangent plane at y_c), and the
+ * normal to the normal.  It is the parallel transport along the drag
+ * for a plane, a sphere's great circle, or over a box edge; a single
+ * drag then moves the cloth rigidly instead of leaving it free to spin
+ * about the held point.
  */
 static void drag_rotation(const solve_state *s, solve_constraint *c)
 {
@@ -368,8 +488,8 @@ static void drag_rotation(const solve_state *s, solve_constraint *c)
 	normal_near(s, c->to, ny);
 	if (!tangent(v, nx, a) || !tangent(v, ny, b))
 		return;
-	/* sign of the arrival normal: the one the departure normal turns
-	 * into when a turns into b by the shortest rotation */
+	/* sign of the arrival normal: the one the departure normal
+	 * turns into when a turns into b by the shortest rotation */
 	double axis[3], tn[3];
 	vec3_cross(a, b, axis);
 	double sn = sqrt(vec3_dot(axis, axis)), cs = vec3_dot(a, b);
@@ -388,7 +508,8 @@ static void drag_rotation(const solve_state *s, solve_constraint *c)
 	if (vec3_dot(tn, ny) < 0)
 		for (int k = 0; k < 3; k++)
 			ny[k] = -ny[k];
-	/* frames (a, n, a x n) -> (b, n', b x n'), n' = ny made normal to b */
+	/* frames (a, n, a x n) -> (b, n', b x n'), n' = ny made normal
+	 * to b */
 	double nyo[3];
 	if (!tangent(ny, b, nyo))
 		return;
@@ -446,7 +567,8 @@ drape_status solve_setup_binding(solve_state *s, drape_error *err)
 	return DRAPE_OK;
 }
 
-/* ---- the region of influence -------------------------------------------- */
+/* ---- the region of influence
+ * -------------------------------------------- */
 
 typedef struct heap_item {
 	double d;
@@ -491,7 +613,8 @@ static heap_item heap_pop(heap_item *h, size_t *n)
 	return top;
 }
 
-/* Geodesic distance along the finest springs from the region's centre. */
+/* Geodesic distance along the finest springs from the region's centre.
+ */
 static drape_status geodesic_inside(solve_state *s, const drape_region *r,
                                     drape_error *err)
 {

@@ -62,6 +62,21 @@ bad "a drag that starts outside its region" \
 	"drape { texture drag <0.9, 0.9, 0>, <0.8, 0.9, 0>
   region { <0.2, 0.2, 0>, 0.2 } }" "$tmp/bad.drape:1:17: this drag starts outside the region given at line 2"
 
+# many drags: identical ones merged into one constraint (the solve does
+# not grow with them), too many refused at the line that passes the limit
+awk 'BEGIN { print "drape { texture"; for (i = 0; i < 20000; i++) print "  drag <0.5, 0.5, 0>, <0.55, 0.5, 0>"; print "}" }' >"$tmp/same.drape"
+run "$DRAPE" solve "$tmp/plane.vdb" "$tmp/same.drape" -o "$tmp/same.vdb"
+check "20000 identical drags are one constraint" \
+	sh -c "[ $rc -eq 0 ] && grep -q ' 1 constraints' '$tmp/out'"
+awk 'BEGIN { print "drape { texture"; for (i = 0; i < 65537; i++) printf "  drag <0.5, 0.5, 0>, <0.%d, 0.5, 0>\n", 50001 + i; print "}" }' >"$tmp/many.drape"
+run "$DRAPE" solve "$tmp/plane.vdb" "$tmp/many.drape" -o "$tmp/many.vdb"
+check "more than 65536 drags in one block are refused at the line of the next" \
+	sh -c "[ $rc -eq 2 ] && grep -qF 'many.drape:65538:3: more than 65536 drags and pins in one block' '$tmp/err'"
+awk 'BEGIN { for (i = 0; i < 257; i++) print "drape { texture drag <0.5, 0.5, 0>, <0.55, 0.5, 0> }" }' >"$tmp/blocks.drape"
+run "$DRAPE" solve "$tmp/plane.vdb" "$tmp/blocks.drape" -o "$tmp/blocks.vdb"
+check "more than 256 blocks in one file are refused at the next" \
+	sh -c "[ $rc -eq 2 ] && grep -qF 'blocks.drape:257:1: more than 256 drape blocks in one file' '$tmp/err'"
+
 run "$DRAPE" solve "$tmp/plane.vdb" "$tmp/none.drape" -o "$tmp/x.vdb"
 check "a missing edits file exits 2 naming it" \
 	sh -c "[ $rc -eq 2 ] && grep -q \"drape: $tmp/none.drape: cannot open\" '$tmp/err'"
