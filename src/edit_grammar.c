@@ -280,6 +280,18 @@ static drape_status parse_bake(grammar *g, drape_edit *e)
 	return g->st;
 }
 
+/* Whether the block already holds as many drags and pins as it may (then
+ * the error, at the element that would pass the limit). */
+static int block_full(grammar *g, const drape_edit *e, drape_source_pos at)
+{
+	if (drape_edit_constraint_count(e) < EDIT_MAX_CONSTRAINTS)
+		return 0;
+	fail_at(g, at, "%s",
+	        "more than " EDIT_STR(EDIT_MAX_CONSTRAINTS) " drags and pins "
+	                                                    "in one block");
+	return 1;
+}
+
 static drape_status parse_drag(grammar *g, drape_edit *e)
 {
 	drape_source_pos at = take_word(g);
@@ -289,12 +301,8 @@ static drape_status parse_drag(grammar *g, drape_edit *e)
 	vector(g, b, "as the drag's target");
 	if (g->st)
 		return g->st;
-	if (drape_edit_constraint_count(e) >= EDIT_MAX_CONSTRAINTS)
-		return fail_at(
-		    g, at, "%s",
-		    "more than " EDIT_STR(
-		        EDIT_MAX_CONSTRAINTS) " drags and pins in one "
-		                              "block");
+	if (block_full(g, e, at))
+		return g->st;
 	return built(g, drape_edit_add_drag(e, a, b, &at, g->err));
 }
 
@@ -304,12 +312,8 @@ static drape_status parse_pin(grammar *g, drape_edit *e)
 	double a[3];
 	if (vector(g, a, "after 'pin'"))
 		return g->st;
-	if (drape_edit_constraint_count(e) >= EDIT_MAX_CONSTRAINTS)
-		return fail_at(
-		    g, at, "%s",
-		    "more than " EDIT_STR(
-		        EDIT_MAX_CONSTRAINTS) " drags and pins in one "
-		                              "block");
+	if (block_full(g, e, at))
+		return g->st;
 	return built(g, drape_edit_add_pin(e, a, &at, g->err));
 }
 
