@@ -202,7 +202,7 @@ static drape_status name_objects(const drape_triangles *t, size_t objects,
 /* Bounds over the vertices of kept triangles, the voxel and the spacing. */
 static drape_status measure(struct drape_bake *b, const mesh *m,
                             const drape_bake_options *opt, double *voxel,
-                            drape_error *err)
+                            double *area, drape_error *err)
 {
 	for (int a = 0; a < 3; a++) {
 		b->bounds_min[a] = INFINITY;
@@ -227,7 +227,8 @@ static drape_status measure(struct drape_bake *b, const mesh *m,
 		                "the scene has no extent (all vertices in one "
 		                "point)");
 	*voxel = longest / opt->resolution;
-	return choose_spacing(b, opt, sample_surface_area(m), sqrt(diag2), err);
+	*area = sample_surface_area(m);
+	return choose_spacing(b, opt, *area, sqrt(diag2), err);
 }
 
 /* Peak bytes per voxel of the narrow band while the grid is built
@@ -239,11 +240,10 @@ static drape_status measure(struct drape_bake *b, const mesh *m,
 /* A resolution whose grid would not fit in memory is refused before any
  * work, with the estimate: the band holds about area / h^2 * (2 band + 1)
  * voxels. */
-static drape_status check_grid_memory(const mesh *m, double voxel, double band,
+static drape_status check_grid_memory(double area, double voxel, double band,
                                       drape_error *err)
 {
-	double voxels =
-	    sample_surface_area(m) / (voxel * voxel) * (2 * band + 1);
+	double voxels = area / (voxel * voxel) * (2 * band + 1);
 	double need = voxels * BAKE_BYTES_PER_BAND_VOXEL;
 	long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
 	if (pages <= 0 || page <= 0)
@@ -276,9 +276,10 @@ static drape_status bake_surfaces(struct drape_bake *b, mesh *m,
                                   drape_error *err)
 {
 	double voxel = 0;
-	drape_status st = measure(b, m, opt, &voxel, err);
+	double area = 0;
+	drape_status st = measure(b, m, opt, &voxel, &area, err);
 	if (!st)
-		st = check_grid_memory(m, voxel, opt->band, err);
+		st = check_grid_memory(area, voxel, opt->band, err);
 	if (!st)
 		st = cancelled(progress, "topology", err);
 	if (!st)
