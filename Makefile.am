@@ -33,7 +33,7 @@ libdrapecore_la_SOURCES = \
 	src/solver_internal.h src/solver_build.c \
 	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_coarse.c \
 	src/solve_report.c \
-	src/solution.c src/solution_file.c \
+	src/solution.c src/solution_file.c src/vdb_seal.h src/vdb_seal.c \
 	src/map_internal.h src/map.c src/map_blend.c src/map_eval.c src/map_table.c \
 	src/viz.c src/png_write.c src/mesh_pov.c
 libdrapecore_la_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
@@ -105,12 +105,15 @@ check_PROGRAMS = tests/mkmesh \
 	tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_bake tests/unit/test_scan tests/unit/test_edit tests/unit/test_solve \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
-	tests/imgtool tests/grid_check tests/vdb_forge tests/fuzz/replay_edits tests/fuzz/replay_mesh
+	tests/imgtool tests/grid_check tests/vdb_forge tests/fuzz/replay_edits tests/fuzz/replay_mesh \
+	tests/fuzz/replay_bake
 tests_fuzz_replay_edits_SOURCES = tests/fuzz/replay.c tests/fuzz/fuzz_edits.c
 tests_fuzz_replay_edits_LDADD = $(UNIT_LDADD)
 tests_fuzz_replay_mesh_SOURCES = tests/fuzz/replay.c tests/fuzz/fuzz_mesh.c
 tests_fuzz_replay_mesh_LDADD = $(UNIT_LDADD)
-tests_vdb_forge_SOURCES = tests/vdb_forge.cpp
+tests_fuzz_replay_bake_SOURCES = tests/fuzz/replay.c tests/fuzz/fuzz_bake.c tests/fuzz/fuzz_new.cpp
+tests_fuzz_replay_bake_LDADD = $(UNIT_LDADD)
+tests_vdb_forge_SOURCES = tests/vdb_forge.cpp src/vdb_seal.c src/error.c
 tests_vdb_forge_LDADD = $(OPENVDB_LIBS)
 tests_imgtool_SOURCES = tests/imgtool.c
 tests_imgtool_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
@@ -151,7 +154,11 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh tests/cli/test_damaged.sh \
 	tests/cli/test_outputs.sh tests/test_library.sh tests/test_format.sh tests/fuzz/test_replay.sh \
-	$(POVRAY_TESTS) $(PREVIEW_TESTS)
+	$(TSAN_TESTS) $(POVRAY_TESTS) $(PREVIEW_TESTS)
+# ThreadSanitizer (its own clang build of the core beside this one's
+# adapter); left out of the AddressSanitizer run, whose adapter it cannot
+# link
+TSAN_TESTS = tests/tsan/test_tsan.sh
 # renders by povray-drape (skipped until `make povray` built it); the
 # sanitizer run leaves them out: they test the same plug-in code that
 # tests/unit/test_plugin covers there, in an uninstrumented renderer
@@ -175,8 +182,9 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 
 	bench/render bench/preview \
 	bench/bake bench/bake_bench.c bench/solve bench/solve_bench.c \
 	bench/map bench/map_bench.c \
-	tests/fuzz/run tests/fuzz/fuzz_edits.c tests/fuzz/fuzz_mesh.c tests/fuzz/replay.c tests/fuzz/test_replay.sh \
-	tests/fuzz/corpus
+	tests/fuzz/run tests/fuzz/fuzz_edits.c tests/fuzz/fuzz_mesh.c tests/fuzz/fuzz_bake.c tests/fuzz/ubsan.ignore tests/fuzz/replay.c tests/fuzz/test_replay.sh \
+	tests/fuzz/corpus \
+	tests/tsan/run tests/tsan/test_tsan.sh tests/tsan/tsan.supp
 
 # ---- benchmarks (built on demand: make bench) --------------------------------
 EXTRA_PROGRAMS = bench/bake_bench bench/solve_bench bench/map_bench
@@ -198,7 +206,7 @@ check-asan:
 	  '$(abs_top_srcdir)/configure' --enable-sanitizers $(ASAN_CONFIGURE_FLAGS) \
 	    --disable-preview CFLAGS='-O1 -g' CXXFLAGS='-O1 -g1' >configure.log || \
 	  { cat configure.log; exit 1; }; }
-	@$(MAKE) -C '$(ASAN_BUILDDIR)' check POVRAY_TESTS= PREVIEW_TESTS=
+	@$(MAKE) -C '$(ASAN_BUILDDIR)' check POVRAY_TESTS= PREVIEW_TESTS= TSAN_TESTS=
 .PHONY: check-asan
 
 clean-local:

@@ -28,6 +28,7 @@
 #include <fcntl.h>
 #include <limits.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -218,10 +219,19 @@ drape_status file_read_all(const char *path, char **data, size_t *size,
 		return err_fail_at(err, DRAPE_E_IO, path, 0, 0,
 		                   "cannot open: %s", strerror(errno));
 	char *buf = NULL;
-	size_t len = 0, cap = 0;
+	size_t len = 0, cap = 0, hint = 0;
+	/* a regular file's size, so that a bake of tens of megabytes is
+	 * read into one buffer of its size rather than doubled into one of
+	 * up to twice it */
+	struct stat st;
+	if (fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode) &&
+	    st.st_size > 0 && (uintmax_t)st.st_size < SIZE_MAX / 2)
+		hint = (size_t)st.st_size + 1;
 	for (;;) {
 		if (len + 65536 + 1 > cap) {
-			size_t ncap = cap ? cap * 2 : 1 << 16;
+			size_t ncap = cap    ? cap * 2
+			              : hint ? hint + 65536 + 1
+			                     : 1 << 16;
 			char *nb = realloc(buf, ncap);
 			if (!nb) {
 				free(buf);

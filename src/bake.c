@@ -394,7 +394,12 @@ drape_status drape_bake_read(const char *path, drape_bake **out,
 	struct drape_bake *b = calloc(1, sizeof *b);
 	if (!b)
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
-	drape_status st = dvdb_decode_bake(path, b, err);
+	char *bytes = NULL;
+	size_t size = 0;
+	drape_status st = file_read_all(path, &bytes, &size, err);
+	if (!st)
+		st = dvdb_decode_bake(bytes, size, path, b, err);
+	free(bytes);
 	if (st) {
 		drape_bake_free(b);
 		return st;

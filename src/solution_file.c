@@ -33,5 +33,11 @@ drape_status drape_solutions_read(const char *path, drape_solution ***out,
 	drape_error_clear(err);
 	if (!path || !out || !count)
 		return err_fail(err, DRAPE_E_INVALID, "no path");
-	return dvdb_decode_solutions(path, out, count, err);
+	char *bytes = NULL;
+	size_t size = 0;
+	drape_status st = file_read_all(path, &bytes, &size, err);
+	if (!st)
+		st = dvdb_decode_solutions(bytes, size, path, out, count, err);
+	free(bytes);
+	return st;
 }

@@ -16,15 +16,28 @@
 //     stretch-grid NAME      give a grid a non-uniform scale
 //     drop-attr GRID ATTR    remove a point attribute
 //     set-int GRID ATTR VALUE  set an int32 attribute of the first point
+//     retype GRID TYPE       relabel a grid's type in its descriptor (the
+//                            same length), as a bit error could
+//     unseal                 write the file without a seal (no checksum)
 //
-// Exit status 0, or 1 with a message when the operation does not apply.
+// The output is sealed again (src/vdb_seal.h), so that each damage reaches
+// the check behind the checksum that it is meant to test; only `unseal`
+// leaves it without.  Exit status 0, or 1 with a message when the
+// operation does not apply.
+#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/points/PointAttribute.h>
 #include <openvdb/points/PointDataGrid.h>
 
+#include "vdb_seal.h"
+
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 using namespace openvdb;
 
@@ -75,6 +88,63 @@ static int set_int(GridPtrVec &grids, const std::string &grid,
 	return 0;
 }
 
+// The file's bytes from OpenVDB, sealed unless asked not to, with the
+// descriptor of grid `retype` relabelled `type`.
+static int write_file(const char *path, const GridPtrVec &grids, MetaMap meta,
+                      bool seal, const std::string &retype,
+                      const std::string &type)
+{
+	meta.removeMeta(VDB_SEAL_CHECKSUM);
+	meta.removeMeta(VDB_SEAL_GRIDS);
+	if (seal) {
+		std::vector<char> hold(17 * grids.size() + 1);
+		vdb_seal_placeholder(hold.data(), int(grids.size()));
+		meta.insertMeta(VDB_SEAL_GRIDS, StringMetadata(hold.data()));
+		meta.insertMeta(VDB_SEAL_CHECKSUM, StringMetadata(std::string(
+		                                       VDB_SEAL_DIGITS, '0')));
+	}
+	std::ostringstream os(std::ios_base::binary);
+	io::Stream(os).write(grids, meta);
+	std::string bytes = os.str();
+	std::vector<std::string> names, types;
+	for (const auto &g : grids) {
+		names.push_back(g->getName());
+		types.push_back(g->type());
+		if (g->getName() != retype)
+			continue;
+		if (type.size() != g->type().size())
+			return fail(
+			    "retype needs a type name of the same length");
+		// the descriptor: name, then the type right after it
+		std::string head;
+		for (const std::string &s : {names.back(), g->type()}) {
+			const uint32_t n = uint32_t(s.size());
+			head.append(reinterpret_cast<const char *>(&n), 4);
+			head += s;
+		}
+		const size_t at = bytes.find(head);
+		if (at == std::string::npos)
+			return fail("no descriptor of " + retype);
+		bytes.replace(at + 8 + names.back().size(), type.size(), type);
+		types.back() = type;
+	}
+	if (seal) {
+		std::vector<const char *> n, t;
+		for (size_t k = 0; k < names.size(); k++) {
+			n.push_back(names[k].c_str());
+			t.push_back(types[k].c_str());
+		}
+		drape_error e;
+		if (vdb_seal(reinterpret_cast<unsigned char *>(&bytes[0]),
+		             bytes.size(), n.data(), t.data(), int(n.size()),
+		             &e))
+			return fail(e.message);
+	}
+	std::ofstream out(path, std::ios_base::binary);
+	out.write(bytes.data(), std::streamsize(bytes.size()));
+	return out.good() ? 0 : fail(std::string("cannot write ") + path);
+}
+
 int main(int argc, char **argv)
 {
 	if (argc < 4)
@@ -85,6 +155,8 @@ int main(int argc, char **argv)
 	GridPtrVec grids = *in.getGrids();
 	MetaMap::Ptr meta = in.getMetadata();
 	in.close();
+	bool seal = true;
+	std::string retype, retype_to;
 	for (int i = 3; i < argc;) {
 		std::string op = argv[i];
 		auto arg = [&](int k) -> std::string {
@@ -142,14 +214,18 @@ int main(int argc, char **argv)
 			rc = set_int(grids, arg(1), arg(2),
 			             std::atoi(arg(3).c_str()));
 			i += 4;
+		} else if (op == "retype" && i + 2 < argc) {
+			retype = arg(1);
+			retype_to = arg(2);
+			i += 3;
+		} else if (op == "unseal") {
+			seal = false;
+			i += 1;
 		} else {
 			return fail("unknown operation " + op);
 		}
 		if (rc)
 			return rc;
 	}
-	io::File out(argv[2]);
-	out.write(grids, *meta);
-	out.close();
-	return 0;
+	return write_file(argv[2], grids, *meta, seal, retype, retype_to);
 }

@@ -28,23 +28,26 @@ drape_status dvdb_build_closest_grid(const mesh *m, double voxel_size,
 
 /*
  * Encodes a bake as the bytes of a .vdb file (grids `closest_point` and
- * `deformation_points`, file metadata), deterministically: OpenVDB's random
- * file UUID is replaced by one derived from the contents.  *bytes is
- * malloc'ed.
+ * `deformation_points`, file metadata), sealed (src/vdb_seal.h): with a
+ * checksum, and deterministically, OpenVDB's random file UUID replaced by
+ * one derived from the contents.  *bytes is malloc'ed.
  */
 drape_status dvdb_encode_bake(const struct drape_bake *b, void **bytes,
                               size_t *size, drape_error *err);
 
-/* Reads a .vdb written by dvdb_encode_bake into b (zero-initialised). */
-drape_status dvdb_decode_bake(const char *path, struct drape_bake *b,
-                              drape_error *err);
+/* Reads the bytes of a .vdb written by dvdb_encode_bake into b
+ * (zero-initialised), its seal verified before OpenVDB parses them; errors
+ * name path. */
+drape_status dvdb_decode_bake(const void *bytes, size_t size, const char *path,
+                              struct drape_bake *b, drape_error *err);
 
 /* Solutions (drape solve) as one PointDataGrid "solution_I" each: P is the
  * deformed position, `rest` the undeformed one, `orient` the rotation. */
 drape_status dvdb_encode_solutions(const drape_solution *const *solutions,
                                    size_t count, void **bytes, size_t *size,
                                    drape_error *err);
-drape_status dvdb_decode_solutions(const char *path, drape_solution ***out,
+drape_status dvdb_decode_solutions(const void *bytes, size_t size,
+                                   const char *path, drape_solution ***out,
                                    size_t *count, drape_error *err);
 
 #ifdef __cplusplus

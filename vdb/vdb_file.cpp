@@ -6,7 +6,7 @@
 #include "drape_vdb.h"
 
 #include "../src/error_internal.h"
-#include "../src/hash.h"
+#include "../src/vdb_seal.h"
 
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
@@ -167,38 +167,41 @@ openvdb::MetaMap bake_metadata(const drape_bake &b)
 	return m;
 }
 
-// OpenVDB stamps each file with a random UUID; replace it with one derived
-// from the bytes so that the same bake gives the same file.
-void make_uuid_deterministic(std::string &bytes)
+// The bytes of a sealed .vdb file holding grids and meta (see
+// src/vdb_seal.h), into a malloc'ed buffer.
+drape_status encode(const openvdb::GridPtrVec &grids, openvdb::MetaMap meta,
+                    void **bytes, size_t *size, drape_error *err)
 {
-	const size_t at = 8 + 4 + 4 + 4 + 1; // magic, versions, offsets flag
-	if (bytes.size() < at + 36 || bytes[at + 8] != '-')
-		return;
-	const uint64_t h1 =
-	    hash_fnv1a64(bytes.data() + at + 36, bytes.size() - at - 36);
-	const uint64_t h2 = h1 * 0x9e3779b97f4a7c15ull ^ (h1 >> 29);
-	char uuid[37];
-	snprintf(uuid, sizeof uuid, "%08x-%04x-4%03x-8%03x-%012llx",
-	         unsigned(h1 >> 32), unsigned(h1 >> 16 & 0xffff),
-	         unsigned(h1 & 0xfff), unsigned(h2 >> 52 & 0xfff),
-	         (unsigned long long)(h2 & 0xffffffffffffull));
-	bytes.replace(at, 36, uuid, 36);
-}
-
-// The bytes of a .vdb file holding grids and meta, with a deterministic
-// UUID, into a malloc'ed buffer.
-drape_status encode(const openvdb::GridPtrVec &grids,
-                    const openvdb::MetaMap &meta, void **bytes, size_t *size,
-                    drape_error *err)
-{
+	const int count = int(grids.size());
+	std::string offsets(size_t(count) * (VDB_SEAL_DIGITS + 1) + 1, '\0');
+	vdb_seal_placeholder(&offsets[0], count);
+	offsets.resize(strlen(offsets.c_str()));
+	meta.insertMeta(VDB_SEAL_GRIDS, StringMetadata(offsets));
+	meta.insertMeta(VDB_SEAL_CHECKSUM,
+	                StringMetadata(std::string(VDB_SEAL_DIGITS, '0')));
+	std::vector<std::string> names, types;
+	for (const auto &g : grids) {
+		names.push_back(g->getName());
+		types.push_back(g->type());
+	}
+	std::vector<const char *> name_ptr, type_ptr;
+	for (int k = 0; k < count; k++) {
+		name_ptr.push_back(names[size_t(k)].c_str());
+		type_ptr.push_back(types[size_t(k)].c_str());
+	}
 	std::ostringstream os(std::ios_base::binary);
 	openvdb::io::Stream(os).write(grids, meta);
 	std::string s = os.str();
-	make_uuid_deterministic(s);
-	void *p = malloc(s.size());
+	unsigned char *p = static_cast<unsigned char *>(malloc(s.size()));
 	if (!p)
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	memcpy(p, s.data(), s.size());
+	drape_status st =
+	    vdb_seal(p, s.size(), name_ptr.data(), type_ptr.data(), count, err);
+	if (st) {
+		free(p);
+		return st;
+	}
 	*bytes = p;
 	*size = s.size();
 	return DRAPE_OK;
@@ -222,22 +225,85 @@ drape_status guarded(drape_error *err, const char *path, F &&f)
 	}
 }
 
-// A .vdb opened for reading: the stream reads the header and metadata at
-// once (throwing on a file that is not a VDB), the grids on demand.
-struct VdbInput {
-	std::ifstream in;
-	std::unique_ptr<openvdb::io::Stream> stream;
-	openvdb::MetaMap::Ptr meta;
+// The bytes of a file as an input stream, without a copy.
+struct MemoryBuffer : std::streambuf {
+	MemoryBuffer(const void *bytes, size_t size)
+	{
+		char *p = static_cast<char *>(const_cast<void *>(bytes));
+		setg(p, p, p + size);
+	}
 };
 
-drape_status open_vdb(const char *path, VdbInput &f, drape_error *err)
+// A .vdb read: its seal verified first (the header, the metadata and
+// every grid's descriptor walked against the file's size, the checksum
+// over all of it) so that OpenVDB, which parses the whole stream at once
+// and trusts every length in it, only ever sees what drape wrote.  Each
+// grid is then checked by name and type against what the caller expects
+// before OpenVDB reads it.
+struct VdbInput {
+	std::unique_ptr<MemoryBuffer> buffer;
+	std::unique_ptr<std::istream> in;
+	std::unique_ptr<openvdb::io::Stream> stream;
+	openvdb::MetaMap::Ptr meta;
+	std::vector<vdb_grid_span> grids;
+};
+
+// What a reader expects of a grid by its name: its type, or "" when the
+// name is not one of the file's kind.
+using GridTypeOf = std::string (*)(const std::string &name);
+
+drape_status open_vdb(const void *bytes, size_t size, const char *path,
+                      const char *kind, GridTypeOf type_of, VdbInput &f,
+                      drape_error *err)
 {
 	openvdb::initialize();
-	f.in.open(path, std::ios_base::binary);
-	if (!f.in)
-		return err_fail_at(err, DRAPE_E_IO, path, 0, 0,
-		                   "cannot open: %s", strerror(errno));
-	f.stream.reset(new openvdb::io::Stream(f.in, false));
+	const auto *p = static_cast<const unsigned char *>(bytes);
+	vdb_layout layout;
+	drape_status st = vdb_walk(p, size, path, &layout, err);
+	if (st)
+		return st;
+	const unsigned char *v;
+	size_t len;
+	if (!vdb_find_meta(p, size, &layout, "drape_format", &v, &len))
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		                   "not a Drape %s (no drape_format metadata)",
+		                   kind);
+	// a bake has no drape_kind; a solution says so
+	const bool solution =
+	    vdb_find_meta(p, size, &layout, "drape_kind", &v, &len) &&
+	    std::string(reinterpret_cast<const char *>(v), len) == "solution";
+	if (solution != (strcmp(kind, "solution") == 0))
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0, "%s",
+		                   solution ? "this is a solution (from drape "
+		                              "solve), not a bake"
+		                            : "not a Drape solution (from "
+		                              "'drape solve')");
+	f.grids.resize(size_t(layout.grid_count) + 1);
+	int count = 0;
+	st = vdb_unseal(p, size, path, f.grids.data(), layout.grid_count,
+	                &count, err);
+	if (st)
+		return st;
+	f.grids.resize(size_t(count));
+	for (const auto &g : f.grids) {
+		const std::string name(g.name, g.name_len),
+		    type(g.type, g.type_len);
+		const std::string want = type_of(name);
+		if (want.empty())
+			return err_fail_at(
+			    err, DRAPE_E_INPUT, path, 0, 0,
+			    "a grid named '%s' has no place in a "
+			    "Drape %s",
+			    name.c_str(), kind);
+		if (type != want)
+			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+			                   "grid '%s' is of type %s, not %s",
+			                   name.c_str(), type.c_str(),
+			                   want.c_str());
+	}
+	f.buffer.reset(new MemoryBuffer(bytes, size));
+	f.in.reset(new std::istream(f.buffer.get()));
+	f.stream.reset(new openvdb::io::Stream(*f.in, false));
 	f.meta = f.stream->getMetadata();
 	return DRAPE_OK;
 }
@@ -363,12 +429,23 @@ static drape_status read_grid(const openvdb::Vec3SGrid &vg, drape_bake *b,
 	return grid_index(&b->grid, err);
 }
 
-extern "C" drape_status dvdb_decode_bake(const char *path, struct drape_bake *b,
+static std::string bake_grid_type(const std::string &name)
+{
+	if (name == kGridName)
+		return openvdb::Vec3SGrid::gridType();
+	if (name == kPointsName)
+		return openvdb::points::PointDataGrid::gridType();
+	return "";
+}
+
+extern "C" drape_status dvdb_decode_bake(const void *bytes, size_t size,
+                                         const char *path, struct drape_bake *b,
                                          drape_error *err)
 {
 	return guarded(err, path, [&]() -> drape_status {
 		VdbInput file;
-		drape_status opened = open_vdb(path, file, err);
+		drape_status opened = open_vdb(bytes, size, path, "bake",
+		                               bake_grid_type, file, err);
 		if (opened)
 			return opened;
 		auto &meta = file.meta;
@@ -377,11 +454,6 @@ extern "C" drape_status dvdb_decode_bake(const char *path, struct drape_bake *b,
 			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                   "not a Drape bake (no drape_format "
 			                   "metadata)");
-		std::string kind;
-		if (get_meta(*meta, "drape_kind", kind) && kind == "solution")
-			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-			                   "this is a solution (from drape "
-			                   "solve), not a bake");
 		if (format != DRAPE_FORMAT_VERSION)
 			return err_fail_at(
 			    err, DRAPE_E_INPUT, path, 0, 0,
@@ -637,7 +709,15 @@ static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
 	return DRAPE_OK;
 }
 
-extern "C" drape_status dvdb_decode_solutions(const char *path,
+static std::string solution_grid_type(const std::string &name)
+{
+	if (name.compare(0, 9, "solution_") == 0)
+		return openvdb::points::PointDataGrid::gridType();
+	return "";
+}
+
+extern "C" drape_status dvdb_decode_solutions(const void *bytes, size_t size,
+                                              const char *path,
                                               drape_solution ***out,
                                               size_t *count, drape_error *err)
 {
@@ -645,7 +725,8 @@ extern "C" drape_status dvdb_decode_solutions(const char *path,
 	*count = 0;
 	return guarded(err, path, [&]() -> drape_status {
 		VdbInput file;
-		drape_status opened = open_vdb(path, file, err);
+		drape_status opened = open_vdb(bytes, size, path, "solution",
+		                               solution_grid_type, file, err);
 		if (opened)
 			return opened;
 		auto &meta = file.meta;

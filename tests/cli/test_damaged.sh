@@ -63,6 +63,37 @@ check "a negative point id is refused" \
 check "a point on a level that cannot hold its id is refused" \
 	refused badlevel "point 0 has level 7, inconsistent with the level sizes" set-int deformation_points level 7
 
+# the seal, before OpenVDB sees a byte: one flipped bit and a cut file were
+# read by OpenVDB (aborts inside it, gigabytes allocated, or silently other
+# answers)
+flipped() {
+	size=$(wc -c <"$tmp/plane.vdb")
+	for at in 60 $((size / 3)) $((size - 5)); do
+		cp "$tmp/plane.vdb" "$tmp/flip.vdb"
+		byte=$(od -An -tu1 -j "$at" -N1 "$tmp/flip.vdb" | tr -d ' ')
+		printf "\\$(printf %o $((byte ^ 4)))" |
+			dd of="$tmp/flip.vdb" bs=1 seek="$at" conv=notrunc 2>/dev/null
+		cmp -s "$tmp/plane.vdb" "$tmp/flip.vdb" && { echo "byte $at not changed"; return 1; }
+		run "$DRAPE" info "$tmp/flip.vdb"
+		[ "$rc" -eq 2 ] && has_text "$tmp/err" "flip.vdb: the file is damaged" || return 1
+	done
+}
+check "a bake with one flipped bit anywhere is refused as damaged" flipped
+cut_short() {
+	for keep in 100 $(($(wc -c <"$tmp/plane.vdb") / 2)); do
+		head -c "$keep" "$tmp/plane.vdb" >"$tmp/cut.vdb"
+		run "$DRAPE" info "$tmp/cut.vdb"
+		[ "$rc" -eq 2 ] && has_text "$tmp/err" "cut.vdb: the file is damaged" || return 1
+	done
+}
+check "a bake cut short is refused as damaged" cut_short
+check "a bake without its seal names drape bake to write it again" \
+	refused unsealed "no Drape checksum: the file was written by an older drape or rewritten by another program; write it again with drape bake" unseal
+check "a grid relabelled as another type is refused by name before it is read" \
+	refused vec3d "grid 'closest_point' is of type Tree_vec3d_5_4_3, not Tree_vec3s_5_4_3" retype closest_point Tree_vec3d_5_4_3
+check "a grid a bake has no place for is refused" \
+	refused extra "a grid named 'closest' has no place in a Drape bake" rename-grid closest_point closest
+
 # solution_refused NAME TEXT OP...: likewise for the solution, read by
 # drape remap
 solution_refused() {
@@ -84,6 +115,8 @@ check "a solution claiming more bake points than it holds is refused" \
 	solution_refused sbig "'solution_0' lacks the solution metadata" grid-meta solution_0 bake_points int64 99999999
 check "a solution without its rotations is refused" \
 	solution_refused snorient "'solution_0' lacks the attribute 'orient'" drop-attr solution_0 orient
+check "a solution cut short is refused as damaged" \
+	sh -c "head -c 2000 '$tmp/sol.vdb' >'$tmp/scut.vdb' && echo '0.5 0.5 0' | '$DRAPE' remap '$tmp/plane.vdb' '$tmp/scut.vdb' 2>&1 | grep -q 'scut.vdb: the file is damaged'"
 check "a solution with a bad point id is refused" \
 	solution_refused sbadid "bad point id -3" set-int solution_0 id -3
 seed_named() {

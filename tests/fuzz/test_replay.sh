@@ -5,7 +5,7 @@
 set -eu
 . "${srcdir:-.}/tests/tap.sh"
 build=${DRAPE_BUILD:?}
-for name in edits mesh; do
+for name in edits mesh bake; do
 	corpus=$srcdir/tests/fuzz/corpus/$name
 	replayed() {
 		"$build/tests/fuzz/replay_$1" "$2" >"$tmp/replay.out" || return 1

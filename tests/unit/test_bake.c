@@ -3,9 +3,11 @@
 #include "harness.h"
 #include "mesh_fixture.h"
 
+#include "../vdb/drape_vdb.h"
 #include "bake_internal.h"
 #include "hash.h"
 #include "sample.h"
+#include "vdb_seal.h"
 
 #include <string.h>
 #include <sys/stat.h>
@@ -389,6 +391,79 @@ TEST(reading_bad_files_fails_cleanly)
 	printf("# %s\n", e.message);
 }
 
+/* decodes bytes as a bake; 1 when refused as bad input */
+static int refused(const unsigned char *bytes, size_t size, drape_error *e)
+{
+	struct drape_bake *b = calloc(1, sizeof *b);
+	drape_status st = dvdb_decode_bake(bytes, size, "t.vdb", b, e);
+	drape_bake_free(b);
+	return st == DRAPE_E_INPUT;
+}
+
+static void put_u32(unsigned char *p, uint32_t v)
+{
+	memcpy(p, &v, 4);
+}
+
+/* Every flipped bit and every cut is refused before OpenVDB parses the
+ * bytes (before the seal, a flipped bit aborted inside OpenVDB or changed
+ * the answers; a cut file allocated gigabytes), and so are lengths and
+ * counts that run past the end of the file. */
+TEST(damaged_bytes_are_refused_before_openvdb_reads_them)
+{
+	drape_error e;
+	drape_bake *b = bake_corner(0, 2000, &e);
+	CHECK(b != NULL);
+	if (!b)
+		return;
+	void *raw = NULL;
+	size_t size = 0;
+	CHECK(dvdb_encode_bake(b, &raw, &size, &e) == DRAPE_OK);
+	drape_bake_free(b);
+	if (!raw)
+		return;
+	unsigned char *bytes = raw, *copy = malloc(size);
+	struct drape_bake *ok = calloc(1, sizeof *ok);
+	CHECK(dvdb_decode_bake(bytes, size, "t.vdb", ok, &e) == DRAPE_OK);
+	drape_bake_free(ok);
+	int flips = 0, flips_refused = 0, cuts = 0, cuts_refused = 0;
+	for (int k = 0; k < 400; k++) {
+		/* spread over the file, the header and metadata densely */
+		size_t at = k < 100 ? (size_t)k * 7 % 700
+		                    : (size_t)(hash_unit((uint64_t)k) * size);
+		memcpy(copy, bytes, size);
+		copy[at] ^= (unsigned char)(1u << (k % 8));
+		flips++;
+		flips_refused += refused(copy, size, &e);
+		if (k < 100) {
+			size_t cut = (size_t)(hash_unit(~(uint64_t)k) * size);
+			cuts++;
+			cuts_refused += refused(bytes, cut, &e);
+		}
+	}
+	printf("# %d of %d flipped bits, %d of %d cuts refused\n",
+	       flips_refused, flips, cuts_refused, cuts);
+	CHECK(flips_refused == flips && cuts_refused == cuts);
+	/* lengths and counts forged past the end are named as such, checksum
+	 * or not */
+	vdb_layout l;
+	CHECK(vdb_walk(bytes, size, "t.vdb", &l, &e) == DRAPE_OK);
+	memcpy(copy, bytes, size);
+	put_u32(copy + l.meta_at - 4, 0xfffffff0u);
+	CHECK(refused(copy, size, &e) &&
+	      strstr(e.message, "the metadata count exceeds the file"));
+	memcpy(copy, bytes, size);
+	put_u32(copy + l.meta_at, 0x7ffffff0u);
+	CHECK(refused(copy, size, &e) &&
+	      strstr(e.message, "a metadata entry runs past the end"));
+	memcpy(copy, bytes, size);
+	put_u32(copy + l.grids_at, 1u << 30);
+	CHECK(refused(copy, size, &e) &&
+	      strstr(e.message, "the grid count exceeds the file"));
+	free(copy);
+	free(raw);
+}
+
 int main(void)
 {
 	RUN(levels_are_poisson_disk_nested_and_cover);
@@ -399,6 +474,7 @@ int main(void)
 	RUN(seed_changes_the_points);
 	RUN(options_are_checked_and_cancel_works);
 	RUN(reading_bad_files_fails_cleanly);
+	RUN(damaged_bytes_are_refused_before_openvdb_reads_them);
 	fixture_cleanup();
 	return harness_done();
 }

@@ -10,6 +10,7 @@
 #include "drape_povray.h"
 #include "ray_turn.h"
 
+#include <pthread.h>
 #include <stdlib.h>
 
 static char bake_path[400];
@@ -669,6 +670,92 @@ TEST(a_block_without_a_bake_uses_the_scenes_cached_one)
 	CHECK(system(cmd) == 0);
 }
 
+/* ---- render threads ------------------------------------------------------ */
+
+enum { QUERY_SIDE = 48, QUERIES = QUERY_SIDE * QUERY_SIDE, RENDER_THREADS = 4 };
+
+/* What one render thread computes for every query point, as POV-Ray's
+ * threads ask: the shadow point with its lift, the photon and radiosity
+ * gathers, a reflection and a refraction. */
+typedef struct render_job {
+	const drape_povray_scene *scene;
+	double out[QUERIES][17];
+	int moved;
+} render_job;
+
+static void *render(void *arg)
+{
+	render_job *job = arg;
+	const drape_povray_api *a = api();
+	job->moved = 0;
+	for (int k = 0; k < QUERIES; k++) {
+		double *o = job->out[k];
+		const double y[3] = {(k % QUERY_SIDE + 0.5) / QUERY_SIDE,
+		                     (k / QUERY_SIDE + 0.5) / QUERY_SIDE, 0};
+		const double n[3] = {0, 0, 1}, eye[3] = {0.5, -1, 2};
+		const double in[3] = {y[0] - eye[0], y[1] - eye[1],
+		                      y[2] - eye[2]};
+		memset(o, 0, sizeof job->out[k]);
+		job->moved += a->map_point(job->scene, 0, y, n, o);
+		memcpy(o + 6, n, sizeof n);
+		memcpy(o + 9, n, sizeof n);
+		a->gather_point(job->scene, 0, k & 1, y, o + 3, o + 6, o + 9);
+		double origin[3], dir[3];
+		memcpy(origin, y, sizeof origin);
+		memcpy(dir, in, sizeof dir);
+		a->turn_ray(job->scene, 0, k % 3 ? 0 : 1.3, eye, in, n, origin,
+		            dir);
+		memcpy(o + 12, dir, sizeof dir);
+		o[15] = origin[0];
+		o[16] = origin[1];
+	}
+	return NULL;
+}
+
+/* POV-Ray's render threads query one scene at once: every thread's answers
+ * are the single thread's, bit for bit (and tests/tsan/run watches the same
+ * case under ThreadSanitizer). */
+TEST(render_threads_query_one_scene_at_once)
+{
+	const drape_povray_api *a = api();
+	drape_povray_scene *s = a->scene_new();
+	drape_povray_failure f;
+	CHECK(read_text(s,
+	                block("  shadow\n  texture\n  reflection\n"
+	                      "  refraction\n  caustic\n  indirect\n"
+	                      "  drag <0.5, 0.5, 0>, <0.6, 0.55, 0>\n"
+	                      "  region { <0.5, 0.5, 0>, 0.35 }\n"),
+	                "", &f, NULL) == 0);
+	int solved = a->solve(s, 2, &f) == 0 && a->bind(s, 1, 1, 1, &f) == 0;
+	CHECK(solved);
+	if (!solved) {
+		printf("# %s\n", f.message);
+		a->scene_free(s);
+		return;
+	}
+	static render_job one, many[RENDER_THREADS];
+	one.scene = s;
+	render(&one);
+	pthread_t t[RENDER_THREADS];
+	int started = 0;
+	for (int i = 0; i < RENDER_THREADS; i++) {
+		many[i].scene = s;
+		started += pthread_create(&t[i], NULL, render, &many[i]) == 0;
+	}
+	CHECK(started == RENDER_THREADS);
+	int same = 1;
+	for (int i = 0; i < started; i++) {
+		pthread_join(t[i], NULL);
+		same = same && many[i].moved == one.moved &&
+		       memcmp(many[i].out, one.out, sizeof one.out) == 0;
+	}
+	printf("# %d of %d points moved; %d threads agree: %d\n", one.moved,
+	       QUERIES, started, same);
+	CHECK(one.moved > QUERIES / 20);
+	CHECK(same);
+	a->scene_free(s);
+}
+
 int main(void)
 {
 	drape_bake *b = bake_plane();
@@ -693,6 +780,7 @@ int main(void)
 	RUN(a_reflection_leaves_x_about_the_turned_normal);
 	RUN(a_refraction_bends_by_snell_and_falls_back_on_total_reflection);
 	RUN(an_eye_on_the_surface_keeps_its_own_direction_turned);
+	RUN(render_threads_query_one_scene_at_once);
 	fixture_cleanup();
 	return harness_done();
 }
