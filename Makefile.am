@@ -19,7 +19,7 @@ pkgconfig_DATA = drape.pc
 libdrape_la_SOURCES =
 libdrapecore_la_SOURCES = \
 	src/drape.h src/error_internal.h src/hash.h \
-	src/error.c src/version.c \
+	src/error.c src/version.c src/memory_budget.h src/memory_budget.c \
 	src/atomic_file.h src/atomic_file.c \
 	src/mesh.h src/mesh.c src/text_cursor.c src/mesh_read.c src/mesh_obj.c src/mesh_off.c \
 	src/mesh_ply.c src/mesh_stl.c src/mesh_topology.c src/mesh_files.c \

@@ -6,6 +6,7 @@
 #include "atomic_file.h"
 #include "error_internal.h"
 #include "hash.h"
+#include "memory_budget.h"
 #include "mesh.h"
 #include "sample.h"
 
@@ -231,12 +232,6 @@ static drape_status measure(struct drape_bake *b, const mesh *m,
 	return choose_spacing(b, opt, *area, sqrt(diag2), err);
 }
 
-/* Peak bytes per voxel of the narrow band while the grid is built
- * (measured: a unit plane at 1024 and 2048 peaks at 81 and 75 bytes per
- * band voxel), and the share of the machine's memory a bake may ask. */
-#define BAKE_BYTES_PER_BAND_VOXEL 80.0
-#define BAKE_MEMORY_SHARE 0.8
-
 /* A resolution whose grid would not fit in memory is refused before any
  * work, with the estimate: the band holds about area / h^2 * (2 band + 1)
  * voxels. */
@@ -244,19 +239,11 @@ static drape_status check_grid_memory(double area, double voxel, double band,
                                       drape_error *err)
 {
 	double voxels = area / (voxel * voxel) * (2 * band + 1);
-	double need = voxels * BAKE_BYTES_PER_BAND_VOXEL;
-	long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
-	if (pages <= 0 || page <= 0)
-		return DRAPE_OK; /* unknown: let the allocation decide */
-	double have = (double)pages * (double)page;
-	if (need <= BAKE_MEMORY_SHARE * have)
-		return DRAPE_OK;
-	return err_fail(
-	    err, DRAPE_E_INPUT,
-	    "this resolution needs about %.1f GB for the grid (%.3g "
-	    "voxels in the band); the machine has %.1f GB: lower "
-	    "--resolution or --band",
-	    need / 1e9, voxels, have / 1e9);
+	char what[96];
+	snprintf(what, sizeof what,
+	         "this resolution's grid (%.3g voxels in the band)", voxels);
+	return memory_budget_check(voxels * BUDGET_BYTES_PER_BAND_VOXEL, what,
+	                           "lower --resolution or --band", err);
 }
 
 static drape_status cancelled(const drape_progress *progress, const char *phase,

@@ -3,10 +3,12 @@
 
 #include "error_internal.h"
 #include "hash.h"
+#include "memory_budget.h"
 #include "point_hash.h"
 
 #include <math.h>
 #include <omp.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -129,7 +131,18 @@ static drape_status make_candidates(const mesh *m, double density,
 		}
 	}
 	size_t n = first[nt];
-	drape_status st = sample_candidates_alloc(c, n, err);
+	char what[96];
+	snprintf(what, sizeof what,
+	         "sampling the points (%zu candidates for about %.3g points)",
+	         n, (double)n * SAMPLE_DENSITY / SAMPLE_CANDIDATES_PER_AREA);
+	drape_status st =
+	    memory_budget_check((double)n * BUDGET_BYTES_PER_CANDIDATE, what,
+	                        "lower --points or raise --r0", err);
+	if (st) {
+		free(first);
+		return st;
+	}
+	st = sample_candidates_alloc(c, n, err);
 	uint32_t *key = st ? NULL : malloc((n ? n : 1) * sizeof *key);
 	if (st || !key) {
 		free(first);

@@ -5,9 +5,11 @@
 #include "bake_internal.h"
 #include "error_internal.h"
 #include "hash.h"
+#include "memory_budget.h"
 
 #include <math.h>
 #include <omp.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -477,6 +479,52 @@ done:
 
 /* ---- the scan ------------------------------------------------------------ */
 
+/* A scan finer than this is first cast at it, to estimate what the full
+ * scan will hold: its sample count grows as the square of the resolution
+ * (a sphere on a plane at 16384 grew by 60 MB a second, into gigabytes,
+ * before anything refused it). */
+#define PROBE_RESOLUTION 256
+
+/* The full scan's samples and its grid's band voxels, estimated from a
+ * scan PROBE_RESOLUTION across (1/64 of the rays at 2048), and refused up
+ * front when they would not fit. */
+static drape_status probe_scan(struct drape_scan *sc, int threads,
+                               drape_error *err)
+{
+	const double ratio = sc->opt.resolution / (double)PROBE_RESOLUTION;
+	if (ratio <= 4)
+		return DRAPE_OK; /* the probe would cost a sixteenth */
+	scan_samples probe = {0};
+	const double full = sc->spacing;
+	sc->spacing = full * ratio;
+	drape_status st = cast_rays(sc, &probe, threads, NULL, err);
+	sc->spacing = full;
+	double area = 0;
+	for (size_t i = 0; i < probe.count; i++)
+		area += probe.area_of[i];
+	const double samples = (double)probe.count * ratio * ratio;
+	samples_free(&probe);
+	if (st)
+		return st;
+	if (samples > (double)SAMPLE_MAX_CANDIDATES)
+		return err_fail(err, DRAPE_E_INPUT,
+		                "resolution %d would take about %.3g surface "
+		                "samples, more than one bake holds (%.3g): "
+		                "lower --resolution",
+		                sc->opt.resolution, samples,
+		                (double)SAMPLE_MAX_CANDIDATES);
+	const double voxels =
+	    area / (sc->voxel * sc->voxel) * (2 * sc->opt.band + 1);
+	char what[160];
+	snprintf(what, sizeof what,
+	         "resolution %d (about %.3g surface samples, %.3g voxels in "
+	         "the band)",
+	         sc->opt.resolution, samples, voxels);
+	return memory_budget_check(samples * BUDGET_BYTES_PER_SCAN_SAMPLE +
+	                               voxels * BUDGET_BYTES_PER_BAND_VOXEL,
+	                           what, "lower --resolution", err);
+}
+
 /* The spacing of the points from the sampled area; where the finest
  * points are closer than the rays allow, a finer scan. */
 static drape_status choose_point_spacing(struct drape_scan *sc, double *want,
@@ -548,7 +596,9 @@ drape_status drape_scan_surfaces(const drape_surfaces *s, const double *box,
 	sc->voxel = longest_side(sc->box, sc->box + 3) / sc->opt.resolution;
 	sc->spacing = sc->voxel / RAYS_PER_VOXEL;
 	double want = 0;
-	st = cast_rays(sc, &sc->grid, threads, progress, err);
+	st = probe_scan(sc, threads, err);
+	if (!st)
+		st = cast_rays(sc, &sc->grid, threads, progress, err);
 	if (!st && sc->grid.count == 0)
 		st = err_fail(err, DRAPE_E_INPUT,
 		              "no surface inside the bake box (%g, %g, %g) - "
@@ -562,14 +612,20 @@ drape_status drape_scan_surfaces(const drape_surfaces *s, const double *box,
 	if (!st && want < 0.5 * sc->spacing) {
 		double grow = (sc->spacing / want) * (sc->spacing / want);
 		double coarse = sc->spacing;
-		if ((double)sc->grid.count * grow >
-		    (double)SAMPLE_MAX_CANDIDATES)
+		const double fine = (double)sc->grid.count * grow;
+		if (fine > (double)SAMPLE_MAX_CANDIDATES)
 			st = err_fail(err, DRAPE_E_INPUT,
 			              "the points asked for need about %.0f "
 			              "surface samples: too many (lower "
 			              "--points or raise --r0)",
-			              (double)sc->grid.count * grow);
-		else {
+			              fine);
+		else
+			st = memory_budget_check(
+			    (fine + (double)sc->grid.count) *
+			        BUDGET_BYTES_PER_SCAN_SAMPLE,
+			    "the points asked for (a finer scan for them)",
+			    "lower --points or raise --r0", err);
+		if (!st) {
 			sc->spacing = want;
 			st = cast_rays(sc, &sc->fine, threads, progress, err);
 			sc->spacing = coarse;

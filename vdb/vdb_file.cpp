@@ -215,6 +215,10 @@ drape_status guarded(drape_error *err, const char *path, F &&f)
 	} catch (const std::bad_alloc &) {
 		return err_fail_at(err, DRAPE_E_NOMEM, path, 0, 0,
 		                   "out of memory");
+	} catch (const std::ios_base::failure &) {
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		                   "the file is damaged: its OpenVDB data runs "
+		                   "past the end of the file");
 	} catch (const openvdb::IoError &e) {
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 		                   "not a readable OpenVDB file (%s)",
@@ -303,6 +307,11 @@ drape_status open_vdb(const void *bytes, size_t size, const char *path,
 	}
 	f.buffer.reset(new MemoryBuffer(bytes, size));
 	f.in.reset(new std::istream(f.buffer.get()));
+	// OpenVDB reads counts and loops on them without looking at the
+	// stream: a forged count ran a loop of four billion map insertions
+	// over a 19 KB file.  A read past the end throws instead, so that no
+	// work outlasts the file's bytes.
+	f.in->exceptions(std::ios_base::failbit | std::ios_base::badbit);
 	f.stream.reset(new openvdb::io::Stream(*f.in, false));
 	f.meta = f.stream->getMetadata();
 	return DRAPE_OK;

@@ -91,9 +91,18 @@ mem_kb=$(sed -n 's/^MemTotal: *\([0-9]*\) kB/\1/p' /proc/meminfo 2>/dev/null || 
 if [ "${mem_kb:-0}" -gt 0 ] && [ "$mem_kb" -lt 500000000 ]; then
 	run "$DRAPE" bake -q -r 16384 "$tmp/unitbox.obj" -o "$tmp/huge.vdb"
 	check "a resolution that cannot fit in memory is refused up front, with the estimate" \
-		sh -c "[ $rc -eq 2 ] && grep -q 'this resolution needs about' '$tmp/err' && [ ! -e '$tmp/huge.vdb' ]"
+		sh -c "[ $rc -eq 2 ] && grep -q 'grid (.* voxels in the band) needs about' '$tmp/err' && [ ! -e '$tmp/huge.vdb' ]"
 else
 	skip "a resolution that cannot fit in memory is refused up front" "this machine has $mem_kb kB"
+fi
+# 11.4 M points take 190 M candidates, about 21 GB while the hierarchy is
+# sampled (3 M points peaked at 5.5 GB): past 0.8 of a machine of up to 25.6 GB
+if [ "${mem_kb:-0}" -gt 0 ] && [ "$mem_kb" -lt 25000000 ]; then
+	run "$DRAPE" bake -q -r 64 --points 11400000 "$tmp/unitbox.obj" -o "$tmp/huge.vdb"
+	check "a point count whose sampling cannot fit in memory is refused up front, with the estimate" \
+		sh -c "[ $rc -eq 2 ] && grep -q 'sampling the points (.* candidates for about .* points) needs about' '$tmp/err' && [ ! -e '$tmp/huge.vdb' ]"
+else
+	skip "a point count that cannot fit in memory is refused up front" "this machine has $mem_kb kB"
 fi
 
 done_testing

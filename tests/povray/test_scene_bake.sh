@@ -98,6 +98,12 @@ check "no finite object: an error that names --box" \
 	sh -c "[ $rc = 2 ] && grep -q -- '--box' '$tmp/err' && [ ! -e '$tmp/planeonly.vdb' ]"
 run "$DRAPE" bake -q -r 32 --box -2,-1,-2,2,1,2 "$tmp/planeonly.pov" -o "$tmp/planeonly.vdb"
 check "--box bakes a plane clipped to the box" exit_is 0
+# the scan's samples grow as the square of the resolution: 16384 on a
+# plane grew by 60 MB a second into gigabytes before anything refused it;
+# a probe scan 256 across now estimates the full one up front
+run "$DRAPE" bake -q -r 16384 --box -2,-1,-2,2,1,2 "$tmp/planeonly.pov" -o "$tmp/x.vdb"
+check "a resolution whose scan could not fit is refused up front, with the estimate" \
+	sh -c "[ $rc = 2 ] && grep -q 'resolution 16384 would take about .* surface samples' '$tmp/err' && [ ! -e '$tmp/x.vdb' ]"
 run "$DRAPE" bake -q --box 1,2,3 "$tmp/planeonly.pov" -o "$tmp/x.vdb"
 check "a bad --box is a usage error" exit_is 1
 run "$DRAPE" bake -q "$tmp/missing.pov" -o "$tmp/x.vdb"
