@@ -268,7 +268,20 @@ drape_status open_vdb(const void *bytes, size_t size, const char *path,
 		return st;
 	const unsigned char *v;
 	size_t len;
-	if (!vdb_find_meta(p, size, &layout, "drape_format", &v, &len))
+	// (damage is named before anything a damaged byte could have said)
+	const bool format =
+	    vdb_find_meta(p, size, &layout, "drape_format", &v, &len);
+	if (!format && !layout.checksum_at)
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		                   "not a Drape %s (no drape_format metadata)",
+		                   kind);
+	f.grids.resize(size_t(layout.grid_count) + 1);
+	int count = 0;
+	st = vdb_unseal(p, size, path, f.grids.data(), layout.grid_count,
+	                &count, err);
+	if (st)
+		return st;
+	if (!format)
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 		                   "not a Drape %s (no drape_format metadata)",
 		                   kind);
@@ -282,12 +295,6 @@ drape_status open_vdb(const void *bytes, size_t size, const char *path,
 		                              "solve), not a bake"
 		                            : "not a Drape solution (from "
 		                              "'drape solve')");
-	f.grids.resize(size_t(layout.grid_count) + 1);
-	int count = 0;
-	st = vdb_unseal(p, size, path, f.grids.data(), layout.grid_count,
-	                &count, err);
-	if (st)
-		return st;
 	f.grids.resize(size_t(count));
 	for (const auto &g : f.grids) {
 		const std::string name(g.name, g.name_len),
