@@ -45,6 +45,10 @@ libdrape_la_LDFLAGS = -version-info 0:0:0 -export-symbols-regex '^drape_' $(OPEN
 # The only code that sees OpenVDB or CGAL; heavy headers, so few files.
 noinst_LTLIBRARIES = libdrapecore.la libdrapevdb.la
 libdrapevdb_la_SOURCES = vdb/drape_vdb.h vdb/closest_grid.cpp vdb/vdb_file.cpp
+# OpenVDB's header asserts are its developers' checks (a forged bake tripped
+# PointDataLeafNode's, aborting the reader); Drape checks what it reads
+# itself, and a failed read is an error, so they are compiled out here
+libdrapevdb_la_CPPFLAGS = $(AM_CPPFLAGS) -DNDEBUG
 libdrapevdb_la_LIBADD = $(OPENVDB_LIBS) $(CGAL_LIBS)
 
 # ---- the drape command -------------------------------------------------------
