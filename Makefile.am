@@ -49,6 +49,7 @@ libdrapevdb_la_SOURCES = vdb/drape_vdb.h vdb/closest_grid.cpp vdb/vdb_file.cpp
 # PointDataLeafNode's, aborting the reader); Drape checks what it reads
 # itself, and a failed read is an error, so they are compiled out here
 libdrapevdb_la_CPPFLAGS = $(AM_CPPFLAGS) -DNDEBUG
+libdrapevdb_la_CXXFLAGS = $(AM_CXXFLAGS) $(VDB_SANITIZE_FLAGS)
 libdrapevdb_la_LIBADD = $(OPENVDB_LIBS) $(CGAL_LIBS)
 
 # ---- the drape command -------------------------------------------------------

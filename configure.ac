@@ -48,6 +48,12 @@ SANITIZE_FLAGS=
 AS_IF([test "x$enable_sanitizers" = xyes],
   [SANITIZE_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"])
 AC_SUBST([SANITIZE_FLAGS])
+# OpenVDB's readers load a file's flag bytes straight into bools: in the
+# OpenVDB adapter alone, UBSan's bool check would report OpenVDB's headers
+# on every forged file the fuzzer's corpus replays
+VDB_SANITIZE_FLAGS=
+AS_IF([test "x$enable_sanitizers" = xyes], [VDB_SANITIZE_FLAGS="-fno-sanitize=bool"])
+AC_SUBST([VDB_SANITIZE_FLAGS])
 
 # --- OpenMP (C and C++) -------------------------------------------------------
 AC_LANG_PUSH([C])
