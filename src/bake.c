@@ -238,7 +238,7 @@ static drape_status measure(struct drape_bake *b, const mesh *m,
 static drape_status check_grid_memory(double area, double voxel, double band,
                                       drape_error *err)
 {
-	double voxels = area / (voxel * voxel) * (2 * band + 1);
+	double voxels = memory_band_voxels(area, voxel, band);
 	char what[96];
 	snprintf(what, sizeof what,
 	         "this resolution's grid (%.3g voxels in the band)", voxels);

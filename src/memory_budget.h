@@ -20,6 +20,13 @@
 /* The share of the machine's physical memory one bake may ask for. */
 #define BUDGET_MEMORY_SHARE 0.8
 
+/* The voxels of a narrow band, band voxels either side of surfaces of
+ * this area, at this voxel size. */
+static inline double memory_band_voxels(double area, double voxel, double band)
+{
+	return area / (voxel * voxel) * (2 * band + 1);
+}
+
 /* DRAPE_OK when need bytes fit the budget (or the machine's memory is
  * unknown); otherwise DRAPE_E_INPUT with "WHAT needs about X GB; the
  * machine has Y GB: ADVICE". */

@@ -513,8 +513,7 @@ static drape_status probe_scan(struct drape_scan *sc, int threads,
 		                "lower --resolution",
 		                sc->opt.resolution, samples,
 		                (double)SAMPLE_MAX_CANDIDATES);
-	const double voxels =
-	    area / (sc->voxel * sc->voxel) * (2 * sc->opt.band + 1);
+	const double voxels = memory_band_voxels(area, sc->voxel, sc->opt.band);
 	char what[160];
 	snprintf(what, sizeof what,
 	         "resolution %d (about %.3g surface samples, %.3g voxels in "

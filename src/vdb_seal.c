@@ -67,6 +67,22 @@ static int take_string(walker *w, const char **s, size_t *len)
 	return 1;
 }
 
+/* One metadata entry: name, type and value. */
+typedef struct meta_entry {
+	const char *name, *type;
+	size_t name_len, type_len;
+	const unsigned char *value;
+	uint32_t value_len;
+} meta_entry;
+
+static int take_entry(walker *w, meta_entry *m)
+{
+	return take_string(w, &m->name, &m->name_len) &&
+	       take_string(w, &m->type, &m->type_len) &&
+	       take_u32(w, &m->value_len) &&
+	       take_bytes(w, m->value_len, &m->value);
+}
+
 static int is(const char *s, size_t len, const char *word)
 {
 	return len == strlen(word) && memcmp(s, word, len) == 0;
@@ -119,30 +135,25 @@ drape_status vdb_walk(const unsigned char *bytes, size_t size, const char *path,
 		               w.at - 4);
 	for (uint32_t i = 0; i < entries; i++) {
 		const size_t entry_at = w.at;
-		const char *name, *type;
-		size_t name_len, type_len;
-		uint32_t value_len;
-		if (!take_string(&w, &name, &name_len) ||
-		    !take_string(&w, &type, &type_len) ||
-		    !take_u32(&w, &value_len) ||
-		    !take_bytes(&w, value_len, NULL))
+		meta_entry m;
+		if (!take_entry(&w, &m))
 			return damaged(err, path,
 			               "a metadata entry runs past the end",
 			               entry_at);
-		const long want = value_size(type, type_len);
-		if (want < 0 || (want > 0 && value_len != (uint32_t)want))
+		const long want = value_size(m.type, m.type_len);
+		if (want < 0 || (want > 0 && m.value_len != (uint32_t)want))
 			return damaged(
 			    err, path,
 			    "a metadata entry of an unexpected type or "
 			    "size",
 			    entry_at);
-		const size_t value_at = w.at - value_len;
-		if (is(name, name_len, VDB_SEAL_CHECKSUM) && want == 0 &&
-		    value_len == VDB_SEAL_DIGITS)
+		const size_t value_at = (size_t)(m.value - bytes);
+		if (is(m.name, m.name_len, VDB_SEAL_CHECKSUM) && want == 0 &&
+		    m.value_len == VDB_SEAL_DIGITS)
 			out->checksum_at = value_at;
-		else if (is(name, name_len, VDB_SEAL_GRIDS) && want == 0) {
+		else if (is(m.name, m.name_len, VDB_SEAL_GRIDS) && want == 0) {
 			out->offsets_at = value_at;
-			out->offsets_len = value_len;
+			out->offsets_len = m.value_len;
 		}
 	}
 	out->meta_at = HEADER_BYTES + 4;
@@ -165,17 +176,12 @@ int vdb_find_meta(const unsigned char *bytes, size_t size,
 {
 	walker w = {bytes, size, layout->meta_at};
 	for (uint32_t i = 0; i < layout->meta_count; i++) {
-		const char *n, *t;
-		size_t n_len, t_len;
-		uint32_t v_len;
-		const unsigned char *v;
-		if (!take_string(&w, &n, &n_len) ||
-		    !take_string(&w, &t, &t_len) || !take_u32(&w, &v_len) ||
-		    !take_bytes(&w, v_len, &v))
+		meta_entry m;
+		if (!take_entry(&w, &m))
 			return 0;
-		if (is(n, n_len, name)) {
-			*value = v;
-			*len = v_len;
+		if (is(m.name, m.name_len, name)) {
+			*value = m.value;
+			*len = m.value_len;
 			return 1;
 		}
 	}
@@ -278,14 +284,12 @@ static int read_descriptor(const unsigned char *bytes, size_t size, size_t at,
 }
 
 drape_status vdb_unseal(const unsigned char *bytes, size_t size,
-                        const char *path, vdb_grid_span *grids, int max,
-                        int *count, drape_error *err)
+                        const char *path, const vdb_layout *layout,
+                        vdb_grid_span *grids, int max, int *count,
+                        drape_error *err)
 {
 	*count = 0;
-	vdb_layout l;
-	drape_status st = vdb_walk(bytes, size, path, &l, err);
-	if (st)
-		return st;
+	const vdb_layout l = *layout;
 	if (!l.checksum_at || !l.offsets_at)
 		return err_fail_at(
 		    err, DRAPE_E_INPUT, path, 0, 0,

@@ -60,13 +60,14 @@ int vdb_find_meta(const unsigned char *bytes, size_t size,
                   const vdb_layout *layout, const char *name,
                   const unsigned char **value, size_t *len);
 
-/* Verifies a sealed file: the walk, the checksum, and each grid's
- * descriptor where VDB_SEAL_GRIDS says it is; grids[] (room for max)
- * receives the descriptors.  A file without a seal is refused, naming
- * drape bake/solve to write it again. */
+/* Verifies a sealed file, walked into layout by vdb_walk: the checksum,
+ * and each grid's descriptor where VDB_SEAL_GRIDS says it is; grids[]
+ * (room for max) receives the descriptors.  A file without a seal is refused,
+ * naming drape bake/solve to write it again. */
 drape_status vdb_unseal(const unsigned char *bytes, size_t size,
-                        const char *path, vdb_grid_span *grids, int max,
-                        int *count, drape_error *err);
+                        const char *path, const vdb_layout *layout,
+                        vdb_grid_span *grids, int max, int *count,
+                        drape_error *err);
 
 /* Seals bytes written by OpenVDB with the placeholders in place: the grid
  * offsets (found by their names and types, in order), a UUID derived from

@@ -277,8 +277,8 @@ drape_status open_vdb(const void *bytes, size_t size, const char *path,
 		                   kind);
 	f.grids.resize(size_t(layout.grid_count) + 1);
 	int count = 0;
-	st = vdb_unseal(p, size, path, f.grids.data(), layout.grid_count,
-	                &count, err);
+	st = vdb_unseal(p, size, path, &layout, f.grids.data(),
+	                layout.grid_count, &count, err);
 	if (st)
 		return st;
 	if (!format)
