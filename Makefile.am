@@ -28,7 +28,7 @@ libdrapecore_la_SOURCES = \
 	src/sample.h src/sample.c \
 	src/bake_internal.h src/bake_data.c src/bake.c \
 	src/scan.h src/scan.c src/scan_grid.c src/bake_scan.c src/bake_tessellate.c \
-	src/edit_internal.h src/edit.c src/edit_parse.c src/edit_grammar.c src/edit_write.c \
+	src/edit_internal.h src/edit.c src/edit_objects.c src/edit_parse.c src/edit_grammar.c src/edit_write.c \
 	src/knn.h src/knn.c src/rotation.h src/vec3.h \
 	src/solver_internal.h src/solver_build.c \
 	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_coarse.c \
@@ -171,14 +171,14 @@ TSAN_TESTS = tests/tsan/test_tsan.sh
 # the sanitizer run too: Mesa's own allocations are not ours to check
 PREVIEW_TESTS = tests/preview/test_preview.sh
 POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_scene_bake.sh tests/povray/test_examples.sh \
-	tests/povray/test_components.sh tests/povray/test_regression.sh
+	tests/povray/test_components.sh tests/povray/test_objects.sh tests/povray/test_regression.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 \
 	tests/test_library.sh tests/test_format.sh tests/cli/test_damaged.sh tests/cli/test_outputs.sh src/preview/.clang-format tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
 	tests/povray/lib.sh tests/povray/test_errors.sh tests/povray/test_scene_bake.sh \
 	tests/povray/test_examples.sh tests/povray/test_components.sh \
-	tests/povray/test_regression.sh tests/povray/golden \
+	tests/povray/test_objects.sh tests/povray/test_regression.sh tests/povray/golden \
 	tests/preview/test_preview.sh \
 	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md doc/povray.md doc/preview.md doc/images .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo scripts/povray \

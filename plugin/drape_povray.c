@@ -38,6 +38,18 @@ typedef struct block {
 	drape_map *map;
 } block;
 
+/* A component, or one light's shadow, moved for named objects: each
+ * block that does, with the light number its element used (0: the shadow
+ * of every light), which names the objects in the block's edit. */
+typedef struct object_part {
+	int block, light;
+} object_part;
+
+typedef struct object_parts {
+	size_t count;
+	object_part *list;
+} object_parts;
+
 /* bind can warn of two things per block: no photons, no radiosity */
 #define WARNINGS_PER_BLOCK 2
 
@@ -52,6 +64,9 @@ struct drape_povray_scene {
 	 * light's shadow, and what bind warned of */
 	int component_block[DRAPE_COMPONENT_COUNT];
 	int *shadow_block;
+	/* the same for the blocks that move them for named objects */
+	object_parts component_parts[DRAPE_COMPONENT_COUNT];
+	object_parts *shadow_parts;
 	int light_count;
 	drape_povray_failure *warnings;
 	size_t warning_count;
@@ -82,6 +97,18 @@ static drape_povray_scene *scene_new(void)
 	return calloc(1, sizeof(drape_povray_scene));
 }
 
+static void free_parts(drape_povray_scene *s)
+{
+	for (int i = 0; i < DRAPE_COMPONENT_COUNT; i++) {
+		free(s->component_parts[i].list);
+		s->component_parts[i] = (object_parts){0, NULL};
+	}
+	for (int l = 0; s->shadow_parts && l < s->light_count; l++)
+		free(s->shadow_parts[l].list);
+	free(s->shadow_parts);
+	s->shadow_parts = NULL;
+}
+
 static void scene_free(drape_povray_scene *s)
 {
 	if (!s)
@@ -102,6 +129,7 @@ static void scene_free(drape_povray_scene *s)
 	free(s->scene_bake_label);
 	free(s->blocks);
 	free(s->bakes);
+	free_parts(s);
 	free(s->shadow_block);
 	free(s->warnings);
 	free(s);
@@ -252,28 +280,89 @@ static int component_index(unsigned component)
 	return -1;
 }
 
-/* One block per component: bound to the first that names it. */
+/*
+ * Binds block blk to a component or a light's shadow (what: "reflection",
+ * "shadow of light 2"): whole (*whole, one block) when its element names
+ * no object, else as one more part, whose objects no earlier part names.
+ * light: the light number the element used.
+ */
+static int bind_slot(drape_povray_scene *s, int blk, int *whole,
+                     object_parts *parts, unsigned component, int light,
+                     drape_source_pos at, const char *what,
+                     drape_povray_failure *f)
+{
+	const drape_edit *e = s->blocks[blk].edit;
+	const char *const *names = NULL;
+	const drape_source_pos *pos = NULL;
+	size_t n = drape_edit_objects(e, component, light, &names, &pos);
+	char msg[256];
+	if (*whole >= 0) {
+		snprintf(msg, sizeof msg,
+		         "the %s is already moved by an earlier drape block",
+		         what);
+		fail_at(f, blk, at, msg);
+		return -1;
+	}
+	if (n == 0 && parts->count > 0) {
+		const object_part *p = &parts->list[0];
+		const char *const *other = NULL;
+		drape_edit_objects(s->blocks[p->block].edit, component,
+		                   p->light, &other, NULL);
+		snprintf(msg, sizeof msg,
+		         "the %s is already moved for object %s by an earlier "
+		         "drape block: name the objects this block moves",
+		         what, other[0]);
+		fail_at(f, blk, at, msg);
+		return -1;
+	}
+	if (n == 0) {
+		*whole = blk;
+		return 0;
+	}
+	for (size_t i = 0; i < n; i++)
+		for (size_t k = 0; k < parts->count; k++) {
+			const char *const *other = NULL;
+			size_t m = drape_edit_objects(
+			    s->blocks[parts->list[k].block].edit, component,
+			    parts->list[k].light, &other, NULL);
+			for (size_t j = 0; j < m; j++)
+				if (strcmp(other[j], names[i]) == 0) {
+					snprintf(
+					    msg, sizeof msg,
+					    "the %s of object %s is already "
+					    "moved by an earlier drape block",
+					    what, names[i]);
+					fail_at(f, blk, pos[i], msg);
+					return -1;
+				}
+		}
+	object_part *list =
+	    realloc(parts->list, (parts->count + 1) * sizeof *list);
+	if (!list) {
+		fail(f, blk, "out of memory");
+		return -1;
+	}
+	parts->list = list;
+	list[parts->count++] = (object_part){blk, light};
+	return 0;
+}
+
 static int bind_component(drape_povray_scene *s, int blk, unsigned component,
                           drape_povray_failure *f)
 {
 	const drape_edit *e = s->blocks[blk].edit;
-	int *bound = &s->component_block[component_index(component)];
 	if (!(drape_edit_components(e) & component))
 		return 0;
-	if (*bound >= 0) {
-		char msg[160];
-		snprintf(msg, sizeof msg,
-		         "the %s is already moved by an earlier drape block",
-		         drape_component_name(component));
-		fail_at(f, blk, drape_edit_component_pos(e, component, 0), msg);
-		return -1;
-	}
-	*bound = blk;
-	return 0;
+	int i = component_index(component);
+	return bind_slot(s, blk, &s->component_block[i], &s->component_parts[i],
+	                 component, 0,
+	                 drape_edit_component_pos(e, component, 0),
+	                 drape_component_name(component), f);
 }
 
-/* The shadow of light (1-based) to block blk. */
-static int bind_light(drape_povray_scene *s, int blk, int light,
+/* The shadow of light (1-based) to block blk; word: the light number the
+ * block's element used (0: every light). */
+static int bind_light(drape_povray_scene *s, int blk, int light, int word,
                       drape_source_pos at, drape_povray_failure *f)
 {
 	char msg[160];
@@ -284,17 +373,11 @@ static int bind_light(drape_povray_scene *s, int blk, int light,
 		fail_at(f, blk, at, msg);
 		return -1;
 	}
-	if (s->shadow_block[light - 1] >= 0) {
-		snprintf(
-		    msg, sizeof msg,
-		    "the shadow of light %d is already moved by an earlier "
-		    "drape block",
-		    light);
-		fail_at(f, blk, at, msg);
-		return -1;
-	}
-	s->shadow_block[light - 1] = blk;
-	return 0;
+	char what[48];
+	snprintf(what, sizeof what, "shadow of light %d", light);
+	return bind_slot(s, blk, &s->shadow_block[light - 1],
+	                 &s->shadow_parts[light - 1], DRAPE_SHADOW, word, at,
+	                 what, f);
 }
 
 /* Each light a block names, or every light when it names none. */
@@ -309,13 +392,13 @@ static int bind_shadows(drape_povray_scene *s, int blk, drape_povray_failure *f)
 		drape_source_pos at =
 		    drape_edit_component_pos(e, DRAPE_SHADOW, 0);
 		for (int l = 1; l <= s->light_count; l++)
-			if (bind_light(s, blk, l, at, f))
+			if (bind_light(s, blk, l, 0, at, f))
 				return -1;
 		return 0;
 	}
 	for (size_t i = 0; i < count; i++)
 		if (bind_light(
-		        s, blk, lights[i],
+		        s, blk, lights[i], lights[i],
 		        drape_edit_component_pos(e, DRAPE_SHADOW, lights[i]),
 		        f))
 			return -1;
@@ -346,6 +429,7 @@ static int bind(drape_povray_scene *s, int light_count, int photons,
 	static const unsigned one_block_each[] = {
 	    DRAPE_TEXTURE, DRAPE_REFLECTION, DRAPE_REFRACTION, DRAPE_CAUSTIC,
 	    DRAPE_INDIRECT};
+	free_parts(s);
 	for (int i = 0; i < DRAPE_COMPONENT_COUNT; i++)
 		s->component_block[i] = -1;
 	free(s->shadow_block);
@@ -355,7 +439,9 @@ static int bind(drape_povray_scene *s, int light_count, int photons,
 	s->shadow_block = malloc(((size_t)s->light_count + 1) * sizeof(int));
 	s->warnings = calloc(WARNINGS_PER_BLOCK * s->block_count + 1,
 	                     sizeof *s->warnings);
-	if (!s->shadow_block || !s->warnings) {
+	s->shadow_parts =
+	    calloc((size_t)s->light_count + 1, sizeof *s->shadow_parts);
+	if (!s->shadow_block || !s->warnings || !s->shadow_parts) {
 		fail(f, -1, "out of memory");
 		return -1;
 	}
@@ -392,6 +478,37 @@ static int block_of(const drape_povray_scene *s, unsigned component, int light)
 		           : -1;
 	int i = component_index(component);
 	return i >= 0 ? s->component_block[i] : -1;
+}
+
+static const object_parts *parts_of(const drape_povray_scene *s,
+                                    unsigned component, int light)
+{
+	if (component == DRAPE_SHADOW)
+		return light >= 0 && light < s->light_count && s->shadow_parts
+		           ? &s->shadow_parts[light]
+		           : NULL;
+	int i = component_index(component);
+	return i >= 0 ? &s->component_parts[i] : NULL;
+}
+
+static size_t part_count(const drape_povray_scene *s, unsigned component,
+                         int light)
+{
+	const object_parts *p = parts_of(s, component, light);
+	return p ? p->count : 0;
+}
+
+static int part(const drape_povray_scene *s, unsigned component, int light,
+                size_t i, const char *const **names,
+                const drape_source_pos **pos, size_t *count)
+{
+	const object_parts *p = parts_of(s, component, light);
+	if (!p || i >= p->count)
+		return -1;
+	const object_part *one = &p->list[i];
+	*count = drape_edit_objects(s->blocks[one->block].edit, component,
+	                            one->light, names, pos);
+	return one->block;
 }
 
 /* ---- the queries of the render threads ---------------------------------- */
@@ -528,6 +645,8 @@ static const drape_povray_api api = {
     bind,
     warnings,
     block_of,
+    part_count,
+    part,
     map_point,
     gather_point,
     turn_ray};

@@ -29,7 +29,7 @@
 extern "C" {
 #endif
 
-#define DRAPE_POVRAY_ABI 4
+#define DRAPE_POVRAY_ABI 5
 #define DRAPE_POVRAY_ENTRY "drape_povray_entry"
 
 /* All drape { } blocks of one frame. */
@@ -88,7 +88,8 @@ typedef struct drape_povray_api {
 	             drape_povray_failure *failure);
 
 	/* Binds each component, and the shadow of each of the scene's
-	 * light_count lights, to the one block that moves it; an edit of
+	 * light_count lights, to the one block that moves it, or to the
+	 * blocks that move it for named objects; an edit of
 	 * light the scene does not compute (photons, radiosity: 0 when it
 	 * has none) is a warning.  Returns 0, or -1. */
 	int (*bind)(drape_povray_scene *scene, int light_count, int photons,
@@ -101,6 +102,18 @@ typedef struct drape_povray_api {
 	 * DRAPE_SHADOW the shadow of light (0-based, in scene order). */
 	int (*block_of)(const drape_povray_scene *scene, unsigned component,
 	                int light);
+
+	/* The blocks that move a component (DRAPE_SHADOW: the shadow of
+	 * light, 0-based) for named objects only, after bind: how many, and
+	 * part i's block, with its objects' names and where each was
+	 * written (the arrays belong to the scene).  A component is moved
+	 * whole by block_of's block or in parts, never both; no object is
+	 * in two parts. */
+	size_t (*part_count)(const drape_povray_scene *scene,
+	                     unsigned component, int light);
+	int (*part)(const drape_povray_scene *scene, unsigned component,
+	            int light, size_t i, const char *const **names,
+	            const drape_source_pos **pos, size_t *count);
 
 	/* x = g^-1(y) for the block; with a normal n (not NULL) at y, x is
 	 * lifted one voxel along R^-1 n, off its surface, where a shadow ray

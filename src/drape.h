@@ -409,6 +409,16 @@ DRAPE_API drape_status drape_edit_add_component(drape_edit *e,
                                                 unsigned component, int light,
                                                 const drape_source_pos *pos,
                                                 drape_error *err);
+/* Limits a component the edit names (light as for
+ * drape_edit_add_component) to the signal of one more object, named by
+ * the identifier the scene #declared it with: `shadow light 1 object
+ * Chair` moves the shadow Chair casts and no other.  Shadows, reflections
+ * and refractions; a name given twice counts once.  Without any, the
+ * whole component moves. */
+DRAPE_API drape_status drape_edit_add_object(drape_edit *e, unsigned component,
+                                             int light, const char *name,
+                                             const drape_source_pos *pos,
+                                             drape_error *err);
 DRAPE_API drape_status drape_edit_add_drag(drape_edit *e, const double from[3],
                                            const double to[3],
                                            const drape_source_pos *pos,
@@ -465,6 +475,13 @@ DRAPE_API drape_source_pos drape_edit_bake_pos(const drape_edit *e);
 DRAPE_API drape_source_pos drape_edit_component_pos(const drape_edit *e,
                                                     unsigned component,
                                                     int light);
+
+/* The objects a component is limited to (light > 0: that light's shadow;
+ * 0: the shadow of every light), and where each was named; 0 when the
+ * whole component moves.  The arrays belong to the edit. */
+DRAPE_API size_t drape_edit_objects(const drape_edit *e, unsigned component,
+                                    int light, const char *const **names,
+                                    const drape_source_pos **pos);
 
 /* Equal content (positions in the source are not compared). */
 DRAPE_API int drape_edit_equal(const drape_edit *a, const drape_edit *b);

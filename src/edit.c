@@ -4,6 +4,7 @@
 
 #include "error_internal.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -50,6 +51,11 @@ void drape_edit_free(drape_edit *e)
 	if (!e)
 		return;
 	free(e->bake);
+	for (int i = 0; i < DRAPE_COMPONENT_COUNT; i++)
+		edit_objects_free(&e->objects[i]);
+	for (size_t i = 0; i < e->light_count; i++)
+		edit_objects_free(&e->light_objects[i]);
+	free(e->light_objects);
 	free(e->lights);
 	free(e->light_pos);
 	free(e->constraints);
@@ -101,6 +107,12 @@ static drape_status add_light(drape_edit *e, int light,
 	if (!p)
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	e->light_pos = p;
+	edit_objects *o =
+	    realloc(e->light_objects, (e->light_count + 1) * sizeof *o);
+	if (!o)
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
+	e->light_objects = o;
+	memset(&o[e->light_count], 0, sizeof *o);
 	e->lights[e->light_count] = light;
 	e->light_pos[e->light_count++] = pos_or_unknown(pos);
 	return DRAPE_OK;
@@ -121,6 +133,63 @@ drape_status drape_edit_add_component(drape_edit *e, unsigned component,
 	if (!(e->components & component))
 		e->component_pos[i] = pos_or_unknown(pos);
 	e->components |= component;
+	return DRAPE_OK;
+}
+
+/* An SDL identifier: a letter or '_', then letters, digits and '_'. */
+static int is_identifier(const char *s)
+{
+	if (!isalpha((unsigned char)s[0]) && s[0] != '_')
+		return 0;
+	for (; *s; s++)
+		if (!isalnum((unsigned char)*s) && *s != '_')
+			return 0;
+	return 1;
+}
+
+drape_status drape_edit_add_object(drape_edit *e, unsigned component, int light,
+                                   const char *name,
+                                   const drape_source_pos *pos,
+                                   drape_error *err)
+{
+	if (!e || !name)
+		return err_fail(err, DRAPE_E_INVALID, "no object name");
+	if (!(component & EDIT_OBJECT_COMPONENTS) ||
+	    drape_component_name(component) == NULL)
+		return err_fail(err, DRAPE_E_INVALID,
+		                "only shadows, reflections and refractions "
+		                "can be moved for named objects");
+	if (strlen(name) > EDIT_MAX_OBJECT_NAME || !is_identifier(name))
+		return err_fail(err, DRAPE_E_INVALID,
+		                "an object name is an identifier of at most "
+		                "%d letters, digits or '_'",
+		                EDIT_MAX_OBJECT_NAME);
+	edit_objects *o = edit_objects_of(e, component, light);
+	if (!o || !(e->components & component))
+		return err_fail(err, DRAPE_E_INVALID,
+		                "name the %s%s before its objects",
+		                drape_component_name(component),
+		                light > 0 ? " and the light" : "");
+	for (size_t i = 0; i < o->count; i++)
+		if (strcmp(o->names[i], name) == 0)
+			return DRAPE_OK; /* one object, named twice */
+	if (o->count >= EDIT_MAX_OBJECTS)
+		return err_fail(err, DRAPE_E_INVALID,
+		                "at most %d objects in one element",
+		                EDIT_MAX_OBJECTS);
+	char *copy = strdup(name);
+	char **names = realloc(o->names, (o->count + 1) * sizeof *names);
+	if (names)
+		o->names = names;
+	drape_source_pos *p = realloc(o->pos, (o->count + 1) * sizeof *p);
+	if (p)
+		o->pos = p;
+	if (!copy || !names || !p) {
+		free(copy);
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
+	}
+	o->names[o->count] = copy;
+	o->pos[o->count++] = pos ? *pos : (drape_source_pos){0, 0};
 	return DRAPE_OK;
 }
 
@@ -392,7 +461,14 @@ int drape_edit_equal(const drape_edit *a, const drape_edit *b)
 	    a->vcycles != b->vcycles || a->region.present != b->region.present)
 		return 0;
 	for (size_t i = 0; i < a->light_count; i++)
-		if (a->lights[i] != b->lights[i])
+		if (a->lights[i] != b->lights[i] ||
+		    !edit_objects_equal(&a->light_objects[i],
+		                        &b->light_objects[i]))
+			return 0;
+	/* the shadow of every light counts only where no light is named:
+	 * the writer leaves it out otherwise */
+	for (int i = a->light_count ? 1 : 0; i < DRAPE_COMPONENT_COUNT; i++)
+		if (!edit_objects_equal(&a->objects[i], &b->objects[i]))
 			return 0;
 	for (size_t i = 0; i < a->constraint_count; i++) {
 		const drape_constraint *p = &a->constraints[i],

@@ -245,6 +245,45 @@ static unsigned component_word(const grammar *g)
 	return 0;
 }
 
+/* `object A, B, ...` after a component: the objects it is limited to. */
+static drape_status parse_objects(grammar *g, drape_edit *e, unsigned component,
+                                  int light)
+{
+	drape_source_pos at = take_word(g);
+	char msg[200];
+	if (!(component & EDIT_OBJECT_COMPONENTS)) {
+		snprintf(msg, sizeof msg,
+		         "'object' limits a shadow, reflection or refraction "
+		         "to named objects; a %s edit moves the whole %s",
+		         drape_component_name(component),
+		         drape_component_name(component));
+		return fail_at(g, at, "%s", msg);
+	}
+	for (;;) {
+		if (peek(g))
+			return g->st;
+		if (g->tok.kind != DRAPE_TOKEN_WORD) {
+			char q[40];
+			snprintf(msg, sizeof msg,
+			         "expected the name of an object after "
+			         "'object', found %s",
+			         quote(g, q, sizeof q));
+			return fail_here(g, "%s", msg);
+		}
+		drape_token name = g->tok;
+		drape_error why;
+		drape_status st = drape_edit_add_object(
+		    e, component, light, name.text, &name.pos, &why);
+		if (st == DRAPE_E_INVALID)
+			return fail_at(g, name.pos, "%s", why.message);
+		if (st)
+			return g->st = err_fail(g->err, st, "%s", why.message);
+		if (skip(g) || peek(g) || !is_punct(g, ','))
+			return g->st;
+		skip(g);
+	}
+}
+
 static drape_status parse_component(grammar *g, drape_edit *e,
                                     unsigned component)
 {
@@ -256,8 +295,25 @@ static drape_status parse_component(grammar *g, drape_edit *e,
 	}
 	if (g->st)
 		return g->st;
-	return built(
-	    g, drape_edit_add_component(e, component, light, &at, g->err));
+	/* one block moves a component whole or for named objects, not both */
+	drape_source_pos before = drape_edit_component_pos(e, component, light);
+	size_t had = drape_edit_objects(e, component, light, NULL, NULL);
+	if (built(g,
+	          drape_edit_add_component(e, component, light, &at, g->err)) ||
+	    peek(g))
+		return g->st;
+	int objects = is_word(g, "object");
+	if (before.line && (objects ? had == 0 : had > 0)) {
+		char msg[200];
+		snprintf(msg, sizeof msg,
+		         "this block names the %s at %d:%d %s; one block moves "
+		         "it whole or for named objects, not both",
+		         drape_component_name(component), before.line,
+		         before.column,
+		         objects ? "without objects" : "for named objects");
+		return fail_at(g, at, "%s", msg);
+	}
+	return objects ? parse_objects(g, e, component, light) : DRAPE_OK;
 }
 
 static drape_status parse_bake(grammar *g, drape_edit *e)

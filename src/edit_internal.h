@@ -15,8 +15,25 @@
  * memory; the limits say so at the line that passes them. */
 #define EDIT_MAX_CONSTRAINTS 65536
 #define EDIT_MAX_BLOCKS 256
+/* Object names in one element's list, and their length (POV-Ray's
+ * identifiers are at most 40 characters). */
+#define EDIT_MAX_OBJECTS 4096
+#define EDIT_MAX_OBJECT_NAME 63
+/* The components whose signal can be limited to named objects: those a
+ * ray that leaves the receiver carries (shadows, reflections,
+ * refractions). */
+#define EDIT_OBJECT_COMPONENTS                                                 \
+	(DRAPE_SHADOW | DRAPE_REFLECTION | DRAPE_REFRACTION)
 #define EDIT_STR_(x) #x
 #define EDIT_STR(x) EDIT_STR_(x)
+
+/* The objects one component (or one light's shadow) is limited to; none:
+ * the whole component. */
+typedef struct edit_objects {
+	size_t count;
+	char **names;
+	drape_source_pos *pos;
+} edit_objects;
 
 struct drape_edit {
 	char *bake;
@@ -26,6 +43,9 @@ struct drape_edit {
 	size_t light_count;
 	int *lights;
 	drape_source_pos *light_pos; /* where each light was first named */
+	/* per component (for shadows: of every light), and per light */
+	edit_objects objects[DRAPE_COMPONENT_COUNT];
+	edit_objects *light_objects;
 	size_t constraint_count, constraint_capacity;
 	drape_constraint *constraints;
 	size_t sketch_count;
@@ -42,5 +62,12 @@ struct drape_edit_list {
 };
 
 void edit_set_pos(drape_edit *e, int line, int column);
+
+/* edit_objects.c */
+void edit_objects_free(edit_objects *o);
+int edit_objects_equal(const edit_objects *a, const edit_objects *b);
+/* The list of (component, light), NULL when there is none. */
+edit_objects *edit_objects_of(const drape_edit *e, unsigned component,
+                              int light);
 
 #endif

@@ -90,6 +90,14 @@ static void put_vectors(out *o, const double *v, size_t n)
 	}
 }
 
+/* ` object A, B` and the end of the component's line. */
+static void put_objects(out *o, const edit_objects *list)
+{
+	for (size_t i = 0; i < list->count; i++)
+		put(o, i ? ", %s" : " object %s", list->names[i]);
+	put(o, "\n");
+}
+
 static void put_block(out *o, const drape_edit *e)
 {
 	put(o, "drape {\n");
@@ -104,10 +112,13 @@ static void put_block(out *o, const drape_edit *e)
 		if (!(e->components & c))
 			continue;
 		if (c == DRAPE_SHADOW && e->light_count) {
-			for (size_t i = 0; i < e->light_count; i++)
-				put(o, "  shadow light %d\n", e->lights[i]);
+			for (size_t i = 0; i < e->light_count; i++) {
+				put(o, "  shadow light %d", e->lights[i]);
+				put_objects(o, &e->light_objects[i]);
+			}
 		} else {
-			put(o, "  %s\n", drape_component_name(c));
+			put(o, "  %s", drape_component_name(c));
+			put_objects(o, &e->objects[bit]);
 		}
 	}
 	for (size_t i = 0; i < e->constraint_count; i++) {

@@ -20,6 +20,9 @@
  *   imgtool gain WITH.png WITHOUT.png [MIN]
  *   imgtool near WITH.png WITHOUT.png COL ROW RADIUS [MIN]
  *   imgtool contrib WITH.png WITHOUT.png|- COL ROW RADIUS   (linear light)
+ *   imgtool kept A.png B.png MIN IN1.png IN2.png [OUT1.png OUT2.png]...
+ *       (A and B identical where IN1 and IN2 differ, leaving out where
+ *       any OUT pair differs; at least MIN pixels compared)
  */
 #include <math.h>
 #include <png.h>
@@ -175,6 +178,59 @@ static int cmd_differs(int argc, char **argv)
 	free(a.rgb);
 	free(b.rgb);
 	return differing >= (size_t)min_pixels ? 0 : 1;
+}
+
+/* Whether two pixels of a pair differ in any channel. */
+static int pixel_differs(const image *a, const image *b, size_t i)
+{
+	return a->rgb[3 * i] != b->rgb[3 * i] ||
+	       a->rgb[3 * i + 1] != b->rgb[3 * i + 1] ||
+	       a->rgb[3 * i + 2] != b->rgb[3 * i + 2];
+}
+
+/* What an edit must leave alone: the pixels where one object's signal
+ * shows (IN1 against IN2) and no other's does (each OUT pair). */
+static int cmd_kept(int argc, char **argv)
+{
+	if (argc < 7 || (argc - 7) % 2 != 0)
+		return 2;
+	long min_pixels = atol(argv[4]);
+	image a, b, in1, in2;
+	if (min_pixels < 1 || load_pair(argv[2], argv[3], &a, &b))
+		return 2;
+	if (load_pair(argv[5], argv[6], &in1, &in2) || in1.w != a.w ||
+	    in1.h != a.h)
+		return 2;
+	size_t n = (size_t)a.w * a.h;
+	unsigned char *mask = malloc(n);
+	if (!mask)
+		return 2;
+	for (size_t i = 0; i < n; i++)
+		mask[i] = (unsigned char)pixel_differs(&in1, &in2, i);
+	for (int k = 7; k + 1 < argc; k += 2) {
+		image o1, o2;
+		if (load_pair(argv[k], argv[k + 1], &o1, &o2) || o1.w != a.w ||
+		    o1.h != a.h)
+			return 2;
+		for (size_t i = 0; i < n; i++)
+			if (pixel_differs(&o1, &o2, i))
+				mask[i] = 0;
+		free(o1.rgb);
+		free(o2.rgb);
+	}
+	size_t compared = 0, changed = 0;
+	for (size_t i = 0; i < n; i++)
+		if (mask[i]) {
+			compared++;
+			changed += (size_t)pixel_differs(&a, &b, i);
+		}
+	printf("compared %zu pixels, changed %zu\n", compared, changed);
+	free(mask);
+	free(a.rgb);
+	free(b.rgb);
+	free(in1.rgb);
+	free(in2.rgb);
+	return compared >= (size_t)min_pixels && changed == 0 ? 0 : 1;
 }
 
 static int cmd_probe(int argc, char **argv)
@@ -453,6 +509,8 @@ int main(int argc, char **argv)
 		rc = cmd_shadow(argc, argv);
 	else if (argc >= 2 && !strcmp(argv[1], "near"))
 		rc = cmd_near(argc, argv);
+	else if (argc >= 2 && !strcmp(argv[1], "kept"))
+		rc = cmd_kept(argc, argv);
 	else if (argc >= 2 && !strcmp(argv[1], "contrib"))
 		rc = cmd_contrib(argc, argv);
 	if (rc == 2)

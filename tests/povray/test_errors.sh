@@ -218,6 +218,53 @@ pov twice
 check "two blocks moving one light's shadow is an error at the second" \
 	fails_at twice 6 "drape: the shadow of light 1 is already moved by an earlier drape block"
 
+# per-object edits: the names are the scene's top-level objects
+scene noobject <<'E'
+#declare Chair = sphere { <0.5, 0.5, 0.3>, 0.1 }
+object { Chair pigment { color rgb 1 } }
+drape {
+  bake "plane.vdb"
+  shadow object Chair, Chiar
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+}
+E
+pov noobject
+check "an object name the scene has no object of is an error at the name" \
+	fails_at noobject 7 "drape: 'Chiar' names no object of the scene"
+scene objecttwice <<'E'
+#declare Chair = sphere { <0.5, 0.5, 0.3>, 0.1 }
+object { Chair pigment { color rgb 1 } }
+drape { bake "plane.vdb" shadow object Chair drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }
+drape {
+  bake "plane.vdb"
+  shadow light 1 object Chair
+  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>
+}
+E
+pov objecttwice
+check "two blocks moving one object's shadow is an error at the second's name" \
+	fails_at objecttwice 8 "drape: the shadow of light 1 of object Chair is already moved by an earlier drape block"
+scene objecttexture <<'E'
+#declare Chair = sphere { <0.5, 0.5, 0.3>, 0.1 }
+object { Chair pigment { color rgb 1 } }
+drape { bake "plane.vdb" texture object Chair drag <0.5, 0.5, 0>, <0.6, 0.5, 0> }
+E
+pov objecttexture
+check "'object' after a texture is an error at its word" \
+	fails_at objecttexture 5 "drape: 'object' limits a shadow, reflection or refraction to named objects"
+scene objectnoshadow <<'E'
+#declare Chair = sphere { <0.5, 0.5, 0.3>, 0.1 }
+object { Chair no_shadow pigment { color rgb 1 } }
+drape {
+  bake "plane.vdb"
+  shadow object Chair
+  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
+}
+E
+run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +Iobjectnoshadow.pov +W16 +H12 -D -P +FN +Oobjectnoshadow.png +WT1"
+check "a shadow edit of a no_shadow object renders with a warning at its name" \
+	sh -c "[ $rc -eq 0 ] && tr '\n' ' ' < '$tmp/err' | sed 's/  */ /g' | grep -qF \"File 'objectnoshadow.pov' line 7: Parse Warning: drape: object Chair is no_shadow: the edit moves nothing of it\""
+
 scene nocomponent <<'E'
 drape {
   bake "plane.vdb"

@@ -182,6 +182,66 @@ TEST(errors_name_line_and_column)
 	             "'bake' given twice");
 }
 
+TEST(objects_limit_shadows_reflections_and_refractions)
+{
+	drape_error e;
+	drape_edit_list *l = parse("drape {\n"
+	                           "  shadow light 2 object Chair, Table\n"
+	                           "  reflection object Vase\n"
+	                           "  refraction\n"
+	                           "  drag <0,0,0>, <1,0,0>\n"
+	                           "}\n",
+	                           &e);
+	CHECK(l != NULL);
+	if (!l)
+		return;
+	const drape_edit *a = drape_edit_list_get(l, 0);
+	const char *const *names = NULL;
+	const drape_source_pos *pos = NULL;
+	CHECK(drape_edit_objects(a, DRAPE_SHADOW, 2, &names, &pos) == 2);
+	CHECK(names && strcmp(names[0], "Chair") == 0 &&
+	      strcmp(names[1], "Table") == 0);
+	CHECK(pos && pos[1].line == 2 && pos[1].column == 32);
+	CHECK(drape_edit_objects(a, DRAPE_SHADOW, 1, NULL, NULL) == 0);
+	CHECK(drape_edit_objects(a, DRAPE_REFLECTION, 0, &names, NULL) == 1);
+	CHECK(names && strcmp(names[0], "Vase") == 0);
+	CHECK(drape_edit_objects(a, DRAPE_REFRACTION, 0, NULL, NULL) == 0);
+	char *text = NULL;
+	CHECK(drape_edits_format(l, &text, &e) == DRAPE_OK);
+	CHECK_STR_CONTAINS(text, "  shadow light 2 object Chair, Table\n");
+	CHECK_STR_CONTAINS(text, "  reflection object Vase\n  refraction\n");
+	free(text);
+	drape_edit_list_free(l);
+
+	/* the builder refuses what the grammar refuses */
+	drape_edit *ed = drape_edit_new();
+	CHECK(drape_edit_add_object(ed, DRAPE_SHADOW, 0, "A", NULL, &e) ==
+	      DRAPE_E_INVALID); /* no shadow named yet */
+	drape_edit_add_component(ed, DRAPE_TEXTURE, 0, NULL, NULL);
+	CHECK(drape_edit_add_object(ed, DRAPE_TEXTURE, 0, "A", NULL, &e) ==
+	      DRAPE_E_INVALID);
+	drape_edit_add_component(ed, DRAPE_SHADOW, 0, NULL, NULL);
+	CHECK(drape_edit_add_object(ed, DRAPE_SHADOW, 0, "no-dash", NULL, &e) ==
+	      DRAPE_E_INVALID);
+	CHECK(drape_edit_add_object(ed, DRAPE_SHADOW, 0, "A", NULL, &e) ==
+	      DRAPE_OK);
+	CHECK(drape_edit_add_object(ed, DRAPE_SHADOW, 0, "A", NULL, &e) ==
+	      DRAPE_OK);
+	CHECK(drape_edit_objects(ed, DRAPE_SHADOW, 0, NULL, NULL) == 1);
+	drape_edit_free(ed);
+
+	expect_error("drape { texture object Rock drag <0,0,0>, <1,0,0> }", 1,
+	             17, "'object' limits a shadow, reflection or refraction");
+	expect_error("drape { shadow object 1 }", 1, 23,
+	             "expected the name of an object after 'object'");
+	expect_error("drape { shadow object A, }", 1, 26,
+	             "expected the name of an object");
+	expect_error("drape {\n shadow light 1\n shadow light 1 object A\n}", 3,
+	             2, "names the shadow at 2:2 without objects");
+	expect_error("drape {\n reflection object A\n reflection\n}", 3, 2,
+	             "for named objects; one block moves it whole");
+}
+
 TEST(never_reads_past_the_end)
 {
 	/* every prefix of a valid file either parses or fails cleanly; the
@@ -289,6 +349,18 @@ static drape_edit *random_edit(uint64_t *s)
 	for (uint64_t l = rng(s) % 3; l > 0; l--)
 		drape_edit_add_component(e, DRAPE_SHADOW, 1 + (int)(rng(s) % 9),
 		                         NULL, NULL);
+	static const char *const names[] = {"Chair", "Table", "_v2", "Lamp"};
+	for (uint64_t k = rng(s) % 3; k > 0; k--) {
+		static const unsigned with_objects[] = {
+		    DRAPE_SHADOW, DRAPE_REFLECTION, DRAPE_REFRACTION};
+		unsigned c = with_objects[rng(s) % 3];
+		const int *lights = NULL;
+		size_t nl = drape_edit_shadow_lights(e, &lights);
+		int light = c == DRAPE_SHADOW && nl ? lights[rng(s) % nl] : 0;
+		drape_edit_add_component(e, c, light, NULL, NULL);
+		drape_edit_add_object(e, c, light, names[rng(s) % 4], NULL,
+		                      NULL);
+	}
 	for (uint64_t k = rng(s) % 4; k > 0; k--) {
 		double a[3], b[3];
 		random_point(s, a);
@@ -364,6 +436,7 @@ int main(void)
 	RUN(write_then_parse_gives_the_same_edits);
 	RUN(numbers_round_trip_exactly);
 	RUN(errors_name_line_and_column);
+	RUN(objects_limit_shadows_reflections_and_refractions);
 	RUN(never_reads_past_the_end);
 	RUN(empty_input_is_an_empty_list);
 	RUN(random_edits_round_trip_through_the_canonical_form);

@@ -10,6 +10,7 @@
 #include "drape_povray.h"
 #include "ray_turn.h"
 
+#include <ctype.h>
 #include <pthread.h>
 #include <stdlib.h>
 
@@ -68,8 +69,8 @@ static void mock_scan(mock *m)
 	m->tok.pos = (drape_source_pos){m->line, m->column};
 	if (!*q)
 		m->tok.kind = DRAPE_TOKEN_END;
-	else if ((*q >= 'a' && *q <= 'z') || *q == '_') {
-		while ((*q >= 'a' && *q <= 'z') || *q == '_')
+	else if (isalpha((unsigned char)*q) || *q == '_') {
+		while (isalnum((unsigned char)*q) || *q == '_')
 			q++;
 		m->tok.kind = DRAPE_TOKEN_WORD;
 	} else if (*q == '{' || *q == '}' || *q == ',') {
@@ -413,6 +414,67 @@ TEST(binding_errors_name_the_element_at_fault)
 	    block("  shadow\n  texture\n"
 	          "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
 	    1, 4, "the texture is already moved by an earlier drape block"));
+}
+
+TEST(blocks_move_one_light_for_different_objects)
+{
+	const drape_povray_api *a = api();
+	drape_povray_failure f;
+	char chair[2000];
+	snprintf(chair, sizeof chair, "%s",
+	         block("  shadow light 1 object Chair\n"
+	               "  reflection object Vase, Lamp\n"
+	               "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"));
+	const char *texts[] = {chair,
+	                       block("  shadow object Table\n"
+	                             "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
+	                       NULL};
+	drape_povray_scene *s = solved(texts);
+	CHECK(a->bind(s, 2, 1, 1, &f) == 0);
+	/* light 1: Chair by block 0, Table by block 1; light 2: Table */
+	CHECK(a->block_of(s, DRAPE_SHADOW, 0) == -1);
+	CHECK(a->part_count(s, DRAPE_SHADOW, 0) == 2);
+	CHECK(a->part_count(s, DRAPE_SHADOW, 1) == 1);
+	const char *const *names = NULL;
+	const drape_source_pos *pos = NULL;
+	size_t n = 0;
+	CHECK(a->part(s, DRAPE_SHADOW, 0, 0, &names, &pos, &n) == 0);
+	CHECK(n == 1 && strcmp(names[0], "Chair") == 0 && pos[0].line == 3);
+	CHECK(a->part(s, DRAPE_SHADOW, 0, 1, &names, &pos, &n) == 1);
+	CHECK(n == 1 && strcmp(names[0], "Table") == 0);
+	CHECK(a->part(s, DRAPE_SHADOW, 1, 0, &names, &pos, &n) == 1);
+	CHECK(a->part(s, DRAPE_SHADOW, 1, 1, &names, &pos, &n) == -1);
+	CHECK(a->part_count(s, DRAPE_REFLECTION, 0) == 1);
+	CHECK(a->part(s, DRAPE_REFLECTION, 0, 0, &names, &pos, &n) == 0);
+	CHECK(n == 2 && strcmp(names[1], "Lamp") == 0);
+	CHECK(a->block_of(s, DRAPE_REFLECTION, 0) == -1);
+	CHECK(a->part_count(s, DRAPE_REFRACTION, 0) == 0);
+	/* binding again starts afresh */
+	CHECK(a->bind(s, 1, 1, 1, &f) == 0);
+	CHECK(a->part_count(s, DRAPE_SHADOW, 0) == 2);
+	CHECK(a->part_count(s, DRAPE_SHADOW, 1) == 0);
+	a->scene_free(s);
+
+	/* one object's shadow moved twice; whole after parts, parts after
+	 * whole */
+	CHECK(bind_fails(chair,
+	                 block("  shadow object Table, Chair\n"
+	                       "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
+	                 1, 3,
+	                 "the shadow of light 1 of object Chair is already "
+	                 "moved by an earlier drape block"));
+	CHECK(bind_fails(chair,
+	                 block("  shadow light 1\n"
+	                       "  drag <0.5, 0.5, 0>, <0.5, 0.6, 0>\n"),
+	                 1, 3,
+	                 "already moved for object Chair by an earlier drape "
+	                 "block: name the objects"));
+	char whole[2000];
+	snprintf(whole, sizeof whole, "%s",
+	         block("  reflection\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"));
+	CHECK(bind_fails(whole, chair, 1, 4,
+	                 "the reflection is already moved by an earlier drape "
+	                 "block"));
 }
 
 TEST(every_uncomputed_edit_is_warned_of_at_its_element)
@@ -774,6 +836,7 @@ int main(void)
 	RUN(a_shadow_point_is_lifted_a_voxel_along_the_turned_normal);
 	RUN(failures_name_the_block_and_position);
 	RUN(binding_errors_name_the_element_at_fault);
+	RUN(blocks_move_one_light_for_different_objects);
 	RUN(every_uncomputed_edit_is_warned_of_at_its_element);
 	RUN(a_relative_bake_is_found_beside_the_scene);
 	RUN(a_rotation_turns_a_vector);

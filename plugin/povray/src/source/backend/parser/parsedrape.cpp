@@ -375,6 +375,8 @@ void Parser::Drape_Solve()
 	if(!sceneData->drape->Solve((int)sceneData->lightSources.size(), sceneData->photonSettings.photonsEnabled,
 	                            sceneData->radiositySettings.radiosityEnabled, message, where))
 		DrapeReader::ErrorAt(*this, where, message);
+	if(!sceneData->drape->BindObjects(sceneData->objects, drapeObjects.list, message, where))
+		DrapeReader::ErrorAt(*this, where, message);
 	for(size_t i = 0; i < sceneData->drape->WarningCount(); i++)
 	{
 		std::string warning = sceneData->drape->Warning(i, where);

@@ -17,11 +17,13 @@
 #include <dlfcn.h>
 #include <unistd.h>
 #include <limits.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 // frame.h must always be the first POV file included (pulls in platform config)
 #include "backend/frame.h"
 #include "backend/scene/drape.h"
+#include "backend/scene/objects.h"
 
 #include "drape_povray.h"
 
@@ -177,15 +179,86 @@ bool DrapeEdits::Solve(int light_count, bool photons, bool radiosity, std::strin
 
 size_t DrapeEdits::WarningCount() const
 {
-	return api->warnings(scene, NULL);
+	return api->warnings(scene, NULL) + objectWarnings.size();
 }
 
 std::string DrapeEdits::Warning(size_t i, DrapeSourcePos& where) const
 {
 	const drape_povray_failure *list = NULL;
-	api->warnings(scene, &list);
+	size_t n = api->warnings(scene, &list);
+	if(i >= n)
+	{
+		where = objectWarnings[i - n].second;
+		return objectWarnings[i - n].first;
+	}
 	where = Where(list[i].block, list[i].line, list[i].column);
 	return list[i].message;
+}
+
+// One component's (or light's) parts: each name to the pieces of every
+// top-level `object { Name ... }`.  flag: the object flag that keeps an
+// object out of the component (no_shadow, no_reflection; 0: none), what:
+// its words for the warning.
+bool DrapeEdits::BindParts(unsigned component, int light, const std::vector<ObjectBase *>& objects,
+                           const std::vector<DrapeObjectNote>& notes, unsigned int flag, const char *what,
+                           DrapeObjectParts& out, std::string& message, DrapeSourcePos& where)
+{
+	out = DrapeObjectParts();
+	size_t count = api->part_count(scene, component, light);
+	for(size_t i = 0; i < count; i++)
+	{
+		const char *const *names = NULL;
+		const drape_source_pos *pos = NULL;
+		size_t n = 0;
+		int block = api->part(scene, component, light, i, &names, &pos, &n);
+		out.parts.push_back(DrapeObjectParts::Part(block));
+		for(size_t k = 0; k < n; k++)
+		{
+			size_t found = 0, flagged = 0;
+			for(size_t j = 0; j < notes.size(); j++)
+			{
+				if(notes[j].identifier != names[k])
+					continue;
+				for(size_t o = notes[j].first; (o < notes[j].last) && (o < objects.size()); o++, found++)
+				{
+					out.parts.back().objects.Add(objects[o]);
+					out.rest.Add(objects[o]);
+					if((flag != 0) && Test_Flag(objects[o], flag))
+						flagged++;
+				}
+			}
+			if(found == 0)
+			{
+				message = std::string("'") + names[k] + "' names no object of the scene (a top-level object { " +
+				          names[k] + " ... } after its #declare)";
+				where = Where(block, pos[k].line, pos[k].column);
+				return false;
+			}
+			if(flagged == found)
+			{
+				char said[256];
+				snprintf(said, sizeof(said), "object %s is %s: the edit moves nothing of it", names[k], what);
+				objectWarnings.push_back(std::make_pair(std::string(said), Where(block, pos[k].line, pos[k].column)));
+			}
+		}
+		out.parts.back().objects.Seal();
+	}
+	out.rest.Seal();
+	return true;
+}
+
+bool DrapeEdits::BindObjects(const std::vector<ObjectBase *>& objects, const std::vector<DrapeObjectNote>& notes,
+                             std::string& message, DrapeSourcePos& where)
+{
+	objectWarnings.clear();
+	shadowParts.assign(shadowBlock.size(), DrapeObjectParts());
+	for(size_t l = 0; l < shadowBlock.size(); l++)
+		if(!BindParts(DRAPE_SHADOW, (int)l, objects, notes, NO_SHADOW_FLAG, "no_shadow", shadowParts[l], message,
+		              where))
+			return false;
+	return BindParts(DRAPE_REFLECTION, 0, objects, notes, NO_REFLECTION_FLAG, "no_reflection", reflectionParts,
+	                 message, where) &&
+	       BindParts(DRAPE_REFRACTION, 0, objects, notes, 0, "", refractionParts, message, where);
 }
 
 bool DrapeEdits::MapPoint(int block, const Vector3d& p, const Vector3d *n, Vector3d& x) const

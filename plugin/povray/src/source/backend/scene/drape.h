@@ -17,6 +17,7 @@
 #ifndef POVRAY_BACKEND_DRAPE_H
 #define POVRAY_BACKEND_DRAPE_H
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,7 @@ namespace pov
 {
 
 class SceneData;
+class ObjectBase;
 
 /// Where in the scene an element of a drape { } block was written.
 struct DrapeSourcePos
@@ -83,6 +85,44 @@ class DrapeSceneSurfaces
 		drape_surfaces *surfaces;
 };
 
+/// The objects a ray of a per-object edit may find: those of the set
+/// (only), or every object but them.  Sorted, so a test is a binary
+/// search over the few pieces a name stands for.
+class DrapeObjectFilter
+{
+	public:
+		explicit DrapeObjectFilter(bool only_) : only(only_) {}
+		void Add(const ObjectBase *object) { objects.push_back(object); }
+		void Seal()
+		{
+			std::sort(objects.begin(), objects.end());
+			objects.erase(std::unique(objects.begin(), objects.end()), objects.end());
+		}
+		bool Admits(const ObjectBase *object) const
+		{
+			return std::binary_search(objects.begin(), objects.end(), object) == only;
+		}
+	private:
+		std::vector<const ObjectBase *> objects;
+		bool only;
+};
+
+/// A component, or a light's shadow, moved for named objects by one or
+/// more blocks: each block's objects, and the rest (every object no
+/// block names), which keeps its signal where it is.
+struct DrapeObjectParts
+{
+	struct Part
+	{
+		int block;
+		DrapeObjectFilter objects;
+		Part(int b) : block(b), objects(true) {}
+	};
+	std::vector<Part> parts;
+	DrapeObjectFilter rest;
+	DrapeObjectParts() : rest(false) {}
+};
+
 class DrapeEdits
 {
 	public:
@@ -116,6 +156,38 @@ class DrapeEdits
 		/// light_count lights' shadow) to the one block that moves it.
 		/// photons, radiosity: whether the scene computes them.
 		bool Solve(int light_count, bool photons, bool radiosity, std::string& message, DrapeSourcePos& where);
+
+		/// After Solve: the objects each per-object edit names, looked up
+		/// among the scene's top-level objects (notes; objects: the
+		/// scene's list they index).  False with a message and where, at
+		/// a name that no `object { Name ... }` of the scene has.
+		bool BindObjects(const std::vector<ObjectBase *>& objects, const std::vector<DrapeObjectNote>& notes,
+		                 std::string& message, DrapeSourcePos& where);
+
+		/// The blocks that move light light_index's shadow (0-based) for
+		/// named objects; NULL when none does.
+		const DrapeObjectParts *ShadowParts(int light_index) const
+		{
+			if((light_index < 0) || (light_index >= (int)shadowParts.size()) || shadowParts[light_index].parts.empty())
+				return NULL;
+			return &shadowParts[light_index];
+		}
+		/// The same for reflections (ior 0) and refractions.
+		const DrapeObjectParts *RayParts(double ior) const
+		{
+			const DrapeObjectParts& p = (ior == 0.0) ? reflectionParts : refractionParts;
+			return p.parts.empty() ? NULL : &p;
+		}
+		/// ShadowPoint and TurnRay for one block's part.
+		bool PartShadowPoint(int block, const Vector3d& p, const Vector3d& n, Vector3d& x) const
+		{
+			return MapPoint(block, p, &n, x);
+		}
+		bool PartTurnRay(int block, double ior, const Vector3d& from, const Vector3d& incoming,
+		                 const Vector3d& normal, Vector3d& origin, Vector3d& direction) const
+		{
+			return TurnRay(block, ior, from, incoming, normal, origin, direction);
+		}
 
 		/// What Solve found that changes nothing: count, and each one.
 		size_t WarningCount() const;
@@ -176,6 +248,9 @@ class DrapeEdits
 		             Vector3d& origin, Vector3d& direction) const;
 		bool GatherPoint(int block, bool lift, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const;
 		DrapeSourcePos Where(int block, int line, int column) const;
+		bool BindParts(unsigned component, int light, const std::vector<ObjectBase *>& objects,
+		               const std::vector<DrapeObjectNote>& notes, unsigned int flag, const char *what,
+		               DrapeObjectParts& out, std::string& message, DrapeSourcePos& where);
 
 		void *handle;
 		const drape_povray_api *api;
@@ -183,6 +258,10 @@ class DrapeEdits
 		/// per block: the 'drape' word first, then each token read
 		std::vector< std::vector<DrapeSourcePos> > blockPos;
 		std::vector<int> shadowBlock; // per light: the block, or -1
+		std::vector<DrapeObjectParts> shadowParts; // per light
+		DrapeObjectParts reflectionParts, refractionParts;
+		/// BindObjects' warnings, after the plug-in's
+		std::vector< std::pair<std::string, DrapeSourcePos> > objectWarnings;
 		int textureBlock, reflectionBlock, refractionBlock, causticBlock, indirectBlock;
 };
 
