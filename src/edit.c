@@ -156,9 +156,10 @@ drape_status drape_edit_add_object(drape_edit *e, unsigned component, int light,
 		return err_fail(err, DRAPE_E_INVALID, "no object name");
 	if (!(component & EDIT_OBJECT_COMPONENTS) ||
 	    drape_component_name(component) == NULL)
-		return err_fail(err, DRAPE_E_INVALID,
-		                "only shadows, reflections and refractions "
-		                "can be moved for named objects");
+		return err_fail(
+		    err, DRAPE_E_INVALID,
+		    "only shadows, reflections, refractions and caustics "
+		    "can be moved for named objects");
 	if (strlen(name) > EDIT_MAX_OBJECT_NAME || !is_identifier(name))
 		return err_fail(err, DRAPE_E_INVALID,
 		                "an object name is an identifier of at most "

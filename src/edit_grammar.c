@@ -252,11 +252,12 @@ static drape_status parse_objects(grammar *g, drape_edit *e, unsigned component,
 	drape_source_pos at = take_word(g);
 	char msg[200];
 	if (!(component & EDIT_OBJECT_COMPONENTS)) {
-		snprintf(msg, sizeof msg,
-		         "'object' limits a shadow, reflection or refraction "
-		         "to named objects; a %s edit moves the whole %s",
-		         drape_component_name(component),
-		         drape_component_name(component));
+		snprintf(
+		    msg, sizeof msg,
+		    "'object' limits a shadow, reflection, refraction or caustic "
+		    "to named objects; a %s edit moves the whole %s",
+		    drape_component_name(component),
+		    drape_component_name(component));
 		return fail_at(g, at, "%s", msg);
 	}
 	for (;;) {

@@ -19,11 +19,11 @@
  * identifiers are at most 40 characters). */
 #define EDIT_MAX_OBJECTS 4096
 #define EDIT_MAX_OBJECT_NAME 63
-/* The components whose signal can be limited to named objects: those a
- * ray that leaves the receiver carries (shadows, reflections,
- * refractions). */
+/* The components whose signal can be limited to named objects: those
+ * other objects cast or redirect onto the receiver (shadows,
+ * reflections, refractions, caustics). */
 #define EDIT_OBJECT_COMPONENTS                                                 \
-	(DRAPE_SHADOW | DRAPE_REFLECTION | DRAPE_REFRACTION)
+	(DRAPE_SHADOW | DRAPE_REFLECTION | DRAPE_REFRACTION | DRAPE_CAUSTIC)
 #define EDIT_STR_(x) #x
 #define EDIT_STR(x) EDIT_STR_(x)
 

@@ -21,8 +21,10 @@
  *   imgtool near WITH.png WITHOUT.png COL ROW RADIUS [MIN]
  *   imgtool contrib WITH.png WITHOUT.png|- COL ROW RADIUS   (linear light)
  *   imgtool kept A.png B.png MIN IN1.png IN2.png [OUT1.png OUT2.png]...
- *       (A and B identical where IN1 and IN2 differ, leaving out where
- *       any OUT pair differs; at least MIN pixels compared)
+ *                [--max N]
+ *       (A and B identical, or no channel off by more than N, where IN1
+ *       and IN2 differ, leaving out where any OUT pair differs; at least
+ *       MIN pixels compared)
  */
 #include <math.h>
 #include <png.h>
@@ -192,7 +194,12 @@ static int pixel_differs(const image *a, const image *b, size_t i)
  * shows (IN1 against IN2) and no other's does (each OUT pair). */
 static int cmd_kept(int argc, char **argv)
 {
-	if (argc < 7 || (argc - 7) % 2 != 0)
+	int tolerance = 0;
+	if (argc >= 9 && !strcmp(argv[argc - 2], "--max")) {
+		tolerance = atoi(argv[argc - 1]);
+		argc -= 2;
+	}
+	if (argc < 7 || (argc - 7) % 2 != 0 || tolerance < 0)
 		return 2;
 	long min_pixels = atol(argv[4]);
 	image a, b, in1, in2;
@@ -219,18 +226,25 @@ static int cmd_kept(int argc, char **argv)
 		free(o2.rgb);
 	}
 	size_t compared = 0, changed = 0;
+	int worst = 0;
 	for (size_t i = 0; i < n; i++)
 		if (mask[i]) {
 			compared++;
 			changed += (size_t)pixel_differs(&a, &b, i);
+			for (int c = 0; c < 3; c++) {
+				int d = abs((int)a.rgb[3 * i + c] -
+				            (int)b.rgb[3 * i + c]);
+				worst = d > worst ? d : worst;
+			}
 		}
-	printf("compared %zu pixels, changed %zu\n", compared, changed);
+	printf("compared %zu pixels, changed %zu, by at most %d\n", compared,
+	       changed, worst);
 	free(mask);
 	free(a.rgb);
 	free(b.rgb);
 	free(in1.rgb);
 	free(in2.rgb);
-	return compared >= (size_t)min_pixels && changed == 0 ? 0 : 1;
+	return compared >= (size_t)min_pixels && worst <= tolerance ? 0 : 1;
 }
 
 static int cmd_probe(int argc, char **argv)

@@ -116,7 +116,7 @@ check "a spot light's shadow reaches its drag target" spot_moved
 # the mirror) or below it (through the glass) is seen at the drag target
 # only after the edit, which takes the reflected or refracted ray from the
 # point under the sphere
-ray_scene() { # NAME COMPONENT DRAPE
+ray_scene() { # NAME COMPONENT DRAPE [OBJECTS]
 	case $2 in
 	reflection) surface='pigment { color rgb 0 } finish { reflection 1 ambient 0 diffuse 0 }'
 		z=0.3 ;;
@@ -129,9 +129,12 @@ camera { location <0.5, 0.5, 1.5> look_at <0.5, 0.5, 0> angle 60 }
 light_source { <0.5, 0.5, 3> color rgb 1 shadowless }
 background { color rgb <0, 0, 0.3> }
 object { plane_mesh $surface }
-sphere { <0.5, 0.5, $z>, 0.1 pigment { color rgb <1, 0, 0> } finish { ambient 1 diffuse 0 } }
+#declare Ball = sphere { <0.5, 0.5, $z>, 0.1 }
+#declare Other = sphere { <9, 9, $z>, 0.1 } // seen nowhere
+object { Ball pigment { color rgb <1, 0, 0> } finish { ambient 1 diffuse 0 } }
+object { Other pigment { color rgb <0, 1, 0> } finish { ambient 1 diffuse 0 } }
 #if ($3)
-drape { bake "plane.vdb" $2 drag <0.5, 0.5, 0>, <0.75, 0.5, 0> }
+drape { bake "plane.vdb" $2 ${4:-} drag <0.5, 0.5, 0>, <0.75, 0.5, 0> }
 #end
 E
 }
@@ -148,6 +151,18 @@ for c in reflection refraction; do
 		awk -v a="$a" -v b="$b" 'BEGIN { exit !(b < 40 && a > 70) }'
 	}
 	check "the $c of a sphere is seen at the drag target after the edit" seen_at_target
+	# per object: the sphere's own edit is the whole edit (nothing else is
+	# seen), another object's leaves the sphere's where it was
+	ray_scene "$c-ball" "$c" 1 "object Ball"
+	ray_scene "$c-other" "$c" 1 "object Other"
+	per_object() {
+		for d in ball other; do
+			run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +I$c-$d.pov +W80 +H60 -D -P +FN +O$c-$d.png +WT1"
+			exit_is 0 || return 1
+		done
+		same_pixels "$tmp/$c-1.png" "$tmp/$c-ball.png" && same_pixels "$tmp/$c-0.png" "$tmp/$c-other.png"
+	}
+	check "$c object Ball renders the whole $c edit; $c object Other leaves the sphere's unmoved" per_object
 done
 
 scene missing <<'E'
@@ -251,7 +266,7 @@ drape { bake "plane.vdb" texture object Chair drag <0.5, 0.5, 0>, <0.6, 0.5, 0> 
 E
 pov objecttexture
 check "'object' after a texture is an error at its word" \
-	fails_at objecttexture 5 "drape: 'object' limits a shadow, reflection or refraction to named objects"
+	fails_at objecttexture 5 "drape: 'object' limits a shadow, reflection, refraction or caustic to named objects"
 scene objectnoshadow <<'E'
 #declare Chair = sphere { <0.5, 0.5, 0.3>, 0.1 }
 object { Chair no_shadow pigment { color rgb 1 } }

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # Per-object edits (`shadow light 1 object Chair`, `reflection object
-# Ball`), rendered by povray-drape at 160x120 with one render thread: the
+# Ball`, `caustic object Ring`), rendered by povray-drape at 160x120 with one render thread: the
 # named object's signal goes to the drag's target, and where only another
 # object's signal shows, the edited render is the unedited one, pixel for
 # pixel.  The masks come from renders of each object alone (Only=N) with
@@ -11,7 +11,7 @@ set -eu
 skip_without_povray
 
 out=$tmp/out
-examples="object-shadow object-reflection"
+examples="object-shadow object-reflection object-caustic"
 render_checks $examples
 golden_checks $examples
 stock_golden_checks $examples
@@ -74,5 +74,39 @@ whole_moves_the_block() {
 check "object-reflection: a whole-reflection edit changes those pixels (the check can fail)" whole_moves_the_block
 check "object-reflection: on a matte floor the edit changes no pixel" \
 	same_pixels "$orf/matte-before.png" "$orf/matte-after.png"
+
+# ---- object-caustic: the ring's caustic moves, the ball's stays ----------
+oc=$out/object-caustic
+# a photon gather sums the photons nearest the point, of every object: where
+# the ring's photons are too few to show in the ring's own render they
+# still take part in the ball's gather there, and move it by a level or
+# two; nowhere more
+check "object-caustic: where only the ball's caustic lights the floor, the edited render is the unedited one within 2 levels" \
+	"$IMGTOOL" kept "$oc/before.png" "$oc/after.png" 200 \
+	"$oc/ball.png" "$oc/ball-nophotons.png" \
+	"$oc/ring.png" "$oc/ring-nophotons.png" "$oc/ring-after.png" "$oc/ring-nophotons.png" --max 2
+whole_moves_the_ball() {
+	# shellcheck disable=SC2046
+	set -- $(declared_of object-caustic Source) $(declared_of object-caustic Target)
+	printf 'drape { bake "object-caustic.vdb" caustic drag <%s, %s, %s>, <%s, %s, %s> region { <0, 0, 0>, 2 } }\n' \
+		"$1" "$2" "$3" "$4" "$5" "$6" >"$oc/whole.drape"
+	render_image object-caustic whole-after +WT1 Declare=Drape=0 "+HI$oc/whole.drape" || return 1
+	! "$IMGTOOL" kept "$oc/before.png" "$oc/whole-after.png" 200 \
+		"$oc/ball.png" "$oc/ball-nophotons.png" \
+		"$oc/ring.png" "$oc/ring-nophotons.png" "$oc/ring-after.png" "$oc/ring-nophotons.png" --max 2
+}
+check "object-caustic: a whole-caustic edit changes those pixels by more (the check can fail)" whole_moves_the_ball
+# with the ring alone, moving its caustic is moving the whole caustic: the
+# same pixels as the whole-caustic edit (how far that carries the cusp is
+# the map's fidelity, issue 16: 64 of the 182 levels between source and
+# target are still missing at 160x120)
+ring_alone_is_whole() {
+	render_image object-caustic ring-whole-after +WT1 Declare=Drape=0 Declare=Only=1 "+HI$oc/whole.drape" &&
+		same_pixels "$oc/ring-after.png" "$oc/ring-whole-after.png" &&
+		"$IMGTOOL" differs "$oc/ring.png" "$oc/ring-after.png" 200
+}
+check "object-caustic: with the ring alone, 'caustic object Ring' renders what 'caustic' renders, and moves it" ring_alone_is_whole
+check "object-caustic: without photons the edit changes no pixel" \
+	same_pixels "$oc/nophotons.png" "$oc/nophotons-after.png"
 
 done_testing

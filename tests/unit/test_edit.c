@@ -182,7 +182,7 @@ TEST(errors_name_line_and_column)
 	             "'bake' given twice");
 }
 
-TEST(objects_limit_shadows_reflections_and_refractions)
+TEST(objects_limit_shadows_reflections_refractions_and_caustics)
 {
 	drape_error e;
 	drape_edit_list *l = parse("drape {\n"
@@ -220,6 +220,12 @@ TEST(objects_limit_shadows_reflections_and_refractions)
 	drape_edit_add_component(ed, DRAPE_TEXTURE, 0, NULL, NULL);
 	CHECK(drape_edit_add_object(ed, DRAPE_TEXTURE, 0, "A", NULL, &e) ==
 	      DRAPE_E_INVALID);
+	drape_edit_add_component(ed, DRAPE_INDIRECT, 0, NULL, NULL);
+	CHECK(drape_edit_add_object(ed, DRAPE_INDIRECT, 0, "A", NULL, &e) ==
+	      DRAPE_E_INVALID);
+	drape_edit_add_component(ed, DRAPE_CAUSTIC, 0, NULL, NULL);
+	CHECK(drape_edit_add_object(ed, DRAPE_CAUSTIC, 0, "Ring", NULL, &e) ==
+	      DRAPE_OK);
 	drape_edit_add_component(ed, DRAPE_SHADOW, 0, NULL, NULL);
 	CHECK(drape_edit_add_object(ed, DRAPE_SHADOW, 0, "no-dash", NULL, &e) ==
 	      DRAPE_E_INVALID);
@@ -230,8 +236,9 @@ TEST(objects_limit_shadows_reflections_and_refractions)
 	CHECK(drape_edit_objects(ed, DRAPE_SHADOW, 0, NULL, NULL) == 1);
 	drape_edit_free(ed);
 
-	expect_error("drape { texture object Rock drag <0,0,0>, <1,0,0> }", 1,
-	             17, "'object' limits a shadow, reflection or refraction");
+	expect_error(
+	    "drape { texture object Rock drag <0,0,0>, <1,0,0> }", 1, 17,
+	    "'object' limits a shadow, reflection, refraction or caustic");
 	expect_error("drape { shadow object 1 }", 1, 23,
 	             "expected the name of an object after 'object'");
 	expect_error("drape { shadow object A, }", 1, 26,
@@ -352,8 +359,9 @@ static drape_edit *random_edit(uint64_t *s)
 	static const char *const names[] = {"Chair", "Table", "_v2", "Lamp"};
 	for (uint64_t k = rng(s) % 3; k > 0; k--) {
 		static const unsigned with_objects[] = {
-		    DRAPE_SHADOW, DRAPE_REFLECTION, DRAPE_REFRACTION};
-		unsigned c = with_objects[rng(s) % 3];
+		    DRAPE_SHADOW, DRAPE_REFLECTION, DRAPE_REFRACTION,
+		    DRAPE_CAUSTIC};
+		unsigned c = with_objects[rng(s) % 4];
 		const int *lights = NULL;
 		size_t nl = drape_edit_shadow_lights(e, &lights);
 		int light = c == DRAPE_SHADOW && nl ? lights[rng(s) % nl] : 0;
@@ -436,7 +444,7 @@ int main(void)
 	RUN(write_then_parse_gives_the_same_edits);
 	RUN(numbers_round_trip_exactly);
 	RUN(errors_name_line_and_column);
-	RUN(objects_limit_shadows_reflections_and_refractions);
+	RUN(objects_limit_shadows_reflections_refractions_and_caustics);
 	RUN(never_reads_past_the_end);
 	RUN(empty_input_is_an_empty_list);
 	RUN(random_edits_round_trip_through_the_canonical_form);

@@ -197,10 +197,11 @@ std::string DrapeEdits::Warning(size_t i, DrapeSourcePos& where) const
 
 // One component's (or light's) parts: each name to the pieces of every
 // top-level `object { Name ... }`.  flag: the object flag that keeps an
-// object out of the component (no_shadow, no_reflection; 0: none), what:
-// its words for the warning.
+// object out of the component when set (no_shadow, no_reflection), or
+// when not set (warnWithout: a photon target); 0: none.  what: its words
+// for the warning.
 bool DrapeEdits::BindParts(unsigned component, int light, const std::vector<ObjectBase *>& objects,
-                           const std::vector<DrapeObjectNote>& notes, unsigned int flag, const char *what,
+                           const std::vector<DrapeObjectNote>& notes, unsigned int flag, bool warnWithout, const char *what,
                            DrapeObjectParts& out, std::string& message, DrapeSourcePos& where)
 {
 	out = DrapeObjectParts();
@@ -223,7 +224,7 @@ bool DrapeEdits::BindParts(unsigned component, int light, const std::vector<Obje
 				{
 					out.parts.back().objects.Add(objects[o]);
 					out.rest.Add(objects[o]);
-					if((flag != 0) && Test_Flag(objects[o], flag))
+					if((flag != 0) && ((Test_Flag(objects[o], flag) != 0) != warnWithout))
 						flagged++;
 				}
 			}
@@ -253,12 +254,23 @@ bool DrapeEdits::BindObjects(const std::vector<ObjectBase *>& objects, const std
 	objectWarnings.clear();
 	shadowParts.assign(shadowBlock.size(), DrapeObjectParts());
 	for(size_t l = 0; l < shadowBlock.size(); l++)
-		if(!BindParts(DRAPE_SHADOW, (int)l, objects, notes, NO_SHADOW_FLAG, "no_shadow", shadowParts[l], message,
-		              where))
+		if(!BindParts(DRAPE_SHADOW, (int)l, objects, notes, NO_SHADOW_FLAG, false, "no_shadow", shadowParts[l],
+		              message, where))
 			return false;
-	return BindParts(DRAPE_REFLECTION, 0, objects, notes, NO_REFLECTION_FLAG, "no_reflection", reflectionParts,
-	                 message, where) &&
-	       BindParts(DRAPE_REFRACTION, 0, objects, notes, 0, "", refractionParts, message, where);
+	if(!BindParts(DRAPE_REFLECTION, 0, objects, notes, NO_REFLECTION_FLAG, false, "no_reflection", reflectionParts,
+	              message, where) ||
+	   !BindParts(DRAPE_REFRACTION, 0, objects, notes, 0, false, "", refractionParts, message, where) ||
+	   !BindParts(DRAPE_CAUSTIC, 0, objects, notes, PH_TARGET_FLAG, true, "no photon target (photons { target })",
+	              causticParts, message, where))
+		return false;
+	// a photon carries its part in one byte
+	if(causticParts.parts.size() > 255)
+	{
+		message = "at most 255 drape blocks move caustics for named objects";
+		where = Where(causticParts.parts[255].block, 0, 0);
+		return false;
+	}
+	return true;
 }
 
 bool DrapeEdits::MapPoint(int block, const Vector3d& p, const Vector3d *n, Vector3d& x) const

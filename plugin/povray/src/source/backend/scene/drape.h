@@ -98,6 +98,7 @@ class DrapeObjectFilter
 			std::sort(objects.begin(), objects.end());
 			objects.erase(std::unique(objects.begin(), objects.end()), objects.end());
 		}
+		const std::vector<const ObjectBase *>& Objects() const { return objects; }
 		bool Admits(const ObjectBase *object) const
 		{
 			return std::binary_search(objects.begin(), objects.end(), object) == only;
@@ -178,6 +179,15 @@ class DrapeEdits
 			const DrapeObjectParts& p = (ior == 0.0) ? reflectionParts : refractionParts;
 			return p.parts.empty() ? NULL : &p;
 		}
+		/// The same for caustics.
+		const DrapeObjectParts *CausticParts() const
+		{
+			return causticParts.parts.empty() ? NULL : &causticParts;
+		}
+		bool PartCausticPoint(int block, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const
+		{
+			return GatherPoint(block, false, p, x, n1, n2);
+		}
 		/// ShadowPoint and TurnRay for one block's part.
 		bool PartShadowPoint(int block, const Vector3d& p, const Vector3d& n, Vector3d& x) const
 		{
@@ -249,7 +259,7 @@ class DrapeEdits
 		bool GatherPoint(int block, bool lift, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const;
 		DrapeSourcePos Where(int block, int line, int column) const;
 		bool BindParts(unsigned component, int light, const std::vector<ObjectBase *>& objects,
-		               const std::vector<DrapeObjectNote>& notes, unsigned int flag, const char *what,
+		               const std::vector<DrapeObjectNote>& notes, unsigned int flag, bool warnWithout, const char *what,
 		               DrapeObjectParts& out, std::string& message, DrapeSourcePos& where);
 
 		void *handle;
@@ -259,7 +269,7 @@ class DrapeEdits
 		std::vector< std::vector<DrapeSourcePos> > blockPos;
 		std::vector<int> shadowBlock; // per light: the block, or -1
 		std::vector<DrapeObjectParts> shadowParts; // per light
-		DrapeObjectParts reflectionParts, refractionParts;
+		DrapeObjectParts reflectionParts, refractionParts, causticParts;
 		/// BindObjects' warnings, after the plug-in's
 		std::vector< std::pair<std::string, DrapeSourcePos> > objectWarnings;
 		int textureBlock, reflectionBlock, refractionBlock, causticBlock, indirectBlock;
