@@ -59,6 +59,11 @@ const drape_edit *editor_edit(const editor *ed)
 	return block(ed, ed->active);
 }
 
+const drape_edit *editor_component_edit(const editor *ed, int component)
+{
+	return block(ed, component);
+}
+
 const drape_map *editor_map(const editor *ed, int c, unsigned long *generation)
 {
 	*generation = ed->comp[c].generation;

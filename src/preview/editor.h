@@ -58,6 +58,8 @@ void editor_close(editor *ed);
 
 /* The active component's block, or NULL while it has none. */
 const drape_edit *editor_edit(const editor *ed);
+/* The block of a component (COMPONENT_SHADOW, ...), or NULL. */
+const drape_edit *editor_component_edit(const editor *ed, int component);
 /* The component's map (NULL: the identity) and, in *generation, a number
  * that changes whenever the map does. */
 const drape_map *editor_map(const editor *ed, int component, unsigned long *generation);

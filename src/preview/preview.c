@@ -87,6 +87,10 @@ static void usage(FILE *f)
 	           "                    edits.drape; its first shadow block and its "
 	           "first\n"
 	           "                    texture block; a missing file starts empty)\n"
+	           "                    (a shadow block limited to objects, shadow object "
+	           "Box,\n"
+	           "                    moves the shadow of the meshes it names: box.obj "
+	           "is Box)\n"
 	           "  --light X,Y,Z     the point light (default: above the scene)\n"
 	           "  --camera LX,LY,LZ,AX,AY,AZ,ANGLE\n"
 	           "                    location, look_at and horizontal angle, as "
@@ -392,6 +396,7 @@ typedef struct app {
 	int hold_button; /* the button that started the hold */
 	double cx, cy;   /* the cursor */
 	int redraw, close_asked, quit, hud_on, help_on, texture_on, lines_on;
+	int objects_warned; /* a per-object shadow edit's unknown name, said */
 	double frame_ms;
 	/* the region being drawn */
 	int region_drawing;
@@ -771,12 +776,56 @@ static void set_hud(app *a)
 		fprintf(stderr, "drape-preview: out of memory for the HUD\n");
 }
 
+/* Whether a mesh file is the object name: its file name without the
+ * extension, ignoring case (chair.obj is Chair). */
+static int mesh_is(const char *path, const char *name)
+{
+	const char *base = strrchr(path, '/');
+	base = base ? base + 1 : path;
+	const char *dot = strrchr(base, '.');
+	size_t n = dot ? (size_t)(dot - base) : strlen(base);
+	return strlen(name) == n && strncasecmp(base, name, n) == 0;
+}
+
+/* The meshes whose shadow a per-object shadow edit moves (`shadow object
+ * Chair`, or `shadow light 1 object Chair`: the preview's one light), bit
+ * i for mesh i; 0 when the shadow moves whole.  A name no mesh has is said
+ * once. */
+static unsigned long long shadow_objects(app *a)
+{
+	const drape_edit *e = editor_component_edit(&a->s.ed, COMPONENT_SHADOW);
+	const char *const *names = NULL;
+	size_t n = e ? drape_edit_objects(e, DRAPE_SHADOW, 1, &names, NULL) : 0;
+	if (e && n == 0)
+		n = drape_edit_objects(e, DRAPE_SHADOW, 0, &names, NULL);
+	unsigned long long bits = 0;
+	for (size_t k = 0; k < n; k++) {
+		int found = 0;
+		for (int i = 0; i < a->o.mesh_count && i < 64; i++)
+			if (mesh_is(a->o.meshes[i], names[k])) {
+				bits |= 1ull << i;
+				found = 1;
+			}
+		if (!found && !a->objects_warned)
+			fprintf(stderr,
+			        "drape-preview: the shadow edit's object %s is none of "
+			        "the meshes (a mesh is named by its file: chair.obj "
+			        "is Chair); its shadow does not move here\n",
+			        names[k]);
+	}
+	if (n)
+		a->objects_warned = 1;
+	/* names that match no mesh still limit the edit: nothing moves */
+	return n && !bits ? 1ull << 63 : bits;
+}
+
 static void frame(app *a)
 {
 	render_scene rs;
 	memset(&rs, 0, sizeof rs);
 	rs.shadow = editor_map(&a->s.ed, COMPONENT_SHADOW, &rs.shadow_generation);
 	rs.texture = editor_map(&a->s.ed, COMPONENT_TEXTURE, &rs.texture_generation);
+	rs.shadow_objects = shadow_objects(a);
 	rs.show_texture = a->texture_on;
 	rs.show_lines = a->lines_on;
 	rs.lines_of_texture = a->s.ed.active == COMPONENT_TEXTURE;

@@ -15,10 +15,21 @@
 
 /* ---- shaders --------------------------------------------------------------- */
 
-static const char *depth_vs = "#version 330 core\n"
-                              "layout(location = 0) in vec3 p;\n"
-                              "uniform mat4 vp;\n"
-                              "void main() { gl_Position = vp * vec4(p, 1); }\n";
+/* keep: 1 the named meshes' triangles only, 0 the others only, -1 all;
+ * the others are moved out of the clip volume */
+static const char *depth_vs =
+    "#version 330 core\n"
+    "layout(location = 0) in vec3 p;\n"
+    "layout(location = 2) in float object;\n"
+    "uniform mat4 vp;\n"
+    "uniform uint named_lo, named_hi;\n"
+    "uniform int keep;\n"
+    "void main() {\n"
+    "  int i = int(object < 0 ? -1 - object : object);\n"
+    "  uint bits = i < 32 ? named_lo : named_hi;\n"
+    "  int named = i < 64 && ((bits >> uint(i & 31)) & 1u) != 0u ? 1 : 0;\n"
+    "  gl_Position = keep < 0 || keep == named ? vp * vec4(p, 1) : vec4(0, 0, 2, 1);\n"
+    "}\n";
 static const char *depth_fs = "#version 330 core\n"
                               "void main() {}\n";
 
@@ -47,7 +58,9 @@ static const char *shade_fs =
     "#version 330 core\n"
     "in vec2 uv;\n"
     "uniform sampler2D pos, nrm, src, tsrc;\n"
-    "uniform sampler2DShadow depth;\n"
+    "uniform sampler2DShadow depth, depth_rest;\n"
+    "uniform int split; /* depth: the named casters, depth_rest the others */\n"
+    "uniform float bias;\n"
     "uniform mat4 light_vp;\n"
     "uniform vec3 light, eye;\n"
     "uniform int show_texture, show_lines, lines_of_texture, has_region;\n"
@@ -81,6 +94,15 @@ static const char *shade_fs =
     "  for (int i = 0; i < 4; i++)\n"
     "    lit += texture(depth, vec3(sc.xy + (vec2(i & 1, i >> 1) - 0.5) * 1.5 / 2048.0, sc.z));\n"
     "  lit /= 4;\n"
+    "  if (split != 0) {\n"
+    "    /* the other casters' shadow stays at y */\n"
+    "    vec4 lr = light_vp * vec4(y.xyz + bias * n, 1);\n"
+    "    vec3 sr = lr.xyz / lr.w * 0.5 + 0.5;\n"
+    "    float rest = 0;\n"
+    "    for (int i = 0; i < 4; i++)\n"
+    "      rest += texture(depth_rest, vec3(sr.xy + (vec2(i & 1, i >> 1) - 0.5) * 1.5 / 2048.0, sr.z));\n"
+    "    lit *= rest / 4;\n"
+    "  }\n"
     "  /* the first mesh (the receiver) light grey, the others warm */\n"
     "  vec3 albedo = nm.w < 0.5 ? vec3(0.82, 0.8, 0.76) : vec3(0.75, 0.3, 0.18);\n"
     "  if (show_texture != 0) {\n"
@@ -282,6 +304,16 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count, const
 	glBindFramebuffer(GL_FRAMEBUFFER, r->shadow_fbo);
 	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->shadow_tex,
 	                       0);
+	glDrawBuffer(GL_NONE);
+	glReadBuffer(GL_NONE);
+	r->rest_tex =
+	    texture2d(GL_DEPTH_COMPONENT24, SHADOW_SIZE, SHADOW_SIZE, GL_DEPTH_COMPONENT, GL_FLOAT);
+	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+	glGenFramebuffers(1, &r->rest_fbo);
+	glBindFramebuffer(GL_FRAMEBUFFER, r->rest_fbo);
+	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->rest_tex, 0);
 	glDrawBuffer(GL_NONE);
 	glReadBuffer(GL_NONE);
 
@@ -496,14 +528,23 @@ void render(renderer *r, const render_scene *s)
 	float vp[16];
 	camera_matrix(&r->cam, vp);
 	glEnable(GL_DEPTH_TEST);
-	/* the light's depth */
-	glBindFramebuffer(GL_FRAMEBUFFER, r->shadow_fbo);
-	glViewport(0, 0, SHADOW_SIZE, SHADOW_SIZE);
-	glClear(GL_DEPTH_BUFFER_BIT);
+	/* the light's depth: of every caster, or of the named ones and,
+	 * apart, of the others (a per-object shadow edit) */
+	const int split = s->shadow_objects != 0;
 	glUseProgram(r->depth_prog);
 	glUniformMatrix4fv(glGetUniformLocation(r->depth_prog, "vp"), 1, GL_FALSE, r->light_vp);
+	glUniform1ui(glGetUniformLocation(r->depth_prog, "named_lo"),
+	             (GLuint)(s->shadow_objects & 0xffffffffu));
+	glUniform1ui(glGetUniformLocation(r->depth_prog, "named_hi"),
+	             (GLuint)(s->shadow_objects >> 32));
 	glBindVertexArray(r->vao);
-	glDrawArrays(GL_TRIANGLES, 0, (GLsizei)r->vertex_count);
+	glViewport(0, 0, SHADOW_SIZE, SHADOW_SIZE);
+	for (int pass = 0; pass < (split ? 2 : 1); pass++) {
+		glBindFramebuffer(GL_FRAMEBUFFER, pass ? r->rest_fbo : r->shadow_fbo);
+		glClear(GL_DEPTH_BUFFER_BIT);
+		glUniform1i(glGetUniformLocation(r->depth_prog, "keep"), split ? 1 - pass : -1);
+		glDrawArrays(GL_TRIANGLES, 0, (GLsizei)r->vertex_count);
+	}
 	/* the surfaces the camera sees */
 	glBindFramebuffer(GL_FRAMEBUFFER, r->surface_fbo);
 	glViewport(0, 0, r->w, r->h);
@@ -542,10 +583,10 @@ void render(renderer *r, const render_scene *s)
 	glBindFramebuffer(GL_FRAMEBUFFER, r->final_fbo);
 	GLuint p = r->shade_prog;
 	glUseProgram(p);
-	const GLuint tex[5] = {r->pos_tex, r->nrm_tex, r->src_tex, r->texture_src_tex,
-	                       r->shadow_tex};
-	const char *names[5] = {"pos", "nrm", "src", "tsrc", "depth"};
-	for (int i = 0; i < 5; i++) {
+	const GLuint tex[6] = {r->pos_tex,         r->nrm_tex,    r->src_tex,
+	                       r->texture_src_tex, r->shadow_tex, r->rest_tex};
+	const char *names[6] = {"pos", "nrm", "src", "tsrc", "depth", "depth_rest"};
+	for (int i = 0; i < 6; i++) {
 		glActiveTexture(GL_TEXTURE0 + (GLenum)i);
 		glBindTexture(GL_TEXTURE_2D, tex[i]);
 		glUniform1i(glGetUniformLocation(p, names[i]), i);
@@ -563,6 +604,8 @@ void render(renderer *r, const render_scene *s)
 	glUniform4f(glGetUniformLocation(p, "region"), s->region_centre[0], s->region_centre[1],
 	            s->region_centre[2], s->region_radius);
 	glUniform1f(glGetUniformLocation(p, "cell"), (float)r->cell);
+	glUniform1i(glGetUniformLocation(p, "split"), split);
+	glUniform1f(glGetUniformLocation(p, "bias"), (float)r->bias);
 	glBindVertexArray(r->empty_vao);
 	glDrawArrays(GL_TRIANGLES, 0, 3);
 	draw_marks(r, s, vp);

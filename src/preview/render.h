@@ -32,6 +32,9 @@ typedef struct render_view {
 typedef struct render_scene {
 	const drape_map *shadow, *texture;                   /* either may be NULL */
 	unsigned long shadow_generation, texture_generation; /* change with them */
+	/* a per-object shadow edit: bit i for mesh i, whose shadow moves;
+	 * the others' shadows stay (0: the whole shadow moves) */
+	unsigned long long shadow_objects;
 	int show_texture;     /* the procedural solid texture on every surface */
 	int show_lines;       /* the deformation lines (paper Fig. 2) ... */
 	int lines_of_texture; /* ... of the texture edit, else the shadow's */
@@ -52,7 +55,7 @@ typedef struct renderer {
 	double lo[3], hi[3]; /* the meshes' bounds */
 	GLuint vao, vbo, empty_vao, mark_vao, mark_vbo;
 	GLuint depth_prog, surface_prog, shade_prog, mark_prog, stroke_prog, hud_prog;
-	GLuint shadow_fbo, shadow_tex;
+	GLuint shadow_fbo, shadow_tex, rest_fbo, rest_tex; /* rest: the unnamed casters */
 	GLuint surface_fbo, pos_tex, nrm_tex, surface_depth;
 	GLuint src_tex, texture_src_tex, hud_tex, final_fbo, final_tex, map_fbo;
 	float *pos, *nrm, *src, *x, *q; /* read back; the map's output */

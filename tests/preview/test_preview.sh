@@ -346,6 +346,47 @@ if [ -x "${POVRAY_DRAPE:-}" ]; then
 else
 	skip "a POV-Ray scene is baked into drape-cache/ and shown with its edit" "no povray-drape"
 fi
+# a per-object shadow edit: a stool (the box again, 1.3 to the right)
+# beside the box; `shadow object Box` drags the box's shadow up the wall
+# and the stool's stays, within one level (where the box's moved shadow is
+# too faint to show alone it still scales the stool's by a rounding; the
+# room's bounds hold both, so the light's depth map is the same with or
+# without the stool)
+awk '/^v / { printf "v %.12f %s %s\n", $2 + 1.3, $3, $4; next } { print }' "$tmp/box.obj" >"$tmp/stool.obj"
+objects_preview() { # SHOT EDITS MESHES...: one frame
+	shot=$1 edits=$2
+	shift 2
+	(cd "$tmp" && xvfb-run -a -s "-screen 0 1280x720x24" "$preview" shadow-wall.vdb "$@" \
+		--size 640x480 --camera "$(echo $camera | tr ' ' ,)" --light -1.5,5,-4 --exit --no-hud \
+		--edits "$edits" --screenshot "$tmp/$shot.png") >"$tmp/$shot.log" 2>&1 ||
+		{ cat "$tmp/$shot.log"; return 1; }
+}
+set -- $(pixel 0.75 0 1.5) $(pixel 0.6 1.3 3)
+for e in object whole; do
+	what=$([ $e = object ] && echo "shadow object Box" || echo shadow)
+	printf 'drape {\n  bake "shadow-wall.vdb"\n  %s\n  drag <0.75, 0, 1.5>, <0.6, 1.3, 3>\n}\n' "$what" >"$tmp/$e.drape"
+done
+per_object_shadow() {
+	objects_preview o-before none.drape room.obj box.obj stool.obj &&
+		objects_preview o-after object.drape room.obj box.obj stool.obj &&
+		objects_preview o-whole whole.drape room.obj box.obj stool.obj &&
+		objects_preview o-nostool none.drape room.obj box.obj &&
+		objects_preview o-bare none.drape room.obj &&
+		objects_preview o-box-after object.drape room.obj box.obj || return 1
+	# the stool and its shadow, leaving out the box's shadow before and after
+	"$IMGTOOL" kept "$tmp/o-before.png" "$tmp/o-after.png" 500 \
+		"$tmp/o-before.png" "$tmp/o-nostool.png" \
+		"$tmp/o-nostool.png" "$tmp/o-bare.png" "$tmp/o-box-after.png" "$tmp/o-bare.png" --max 1 || return 1
+	# which the whole-shadow edit does move
+	! "$IMGTOOL" kept "$tmp/o-before.png" "$tmp/o-whole.png" 500 \
+		"$tmp/o-before.png" "$tmp/o-nostool.png" \
+		"$tmp/o-nostool.png" "$tmp/o-bare.png" "$tmp/o-box-after.png" "$tmp/o-bare.png" --max 1 || return 1
+	# and the box's shadow went up the wall as with the stool absent
+	set -- $("$IMGTOOL" gain "$tmp/o-before.png" "$tmp/o-after.png" 90)
+	echo "the edit darkened $1 pixels around row $3"
+	[ "$1" -gt 1000 ] && "$IMGTOOL" differs "$tmp/o-nostool.png" "$tmp/o-box-after.png" 1000
+}
+check "shadow object Box moves the box's shadow and leaves the stool's (within one level)" per_object_shadow
 printf 'drape {\n  bake "shadow-wall.vdb"\n  shadow\n  drag <0.8, 0, 1.35>, <0.8, 50, 1.35>\n}\n' >"$tmp/far.drape"
 run preview --edits far.drape
 check "a file whose edit does not solve is refused at its line, as drape solve does" \
