@@ -41,6 +41,21 @@ chair_arrived() {
 	awk -v tb="${tb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(tb < 0.2 && ta >= 0.8) }'
 }
 check "object-shadow: the chair's shadow fills the drag target's disc on the wall after the edit" chair_arrived
+# a second block moves the stool's shadow of the same light elsewhere: both
+# hold (the chair's still fills its target on the wall)
+two_blocks() {
+	printf 'drape { bake "object-shadow.vdb" shadow light 1 object Stool drag <1.05, 0, 1.65>, <1.6, 0, 0.5> region { <1.2, 0, 1.1>, 1.3 } }\n' \
+		>"$os/stool.drape"
+	render_image object-shadow two-blocks +WT1 Declare=Drape=1 "+HI$os/stool.drape" || return 1
+	"$IMGTOOL" differs "$os/after.png" "$os/two-blocks.png" 100 || return 1
+	set -- $(drags_of "$srcdir/examples/object-shadow/edits.drape")
+	r=$(voxel_px object-shadow "$4" "$5" "$6" | awk '{ r = $1 + 1; print r < 2 ? 2 : r }')
+	set -- $(pixel_of object-shadow "$4" "$5" "$6")
+	f=$("$IMGTOOL" near "$os/two-blocks.png" "$os/noshadow.png" "$1" "$2" "$r" 30) || return 1
+	echo "the chair's drag target ($1,$2): ${f%% *} of its disc shadowed"
+	awk -v f="${f%% *}" 'BEGIN { exit !(f >= 0.8) }'
+}
+check "object-shadow: a second block moves the stool's shadow of the same light; the chair's stays on the wall" two_blocks
 full_arrived() {
 	set -- $(drags_of "$srcdir/examples/object-shadow/edits.drape")
 	ta='' tb=''
