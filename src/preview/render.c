@@ -238,6 +238,22 @@ static void place_light(renderer *r, const render_view *o)
 	r->cell = ext / 24;
 }
 
+/* A light's depth map, filtered and compared as a shadow sampler, and
+ * the framebuffer that draws into it. */
+static void depth_target(GLuint *tex, GLuint *fbo)
+{
+	*tex =
+	    texture2d(GL_DEPTH_COMPONENT24, SHADOW_SIZE, SHADOW_SIZE, GL_DEPTH_COMPONENT, GL_FLOAT);
+	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+	glGenFramebuffers(1, fbo);
+	glBindFramebuffer(GL_FRAMEBUFFER, *fbo);
+	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, *tex, 0);
+	glDrawBuffer(GL_NONE);
+	glReadBuffer(GL_NONE);
+}
+
 int renderer_init(renderer *r, const float *vertices, size_t vertex_count, const double lo[3],
                   const double hi[3], const drape_bake *bake, const render_view *o)
 {
@@ -295,27 +311,8 @@ int renderer_init(renderer *r, const float *vertices, size_t vertex_count, const
 	    !r->stroke_prog || !r->hud_prog)
 		return -1;
 
-	r->shadow_tex =
-	    texture2d(GL_DEPTH_COMPONENT24, SHADOW_SIZE, SHADOW_SIZE, GL_DEPTH_COMPONENT, GL_FLOAT);
-	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
-	glGenFramebuffers(1, &r->shadow_fbo);
-	glBindFramebuffer(GL_FRAMEBUFFER, r->shadow_fbo);
-	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->shadow_tex,
-	                       0);
-	glDrawBuffer(GL_NONE);
-	glReadBuffer(GL_NONE);
-	r->rest_tex =
-	    texture2d(GL_DEPTH_COMPONENT24, SHADOW_SIZE, SHADOW_SIZE, GL_DEPTH_COMPONENT, GL_FLOAT);
-	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-	glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
-	glGenFramebuffers(1, &r->rest_fbo);
-	glBindFramebuffer(GL_FRAMEBUFFER, r->rest_fbo);
-	glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->rest_tex, 0);
-	glDrawBuffer(GL_NONE);
-	glReadBuffer(GL_NONE);
+	depth_target(&r->shadow_tex, &r->shadow_fbo);
+	depth_target(&r->rest_tex, &r->rest_fbo);
 
 	r->pos_tex = texture2d(GL_RGBA32F, r->w, r->h, GL_RGBA, GL_FLOAT);
 	r->nrm_tex = texture2d(GL_RGBA16F, r->w, r->h, GL_RGBA, GL_FLOAT);
