@@ -387,6 +387,16 @@ per_object_shadow() {
 	[ "$1" -gt 1000 ] && "$IMGTOOL" differs "$tmp/o-nostool.png" "$tmp/o-box-after.png" 1000
 }
 check "shadow object Box moves the box's shadow and leaves the stool's (within one level)" per_object_shadow
+# an edit of it in the preview saves the object list with it
+cp "$tmp/object.drape" "$tmp/object-saved.drape"
+set -- $(pixel 2.3 0 -0.5)
+printf 'key p\npress %s %s\nrelease %s %s\nkey ctrl+s\n' "$1" "$2" "$1" "$2" >"$tmp/object.events"
+object_list_saved() {
+	objects_preview o-saved object-saved.drape room.obj box.obj stool.obj --script "$tmp/object.events" || return 1
+	cat "$tmp/object-saved.drape"
+	grep -q '^ *shadow object Box$' "$tmp/object-saved.drape" && grep -q '^ *pin' "$tmp/object-saved.drape"
+}
+check "a pin added to a per-object shadow block is saved with its object list" object_list_saved
 printf 'drape {\n  bake "shadow-wall.vdb"\n  shadow\n  drag <0.8, 0, 1.35>, <0.8, 50, 1.35>\n}\n' >"$tmp/far.drape"
 run preview --edits far.drape
 check "a file whose edit does not solve is refused at its line, as drape solve does" \
