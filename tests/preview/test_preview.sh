@@ -389,7 +389,7 @@ per_object_shadow() {
 check "shadow object Box moves the box's shadow and leaves the stool's (within one level)" per_object_shadow
 # an edit of it in the preview saves the object list with it
 cp "$tmp/object.drape" "$tmp/object-saved.drape"
-set -- $(pixel 2.3 0 -0.5)
+set -- $(pixel -1.5 0 -0.5)
 printf 'key p\npress %s %s\nrelease %s %s\nkey ctrl+s\n' "$1" "$2" "$1" "$2" >"$tmp/object.events"
 object_list_saved() {
 	objects_preview o-saved object-saved.drape room.obj box.obj stool.obj --script "$tmp/object.events" || return 1
