@@ -64,6 +64,14 @@ full_arrived() {
 }
 check "object-shadow: with the stool beside it too" full_arrived
 
+# the parts' filters are per render thread: two threads give one thread's
+# pixels (the scene has no jitter)
+two_threads() {
+	render_image object-shadow after-2threads +WT2 Declare=Drape=1 &&
+		same_pixels "$os/after.png" "$os/after-2threads.png"
+}
+check "object-shadow: the edited render is the same on two render threads" two_threads
+
 # ---- object-reflection: the ball's reflection slides, the block's stays --
 orf=$out/object-reflection
 check "object-reflection: where only the block's reflection shows, the edited render is the unedited one" \
