@@ -109,6 +109,16 @@ signal_arrived() {
 	awk -v sb="${sb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(sb >= 0.5 && ta >= 0.5) }'
 }
 
+# target_arrived NAME BEFORE AFTER OFF-BEFORE OFF-AFTER SX SY SZ TX TY TZ:
+# signal_arrived for a drag whose source the camera may not see (an empty
+# disc there is no failure): the signal fills under a fifth of the
+# target's disc before the edit and four fifths of it at least after.
+target_arrived() {
+	ta='' tb=''
+	signal_arrived "$@" || [ -n "${ta:-}" ] || return 1
+	awk -v tb="${tb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(tb < 0.2 && ta >= 0.8) }'
+}
+
 # signal_carried NAME BEFORE AFTER OFF-BEFORE OFF-AFTER SX SY SZ TX TY TZ:
 # the component's own contribution (a render with it minus the render
 # without it, in linear light) at the drag's target after the edit is what it was at the

@@ -42,11 +42,10 @@ check "shadow-wall: the shadow mask moved up from the floor to the drag target o
 # measured at the target itself, in a disc of the bake's voxel (the source,
 # under the box, is hidden from the camera)
 shadow_arrived() {
-	set -- $(drags_of "$srcdir/examples/shadow-wall/edits.drape")
 	# its source is hidden: the disc there may be empty, the target's not
-	ta='' tb=''
-	signal_arrived shadow-wall before after noshadow noshadow "$@" || [ -n "${ta:-}" ] || return 1
-	awk -v tb="${tb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(tb < 0.2 && ta >= 0.8) }'
+	# shellcheck disable=SC2046
+	target_arrived shadow-wall before after noshadow noshadow \
+		$(drags_of "$srcdir/examples/shadow-wall/edits.drape")
 }
 check "shadow-wall: the shadow fills the drag target's disc after the edit, and did not before" shadow_arrived
 

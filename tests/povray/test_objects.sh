@@ -35,10 +35,9 @@ check "object-shadow: a whole-shadow edit changes those pixels (the check can fa
 # the chair's shadow fills the drag target's disc after the edit and did
 # not before (its source lies behind the chair, out of sight)
 chair_arrived() {
-	set -- $(drags_of "$srcdir/examples/object-shadow/edits.drape")
-	ta='' tb=''
-	signal_arrived object-shadow chair chair-after chair-noshadow chair-noshadow "$@" || [ -n "${ta:-}" ] || return 1
-	awk -v tb="${tb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(tb < 0.2 && ta >= 0.8) }'
+	# shellcheck disable=SC2046
+	target_arrived object-shadow chair chair-after chair-noshadow chair-noshadow \
+		$(drags_of "$srcdir/examples/object-shadow/edits.drape")
 }
 check "object-shadow: the chair's shadow fills the drag target's disc on the wall after the edit" chair_arrived
 # a second block moves the stool's shadow of the same light elsewhere: both
@@ -57,10 +56,9 @@ two_blocks() {
 }
 check "object-shadow: a second block moves the stool's shadow of the same light; the chair's stays on the wall" two_blocks
 full_arrived() {
-	set -- $(drags_of "$srcdir/examples/object-shadow/edits.drape")
-	ta='' tb=''
-	signal_arrived object-shadow before after noshadow noshadow "$@" || [ -n "${ta:-}" ] || return 1
-	awk -v tb="${tb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(tb < 0.2 && ta >= 0.8) }'
+	# shellcheck disable=SC2046
+	target_arrived object-shadow before after noshadow noshadow \
+		$(drags_of "$srcdir/examples/object-shadow/edits.drape")
 }
 check "object-shadow: with the stool beside it too" full_arrived
 
