@@ -268,6 +268,7 @@ pov objecttexture
 check "'object' after a texture is an error at its word" \
 	fails_at objecttexture 5 "drape: 'object' limits a shadow, reflection, refraction or caustic to named objects"
 scene objectnoshadow <<'E'
+light_source { <2, 5, -3> color rgb 0.5 }
 #declare Chair = sphere { <0.5, 0.5, 0.3>, 0.1 }
 object { Chair no_shadow pigment { color rgb 1 } }
 drape {
@@ -277,8 +278,8 @@ drape {
 }
 E
 run sh -c "cd '$tmp' && '$POVRAY_DRAPE' +Iobjectnoshadow.pov +W16 +H12 -D -P +FN +Oobjectnoshadow.png +WT1"
-check "a shadow edit of a no_shadow object renders with a warning at its name" \
-	sh -c "[ $rc -eq 0 ] && tr '\n' ' ' < '$tmp/err' | sed 's/  */ /g' | grep -qF \"File 'objectnoshadow.pov' line 7: Parse Warning: drape: object Chair is no_shadow: the edit moves nothing of it\""
+check "a shadow edit of a no_shadow object renders with one warning at its name, whatever the lights" \
+	sh -c "[ $rc -eq 0 ] && tr '\n' ' ' < '$tmp/err' | sed 's/  */ /g' | grep -qF \"File 'objectnoshadow.pov' line 8: Parse Warning: drape: object Chair is no_shadow: the edit moves nothing of it\" && [ \$(tr '\n' ' ' < '$tmp/err' | sed 's/  */ /g' | grep -o 'object Chair is no_shadow' | wc -l) -eq 1 ]"
 
 scene nocomponent <<'E'
 drape {

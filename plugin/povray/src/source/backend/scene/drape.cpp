@@ -237,9 +237,16 @@ bool DrapeEdits::BindParts(unsigned component, int light, const std::vector<Obje
 			}
 			if(flagged == found)
 			{
+				// a name for every light is bound once per light: said once
 				char said[256];
 				snprintf(said, sizeof(said), "object %s is %s: the edit moves nothing of it", names[k], what);
-				objectWarnings.push_back(std::make_pair(std::string(said), Where(block, pos[k].line, pos[k].column)));
+				DrapeSourcePos at = Where(block, pos[k].line, pos[k].column);
+				bool known = false;
+				for(size_t w = 0; w < objectWarnings.size(); w++)
+					known = known || ((objectWarnings[w].first == said) && (objectWarnings[w].second.line == at.line) &&
+					                  (objectWarnings[w].second.column == at.column));
+				if(!known)
+					objectWarnings.push_back(std::make_pair(std::string(said), at));
 			}
 		}
 		out.parts.back().objects.Seal();
