@@ -31,10 +31,10 @@ libdrapecore_la_SOURCES = \
 	src/edit_internal.h src/edit.c src/edit_objects.c src/edit_parse.c src/edit_grammar.c src/edit_write.c \
 	src/knn.h src/knn.c src/rotation.h src/vec3.h \
 	src/solver_internal.h src/solver_build.c \
-	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_coarse.c \
+	src/solve_internal.h src/solve_setup.c src/solve.c src/solve_coarse.c src/solve_flow.c \
 	src/solve_report.c \
 	src/solution.c src/solution_file.c src/vdb_seal.h src/vdb_seal.c \
-	src/map_internal.h src/map.c src/map_blend.c src/map_eval.c src/map_table.c \
+	src/map_internal.h src/map.c src/map_blend.c src/map_eval.c src/map_fit.c src/map_area.c src/map_table.c \
 	src/viz.c src/png_write.c src/mesh_pov.c
 libdrapecore_la_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
 libdrapecore_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden

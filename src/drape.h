@@ -627,7 +627,8 @@ typedef struct drape_solve_report {
 	size_t off_band; /* deformed points outside the narrow band */
 	double strain_mean, strain_max; /* | |d| / rest - 1 |, finest springs */
 	size_t foldovers;
-	int vcycles;            /* V-cycles run */
+	int vcycles;            /* V-cycles run (0 where the flow carried) */
+	int flow_steps;         /* steps of the region's flow, or 0 */
 	uint64_t point_updates; /* relaxation updates of single points */
 	double seconds;
 	/* where the time went: set-up (constraints, binding, region), the
@@ -683,8 +684,10 @@ DRAPE_API drape_status drape_solutions_read(const char *path,
 
 /*
  * x = g^-1(y) (paper Eq. 5): the weighted blend over the deformed points
- * g~_i near y of g_i + R_i^-1 (y - g~_i), then projected onto the surface
- * through the offset grid (paper 4.5).  The weight is
+ * g~_i near y of g_i + G_i (y - g~_i), then projected onto the surface
+ * through the offset grid (paper 4.5).  G_i is the point's local inverse
+ * deformation fitted to its neighbours (exact for any affine motion; the
+ * paper's R_i^-1 where the fit is degenerate).  The weight is
  * (1 - r^2 / (3 sigma)^2)^4 for r < 3 sigma, a compact stand-in for the
  * Gaussian exp(-r^2 / 2 sigma^2) (within 0.044 of it everywhere) that falls
  * smoothly to zero, so the map blends into the identity without a seam;
@@ -696,7 +699,10 @@ DRAPE_API drape_status drape_solutions_read(const char *path,
 typedef struct drape_map drape_map;
 
 typedef struct drape_map_options {
-	double sigma; /* the weight's width, scene units; 0: the bake's r_M */
+	/* the weight's width, scene units; 0: the solution's own (wider
+	 * than r_M where the edit stretched the cloth, see drape solve's
+	 * report), else the bake's r_M */
+	double sigma;
 	/* 1: tabulate the map at the offset grid's voxels where an edit
 	 * reaches (taking about 0.5 us per voxel there, on `threads`
 	 * threads, 0 for all cores), and answer a query inside the table by
@@ -747,6 +753,33 @@ DRAPE_API void drape_map_eval_batch(const drape_map *map, size_t n,
                                     const float *yx, const float *yy,
                                     const float *yz, float *xx, float *xy,
                                     float *xz, float *q, int threads);
+
+/*
+ * How the map changes area on the surface, for the fold report of `drape
+ * solve`: at each of the bake's deformation points that the map reaches
+ * (blue noise, so counts are shares of area), the determinant of the map's
+ * Jacobian on the surface, measured by queries a quarter voxel apart
+ * along two tangents: the rest area that a unit of edited area takes its
+ * signal from (4: compressed fourfold; 0.5: stretched to twice the area).
+ * A determinant of 0 or less is a fold: the signal mirrored or collapsed.
+ * And at each drag's target and pin, how far from its source the map
+ * answers.
+ */
+typedef struct drape_map_area {
+	size_t samples;          /* deformation points the map reaches */
+	size_t folded;           /* of them, with a determinant <= 0 */
+	double det_min, det_max; /* over the samples; 1 without any */
+	/* max(d, 1/d) - 1 over the unfolded samples: 0 for no change */
+	double change_mean, change_max;
+	/* the handles: |g^-1(y_c) - x_c| over the solution's drags and pins,
+	 * scene units (the map's own answer at each target) */
+	size_t handles;
+	double handle_max, handle_mean;
+} drape_map_area;
+
+DRAPE_API drape_status drape_map_area_report(const drape_map *map, int threads,
+                                             drape_map_area *out,
+                                             drape_error *err);
 
 /* ---- the arrays beneath, for programs that sample on their own ---------- */
 

@@ -187,9 +187,9 @@ static void store_point(drape_map *m, const drape_solution *sol, size_t i,
 }
 
 /* Counting sort of the points by cell; within a cell, the solution's
- * order. */
+ * order.  order[k]: the solution's index of the map's point k. */
 static drape_status sort_points(drape_map *m, const drape_solution *sol,
-                                size_t cells, drape_error *err)
+                                size_t cells, uint32_t *order, drape_error *err)
 {
 	size_t n = sol->count;
 	uint32_t *cell_of_point = malloc((n ? n : 1) * sizeof *cell_of_point);
@@ -206,8 +206,10 @@ static drape_status sort_points(drape_map *m, const drape_solution *sol,
 	}
 	for (size_t c = 0; c < cells; c++)
 		m->start[c + 1] += m->start[c];
-	for (size_t i = 0; i < n; i++)
+	for (size_t i = 0; i < n; i++) {
+		order[m->start[cell_of_point[i]]] = (uint32_t)i;
 		store_point(m, sol, i, m->start[cell_of_point[i]]++);
+	}
 	/* the starts were advanced to the ends: shift them back */
 	for (size_t c = cells; c > 0; c--)
 		m->start[c] = m->start[c - 1];
@@ -257,7 +259,11 @@ drape_status drape_map_new(const drape_bake *bake, const drape_solution *sol,
 		                bake->point_count,
 		                (unsigned long long)bake->seed,
 		                (unsigned long long)bake->identity);
-	double sigma = opt && opt->sigma > 0 ? opt->sigma : bake->rM;
+	/* a stretched cloth leaves wider gaps between its points: the
+	 * solver says how far the weight must reach to span them */
+	double sigma = opt && opt->sigma > 0       ? opt->sigma
+	               : sol->map_sigma > bake->rM ? sol->map_sigma
+	                                           : bake->rM;
 	if (!(sigma > 0) || !isfinite(sigma))
 		return err_fail(err, DRAPE_E_INVALID,
 		                "sigma %g is not positive", sigma);
@@ -265,16 +271,24 @@ drape_status drape_map_new(const drape_bake *bake, const drape_solution *sol,
 	if (!m)
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	m->bake = bake;
+	m->solution = sol;
 	m->sigma = sigma;
 	m->radius = SUPPORT_SIGMAS * sigma;
 	m->inv_r2 = (float)(1.0 / (m->radius * m->radius));
 	drape_status st = place_cells(m, sol, err);
 	size_t cells =
 	    (size_t)m->dim[0] * (size_t)m->dim[1] * (size_t)m->dim[2];
+	uint32_t *order = NULL;
 	if (!st)
 		st = alloc_points(m, sol->count, cells, err);
+	if (!st &&
+	    !(order = malloc((sol->count ? sol->count : 1) * sizeof *order)))
+		st = err_fail(err, DRAPE_E_NOMEM, "out of memory for the map");
 	if (!st)
-		st = sort_points(m, sol, cells, err);
+		st = sort_points(m, sol, cells, order, err);
+	if (!st)
+		map_fit_affine(m, order, opt ? opt->threads : 0);
+	free(order);
 	if (!st)
 		mark_near_moved(m);
 	if (!st && opt && opt->tabulate)

@@ -24,6 +24,7 @@ typedef struct map_table {
 
 struct drape_map {
 	const struct drape_bake *bake;
+	const struct drape_solution *solution;
 	double sigma, radius;
 	float inv_r2;
 	/* cells */
@@ -36,7 +37,8 @@ struct drape_map {
 	 * scan of a run of points vectorises */
 	size_t count, moved_count;
 	float *gx, *gy, *gz; /* deformed position */
-	float *m[9];         /* R^T - I, row-major */
+	float *m[9];         /* G - I, row-major: G = R^T, or the fitted
+	                        local inverse deformation (map_fit.c) */
 	float *t[3];         /* g - g~ */
 	float *q[4];         /* R^-1 as a quaternion, w >= 0 */
 	float *moved;        /* 1 or 0 */
@@ -79,6 +81,11 @@ int map_table_blend(const struct drape_map *m, const float p[3], float d[3],
 drape_status map_table_build(struct drape_map *m, int threads,
                              drape_error *err);
 void map_table_free(map_table *t);
+
+/* Each moved point's guess made affine (map_fit.c): m becomes G - I, G
+ * the point's local inverse deformation fitted to its neighbours.
+ * order[k]: the solution's index of point k. */
+void map_fit_affine(struct drape_map *m, const uint32_t *order, int threads);
 
 /* Whether p's cell of the map (or a neighbour) holds a moved point. */
 int map_near_moved(const struct drape_map *m, const float p[3]);

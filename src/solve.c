@@ -362,6 +362,7 @@ static double max_constraint_error(const solve_state *s)
 void solve_state_free(solve_state *s)
 {
 	free(s->constraints);
+	free(s->flow_image);
 	free(s->constraint_nbr);
 	free(s->bound);
 	free(s->target);
@@ -552,6 +553,7 @@ static void finish_report(solve_state *s, drape_solve_report *rep, int ran,
 {
 	solve_report_fill(s, rep);
 	rep->vcycles = ran;
+	rep->flow_steps = s->flow_steps;
 	rep->seconds = seconds_now() - t0;
 	double known = 0;
 	for (int k = 0; k < DRAPE_PHASE_OTHER; k++)
@@ -623,7 +625,18 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 	    opt->vcycles > 0 ? opt->vcycles : drape_edit_vcycles(edit);
 	drape_solve_report rep;
 	memset(&rep, 0, sizeof rep);
-	if (!still && s.c > 0 && s.free_count > 0) {
+	int carried = 0;
+	if (!still && s.c > 0 && s.free_count > 0 && solve_flow_applies(&s)) {
+		/* the flow starts from rest, whatever the warm start says */
+		for (size_t i = 0; i < s.n; i++)
+			reset_to_rest(&s, i);
+		double t = seconds_now();
+		st = solve_flow(&s, &carried, err);
+		if (st)
+			goto done;
+		lap(&s, DRAPE_PHASE_RELAX, &t);
+	}
+	if (!still && !carried && s.c > 0 && s.free_count > 0) {
 		apply_constraints(&s);
 		if (!warm)
 			initial_rotations(&s);
@@ -636,6 +649,8 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 	if (!still)
 		solve_rotations(&s, solver->levels - 1, 0, s.n,
 		                FINAL_ROTATION_STEPS);
+	if (sol)
+		sol->map_sigma = s.map_sigma;
 	if (report) {
 		finish_report(&s, &rep, ran, t0);
 		*report = rep;

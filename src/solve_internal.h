@@ -52,6 +52,10 @@ typedef struct solve_state {
 	float *nx, *ny, *nz; /* Jacobi write buffer */
 	float *q;            /* rotation per point */
 	uint64_t updates;
+	double map_sigma;   /* for the solution (solve_flow.c); 0: r_M */
+	int flow_steps;     /* steps of the region's flow taken */
+	double *flow_image; /* 3 per constraint: where the flow carried its
+	                       source; NULL where the cloth solved */
 	double phase[DRAPE_SOLVE_PHASES]; /* seconds per phase, see drape.h */
 	float coarse_tolerance;
 	int coarse_iterations;
@@ -71,6 +75,13 @@ void solve_constraint_image(const solve_state *s, size_t c, double out[3]);
 /* |image - target| of constraint c. */
 double solve_constraint_error(const solve_state *s, size_t c);
 void solve_report_fill(solve_state *s, drape_solve_report *r);
+
+/* The region's flow (solve_flow.c): whether it can carry this edit (a
+ * Euclidean region holding every handle, at most 64 of them), and the
+ * deformation it makes from rest.  *carried is 0 when a handle's path
+ * along the surface could not be walked: then the cloth solves. */
+int solve_flow_applies(const solve_state *s);
+drape_status solve_flow(solve_state *s, int *carried, drape_error *err);
 
 drape_status coarse_setup(solve_state *s, coarse_system *c, drape_error *err);
 /* At most `iterations` local/global steps. */

@@ -12,6 +12,11 @@
 
 void solve_constraint_image(const solve_state *s, size_t c, double out[3])
 {
+	/* the region's flow carried the source itself */
+	if (s->flow_image) {
+		memcpy(out, s->flow_image + 3 * c, 3 * sizeof *out);
+		return;
+	}
 	/* g(x_c) = sum w_i (g~_i + R_i (x_c - g_i)), Gaussian in the rest
 	 * distance, over the constraint's finest neighbours */
 	const solve_constraint *sc = &s->constraints[c];

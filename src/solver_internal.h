@@ -46,6 +46,9 @@ struct drape_solution {
 	uint64_t bake_seed;
 	uint64_t bake_identity; /* the bake's identity; 0: not recorded */
 	size_t bake_points;
+	/* the inverse map's weight width this solution needs (its widest
+	 * gaps between deformed points), scene units; 0: the bake's r_M */
+	double map_sigma;
 };
 
 drape_solution *solution_alloc(size_t count);

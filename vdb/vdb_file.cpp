@@ -629,6 +629,10 @@ extern "C" drape_status dvdb_encode_solutions(const drape_solution *const *sols,
 			             Int64Metadata(int64_t(s.n)));
 			g.insertMeta("bake_identity",
 			             StringMetadata(hex64(s.bake_identity)));
+			if (s.map_sigma > 0)
+				g.insertMeta(
+				    "map_sigma",
+				    openvdb::DoubleMetadata(s.map_sigma));
 			grids.push_back(pb.grid);
 		}
 		openvdb::MetaMap meta;
@@ -671,6 +675,11 @@ static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
 	s->bake_seed = uint64_t(seed);
 	s->bake_points = size_t(bake_points);
 	/* solutions written before it was recorded have none (0) */
+	/* absent where the inverse map's default width serves */
+	double map_sigma = 0;
+	if (meta("map_sigma", map_sigma) && map_sigma > 0 &&
+	    std::isfinite(map_sigma))
+		s->map_sigma = map_sigma;
 	std::string identity;
 	if (meta("bake_identity", identity))
 		s->bake_identity = strtoull(identity.c_str(), nullptr, 16);

@@ -29,7 +29,8 @@ static void usage(FILE *out)
 }
 
 static void print_report(int json, size_t block, const drape_edit *e,
-                         const drape_solve_report *r, double voxel)
+                         const drape_solve_report *r, const drape_map_area *ar,
+                         double sigma, double voxel, double rm)
 {
 	if (json) {
 		printf("{\"block\":%zu,\"line\":%d,\"points\":%zu,"
@@ -47,7 +48,15 @@ static void print_report(int json, size_t block, const drape_edit *e,
 		       r->seconds);
 		for (int i = 0; i < r->history_count; i++)
 			printf("%s%.6g", i ? "," : "", r->history[i]);
-		printf("]}\n");
+		printf(
+		    "],\"flow_steps\":%d,\"map_sigma\":%.6g,"
+		    "\"area_samples\":%zu,\"folded_samples\":%zu,"
+		    "\"area_det_min\":%.6g,\"area_det_max\":%.6g,"
+		    "\"area_change_mean\":%.6g,\"area_change_max\":%.6g,"
+		    "\"handle_error_max\":%.6g,\"handle_error_mean\":%.6g}\n",
+		    r->flow_steps, sigma, ar->samples, ar->folded, ar->det_min,
+		    ar->det_max, ar->change_mean, ar->change_max,
+		    ar->handle_max, ar->handle_mean);
 		return;
 	}
 	printf("block %zu (line %d): %zu points, %zu constraints\n", block,
@@ -62,10 +71,31 @@ static void print_report(int json, size_t block, const drape_edit *e,
 		printf("  (%zu points off the band)", r->off_band);
 	printf("\n  spring strain      mean %.3g%%  max %.3g%%\n",
 	       100 * r->strain_mean, 100 * r->strain_max);
+	printf("  handles (map)      max %.3g  mean %.3g (scene units; max "
+	       "%.3g voxels): g^-1 at each target, from its source\n",
+	       ar->handle_max, ar->handle_mean, ar->handle_max / voxel);
 	printf("  foldovers          %zu\n", r->foldovers);
-	printf(
-	    "  solve              %d V-cycles, %llu point updates, %.1f ms\n",
-	    r->vcycles, (unsigned long long)r->point_updates, 1e3 * r->seconds);
+	printf("  folded area        %zu of %zu samples of the edited area "
+	       "(%.3g%%)\n",
+	       ar->folded, ar->samples,
+	       ar->samples ? 100.0 * (double)ar->folded / (double)ar->samples
+	                   : 0.0);
+	printf("  area change        mean %.3g%%  max %.3g%%  (rest area per "
+	       "edited area %.3g .. %.3g)\n",
+	       100 * ar->change_mean, 100 * ar->change_max, ar->det_min,
+	       ar->det_max);
+	printf("  map weight         sigma %.3g (%.3g r_M)\n", sigma,
+	       sigma / rm);
+	if (r->flow_steps)
+		printf("  solve              region's flow, %d steps, %llu "
+		       "point updates, %.1f ms\n",
+		       r->flow_steps, (unsigned long long)r->point_updates,
+		       1e3 * r->seconds);
+	else
+		printf("  solve              %d V-cycles, %llu point updates, "
+		       "%.1f ms\n",
+		       r->vcycles, (unsigned long long)r->point_updates,
+		       1e3 * r->seconds);
 }
 
 /* parse_options showed --help: nothing more to do. */
@@ -159,8 +189,22 @@ static int solve_blocks(const solve_args *a, drape_solver *solver,
 		                &sols[*nsol], &rep, &err))
 			return cli_fail(&err);
 		(*nsol)++;
-		if (!a->quiet)
-			print_report(a->json, i, e, &rep, sum.voxel_size);
+		if (a->quiet)
+			continue;
+		/* the fold report: the inverse map, measured on the surface */
+		drape_map_options mo;
+		drape_map_options_init(&mo);
+		mo.threads = a->opt.threads;
+		drape_map *map = NULL;
+		drape_map_area area;
+		if (drape_map_new(bake, sols[*nsol - 1], &mo, &map, &err) ||
+		    drape_map_area_report(map, a->opt.threads, &area, &err)) {
+			drape_map_free(map);
+			return cli_fail(&err);
+		}
+		print_report(a->json, i, e, &rep, &area, drape_map_sigma(map),
+		             sum.voxel_size, sum.rM);
+		drape_map_free(map);
 	}
 	return CLI_EXIT_OK;
 }
