@@ -19,7 +19,9 @@
  *     u(p) = sum_j W_j(p) phi_j(p) T_j(n_p) v_j / sum_j W_j(p)
  *
  *   phi_j  handle j's bump (bump_from), 1 at the handle, 0 on the sphere
- *   W_j    (|p - a_j|^2 + eps^2)^-2, Shepard weights about handle j at a_j
+ *   W_j    (|p - a_j|^2 + eps^2)^-1, Shepard weights about handle j at a_j
+ *          (the square of this pinches the cloth between a drag and a pin
+ *          into a steep band, and a stretch there too steep to map)
  *   T_j    the smallest rotation from the handle's normal to n_p, so that
  *          a handle climbing a wall pulls the floor behind it to the wall
  *   v_j    solved so that u(a_i) = delta_i, the step of every handle
@@ -62,7 +64,7 @@
 #define FLOW_HOP_VOXELS 1.0
 /* Hops where the surface is flat are this many times longer; a hop whose
  * normal turns more than acos(FLOW_TURN) (6 degrees) is taken short. */
-#define FLOW_LONG_HOPS 2.0
+#define FLOW_LONG_HOPS 4.0
 #define FLOW_TURN 0.9945
 /* Steps at most that put the handles' sources onto their targets. */
 #define FLOW_SETTLE_STEPS 8
@@ -461,7 +463,7 @@ static void field(const flow *f, const double p[3], const double np[3],
 		const double *a = f->a + 3 * j;
 		double d[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]}, tv[3];
 		double r = vec3_dot(d, d) + f->eps2;
-		double w = 1 / (r * r), phi = bump_from(f, a, p);
+		double w = 1 / r, phi = bump_from(f, a, p);
 		if (!transport(f->an + 3 * j, np, f->v + 3 * j, tv))
 			continue;
 		for (int e = 0; e < 3; e++)
@@ -527,7 +529,7 @@ static int coefficients(flow *f)
 			const double *aj = f->a + 3 * j;
 			double d[3] = {ai[0] - aj[0], ai[1] - aj[1],
 			               ai[2] - aj[2]};
-			double r = vec3_dot(d, d) + f->eps2, w = 1 / (r * r),
+			double r = vec3_dot(d, d) + f->eps2, w = 1 / r,
 			       phi = bump_from(f, aj, ai);
 			double col[3][3];
 			int ok = 1;
