@@ -108,7 +108,7 @@ AM_TESTS_ENVIRONMENT = \
 
 check_PROGRAMS = tests/mkmesh \
 	tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
-	tests/unit/test_bake tests/unit/test_scan tests/unit/test_edit tests/unit/test_solve \
+	tests/unit/test_bake tests/unit/test_scan tests/unit/test_edit tests/unit/test_solve tests/unit/test_fidelity \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/imgtool tests/grid_check tests/vdb_forge tests/fuzz/replay_edits tests/fuzz/replay_mesh \
 	tests/fuzz/replay_bake
@@ -143,6 +143,8 @@ tests_unit_test_edit_SOURCES = tests/unit/harness.h tests/unit/test_edit.c
 tests_unit_test_edit_LDADD = $(UNIT_LDADD)
 tests_unit_test_solve_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_solve.c
 tests_unit_test_solve_LDADD = $(UNIT_LDADD)
+tests_unit_test_fidelity_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_fidelity.c
+tests_unit_test_fidelity_LDADD = $(UNIT_LDADD)
 tests_unit_test_map_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_map.c
 tests_unit_test_map_LDADD = $(UNIT_LDADD)
 tests_unit_test_viz_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/solve_fixture.h tests/unit/test_viz.c
@@ -154,7 +156,7 @@ tests_unit_test_plugin_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/plugin
 tests_unit_test_plugin_LDADD = $(UNIT_LDADD)
 
 TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
-	tests/unit/test_bake tests/unit/test_scan tests/unit/test_edit tests/unit/test_solve \
+	tests/unit/test_bake tests/unit/test_scan tests/unit/test_edit tests/unit/test_solve tests/unit/test_fidelity \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh tests/cli/test_damaged.sh \

@@ -128,8 +128,7 @@ ac_drag() { # COMPONENT: "FX FY FZ TX TY TZ" of its block's drag
 }
 check "all-components: the red ball's shadow left its source for the shadow drag's target" \
 	signal_arrived all-components before after noshadow-before noshadow-after $(ac_drag shadow)
-check_todo "all-components: what the mirror shows at the reflection drag's source, it shows at its target after" \
-	"40 % of the way off (17.8 against 44.2 in linear light; the map at the target answers 0.15, 6.5 voxels, from the source: issue 16)" \
+check "all-components: what the mirror shows at the reflection drag's source, it shows at its target after" \
 	signal_carried all-components before after matte-before matte-after $(ac_drag reflection)
 # the caustic's: where photons add 100 at least (the sum of the channels)
 check "all-components: the glass ball's caustic left its source for the caustic drag's target" \

@@ -121,13 +121,12 @@ each_alone() {
 check "decoupled: each block alone changes the image" each_alone
 # the shadow block's drag: the shadow's own contribution (the render minus
 # the one without shadows) at its target after the edit is the source's
-# before; today it has 61 % of the source's darkness there
+# before (95 % of the source's darkness arrives: -111 against -117)
 decoupled_shadow_carried() {
 	signal_carried decoupled texture-only after noshadow-texture-only noshadow-after \
 		$(drags_of "$srcdir/examples/decoupled/edits.drape" | head -n 1)
 }
-check_todo "decoupled: the shadow at the shadow block's target is the source's" \
-	"61 % of the source's darkness arrives (-71 against -117 in linear light; issue 16)" \
+check "decoupled: the shadow at the shadow block's target is the source's" \
 	decoupled_shadow_carried
 
 # the texture block's drag, measured without shadows: the checker at its
@@ -227,14 +226,8 @@ keyframed_arrived() { # K
 		$(declared_of keyframed Grab) $(keyframed_target "$1") || [ -n "${ta:-}" ] || return 1
 	awk -v tb="${tb%% *}" -v ta="${ta%% *}" 'BEGIN { exit !(tb < 0.2 && ta >= 0.5) }'
 }
-for k in 1 2; do
+for k in 1 2 3 4; do
 	check "keyframed: frame $k's shadow reaches that frame's drag target (lit floor before)" keyframed_arrived $k
 done
-check_todo "keyframed: frame 3's shadow reaches that frame's drag target" \
-	"the cloth is squeezed into a spike: 0.385 of the target's disc is shadowed (issue 16)" \
-	keyframed_arrived 3
-check_todo "keyframed: frame 4's shadow reaches that frame's drag target" \
-	"the cloth is squeezed into a spike: 0.077 of the target's disc is shadowed (issue 16)" \
-	keyframed_arrived 4
 
 done_testing

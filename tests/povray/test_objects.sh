@@ -118,15 +118,21 @@ whole_moves_the_ball() {
 }
 check "object-caustic: a whole-caustic edit changes those pixels by more (the check can fail)" whole_moves_the_ball
 # with the ring alone, moving its caustic is moving the whole caustic: the
-# same pixels as the whole-caustic edit (how far that carries the cusp is
-# the map's fidelity, issue 16: 64 of the 182 levels between source and
-# target are still missing at 160x120)
+# same pixels as the whole-caustic edit
 ring_alone_is_whole() {
 	render_image object-caustic ring-whole-after +WT1 Declare=Drape=0 Declare=Only=1 "+HI$oc/whole.drape" &&
 		same_pixels "$oc/ring-after.png" "$oc/ring-whole-after.png" &&
 		"$IMGTOOL" differs "$oc/ring.png" "$oc/ring-after.png" 200
 }
 check "object-caustic: with the ring alone, 'caustic object Ring' renders what 'caustic' renders, and moves it" ring_alone_is_whole
+# the ring's caustic itself: its cusp at the drag's source before is at
+# the target after (the ring alone, photons against none)
+ring_cusp_arrived() {
+	# shellcheck disable=SC2046
+	signal_arrived object-caustic ring ring-after ring-nophotons ring-nophotons \
+		$(declared_of object-caustic Source) $(declared_of object-caustic Target) 100
+}
+check "object-caustic: the ring's caustic cusp at the drag's source before is at its target after" ring_cusp_arrived
 check "object-caustic: without photons the edit changes no pixel" \
 	same_pixels "$oc/nophotons.png" "$oc/nophotons-after.png"
 

@@ -9,8 +9,8 @@
 #include <stdio.h>
 #include <string.h>
 
-static drape_bake *bake_of(const char *shape, int n, int resolution,
-                           uint64_t points)
+static inline drape_bake *bake_of(const char *shape, int n, int resolution,
+                                  uint64_t points)
 {
 	const char *paths[1] = {fixture(shape, n, ".obj")};
 	drape_bake_options o;
@@ -24,9 +24,9 @@ static drape_bake *bake_of(const char *shape, int n, int resolution,
 	return b;
 }
 
-static drape_solution *solve(drape_bake *b, const char *text,
-                             drape_solve_report *rep, int threads,
-                             drape_error *e)
+static inline drape_solution *solve(drape_bake *b, const char *text,
+                                    drape_solve_report *rep, int threads,
+                                    drape_error *e)
 {
 	drape_solver *sv = NULL;
 	drape_edit_list *l = NULL;
@@ -45,7 +45,7 @@ static drape_solution *solve(drape_bake *b, const char *text,
 	return sol;
 }
 
-static void print_report(const drape_solve_report *r)
+static inline void print_report(const drape_solve_report *r)
 {
 	printf("# constraint error %.3g, surface p99 %.3g max %.3g voxels, "
 	       "strain mean %.3g max %.3g, foldovers %zu, %d V-cycles, "
@@ -57,10 +57,11 @@ static void print_report(const drape_solve_report *r)
 
 /* Bakes SHAPE, solves TEXT on it (all threads) and prints the report;
  * NULL on failure, with nothing left to free. */
-static drape_solution *solve_scene(const char *shape, int n, int resolution,
-                                   uint64_t points, const char *text,
-                                   drape_bake **bake, drape_solve_report *r,
-                                   drape_solution_points *p)
+static inline drape_solution *solve_scene(const char *shape, int n,
+                                          int resolution, uint64_t points,
+                                          const char *text, drape_bake **bake,
+                                          drape_solve_report *r,
+                                          drape_solution_points *p)
 {
 	drape_error e;
 	*bake = bake_of(shape, n, resolution, points);
