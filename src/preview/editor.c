@@ -176,7 +176,7 @@ static drape_status solve_component(editor *ed, int c, solve_kind kind, int cold
 }
 
 /* After a change to the active block: every component it moves.  A move
- * leaves V-cycles owed, up to the block's count. */
+ * of the cloth leaves V-cycles owed, up to the block's count. */
 static drape_status resolve(editor *ed, solve_kind kind, drape_error *err)
 {
 	long index = ed->comp[ed->active].index;
@@ -189,7 +189,11 @@ static drape_status resolve(editor *ed, solve_kind kind, drape_error *err)
 		drape_status st = solve_component(ed, c, kind, 0, &solved, err);
 		if (st)
 			return st;
-		ce->owed = kind == SOLVE_MOVE && solved ? drape_edit_vcycles(block(ed, c)) - 1 : 0;
+		/* a block its region's flow carried is solved whole: nothing
+		 * owed (another pass would give the same bytes) */
+		ce->owed = kind == SOLVE_MOVE && solved && !ed->report.flow_steps
+		               ? drape_edit_vcycles(block(ed, c)) - 1
+		               : 0;
 	}
 	return DRAPE_OK;
 }
