@@ -29,6 +29,23 @@ run "$DRAPE" solve --json --block 1 "$tmp/plane.vdb" "$tmp/ok.drape" -o "$tmp/so
 check "--json --block 1 prints one object for block 1" \
 	sh -c "[ $rc -eq 0 ] && [ \$(wc -l < '$tmp/out') -eq 1 ] && grep -q '^{\"block\":1,' '$tmp/out' && grep -q '\"history\":\[' '$tmp/out'"
 
+# a drag in a region, half the way to its edge: the region's flow, its
+# fold report, and the map's answer at the target (drape remap reads the
+# solution's own sigma)
+cat >"$tmp/region.drape" <<'E'
+drape { shadow drag <0.4, 0.5, 0>, <0.6, 0.5, 0> region { <0.4, 0.5, 0>, 0.4 } }
+E
+run "$DRAPE" solve "$tmp/plane.vdb" "$tmp/region.drape" -o "$tmp/region.vdb"
+check "a block with a region is carried by its flow; the report says where the handle lands and that nothing folds" \
+	sh -c "[ $rc -eq 0 ] && grep -q \"region's flow, [0-9]* steps\" '$tmp/out' && grep -q '^  folded area        0 of [0-9]* samples' '$tmp/out' && grep -q '^  handles (map)' '$tmp/out' && grep -q '^  area change' '$tmp/out' && grep -q '^  map weight' '$tmp/out'"
+run "$DRAPE" solve --json "$tmp/plane.vdb" "$tmp/region.drape" -o "$tmp/region.vdb"
+check "--json carries the fold report" \
+	sh -c "[ $rc -eq 0 ] && grep -q '\"folded_samples\":0,' '$tmp/out' && grep -q '\"flow_steps\":[1-9]' '$tmp/out' && grep -q '\"handle_error_max\":' '$tmp/out'"
+voxel=$("$DRAPE" info "$tmp/plane.vdb" | sed -n 's/.*voxel \([0-9.e-]*\),.*/\1/p')
+run sh -c "echo '0.6 0.5 0' | '$DRAPE' remap '$tmp/plane.vdb' '$tmp/region.vdb'"
+check "the map at the drag's target answers its source within a voxel ($voxel)" \
+	sh -c "[ $rc -eq 0 ] && awk -v v='$voxel' '{ d = sqrt((\$1 - 0.4)^2 + (\$2 - 0.5)^2 + \$3^2); print \"# \" d / v \" voxels\"; exit !(d <= v) }' '$tmp/out'"
+
 "$DRAPE" solve -q -j 1 "$tmp/plane.vdb" "$tmp/ok.drape" -o "$tmp/t1.vdb"
 "$DRAPE" solve -q -j 2 "$tmp/plane.vdb" "$tmp/ok.drape" -o "$tmp/t2.vdb"
 check "1 and 2 threads write identical solutions" cmp "$tmp/t1.vdb" "$tmp/t2.vdb"
