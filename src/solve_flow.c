@@ -62,9 +62,11 @@
  * projection are exact on a plane and within a small fraction of a voxel
  * on a curve of a few voxels' radius. */
 #define FLOW_HOP_VOXELS 1.0
-/* Hops where the surface is flat are this many times longer; a hop whose
- * normal turns more than acos(FLOW_TURN) (6 degrees) is taken short. */
-#define FLOW_LONG_HOPS 4.0
+/* Hops where the surface is flat are up to this many times longer (one
+ * hop and its projection are exact on a plane); a hop whose normal turns
+ * more than acos(FLOW_TURN) (6 degrees), or that the surface blocks, is
+ * taken again, short. */
+#define FLOW_LONG_HOPS 32.0
 #define FLOW_TURN 0.9945
 /* Steps at most that put the handles' sources onto their targets. */
 #define FLOW_SETTLE_STEPS 8
@@ -700,12 +702,12 @@ static drape_status flow_step(flow *f, double t0, double t1, drape_error *err)
  * the identity inside the edit: a tear, the signal's own unedited value
  * showing through.  The widest hole is found at the midpoints of the
  * finest springs: the distance from each to the nearest deformed point
- * among both ends' springs.  sigma is the widest hole over 1.5, so that
- * every query has points within half the reach, where they weigh a third
- * of a point at the query: fewer, farther points leave dents in the map
- * where the cloth is stretched.  r_M unless the cloth is stretched to
- * about twice its spacing, and at most 4 r_M: a wider sigma than needed
- * blurs the map where the deformation changes fast.
+ * among both ends' springs.  sigma is half the widest hole, so that every
+ * query has points within two thirds of the reach (they weigh a tenth of
+ * a point at the query or more); r_M unless the cloth is stretched to
+ * about three times its spacing, and at most 4 r_M.  A wider sigma costs
+ * every query (the points in reach grow as its square) and blurs the map
+ * where the deformation changes fast.
  */
 static double reach_needed(const solve_state *s)
 {
@@ -739,7 +741,7 @@ static double reach_needed(const solve_state *s)
 			widest = hole > widest ? hole : widest;
 		}
 	}
-	double sigma = sqrt(widest) / 1.5;
+	double sigma = sqrt(widest) / 2;
 	return sigma < rm ? rm : sigma > 4 * rm ? 4 * rm : sigma;
 }
 

@@ -78,4 +78,19 @@ static inline drape_solution *solve_scene(const char *shape, int n,
 	return s;
 }
 
+/* Whether two solutions hold the same bytes (both present). */
+static inline int solutions_equal(const drape_solution *s1,
+                                  const drape_solution *s2)
+{
+	if (!s1 || !s2)
+		return 0;
+	drape_solution_points a, c;
+	drape_solution_get_points(s1, &a);
+	drape_solution_get_points(s2, &c);
+	return a.count == c.count && memcmp(a.x, c.x, 4 * a.count) == 0 &&
+	       memcmp(a.y, c.y, 4 * a.count) == 0 &&
+	       memcmp(a.z, c.z, 4 * a.count) == 0 &&
+	       memcmp(a.q, c.q, 16 * a.count) == 0;
+}
+
 #endif

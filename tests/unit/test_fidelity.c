@@ -206,86 +206,109 @@ static void holds(shape sh, drape_bake *b, const char *text, const double c[3],
 	drape_solution_free(sol);
 }
 
+/* One edit of the table below, on a bake of a generated mesh. */
+typedef struct edit_case {
+	shape sh;
+	const char *mesh; /* mkmesh's shape, at 64 and resolution 128 */
+	const char *text;
+	double c[3], R; /* the edit's region */
+} edit_case;
+
+static const edit_case plane_cases[] = {
+    /* half and three quarters of the way to the region's edge */
+    {PLANE,
+     "plane",
+     "drape { shadow drag <0.4, 0.5, 0>, <0.6, 0.5, 0> "
+     "region { <0.4, 0.5, 0>, 0.4 } }",
+     {0.4, 0.5, 0},
+     0.4},
+    {PLANE,
+     "plane",
+     "drape { shadow drag <0.4, 0.5, 0>, <0.7, 0.5, 0> "
+     "region { <0.4, 0.5, 0>, 0.4 } }",
+     {0.4, 0.5, 0},
+     0.4},
+};
+
+static const edit_case several_cases[] = {
+    {PLANE,
+     "plane",
+     "drape { shadow drag <0.3, 0.5, 0>, <0.45, 0.5, 0> "
+     "drag <0.6, 0.3, 0>, <0.6, 0.45, 0> region { <0.45, 0.45, 0>, 0.4 } }",
+     {0.45, 0.45, 0},
+     0.4},
+    {PLANE,
+     "plane",
+     "drape { shadow drag <0.4, 0.5, 0>, <0.6, 0.5, 0> "
+     "pin <0.3, 0.5, 0> region { <0.4, 0.5, 0>, 0.4 } }",
+     {0.4, 0.5, 0},
+     0.4},
+    {PLANE,
+     "plane",
+     "drape { shadow sketch { from <0.3, 0.4, 0>, <0.4, 0.45, 0>, "
+     "<0.5, 0.5, 0>, <0.6, 0.45, 0> to <0.3, 0.55, 0>, "
+     "<0.4, 0.6, 0>, <0.5, 0.62, 0>, <0.6, 0.6, 0> samples 16 } "
+     "region { <0.45, 0.5, 0>, 0.35 } }",
+     {0.45, 0.5, 0},
+     0.35},
+};
+
+/* floor z = 0 and wall x = 0: from the floor up the wall, half and three
+ * quarters of the way along the surface to the region's edge (0.3 on the
+ * floor, then 0.335 up the wall) */
+static const edit_case crease_cases[] = {
+    {CORNER,
+     "corner",
+     "drape { shadow drag <0.3, 0.5, 0>, <0, 0.5, 0.0175> "
+     "region { <0.3, 0.5, 0>, 0.45 } }",
+     {0.3, 0.5, 0},
+     0.45},
+    {CORNER,
+     "corner",
+     "drape { shadow drag <0.3, 0.5, 0>, <0, 0.5, 0.176> "
+     "region { <0.3, 0.5, 0>, 0.45 } }",
+     {0.3, 0.5, 0},
+     0.45},
+};
+
+/* the region reaches 47.2 degrees from the pole; the drag 3/4 of that,
+ * 35.4 degrees */
+static const edit_case sphere_cases[] = {
+    {SPHERE,
+     "sphere",
+     "drape { shadow drag <0, 0, 1>, <0.5786, 0, 0.8156> "
+     "region { <0, 0, 1>, 0.8 } }",
+     {0, 0, 1},
+     0.8},
+};
+
+/* Every case of a table (all on one mesh) holds. */
+static void all_hold(const edit_case *cases, size_t n)
+{
+	drape_bake *b = bake_of(cases[0].mesh, 64, 128, 0);
+	CHECK(b != NULL);
+	for (size_t i = 0; b && i < n; i++)
+		holds(cases[i].sh, b, cases[i].text, cases[i].c, cases[i].R);
+	drape_bake_free(b);
+}
+
+#define ALL_HOLD(t) all_hold(t, sizeof t / sizeof *t)
+
 TEST(long_drags_on_a_plane_hold)
 {
-	drape_bake *b = bake_of("plane", 64, 128, 0);
-	CHECK(b != NULL);
-	if (!b)
-		return;
-	const double c[3] = {0.4, 0.5, 0};
-	/* half and three quarters of the way to the region's edge */
-	holds(PLANE, b,
-	      "drape { shadow drag <0.4, 0.5, 0>, <0.6, 0.5, 0> "
-	      "region { <0.4, 0.5, 0>, 0.4 } }",
-	      c, 0.4);
-	holds(PLANE, b,
-	      "drape { shadow drag <0.4, 0.5, 0>, <0.7, 0.5, 0> "
-	      "region { <0.4, 0.5, 0>, 0.4 } }",
-	      c, 0.4);
-	drape_bake_free(b);
+	ALL_HOLD(plane_cases);
 }
-
 TEST(several_drags_a_pin_and_a_sketch_hold)
 {
-	drape_bake *b = bake_of("plane", 64, 128, 0);
-	CHECK(b != NULL);
-	if (!b)
-		return;
-	const double c2[3] = {0.45, 0.45, 0}, c1[3] = {0.4, 0.5, 0},
-	             c3[3] = {0.45, 0.5, 0};
-	holds(PLANE, b,
-	      "drape { shadow drag <0.3, 0.5, 0>, <0.45, 0.5, 0> "
-	      "drag <0.6, 0.3, 0>, <0.6, 0.45, 0> "
-	      "region { <0.45, 0.45, 0>, 0.4 } }",
-	      c2, 0.4);
-	holds(PLANE, b,
-	      "drape { shadow drag <0.4, 0.5, 0>, <0.6, 0.5, 0> "
-	      "pin <0.3, 0.5, 0> region { <0.4, 0.5, 0>, 0.4 } }",
-	      c1, 0.4);
-	holds(PLANE, b,
-	      "drape { shadow sketch { from <0.3, 0.4, 0>, <0.4, 0.45, 0>, "
-	      "<0.5, 0.5, 0>, <0.6, 0.45, 0> to <0.3, 0.55, 0>, "
-	      "<0.4, 0.6, 0>, <0.5, 0.62, 0>, <0.6, 0.6, 0> samples 16 } "
-	      "region { <0.45, 0.5, 0>, 0.35 } }",
-	      c3, 0.35);
-	drape_bake_free(b);
+	ALL_HOLD(several_cases);
 }
-
 TEST(drags_over_a_crease_hold)
 {
-	/* floor z = 0 and wall x = 0: from the floor up the wall, half and
-	 * three quarters of the way along the surface to the region's
-	 * edge (0.3 on the floor, then 0.335 up the wall) */
-	drape_bake *b = bake_of("corner", 64, 128, 0);
-	CHECK(b != NULL);
-	if (!b)
-		return;
-	const double c[3] = {0.3, 0.5, 0};
-	holds(CORNER, b,
-	      "drape { shadow drag <0.3, 0.5, 0>, <0, 0.5, 0.0175> "
-	      "region { <0.3, 0.5, 0>, 0.45 } }",
-	      c, 0.45);
-	holds(CORNER, b,
-	      "drape { shadow drag <0.3, 0.5, 0>, <0, 0.5, 0.176> "
-	      "region { <0.3, 0.5, 0>, 0.45 } }",
-	      c, 0.45);
-	drape_bake_free(b);
+	ALL_HOLD(crease_cases);
 }
-
 TEST(long_drags_on_a_sphere_hold)
 {
-	/* the region reaches 47.2 degrees from the pole; the drag 3/4 of
-	 * that, 35.4 degrees */
-	drape_bake *b = bake_of("sphere", 64, 128, 0);
-	CHECK(b != NULL);
-	if (!b)
-		return;
-	const double c[3] = {0, 0, 1};
-	holds(SPHERE, b,
-	      "drape { shadow drag <0, 0, 1>, <0.5786, 0, 0.8156> "
-	      "region { <0, 0, 1>, 0.8 } }",
-	      c, 0.8);
-	drape_bake_free(b);
+	ALL_HOLD(sphere_cases);
 }
 
 /* How far the map moves points on a circle `inside` voxels within the
@@ -379,17 +402,8 @@ TEST(a_flow_is_the_same_for_one_and_two_threads)
 	drape_solution *s1 = solve(b, t, &r1, 1, &e),
 	               *s2 = solve(b, t, &r2, 2, &e);
 	CHECK(s1 && s2);
-	if (s1 && s2) {
-		drape_solution_points a, c;
-		drape_solution_get_points(s1, &a);
-		drape_solution_get_points(s2, &c);
-		CHECK(r1.flow_steps > 0 && r1.flow_steps == r2.flow_steps);
-		CHECK(a.count == c.count);
-		CHECK(memcmp(a.x, c.x, 4 * a.count) == 0 &&
-		      memcmp(a.y, c.y, 4 * a.count) == 0 &&
-		      memcmp(a.z, c.z, 4 * a.count) == 0 &&
-		      memcmp(a.q, c.q, 16 * a.count) == 0);
-	}
+	CHECK(r1.flow_steps > 0 && r1.flow_steps == r2.flow_steps);
+	CHECK(solutions_equal(s1, s2));
 	drape_solution_free(s1);
 	drape_solution_free(s2);
 	drape_bake_free(b);

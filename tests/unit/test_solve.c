@@ -279,17 +279,7 @@ TEST(same_solution_for_one_and_two_threads)
 	drape_error e;
 	drape_solution *s1 = solve(b, t, &r, 1, &e),
 	               *s2 = solve(b, t, &r, 2, &e);
-	CHECK(s1 && s2);
-	if (s1 && s2) {
-		drape_solution_points a, c;
-		drape_solution_get_points(s1, &a);
-		drape_solution_get_points(s2, &c);
-		CHECK(a.count == c.count);
-		CHECK(memcmp(a.x, c.x, 4 * a.count) == 0 &&
-		      memcmp(a.y, c.y, 4 * a.count) == 0 &&
-		      memcmp(a.z, c.z, 4 * a.count) == 0 &&
-		      memcmp(a.q, c.q, 16 * a.count) == 0);
-	}
+	CHECK(solutions_equal(s1, s2));
 	drape_solution_free(s1);
 	drape_solution_free(s2);
 	drape_bake_free(b);
