@@ -38,7 +38,6 @@
 
 #include <math.h>
 #include <omp.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -75,7 +74,6 @@
 typedef struct path {
 	size_t count, cap;
 	double *p; /* 3 per vertex */
-	double *n; /* 3 per vertex: surface normal */
 	double *s; /* arc length at each vertex */
 } path;
 
@@ -332,26 +330,22 @@ static void surface_move(const solve_state *s, double p[3], uint32_t *near,
 	}
 }
 
-static int path_push(path *pa, const double p[3], const double n[3])
+static int path_push(path *pa, const double p[3])
 {
 	if (pa->count == pa->cap) {
 		size_t cap = pa->cap ? 2 * pa->cap : 64;
 		double *np = realloc(pa->p, 3 * cap * sizeof *np);
 		if (np)
 			pa->p = np;
-		double *nn = realloc(pa->n, 3 * cap * sizeof *nn);
-		if (nn)
-			pa->n = nn;
 		double *ns = realloc(pa->s, cap * sizeof *ns);
 		if (ns)
 			pa->s = ns;
-		if (!np || !nn || !ns)
+		if (!np || !ns)
 			return 0;
 		pa->cap = cap;
 	}
 	size_t k = pa->count++;
 	memcpy(pa->p + 3 * k, p, 3 * sizeof *p);
-	memcpy(pa->n + 3 * k, n, 3 * sizeof *n);
 	double d = 0;
 	if (k) {
 		double e[3] = {p[0] - pa->p[3 * k - 3], p[1] - pa->p[3 * k - 2],
@@ -372,11 +366,11 @@ static uint32_t nearest_point(const solve_state *s, const double p[3])
 }
 
 /*
- * The handle's path: from the source, steps of half a voxel along the
- * surface towards the target (the direction to it, in the tangent plane),
- * each put back onto the surface.  So a drag from a floor to a wall runs
- * along the floor, over the crease and up the wall.  0 when the walk
- * stalls (the target is not reached by going towards it).
+ * The handle's path: from the source, steps of a voxel along the surface
+ * towards the target (the direction to it, in the tangent plane), each put
+ * back onto the surface.  So a drag from a floor to a wall runs along the
+ * floor, over the crease and up the wall.  *fail when the walk stalls (the
+ * target is not reached by going towards it); 0 when out of memory.
  */
 static int walk(const flow *f, const solve_constraint *c, path *pa, int *fail)
 {
@@ -386,7 +380,7 @@ static int walk(const flow *f, const solve_constraint *c, path *pa, int *fail)
 	memcpy(p, c->from, sizeof p);
 	uint32_t id = nearest_point(s, p);
 	locate(s, &id, p, n);
-	if (!path_push(pa, p, n))
+	if (!path_push(pa, p))
 		return 0;
 	double e0[3] = {c->to[0] - p[0], c->to[1] - p[1], c->to[2] - p[2]};
 	double best = sqrt(vec3_dot(e0, e0));
@@ -395,10 +389,8 @@ static int walk(const flow *f, const solve_constraint *c, path *pa, int *fail)
 		double d[3] = {c->to[0] - p[0], c->to[1] - p[1],
 		               c->to[2] - p[2]};
 		double dist = sqrt(vec3_dot(d, d));
-		if (dist <= h) {
-			locate(s, &id, c->to, n);
-			return path_push(pa, c->to, n);
-		}
+		if (dist <= h)
+			return path_push(pa, c->to);
 		double dn = vec3_dot(d, n), t[3];
 		for (int a = 0; a < 3; a++)
 			t[a] = d[a] - dn * n[a];
@@ -415,7 +407,7 @@ static int walk(const flow *f, const solve_constraint *c, path *pa, int *fail)
 			hop_to(g, p, t, h, p);
 			locate(s, &id, p, n);
 		}
-		if (!path_push(pa, p, n))
+		if (!path_push(pa, p))
 			return 0;
 		if (dist < best - 0.1 * h) {
 			best = dist;
@@ -425,13 +417,11 @@ static int walk(const flow *f, const solve_constraint *c, path *pa, int *fail)
 		}
 	}
 	*fail = 1;
-	fprintf(stderr, "walk failed at %g %g %g n %g %g %g\n", p[0], p[1],
-	        p[2], n[0], n[1], n[2]);
 	return 1;
 }
 
-/* Handle place and normal at arc fraction tau of its path. */
-static void path_at(const path *pa, double tau, double p[3], double n[3])
+/* Handle place at arc fraction tau of its path. */
+static void path_at(const path *pa, double tau, double p[3])
 {
 	double want = tau * pa->s[pa->count - 1];
 	size_t lo = 0, hi = pa->count - 1;
@@ -445,12 +435,8 @@ static void path_at(const path *pa, double tau, double p[3], double n[3])
 	double len = pa->s[hi] - pa->s[lo];
 	double t = len > 0 ? (want - pa->s[lo]) / len : 0;
 	t = t < 0 ? 0 : t > 1 ? 1 : t;
-	for (int a = 0; a < 3; a++) {
+	for (int a = 0; a < 3; a++)
 		p[a] = (1 - t) * pa->p[3 * lo + a] + t * pa->p[3 * hi + a];
-		n[a] = (1 - t) * pa->n[3 * lo + a] + t * pa->n[3 * hi + a];
-	}
-	if (!vec3_normalize(n))
-		memcpy(n, pa->n + 3 * lo, 3 * sizeof *n);
 }
 
 /* The field at p (normal np) from this step's coefficients. */
@@ -645,10 +631,10 @@ static void apply_step(flow *f)
 static void place_handles(flow *f, double t)
 {
 	for (size_t j = 0; j < f->m; j++) {
-		double p1[3], n1[3];
+		double p1[3];
 		memcpy(f->a + 3 * j, f->hp + 3 * j, 3 * sizeof *f->a);
 		memcpy(f->an + 3 * j, f->hn + 3 * j, 3 * sizeof *f->an);
-		path_at(&f->paths[j], t, p1, n1);
+		path_at(&f->paths[j], t, p1);
 		for (int e = 0; e < 3; e++)
 			f->delta[3 * j + e] = p1[e] - f->a[3 * j + e];
 	}
@@ -763,7 +749,6 @@ static void flow_free(flow *f)
 	if (f->paths)
 		for (size_t j = 0; j < f->m; j++) {
 			free(f->paths[j].p);
-			free(f->paths[j].n);
 			free(f->paths[j].s);
 		}
 	free(f->paths);
