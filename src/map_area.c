@@ -18,36 +18,30 @@
 #include "map_internal.h"
 #include "rotation.h"
 #include "solver_internal.h"
+#include "vec3.h"
 
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
-static void cross3(const float a[3], const float b[3], float o[3])
-{
-	o[0] = a[1] * b[2] - a[2] * b[1];
-	o[1] = a[2] * b[0] - a[0] * b[2];
-	o[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static float dot3(const float a[3], const float b[3])
-{
-	return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 /* Two unit tangents at unit normal n. */
-static void tangents(const float n[3], float t1[3], float t2[3])
+static void tangents(const double n[3], double t1[3], double t2[3])
 {
-	float ax[3] = {0, 0, 0};
-	int k = fabsf(n[0]) < fabsf(n[1]) ? (fabsf(n[0]) < fabsf(n[2]) ? 0 : 2)
-	                                  : (fabsf(n[1]) < fabsf(n[2]) ? 1 : 2);
+	double ax[3] = {0, 0, 0};
+	int k = fabs(n[0]) < fabs(n[1]) ? (fabs(n[0]) < fabs(n[2]) ? 0 : 2)
+	                                : (fabs(n[1]) < fabs(n[2]) ? 1 : 2);
 	ax[k] = 1;
-	cross3(n, ax, t1);
-	float l = sqrtf(dot3(t1, t1));
-	for (int a = 0; a < 3; a++)
-		t1[a] /= l;
-	cross3(n, t1, t2);
+	vec3_cross(n, ax, t1);
+	vec3_normalize(t1);
+	vec3_cross(n, t1, t2);
+}
+
+/* b - a, the map's float points as a double vector. */
+static void diff3(const float a[3], const float b[3], double o[3])
+{
+	for (int k = 0; k < 3; k++)
+		o[k] = (double)b[k] - a[k];
 }
 
 /* The determinant at bake point i, or NAN where it cannot be measured
@@ -56,49 +50,47 @@ static double det_at(const drape_map *m, size_t i)
 {
 	const struct drape_bake *b = m->bake;
 	const float y0[3] = {b->px[i], b->py[i], b->pz[i]};
-	if (!drape_map_reaches(m, y0))
+	float x0[3], q[4];
+	if (!drape_map_reaches(m, y0) || !drape_map_eval(m, y0, x0, q))
 		return NAN;
-	float n[3] = {b->nx[i], b->ny[i], b->nz[i]};
-	float len = sqrtf(dot3(n, n));
-	if (!(len > 0))
+	double n[3] = {b->nx[i], b->ny[i], b->nz[i]}, t1[3], t2[3];
+	if (!vec3_normalize(n))
 		return NAN;
-	for (int a = 0; a < 3; a++)
-		n[a] /= len;
-	float t1[3], t2[3], e = 0.25f * (float)b->grid.voxel_size;
+	double e = 0.25 * b->grid.voxel_size;
 	tangents(n, t1, t2);
 	float y1[3], y2[3], p1[3], p2[3];
 	for (int a = 0; a < 3; a++) {
-		p1[a] = y0[a] + e * t1[a];
-		p2[a] = y0[a] + e * t2[a];
+		p1[a] = (float)(y0[a] + e * t1[a]);
+		p2[a] = (float)(y0[a] + e * t2[a]);
 	}
 	if (!grid_project(&b->grid, p1, y1) || !grid_project(&b->grid, p2, y2))
 		return NAN;
 	/* a step that the surface turned (a crease within a quarter voxel)
 	 * measures the crease, not the map: left out */
-	float o1[3] = {y1[0] - p1[0], y1[1] - p1[1], y1[2] - p1[2]},
-	      o2[3] = {y2[0] - p2[0], y2[1] - p2[1], y2[2] - p2[2]};
-	if (dot3(o1, o1) > 0.04f * e * e || dot3(o2, o2) > 0.04f * e * e)
+	double o1[3], o2[3];
+	diff3(p1, y1, o1);
+	diff3(p2, y2, o2);
+	if (vec3_dot(o1, o1) > 0.04 * e * e || vec3_dot(o2, o2) > 0.04 * e * e)
 		return NAN;
-	float x0[3], x1[3], x2[3], q[4];
-	int moved = drape_map_eval(m, y0, x0, q);
+	float x1[3], x2[3];
 	drape_map_eval(m, y1, x1, NULL);
 	drape_map_eval(m, y2, x2, NULL);
-	if (!moved)
-		return NAN;
-	float dy1[3], dy2[3], dx1[3], dx2[3], cy[3], cx[3], nx[3];
-	for (int a = 0; a < 3; a++) {
-		dy1[a] = y1[a] - y0[a];
-		dy2[a] = y2[a] - y0[a];
-		dx1[a] = x1[a] - x0[a];
-		dx2[a] = x2[a] - x0[a];
-	}
-	cross3(dy1, dy2, cy);
-	cross3(dx1, dx2, cx);
-	quat_rotate(q, n, nx);
-	double area = dot3(cy, n);
+	double dy1[3], dy2[3], dx1[3], dx2[3], cy[3], cx[3];
+	diff3(y0, y1, dy1);
+	diff3(y0, y2, dy2);
+	diff3(x0, x1, dx1);
+	diff3(x0, x2, dx2);
+	vec3_cross(dy1, dy2, cy);
+	vec3_cross(dx1, dx2, cx);
+	/* the normal at x: the map's rotation turns the one at y there */
+	const float nf[3] = {(float)n[0], (float)n[1], (float)n[2]};
+	float nxf[3];
+	quat_rotate(q, nf, nxf);
+	const double nx[3] = {nxf[0], nxf[1], nxf[2]};
+	double area = vec3_dot(cy, n);
 	if (!(area > 0))
 		return NAN;
-	return dot3(cx, nx) / area;
+	return vec3_dot(cx, nx) / area;
 }
 
 drape_status drape_map_area_report(const drape_map *m, int threads,
