@@ -55,7 +55,7 @@
  * the cloth: the field there would need to be steep. */
 #define FLOW_MIN_BUMP 0.02
 /* Handles move at most FLOW_STEPS steps, of at least FLOW_STEP_VOXELS. */
-#define FLOW_STEPS 16
+#define FLOW_STEPS 4
 #define FLOW_STEP_VOXELS 1.0
 /* The longest hop along the surface, in voxels: one hop and its
  * projection are exact on a plane and within a small fraction of a voxel
@@ -183,36 +183,42 @@ static void locate(const solve_state *s, uint32_t *id, const double p[3],
 	       inv = 1 / (9 * h * h);
 	uint32_t at = *id;
 	double d0[3] = {b->px[at] - p[0], b->py[at] - p[1], b->pz[at] - p[2]};
-	double best = vec3_dot(d0, d0);
+	double best = vec3_dot(d0, d0), d2[SOLVER_K];
+	const uint32_t *nb = fine->nbr + (size_t)at * SOLVER_K;
 	for (int walk = 0; walk < 64; walk++) {
-		uint32_t next = at;
-		/* (1 - r^2 / (3 h)^2)^3: a Gaussian of width h, cut off */
-		double t0 = 1 - best * inv, w0 = t0 > 0 ? t0 * t0 * t0 : 0;
-		n[0] = w0 * b->nx[at];
-		n[1] = w0 * b->ny[at];
-		n[2] = w0 * b->nz[at];
+		/* the distances first, in a loop the compiler can vectorise;
+		 * the last round's are the bell's */
 		for (int k = 0; k < SOLVER_K; k++) {
-			uint32_t j = fine->nbr[(size_t)at * SOLVER_K + k];
-			if (j == at)
-				continue;
-			double d[3] = {b->px[j] - p[0], b->py[j] - p[1],
-			               b->pz[j] - p[2]};
-			double d2 = vec3_dot(d, d);
-			if (d2 < best || (d2 == best && j < next)) {
-				best = d2;
-				next = j;
-			}
-			double t = 1 - d2 * inv;
-			if (t > 0) {
-				double w = t * t * t;
-				n[0] += w * b->nx[j];
-				n[1] += w * b->ny[j];
-				n[2] += w * b->nz[j];
-			}
+			uint32_t j = nb[k];
+			double dx = b->px[j] - p[0], dy = b->py[j] - p[1],
+			       dz = b->pz[j] - p[2];
+			d2[k] = dx * dx + dy * dy + dz * dz;
 		}
+		uint32_t next = at;
+		for (int k = 0; k < SOLVER_K; k++)
+			if (d2[k] < best || (d2[k] == best && nb[k] < next)) {
+				best = d2[k];
+				next = nb[k];
+			}
 		if (next == at)
 			break;
 		at = next;
+		nb = fine->nbr + (size_t)at * SOLVER_K;
+	}
+	/* (1 - r^2 / (3 h)^2)^3: a Gaussian of width h, cut off */
+	double t0 = 1 - best * inv, w0 = t0 > 0 ? t0 * t0 * t0 : 0;
+	n[0] = w0 * b->nx[at];
+	n[1] = w0 * b->ny[at];
+	n[2] = w0 * b->nz[at];
+	for (int k = 0; k < SOLVER_K; k++) {
+		uint32_t j = nb[k];
+		double t = 1 - d2[k] * inv;
+		if (j != at && t > 0) {
+			double w = t * t * t;
+			n[0] += w * b->nx[j];
+			n[1] += w * b->ny[j];
+			n[2] += w * b->nz[j];
+		}
 	}
 	*id = at;
 	if (!vec3_normalize(n)) {
@@ -315,6 +321,11 @@ static void surface_move(const solve_state *s, double p[3], uint32_t *near,
 		}
 		double d[3] = {to[0] - from[0], to[1] - from[1],
 		               to[2] - from[2]};
+		/* past the turn, where the surface is flat again, the hops
+		 * grow back */
+		if (!blocked && reach < FLOW_LONG_HOPS * hop &&
+		    vec3_dot(m, n) >= FLOW_TURN)
+			reach *= 2;
 		memcpy(p, to, sizeof to);
 		memcpy(n, m, sizeof m);
 		*near = at;
@@ -583,9 +594,10 @@ static double step_field(flow *f, int check)
 				}
 				/* in i's tangent plane: across a crease the
 				 * same move along the surface points another
-				 * way in space */
-				if (vec3_dot(ni, nj) > 0.9999 ||
-				    !transport(nj, ni, uj, tj))
+				 * way in space, and a move of tens of voxels
+				 * turned by a degree between close neighbours
+				 * would read as steep */
+				if (!transport(nj, ni, uj, tj))
 					memcpy(tj, uj, sizeof tj);
 			}
 			double du[3] = {f->u[3 * k] - tj[0],
@@ -688,9 +700,10 @@ static drape_status flow_step(flow *f, double t0, double t1, drape_error *err)
  * the identity inside the edit: a tear, the signal's own unedited value
  * showing through.  The widest hole is found at the midpoints of the
  * finest springs: the distance from each to the nearest deformed point
- * among both ends' springs.  sigma is half the widest hole, so that every
- * query has points within two thirds of the reach (they weigh a tenth of
- * a point at the query or more); r_M unless the cloth is stretched to
+ * among both ends' springs (the nearest few of each: a hole shows on
+ * those as on all 18, at a ninth of the cost).  sigma is half the widest hole,
+ * so that every query has points within two thirds of the reach (they weigh a
+ * tenth of a point at the query or more); r_M unless the cloth is stretched to
  * about three times its spacing, and at most 4 r_M.  A wider sigma costs
  * every query (the points in reach grow as its square) and blurs the map
  * where the deformation changes fast.
@@ -707,7 +720,7 @@ static double reach_needed(const solve_state *s)
 		if (s->outside[i])
 			continue;
 		const uint32_t *ni = fine->nbr + i * SOLVER_K;
-		for (int k = 0; k < SOLVER_K; k++) {
+		for (int k = 0; k < FLOW_SLOPE_SPRINGS; k++) {
 			uint32_t j = ni[k];
 			if (j == i)
 				continue;
@@ -716,9 +729,10 @@ static double reach_needed(const solve_state *s)
 			double e[3] = {x[i] - m[0], y[i] - m[1], z[i] - m[2]};
 			double hole = vec3_dot(e, e);
 			const uint32_t *nj = fine->nbr + (size_t)j * SOLVER_K;
-			for (int l = 0; l < 2 * SOLVER_K; l++) {
-				uint32_t o =
-				    l < SOLVER_K ? ni[l] : nj[l - SOLVER_K];
+			for (int l = 0; l < 2 * FLOW_SLOPE_SPRINGS; l++) {
+				uint32_t o = l < FLOW_SLOPE_SPRINGS
+				                 ? ni[l]
+				                 : nj[l - FLOW_SLOPE_SPRINGS];
 				double d[3] = {x[o] - m[0], y[o] - m[1],
 				               z[o] - m[2]};
 				double d2 = vec3_dot(d, d);
