@@ -12,9 +12,9 @@
  * h^2 / (8 radius), far below the grid's own accuracy.
  *
  * Where the projection fails (the blend lands out of the band) a voxel is
- * not tabulated, and where the eight voxels disagree by more than two
- * voxels (they take their signal from two sheets, at a crease) the blend
- * is not used: those queries are exact.
+ * not tabulated, and where the eight voxels' values bend or spread too
+ * much to blend (smooth_cell) the blend is not used: those queries are
+ * exact.
  *
  * The table shares the grid's bricks: one table brick per grid brick that
  * an edit reaches, so a query finds its voxels with the grid's own brick
@@ -32,6 +32,9 @@
 #include <string.h>
 
 #define TABLE_FIELDS 7 /* d[3], q[4] */
+/* The widest spread and bend of a cell's values that it blends. */
+#define BLEND_SPREAD_VOXELS 6.0f
+#define BLEND_BEND_VOXELS 0.5f
 
 void map_table_free(map_table *t)
 {
@@ -145,6 +148,44 @@ static int find_voxel(const drape_map *m, int32_t i, int32_t j, int32_t k,
 	return grid_voxel_active(m->table.moved + 8 * (size_t)*slot, *v);
 }
 
+/*
+ * Whether the eight voxels' displacements are smooth enough to blend.  A
+ * steep but smooth field (where an edit compresses the cloth, the map
+ * takes its signal from several voxels apart for voxels side by side) is
+ * nearly affine over one cell, and the blend of an affine field is exact;
+ * what the blend gets wrong is its bend, the part of the eight values that
+ * is not affine.  So the cell is refused where that bend passes half a
+ * voxel (the blend's error is a quarter of it), or where the values spread
+ * over more than BLEND_SPREAD_VOXELS (voxels taking their signal from two
+ * sheets, at a crease, or a map too steep to trust a cell to).  Corner c
+ * is voxel (c >> 2 & 1, c >> 1 & 1, c & 1).
+ */
+static int smooth_cell(const float *const val[8], const unsigned off[8],
+                       float h)
+{
+	for (int a = 0; a < 3; a++) {
+		float v[8], lo, hi;
+		for (int c = 0; c < 8; c++)
+			v[c] = val[c][a * GRID_BRICK_VOXELS + off[c]];
+		lo = hi = v[0];
+		for (int c = 1; c < 8; c++) {
+			lo = v[c] < lo ? v[c] : lo;
+			hi = v[c] > hi ? v[c] : hi;
+		}
+		if (hi - lo > BLEND_SPREAD_VOXELS * h)
+			return 0;
+		/* the cross differences of each pair of axes, on both faces */
+		const float bend[6] = {
+		    v[6] - v[4] - v[2] + v[0], v[7] - v[5] - v[3] + v[1],
+		    v[5] - v[4] - v[1] + v[0], v[7] - v[6] - v[3] + v[2],
+		    v[3] - v[2] - v[1] + v[0], v[7] - v[6] - v[5] + v[4]};
+		for (int e = 0; e < 6; e++)
+			if (fabsf(bend[e]) > BLEND_BEND_VOXELS * h)
+				return 0;
+	}
+	return 1;
+}
+
 int map_table_blend(const drape_map *m, const float p[3], float d[3],
                     float qs[4])
 {
@@ -187,20 +228,8 @@ int map_table_blend(const drape_map *m, const float p[3], float d[3],
 	for (int c = 0; c < 8; c++)
 		val[c] = m->table.value +
 		         (size_t)slot[c] * TABLE_FIELDS * GRID_BRICK_VOXELS;
-	/* eight voxels taking their signal from one sheet agree to within
-	 * two voxels (a voxel's depth in the band, which the projection
-	 * takes off, and the field's change over a voxel) */
-	const float h = (float)m->bake->grid.voxel_size;
-	for (int a = 0; a < 3; a++) {
-		float lo = val[0][a * GRID_BRICK_VOXELS + off[0]], hi = lo;
-		for (int c = 1; c < 8; c++) {
-			float u = val[c][a * GRID_BRICK_VOXELS + off[c]];
-			lo = u < lo ? u : lo;
-			hi = u > hi ? u : hi;
-		}
-		if (hi - lo > 2 * h)
-			return 0;
-	}
+	if (!smooth_cell(val, off, (float)m->bake->grid.voxel_size))
+		return 0;
 	float w[8];
 	for (int c = 0; c < 8; c++)
 		w[c] = ((c >> 2) & 1 ? f[0] : 1 - f[0]) *
