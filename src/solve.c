@@ -634,6 +634,9 @@ drape_status drape_solve(drape_solver *solver, const drape_edit *edit,
 		st = solve_flow(&s, &carried, err);
 		if (st)
 			goto done;
+		/* a flow that gave up leaves the cloth to solve from rest */
+		for (size_t i = 0; !carried && i < s.n; i++)
+			reset_to_rest(&s, i);
 		lap(&s, DRAPE_PHASE_RELAX, &t);
 	}
 	if (!still && !carried && s.c > 0 && s.free_count > 0) {

@@ -69,6 +69,9 @@
 #define FLOW_TURN 0.9945
 /* Steps at most that put the handles' sources onto their targets. */
 #define FLOW_SETTLE_STEPS 8
+/* The nearest points over all objects looked at where two objects meet
+ * (the springs keep to one object). */
+#define FLOW_LINKS 8
 #define NONE UINT32_MAX
 
 typedef struct path {
@@ -83,6 +86,10 @@ typedef struct flow {
 	path *paths;
 	double center[3], inv_r2, radius2, eps2;
 	double min_pair2; /* pairs closer than this skip the slope check */
+	/* a step that 32 pieces do not make gentle (the surface folds the
+	 * field: two sheets crossing, a wedge the handle cannot pull the
+	 * cloth through): the cloth solves instead */
+	int stuck;
 	/* this step's handles: place, normal, step, solved coefficient */
 	double *a, *an, *delta, *v;
 	/* where the flow has carried each handle's source, its nearest bake
@@ -95,8 +102,11 @@ typedef struct flow {
 	uint32_t *id;
 	uint32_t *slot; /* per bake point: its index in id, or NONE */
 	uint32_t *near; /* per moving point: the bake point nearest it */
-	float *nrm;     /* 3 per moving point: its normal (locate) */
-	float *u;       /* 3 per moving point */
+	/* per bake point: another object's points lie within the normal's
+	 * bell (where a ball stands on a floor); NULL for one object */
+	uint8_t *mixed;
+	float *nrm; /* 3 per moving point: its normal (locate) */
+	float *u;   /* 3 per moving point */
 } flow;
 
 static double bump(const flow *f, const double p[3])
@@ -162,6 +172,38 @@ static int onto_surface(const offset_grid *g, double p[3])
 	return 1;
 }
 
+/* The normal's bell over the nearest points of every object, where two
+ * meet: so it turns from the floor's to the ball's over the bell's width,
+ * as across one object's crease. */
+static void mixed_normal(const flow *f, const double p[3], double inv,
+                         double n[3])
+{
+	const solve_state *s = f->s;
+	const struct drape_bake *b = s->bake;
+	const solver_level *fine = &s->solver->level[s->solver->levels - 1];
+	uint32_t ids[SOLVER_K];
+	double d2[SOLVER_K];
+	size_t got =
+	    knn_query(&fine->index, p, SOLVER_K, UINT32_MAX, -1, ids, d2);
+	n[0] = n[1] = n[2] = 0;
+	for (size_t k = 0; k < got; k++) {
+		double t = 1 - d2[k] * inv;
+		if (t > 0) {
+			double w = t * t * t;
+			n[0] += w * b->nx[ids[k]];
+			n[1] += w * b->ny[ids[k]];
+			n[2] += w * b->nz[ids[k]];
+		}
+	}
+	if (!vec3_normalize(n) && got) {
+		n[0] = b->nx[ids[0]];
+		n[1] = b->ny[ids[0]];
+		n[2] = b->nz[ids[0]];
+		if (!vec3_normalize(n))
+			n[0] = n[1] = 0, n[2] = 1;
+	}
+}
+
 /*
  * Where p is: the bake point nearest it, found by walking the finest
  * springs from *id (a point moves about a spacing per hop, so a step or
@@ -174,9 +216,10 @@ static int onto_surface(const offset_grid *g, double p[3])
  * points at the crease every which way).  One scan of the springs finds
  * both.
  */
-static void locate(const solve_state *s, uint32_t *id, const double p[3],
-                   double n[3])
+static void locate_from(const flow *f, uint32_t *id, const double p[3],
+                        double n[3], int searched)
 {
+	const solve_state *s = f->s;
 	const solver_level *fine = &s->solver->level[s->solver->levels - 1];
 	const struct drape_bake *b = s->bake;
 	double h = b->grid.voxel_size > b->rM ? b->grid.voxel_size : b->rM,
@@ -205,6 +248,23 @@ static void locate(const solve_state *s, uint32_t *id, const double p[3],
 		at = next;
 		nb = fine->nbr + (size_t)at * SOLVER_K;
 	}
+	/* the springs stay on one object: a point carried across to another
+	 * (from a floor onto a ball standing on it) is found among all */
+	if (best > 4 * b->rM * b->rM && !searched) {
+		uint32_t other = at;
+		double d2o = best;
+		knn_query(&fine->index, p, 1, UINT32_MAX, -1, &other, &d2o);
+		if (d2o < best) {
+			*id = other;
+			locate_from(f, id, p, n, 1);
+			return;
+		}
+	}
+	*id = at;
+	if (f->mixed && f->mixed[at]) {
+		mixed_normal(f, p, inv, n);
+		return;
+	}
 	/* (1 - r^2 / (3 h)^2)^3: a Gaussian of width h, cut off */
 	double t0 = 1 - best * inv, w0 = t0 > 0 ? t0 * t0 * t0 : 0;
 	n[0] = w0 * b->nx[at];
@@ -228,6 +288,11 @@ static void locate(const solve_state *s, uint32_t *id, const double p[3],
 		if (!vec3_normalize(n))
 			n[0] = n[1] = 0, n[2] = 1;
 	}
+}
+
+static void locate(const flow *f, uint32_t *id, const double p[3], double n[3])
+{
+	locate_from(f, id, p, n, 0);
 }
 
 /* Where a hop along dir from p lands on the surface; 1 if the surface let
@@ -257,9 +322,10 @@ static int hop_to(const offset_grid *g, const double p[3], const double dir[3],
  * along the normal, at a convex one (over a box's edge) against it, and
  * the hop turns there.  *near and n follow p.
  */
-static void surface_move(const solve_state *s, double p[3], uint32_t *near,
+static void surface_move(const flow *f, double p[3], uint32_t *near,
                          double n[3], const double u[3])
 {
+	const solve_state *s = f->s;
 	const offset_grid *g = &s->bake->grid;
 	double hop = FLOW_HOP_VOXELS * g->voxel_size, dir[3], raw[3];
 	double un = vec3_dot(u, n), ul = sqrt(vec3_dot(u, u));
@@ -286,7 +352,7 @@ static void surface_move(const solve_state *s, double p[3], uint32_t *near,
 		memcpy(from, p, sizeof from);
 		int blocked = !hop_to(g, p, dir, len, to);
 		if (!blocked) {
-			locate(s, &at, to, m);
+			locate(f, &at, to, m);
 			if (len > hop && vec3_dot(m, n) < FLOW_TURN) {
 				reach = hop; /* the surface turns: short hops */
 				continue;
@@ -311,7 +377,7 @@ static void surface_move(const solve_state *s, double p[3], uint32_t *near,
 					}
 			if (!found)
 				memcpy(to, from, sizeof to);
-			locate(s, &at, to, m);
+			locate(f, &at, to, m);
 			if (!found) {
 				memcpy(p, to, sizeof to);
 				*near = at;
@@ -390,7 +456,7 @@ static int walk(const flow *f, const solve_constraint *c, path *pa, int *fail)
 	double h = g->voxel_size, p[3], n[3];
 	memcpy(p, c->from, sizeof p);
 	uint32_t id = nearest_point(s, p);
-	locate(s, &id, p, n);
+	locate(f, &id, p, n);
 	if (!path_push(pa, p))
 		return 0;
 	double e0[3] = {c->to[0] - p[0], c->to[1] - p[1], c->to[2] - p[2]};
@@ -409,14 +475,14 @@ static int walk(const flow *f, const solve_constraint *c, path *pa, int *fail)
 		if (len > 1e-3 * dist) {
 			for (int a = 0; a < 3; a++)
 				t[a] *= h / len;
-			surface_move(s, p, &id, n, t);
+			surface_move(f, p, &id, n, t);
 		} else {
 			/* facing the target head on, over a crease: straight
 			 * at it, and the surface takes the hop */
 			for (int a = 0; a < 3; a++)
 				t[a] = d[a] / dist;
 			hop_to(g, p, t, h, p);
-			locate(s, &id, p, n);
+			locate(f, &id, p, n);
 		}
 		if (!path_push(pa, p))
 			return 0;
@@ -627,7 +693,7 @@ static void apply_step(flow *f)
 		       u[3] = {f->u[3 * k], f->u[3 * k + 1], f->u[3 * k + 2]},
 		       n[3] = {f->nrm[3 * k], f->nrm[3 * k + 1],
 		               f->nrm[3 * k + 2]};
-		surface_move(s, p, &f->near[k], n, u);
+		surface_move(f, p, &f->near[k], n, u);
 		s->x[i] = (float)p[0];
 		s->y[i] = (float)p[1];
 		s->z[i] = (float)p[2];
@@ -656,7 +722,7 @@ static void place_handles(flow *f, double t)
 static void move_handles(flow *f)
 {
 	for (size_t j = 0; j < f->m; j++)
-		surface_move(f->s, f->hp + 3 * j, &f->hnear[j], f->hn + 3 * j,
+		surface_move(f, f->hp + 3 * j, &f->hnear[j], f->hn + 3 * j,
 		             f->delta + 3 * j);
 }
 
@@ -676,7 +742,11 @@ static drape_status flow_step(flow *f, double t0, double t1, drape_error *err)
 				    "meet on their way");
 			double slope = step_field(f, k == 0);
 			if (slope > FLOW_SLOPE && k == 0 &&
-			    split < FLOW_MAX_SPLIT) {
+			    split == FLOW_MAX_SPLIT) {
+				f->stuck = 1;
+				return DRAPE_OK;
+			}
+			if (slope > FLOW_SLOPE && k == 0) {
 				int more = (int)ceil(split * slope /
 				                     FLOW_SLOPE * 1.25);
 				split = more < FLOW_MAX_SPLIT ? more
@@ -779,6 +849,7 @@ static void flow_free(flow *f)
 	free(f->near);
 	free(f->nrm);
 	free(f->u);
+	free(f->mixed);
 }
 
 int solve_flow_applies(const solve_state *s)
@@ -794,6 +865,37 @@ int solve_flow_applies(const solve_state *s)
 		    bump(&f, s->constraints[c].to) < FLOW_MIN_BUMP)
 			return 0;
 	return 1;
+}
+
+/* Which of the region's bake points have another object's points within
+ * the normal's bell; nothing to do for one object.  1 when out of
+ * memory. */
+static int find_mixed(flow *f)
+{
+	const solve_state *s = f->s;
+	const struct drape_bake *b = s->bake;
+	const solver_level *fine = &s->solver->level[s->solver->levels - 1];
+	int several = 0;
+	for (size_t k = 1; k < f->count && !several; k++)
+		several = b->object[f->id[k]] != b->object[f->id[0]];
+	if (!several)
+		return 0;
+	f->mixed = calloc(s->n, 1);
+	if (!f->mixed)
+		return 1;
+	double h = b->grid.voxel_size > b->rM ? b->grid.voxel_size : b->rM,
+	       reach2 = 9 * h * h;
+#pragma omp parallel for schedule(static) num_threads(s->threads)
+	for (size_t k = 0; k < f->count; k++) {
+		uint32_t i = f->id[k], ids[FLOW_LINKS];
+		double p[3] = {b->px[i], b->py[i], b->pz[i]}, d2[FLOW_LINKS];
+		size_t got =
+		    knn_query(&fine->index, p, FLOW_LINKS, i, -1, ids, d2);
+		for (size_t e = 0; e < got; e++)
+			if (b->object[ids[e]] != b->object[i] && d2[e] < reach2)
+				f->mixed[i] = 1;
+	}
+	return 0;
 }
 
 static drape_status flow_alloc(flow *f, drape_error *err)
@@ -815,18 +917,21 @@ static drape_status flow_alloc(flow *f, drape_error *err)
 	    !f->hp || !f->hn || !f->hnear || !f->slot || !f->id)
 		return err_fail(err, DRAPE_E_NOMEM,
 		                "out of memory for the region's flow");
-	for (size_t j = 0; j < m; j++) {
-		memcpy(f->hp + 3 * j, s->constraints[j].from,
-		       3 * sizeof *f->hp);
-		f->hnear[j] = nearest_point(s, f->hp + 3 * j);
-		locate(s, &f->hnear[j], f->hp + 3 * j, f->hn + 3 * j);
-	}
 	for (size_t i = 0; i < s->n; i++) {
 		f->slot[i] = NONE;
 		if (!s->outside[i]) {
 			f->slot[i] = (uint32_t)f->count;
 			f->id[f->count++] = (uint32_t)i;
 		}
+	}
+	if (find_mixed(f))
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory for the region's flow");
+	for (size_t j = 0; j < m; j++) {
+		memcpy(f->hp + 3 * j, s->constraints[j].from,
+		       3 * sizeof *f->hp);
+		f->hnear[j] = nearest_point(s, f->hp + 3 * j);
+		locate(f, &f->hnear[j], f->hp + 3 * j, f->hn + 3 * j);
 	}
 	f->near = malloc((f->count + 1) * sizeof *f->near);
 	f->u = malloc(3 * (f->count + 1) * sizeof *f->u);
@@ -838,7 +943,7 @@ static drape_status flow_alloc(flow *f, drape_error *err)
 		double p[3] = {s->x[f->id[k]], s->y[f->id[k]], s->z[f->id[k]]},
 		       n[3];
 		f->near[k] = f->id[k];
-		locate(s, &f->near[k], p, n);
+		locate(f, &f->near[k], p, n);
 		for (int a = 0; a < 3; a++)
 			f->nrm[3 * k + a] = (float)n[a];
 	}
@@ -879,16 +984,24 @@ drape_status solve_flow(solve_state *s, int *carried, drape_error *err)
 	size_t n_steps = steps < 1            ? 1
 	                 : steps > FLOW_STEPS ? FLOW_STEPS
 	                                      : (size_t)steps;
-	for (size_t k = 0; !st && k < n_steps; k++)
+	for (size_t k = 0; !st && !f.stuck && k < n_steps; k++)
 		st = flow_step(&f, (double)k / (double)n_steps,
 		               (double)(k + 1) / (double)n_steps, err);
 	/* the last step's own error (its chord, where the surface curves or
 	 * turns at a crease): steps that stay at the paths' ends until every
 	 * handle's source is within a fiftieth of a voxel of its target */
-	for (int k = 0; !st && k < FLOW_SETTLE_STEPS &&
+	for (int k = 0; !st && !f.stuck && k < FLOW_SETTLE_STEPS &&
 	                handle_error(&f) > 0.02 * s->bake->grid.voxel_size;
 	     k++)
 		st = flow_step(&f, 1, 1, err);
+	/* a handle that did not arrive (held back where it cannot pull the
+	 * cloth along): the cloth solves instead, from rest */
+	int arrived = !f.stuck && handle_error(&f) <= s->bake->grid.voxel_size;
+	if (!st && !arrived) {
+		s->flow_steps = 0;
+		flow_free(&f);
+		return DRAPE_OK;
+	}
 	if (!st) {
 		s->map_sigma = reach_needed(s);
 		s->flow_image = f.hp; /* the report's: where each source went */

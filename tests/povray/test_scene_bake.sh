@@ -43,6 +43,30 @@ run "$DRAPE" bake -q -r 48 -j 1 "$tmp/box.pov" -o "$tmp/box1.vdb"
 run "$DRAPE" bake -q -r 48 -j 2 "$tmp/box.pov" -o "$tmp/box2.vdb"
 check "one and two threads bake the same bytes" cmp "$tmp/box1.vdb" "$tmp/box2.vdb"
 
+# ---- a drag from one object onto another: the floor up onto a dome ----
+# The floor is cut where the sphere rises from it, so the two objects meet
+# at a crease (as a floor and a wall of one mesh do); the region's flow
+# carries the cloth across, the handle holds, nothing folds.
+head dome <<'EOF'
+#declare Floor = difference { plane { y, 0 } sphere { <0, -0.35, 0>, 0.6 } pigment { rgb 1 } }
+#declare Dome = sphere { <0, -0.35, 0>, 0.6 pigment { rgb <0.4, 0.6, 1> } }
+object { Floor }
+object { Dome }
+EOF
+run "$DRAPE" bake -q -r 128 --box -1.5,-0.01,-1.5,1.5,1,1.5 "$tmp/dome.pov" -o "$tmp/dome.vdb"
+echo 'drape { shadow drag <0.9, 0, 0>, <0.3, 0.1696, 0> region { <0.6, 0.1, 0>, 0.7 } }' >"$tmp/dome.drape"
+onto_the_dome() {
+	"$DRAPE" solve --json "$tmp/dome.vdb" "$tmp/dome.drape" -o "$tmp/dome-solution.vdb" >"$tmp/dome.json" || return 1
+	cat "$tmp/dome.json"
+	# by the flow; the handle within a voxel (3 units over 128 voxels)
+	tr ',{}' '\n\n\n' <"$tmp/dome.json" | awk -F: '
+		{ v[$1] = $2 }
+		END { exit !(v["\"flow_steps\""] > 0 && v["\"handle_error_max\""] <= 3 / 128 &&
+		             v["\"folded_samples\""] == 0 && v["\"area_samples\""] > 1000) }'
+}
+check "a drag from the floor onto a dome standing in it: the flow carries it, the handle holds, nothing folds" \
+	onto_the_dome
+
 # ---- every kind of shape; each top-level object one object of the bake ----
 head shapes <<'EOF'
 #declare Floor = plane { y, 0 pigment { rgb 0.8 } }
