@@ -11,7 +11,7 @@ skip_without_povray
 
 out=$tmp/out
 
-examples="shadow-wall primitives two-lights decoupled texture-rock keyframed"
+examples="shadow-wall dome-shadow primitives two-lights decoupled texture-rock keyframed"
 # ---- each example rendered, against its golden images ------------------
 render_checks $examples
 golden_checks $examples
@@ -56,6 +56,14 @@ two_threads() {
 		same_pixels "$sw/after.png" "$sw/after-2threads.png"
 }
 check "shadow-wall: the edited render is the same on two render threads" two_threads
+
+# ---- dome-shadow: the shadow went from the floor onto another object -----
+dome_arrived() {
+	# shellcheck disable=SC2046
+	target_arrived dome-shadow before after noshadow noshadow \
+		$(drags_of "$srcdir/examples/dome-shadow/edits.drape")
+}
+check "dome-shadow: the post's shadow fills the drag target's disc on the dome after the edit, and did not before" dome_arrived
 
 # ---- primitives: a scene of primitives whose block names no bake ---------
 primitives_arrived() {
