@@ -180,6 +180,13 @@ static int chosen_intersect(void *user, int thread, size_t object,
 	                         t_max, hits, cap);
 }
 
+static int chosen_hidden(void *user, int thread, size_t object,
+                         const double p[3])
+{
+	const chosen *c = user;
+	return c->all->hidden(c->all->user, thread, c->index[object], p);
+}
+
 static int choose(const drape_surfaces *all, const char *const *idents,
                   const request *r, chosen *c, scene_bake_text *why)
 {
@@ -219,6 +226,7 @@ static int choose(const drape_surfaces *all, const char *const *idents,
 	c->surfaces.object_count = n;
 	c->surfaces.objects = c->objects;
 	c->surfaces.intersect = chosen_intersect;
+	c->surfaces.hidden = all->hidden ? chosen_hidden : NULL;
 	c->surfaces.user = c;
 	if (n == 0) {
 		say(why, "no object left to bake");

@@ -231,6 +231,15 @@ typedef struct drape_surfaces {
 	                 double t_max, drape_surface_hit *hits, int capacity);
 	void *user;
 	int threads; /* at most this many calls at once (>= 1) */
+	/*
+	 * Whether point, where a ray met object `object`, is hidden inside
+	 * another object (an opaque solid that does not hold the camera: the
+	 * part of a floor inside a ball sunk into it); hidden hits are not
+	 * sampled, so objects that pass through each other meet at a crease.
+	 * NULL: nothing is hidden.  Called like intersect.
+	 */
+	int (*hidden)(void *user, int thread, size_t object,
+	              const double point[3]);
 } drape_surfaces;
 
 /* The sampled surfaces, before the grid and the points are built. */

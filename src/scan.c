@@ -251,6 +251,28 @@ static int ray_hits(const drape_surfaces *s, scan_worker *w, int thread,
 	}
 }
 
+/*
+ * Whether a hit is hidden inside other objects on both sides of its
+ * surface, half a voxel off: the part of a floor inside a ball sunk into
+ * it, not the floor under a box standing on it (their faces touch, and a
+ * hole cut there would be an open edge that the edits feel).
+ */
+static int hidden_at(const struct drape_scan *sc, int thread, size_t object,
+                     const double p[3], const double n[3])
+{
+	const drape_surfaces *s = sc->surfaces;
+	if (!s->hidden)
+		return 0;
+	for (int side = -1; side <= 1; side += 2) {
+		double q[3];
+		for (int a = 0; a < 3; a++)
+			q[a] = p[a] + side * 0.5 * sc->voxel * n[a];
+		if (!s->hidden(s->user, thread, object, q))
+			return 0;
+	}
+	return 1;
+}
+
 /* One row of parallel rays; 0, -1 (the surfaces failed), -2 (memory). */
 static int scan_row(const struct drape_scan *sc, const row *r, scan_worker *w,
                     int thread, row_samples *out)
@@ -291,6 +313,8 @@ static int scan_row(const struct drape_scan *sc, const row *r, scan_worker *w,
 			                hit->normal[1] / len,
 			                hit->normal[2] / len};
 			if (dominant_axis(nn) != a)
+				continue;
+			if (hidden_at(sc, thread, r->object, p, nn))
 				continue;
 			if (row_push(out, p, nn, (float)(h * h / fabs(nn[a]))))
 				return -2;

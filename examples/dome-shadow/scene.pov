@@ -1,14 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // dome-shadow: a post's shadow on a floor, dragged up onto a dome that
 // rises from the floor, an object the post does not shade (the scene-bake
-// issue's "from one object to another").  A plain POV-Ray scene: the
-// floor is a plane cut where the dome's sphere rises from it, so the two
+// issue's "from one object to another").  A plain POV-Ray scene: a plane
+// and a sphere sunk into it.  The bake leaves out what each hides of the
+// other (the floor inside the ball, the ball under the floor), so the two
 // objects meet at a crease, as a floor and a wall of one mesh do.
 //
 //   scripts/example dome-shadow          (before.png, after.png in out/)
 //
 // Render it yourself:
-//   drape bake scene.pov --only Floor,Dome --box -2,-0.01,-1.5,2.5,1,2 -o dome-shadow.vdb
+//   drape bake scene.pov --only Floor,Dome --box -2,-0.1,-1.5,2.5,1,2 -o dome-shadow.vdb
 //   povray-drape +Iscene.pov +W640 +H480 Declare=Drape=1
 #version 3.7;
 #ifndef (Drape)   #declare Drape = 1;   #end // 0: the unedited render
@@ -30,10 +31,9 @@ light_source {
   #if (!Shadows) shadowless #end
 }
 
-#declare Ball = sphere { <0, -0.35, 0>, 0.6 }
-// the floor without the part inside the dome: it meets the dome's cap
-#declare Floor = difference { plane { y, 0 } object { Ball } }
-#declare Dome = object { Ball }
+#declare Floor = plane { y, 0 }
+// a ball sunk into the floor: the dome is the part above it
+#declare Dome = sphere { <0, -0.35, 0>, 0.6 }
 
 object {
   Floor

@@ -43,17 +43,61 @@ run "$DRAPE" bake -q -r 48 -j 1 "$tmp/box.pov" -o "$tmp/box1.vdb"
 run "$DRAPE" bake -q -r 48 -j 2 "$tmp/box.pov" -o "$tmp/box2.vdb"
 check "one and two threads bake the same bytes" cmp "$tmp/box1.vdb" "$tmp/box2.vdb"
 
-# ---- a drag from one object onto another: the floor up onto a dome ----
-# The floor is cut where the sphere rises from it, so the two objects meet
-# at a crease (as a floor and a wall of one mesh do); the region's flow
-# carries the cloth across, the handle holds, nothing folds.
-head dome <<'EOF'
-#declare Floor = difference { plane { y, 0 } sphere { <0, -0.35, 0>, 0.6 } pigment { rgb 1 } }
-#declare Dome = sphere { <0, -0.35, 0>, 0.6 pigment { rgb <0.4, 0.6, 1> } }
+# ---- surfaces hidden inside other objects are left out ----------------
+# samples BAKE OBJECT: the bake's surface samples of that object
+samples() {
+	"$DRAPE" info "$1" | sed -n "s/.* $2 (.*  \([0-9]*\) surface samples.*/\1/p"
+}
+head sunk <<'EOF'
+#declare Floor = plane { y, 0 pigment { rgb 1 } }
+#declare Ball = sphere { <0, -0.35, 0>, 0.6 pigment { rgb <0.4, 0.6, 1> } }
 object { Floor }
-object { Dome }
+object { Ball }
 EOF
-run "$DRAPE" bake -q -r 128 --box -1.5,-0.01,-1.5,1.5,1,1.5 "$tmp/dome.pov" -o "$tmp/dome.vdb"
+head ball <<'EOF'
+#declare Ball = sphere { <0, -0.35, 0>, 0.6 pigment { rgb <0.4, 0.6, 1> } }
+object { Ball }
+EOF
+run "$DRAPE" bake -q -r 96 --box -1,-1,-1,1,1,1 --only Ball "$tmp/sunk.pov" -o "$tmp/sunk.vdb"
+run "$DRAPE" bake -q -r 96 --box -1,-1,-1,1,1,1 "$tmp/ball.pov" -o "$tmp/ball.vdb"
+under_the_floor_hidden() {
+	cut=$(samples "$tmp/sunk.vdb" Ball) whole=$(samples "$tmp/ball.vdb" Ball)
+	# the cap above the floor: 2 pi r h of the sphere's 4 pi r^2, 21 %
+	echo "the ball sunk into the floor: $cut surface samples, alone: $whole"
+	awk -v c="$cut" -v w="$whole" 'BEGIN { exit !(w > 1000 && c > 0.18 * w && c < 0.24 * w) }'
+}
+check "a ball sunk into a floor bakes only above it: the part under the floor is hidden" \
+	under_the_floor_hidden
+head room <<'EOF'
+box { <-8, -1, -8>, <8, 8, 8> pigment { rgb 1 } }
+sphere { <0, 0.6, 2>, 1.2 pigment { rgbf <1, 1, 1, 0.9> } interior { ior 1.5 } }
+#declare Ball = sphere { <-1, 0.5, 0>, 0.5 pigment { rgb 1 } }
+#declare Cube = box { <-0.2, 0.4, 1.8>, <0.2, 0.8, 2.2> pigment { rgb 1 } }
+object { Ball }
+object { Cube }
+EOF
+head open <<'EOF'
+#declare Ball = sphere { <-1, 0.5, 0>, 0.5 pigment { rgb 1 } }
+#declare Cube = box { <-0.2, 0.4, 1.8>, <0.2, 0.8, 2.2> pigment { rgb 1 } }
+object { Ball }
+object { Cube }
+EOF
+run "$DRAPE" bake -q -r 96 --box -2,-0.5,-1,1.5,1.5,3 --only Ball,Cube "$tmp/room.pov" -o "$tmp/room.vdb"
+run "$DRAPE" bake -q -r 96 --box -2,-0.5,-1,1.5,1.5,3 "$tmp/open.pov" -o "$tmp/open.vdb"
+nothing_hidden() {
+	for o in Ball Cube; do
+		a=$(samples "$tmp/room.vdb" $o) b=$(samples "$tmp/open.vdb" $o)
+		echo "$o: $a surface samples inside the room (the cube in glass), $b without them"
+		awk -v a="$a" -v b="$b" 'BEGIN { exit !(b > 100 && a > 0.98 * b && a < 1.02 * b) }' || return 1
+	done
+}
+check "a room's box round the camera and a glass ball hide nothing inside them" nothing_hidden
+
+# ---- a drag from one object onto another: the floor up onto a dome ----
+# The floor plane goes on inside the sphere, hidden: left out, so the two
+# objects meet at a crease (as a floor and a wall of one mesh do); the
+# region's flow carries the cloth across, the handle holds, nothing folds.
+run "$DRAPE" bake -q -r 128 --box -1.5,-0.1,-1.5,1.5,1,1.5 "$tmp/sunk.pov" -o "$tmp/dome.vdb"
 echo 'drape { shadow drag <0.9, 0, 0>, <0.3, 0.1696, 0> region { <0.6, 0.1, 0>, 0.7 } }' >"$tmp/dome.drape"
 onto_the_dome() {
 	"$DRAPE" solve --json "$tmp/dome.vdb" "$tmp/dome.drape" -o "$tmp/dome-solution.vdb" >"$tmp/dome.json" || return 1

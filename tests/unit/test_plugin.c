@@ -692,7 +692,7 @@ TEST(a_block_without_a_bake_uses_the_scenes_cached_one)
 	snprintf(out, sizeof out, "%s/out.vdb", dir);
 	drape_surface_object obj = {
 	    "Square (polygon, scene.pov:3)", {0, 0, 0}, {1, 1, 0}, 0};
-	drape_surfaces surf = {1, &obj, square_hits, NULL, 1};
+	drape_surfaces surf = {1, &obj, square_hits, NULL, 1, NULL};
 	const char *idents[] = {"Square"};
 	char log[512];
 	drape_povray_failure f;

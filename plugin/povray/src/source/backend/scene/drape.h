@@ -76,7 +76,12 @@ class DrapeSceneSurfaces
 	private:
 		static int Intersect(void *user, int thread, size_t object, const double origin[3],
 		                     const double direction[3], double t_max, drape_surface_hit *hits, int capacity);
+		static int Hidden(void *user, int thread, size_t object, const double point[3]);
 		shared_ptr<SceneData> sceneData;
+		/// what can hide a surface: the opaque solids the camera is
+		/// outside, and the baked object each is part of (or none)
+		std::vector<ObjectPtr> hiders;
+		std::vector<size_t> hiderOwner;
 		std::vector< std::vector<ObjectPtr> > pieces;
 		std::vector<std::string> names, idents;
 		std::vector<const char *> identPtrs;

@@ -14,6 +14,13 @@
  * Light sources (and their looks_like) and no_image objects are left out:
  * the camera never sees them, so no signal on them can be edited.
  *
+ * A surface inside another object is hidden and left out too, where that
+ * object is an opaque solid the camera is outside: the part of a floor
+ * plane inside a ball sunk into it, the ball below the floor.  So two
+ * objects that pass through each other meet at a crease, as the camera
+ * sees them.  A room's box or a sky sphere round the camera, and glass,
+ * hide nothing.
+ *
  * ---------------------------------------------------------------------------
  * Part of povray-drape, a patched POV-Ray 3.7 (AGPL-3.0-or-later, like
  * POV-Ray itself).
@@ -140,6 +147,7 @@ DrapeSceneSurfaces::DrapeSceneSurfaces(shared_ptr<SceneData> sd, const std::vect
 	sceneData(sd), objects(NULL), surfaces(NULL)
 {
 	std::vector<drape_surface_object> list;
+	std::vector<size_t> owner(sd->objects.size(), (size_t)-1);
 	for(size_t i = 0; i < notes.size(); i++)
 	{
 		const DrapeObjectNote& note = notes[i];
@@ -149,6 +157,8 @@ DrapeSceneSurfaces::DrapeSceneSurfaces(shared_ptr<SceneData> sd, const std::vect
 				parts.push_back(sd->objects[k]);
 		if(parts.empty())
 			continue;
+		for(size_t k = note.first; (k < note.last) && (k < sd->objects.size()); k++)
+			owner[k] = pieces.size();
 		drape_surface_object o;
 		o.infinite = 0;
 		for(int a = 0; a < 3; a++)
@@ -201,12 +211,56 @@ DrapeSceneSurfaces::DrapeSceneSurfaces(shared_ptr<SceneData> sd, const std::vect
 	for(int t = 0; t < threads; t++)
 		threadData.push_back(new SceneThreadData(sd));
 
+	TraceThreadData *td = (TraceThreadData *)threadData[0];
+	for(size_t k = 0; k < sd->objects.size(); k++)
+	{
+		ObjectPtr object = sd->objects[k];
+		if(Camera_Sees(object) && Test_Flag(object, OPAQUE_FLAG) &&
+		   !Inside_Object(sd->parsedCamera.Location, object, td))
+		{
+			hiders.push_back(object);
+			hiderOwner.push_back(owner[k]);
+		}
+	}
+
 	surfaces = new drape_surfaces;
 	surfaces->object_count = list.size();
 	surfaces->objects = array;
 	surfaces->intersect = Intersect;
 	surfaces->user = this;
 	surfaces->threads = threads;
+	surfaces->hidden = hiders.empty() ? NULL : Hidden;
+}
+
+// Whether a hit of one baked object lies inside another that hides it
+// (the object's own parts do not hide each other: a union is as POV-Ray
+// builds it).
+int DrapeSceneSurfaces::Hidden(void *user, int thread, size_t object, const double point[3])
+{
+	DrapeSceneSurfaces& s = *(DrapeSceneSurfaces *)user;
+	if((thread < 0) || (thread >= (int)s.threadData.size()))
+		return 0;
+	try
+	{
+		TraceThreadData *td = (TraceThreadData *)s.threadData[thread];
+		VECTOR p;
+		Make_Vector(p, point[X], point[Y], point[Z]);
+		for(size_t h = 0; h < s.hiders.size(); h++)
+		{
+			if(s.hiderOwner[h] == object)
+				continue;
+			const BBOX& box = s.hiders[h]->BBox;
+			bool out = false;
+			for(int a = 0; a < 3; a++)
+				out = out || (p[a] < box.Lower_Left[a]) || (p[a] > box.Lower_Left[a] + box.Lengths[a]);
+			if(!out && Inside_Object(p, s.hiders[h], td))
+				return 1;
+		}
+	}
+	catch(...)
+	{
+	}
+	return 0;
 }
 
 DrapeSceneSurfaces::~DrapeSceneSurfaces()
