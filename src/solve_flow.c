@@ -172,6 +172,33 @@ static int onto_surface(const offset_grid *g, double p[3])
 	return 1;
 }
 
+/* Adds bake point j's normal to n, weighted by the bell (1 - r^2 / (3 h)^2)^3
+ * at squared distance d2 (inv = 1 / (3 h)^2): a Gaussian of width h, cut
+ * off. */
+static void add_bell(const struct drape_bake *b, uint32_t j, double d2,
+                     double inv, double n[3])
+{
+	double t = 1 - d2 * inv;
+	if (t > 0) {
+		double w = t * t * t;
+		n[0] += w * b->nx[j];
+		n[1] += w * b->ny[j];
+		n[2] += w * b->nz[j];
+	}
+}
+
+/* n normalised; where the bell held nothing, bake point at's own normal. */
+static void finish_normal(const struct drape_bake *b, uint32_t at, double n[3])
+{
+	if (vec3_normalize(n))
+		return;
+	n[0] = b->nx[at];
+	n[1] = b->ny[at];
+	n[2] = b->nz[at];
+	if (!vec3_normalize(n))
+		n[0] = n[1] = 0, n[2] = 1;
+}
+
 /* The normal's bell over the nearest points of every object, where two
  * meet: so it turns from the floor's to the ball's over the bell's width,
  * as across one object's crease. */
@@ -186,22 +213,10 @@ static void mixed_normal(const flow *f, const double p[3], double inv,
 	size_t got =
 	    knn_query(&fine->index, p, SOLVER_K, UINT32_MAX, -1, ids, d2);
 	n[0] = n[1] = n[2] = 0;
-	for (size_t k = 0; k < got; k++) {
-		double t = 1 - d2[k] * inv;
-		if (t > 0) {
-			double w = t * t * t;
-			n[0] += w * b->nx[ids[k]];
-			n[1] += w * b->ny[ids[k]];
-			n[2] += w * b->nz[ids[k]];
-		}
-	}
-	if (!vec3_normalize(n) && got) {
-		n[0] = b->nx[ids[0]];
-		n[1] = b->ny[ids[0]];
-		n[2] = b->nz[ids[0]];
-		if (!vec3_normalize(n))
-			n[0] = n[1] = 0, n[2] = 1;
-	}
+	for (size_t k = 0; k < got; k++)
+		add_bell(b, ids[k], d2[k], inv, n);
+	if (got)
+		finish_normal(b, ids[0], n);
 }
 
 /*
@@ -265,29 +280,12 @@ static void locate_from(const flow *f, uint32_t *id, const double p[3],
 		mixed_normal(f, p, inv, n);
 		return;
 	}
-	/* (1 - r^2 / (3 h)^2)^3: a Gaussian of width h, cut off */
-	double t0 = 1 - best * inv, w0 = t0 > 0 ? t0 * t0 * t0 : 0;
-	n[0] = w0 * b->nx[at];
-	n[1] = w0 * b->ny[at];
-	n[2] = w0 * b->nz[at];
-	for (int k = 0; k < SOLVER_K; k++) {
-		uint32_t j = nb[k];
-		double t = 1 - d2[k] * inv;
-		if (j != at && t > 0) {
-			double w = t * t * t;
-			n[0] += w * b->nx[j];
-			n[1] += w * b->ny[j];
-			n[2] += w * b->nz[j];
-		}
-	}
-	*id = at;
-	if (!vec3_normalize(n)) {
-		n[0] = b->nx[at];
-		n[1] = b->ny[at];
-		n[2] = b->nz[at];
-		if (!vec3_normalize(n))
-			n[0] = n[1] = 0, n[2] = 1;
-	}
+	n[0] = n[1] = n[2] = 0;
+	add_bell(b, at, best, inv, n);
+	for (int k = 0; k < SOLVER_K; k++)
+		if (nb[k] != at)
+			add_bell(b, nb[k], d2[k], inv, n);
+	finish_normal(b, at, n);
 }
 
 static void locate(const flow *f, uint32_t *id, const double p[3], double n[3])
@@ -741,12 +739,11 @@ static drape_status flow_step(flow *f, double t0, double t1, drape_error *err)
 				    "the region's flow: two handles "
 				    "meet on their way");
 			double slope = step_field(f, k == 0);
-			if (slope > FLOW_SLOPE && k == 0 &&
-			    split == FLOW_MAX_SPLIT) {
-				f->stuck = 1;
-				return DRAPE_OK;
-			}
 			if (slope > FLOW_SLOPE && k == 0) {
+				if (split == FLOW_MAX_SPLIT) {
+					f->stuck = 1;
+					return DRAPE_OK;
+				}
 				int more = (int)ceil(split * slope /
 				                     FLOW_SLOPE * 1.25);
 				split = more < FLOW_MAX_SPLIT ? more
