@@ -188,21 +188,24 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 
 	.ci/run plugin/povray/patches plugin/povray/src plugin/povray/README.md examples \
 	bench/render bench/preview \
 	bench/bake bench/bake_bench.c bench/solve bench/solve_bench.c \
-	bench/map bench/map_bench.c \
+	bench/map bench/map_bench.c bench/grid bench/grid_bench.c \
 	tests/fuzz/run tests/fuzz/fuzz_edits.c tests/fuzz/fuzz_mesh.c tests/fuzz/fuzz_bake.c tests/fuzz/ubsan.ignore tests/fuzz/replay.c tests/fuzz/test_replay.sh \
 	tests/fuzz/corpus \
 	tests/tsan/run tests/tsan/test_tsan.sh tests/tsan/tsan.supp
 
 # ---- benchmarks (built on demand: make bench) --------------------------------
-EXTRA_PROGRAMS = bench/bake_bench bench/solve_bench bench/map_bench
+EXTRA_PROGRAMS = bench/bake_bench bench/solve_bench bench/map_bench \
+	bench/grid_bench
 bench_bake_bench_SOURCES = bench/bake_bench.c bench/mesh_to_volume.cpp
 bench_bake_bench_LDADD = libdrape.la $(OPENVDB_LIBS) -lm
 bench_solve_bench_SOURCES = bench/solve_bench.c
 bench_solve_bench_LDADD = libdrape.la -lm
 bench_map_bench_SOURCES = bench/map_bench.c
 bench_map_bench_LDADD = libdrape.la -lm
+bench_grid_bench_SOURCES = bench/grid_bench.c
+bench_grid_bench_LDADD = libdrape.la -lm
 bench: bench/bake_bench$(EXEEXT) bench/solve_bench$(EXEEXT) \
-	bench/map_bench$(EXEEXT)
+	bench/map_bench$(EXEEXT) bench/grid_bench$(EXEEXT)
 .PHONY: bench
 
 # ---- the suite again under AddressSanitizer + UBSan --------------------------

@@ -417,7 +417,8 @@ void drape_bake_summarize(const drape_bake *b, drape_bake_summary *s)
 	s->active_voxels = grid_active_voxels(&b->grid);
 	s->memory_bytes =
 	    b->grid.brick_count * (3 * sizeof(int32_t) + 8 * sizeof(uint64_t) +
-	                           3 * GRID_BRICK_VOXELS * sizeof(float)) +
+	                           8 * sizeof(uint32_t)) +
+	    b->grid.active_count * 3 * sizeof(int16_t) +
 	    b->grid.table_size * sizeof(uint32_t) +
 	    b->point_count * (6 * sizeof(float) + sizeof(int32_t));
 	s->mesh_count = b->mesh_count;
@@ -463,11 +464,32 @@ int drape_bake_closest(const drape_bake *b, const float p[3], float out[3])
 	return grid_closest(&b->grid, p, out);
 }
 
+int drape_grid_voxel_closest(const drape_grid_view *g, size_t b, unsigned v,
+                             double out[3])
+{
+	if (!g || b >= g->brick_count || v >= GRID_BRICK_VOXELS ||
+	    !grid_voxel_active(g->mask + 8 * b, v))
+		return 0;
+	const uint64_t below =
+	    g->mask[8 * b + (v >> 6)] & ((UINT64_C(1) << (v & 63)) - 1);
+	const int16_t *d = g->offset + 3 * ((size_t)g->rank[8 * b + (v >> 6)] +
+	                                    grid_popcount64(below));
+	const int32_t c[3] = {g->origin[3 * b] + (int32_t)(v >> 6),
+	                      g->origin[3 * b + 1] + (int32_t)(v >> 3 & 7),
+	                      g->origin[3 * b + 2] + (int32_t)(v & 7)};
+	for (int a = 0; a < 3; a++)
+		out[a] = ((double)c[a] + (double)d[a] * g->offset_unit) *
+		         g->voxel_size;
+	return 1;
+}
+
 void drape_bake_grid(const drape_bake *b, drape_grid_view *out)
 {
 	out->voxel_size = b->grid.voxel_size;
 	out->brick_count = b->grid.brick_count;
 	out->origin = b->grid.origin;
 	out->mask = b->grid.mask;
-	out->closest = b->grid.value;
+	out->rank = b->grid.rank;
+	out->offset = b->grid.offset;
+	out->offset_unit = b->grid.offset_unit;
 }

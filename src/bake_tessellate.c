@@ -250,7 +250,9 @@ drape_status drape_bake_tessellate(const drape_bake *bake, drape_mesh **out,
 			                      g->voxel_size),
 			              (float)((org[2] + (int32_t)(o & 7)) *
 			                      g->voxel_size)};
-			t.sd[at] = signed_distance(&t, q, g->value + 3 * at);
+			float c[3];
+			grid_voxel_point(g, br, o, c);
+			t.sd[at] = signed_distance(&t, q, c);
 		}
 	for (size_t br = 0; !t.st && br < g->brick_count; br++)
 		for (unsigned o = 0; o < GRID_BRICK_VOXELS && !t.st; o++)

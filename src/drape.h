@@ -810,11 +810,22 @@ typedef struct drape_grid_view {
 	                          (multiples of DRAPE_BRICK_DIM) */
 	const uint64_t *mask;  /* 8 per brick: bit v % 64 of word v / 64 is
 	                          set where voxel v is in the narrow band */
-	const float *closest;  /* 3 per voxel, DRAPE_BRICK_VOXELS per brick:
-	                          the voxel's closest surface point (world) */
+	/* Only the active voxels are stored, in brick and voxel order: voxel
+	 * v of brick b is number rank[8 b + v / 64] + (the set bits of
+	 * mask[8 b + v / 64] below bit v % 64). */
+	const uint32_t *rank;  /* 8 per brick */
+	const int16_t *offset; /* 3 per active voxel: its closest surface
+	                          point is (voxel + offset * offset_unit) *
+	                          voxel_size */
+	float offset_unit;     /* in voxels, a power of two */
 } drape_grid_view;
 
 DRAPE_API void drape_bake_grid(const drape_bake *bake, drape_grid_view *out);
+
+/* The closest surface point of voxel v of brick b (world): 1, or 0 where
+ * the voxel is not in the band. */
+DRAPE_API int drape_grid_voxel_closest(const drape_grid_view *g, size_t b,
+                                       unsigned v, double out[3]);
 
 /*
  * The map's points sorted into cells of its weight's support: cell (i, j,

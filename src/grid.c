@@ -17,6 +17,8 @@ void grid_free(offset_grid *g)
 {
 	free(g->origin);
 	free(g->mask);
+	free(g->rank);
+	free(g->offset);
 	free(g->value);
 	free(g->table);
 	grid_init(g);
@@ -69,8 +71,107 @@ static size_t slot_of(int32_t i, int32_t j, int32_t k, size_t size)
 	return (size_t)(hash_mix64(key) & (size - 1));
 }
 
+float grid_offset_unit(double max_abs)
+{
+	/* the smallest power of two that brings max_abs within 16 bits */
+	float unit = 1.0f / 32768.0f;
+	while (unit < 1.0f && max_abs / unit > 32767.0)
+		unit *= 2.0f;
+	return unit;
+}
+
+static double voxel_centre(const offset_grid *g, size_t b, unsigned v, int a)
+{
+	const int32_t c =
+	    g->origin[3 * b + (size_t)a] + (int32_t)(a == 0   ? v >> 6
+	                                             : a == 1 ? v >> 3 & 7
+	                                                      : v & 7);
+	return (double)c;
+}
+
+/* The staging floats to 16-bit offsets of the active voxels alone. */
+static drape_status pack_offsets(offset_grid *g, drape_error *err)
+{
+	const double inv = 1.0 / g->voxel_size;
+	size_t m = g->brick_count ? g->brick_count : 1;
+	free(g->rank);
+	g->rank = malloc(8 * m * sizeof *g->rank);
+	if (!g->rank)
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory packing the grid");
+	size_t active = 0;
+	double max_abs = 0;
+	for (size_t b = 0; b < g->brick_count; b++)
+		for (unsigned w = 0; w < 8; w++) {
+			if (active > UINT32_MAX)
+				return err_fail(err, DRAPE_E_INPUT,
+				                "offset grid too large (%zu "
+				                "active voxels)",
+				                active);
+			g->rank[8 * b + w] = (uint32_t)active;
+			uint64_t word = g->mask[8 * b + w];
+			active += grid_popcount64(word);
+			for (; word; word &= word - 1) {
+				unsigned v =
+				    64 * w + (unsigned)__builtin_ctzll(word);
+				const float *p =
+				    g->value + 3 * (GRID_BRICK_VOXELS * b + v);
+				for (int a = 0; a < 3; a++) {
+					double d =
+					    fabs(p[a] * inv -
+					         voxel_centre(g, b, v, a));
+					max_abs = d > max_abs ? d : max_abs;
+				}
+			}
+		}
+	if (!(max_abs < 32767.0))
+		return err_fail(err, DRAPE_E_INPUT,
+		                "a closest point %.3g voxels from its voxel",
+		                max_abs);
+	free(g->offset);
+	g->offset = malloc(3 * (active ? active : 1) * sizeof *g->offset);
+	if (!g->offset)
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory packing the grid");
+	g->offset_unit = grid_offset_unit(max_abs);
+	const double per_unit = 1.0 / g->offset_unit;
+	int16_t *q = g->offset;
+	for (size_t b = 0; b < g->brick_count; b++)
+		for (unsigned w = 0; w < 8; w++)
+			for (uint64_t word = g->mask[8 * b + w]; word;
+			     word &= word - 1) {
+				unsigned v =
+				    64 * w + (unsigned)__builtin_ctzll(word);
+				const float *p =
+				    g->value + 3 * (GRID_BRICK_VOXELS * b + v);
+				for (int a = 0; a < 3; a++)
+					*q++ = (int16_t)lrint(
+					    (p[a] * inv -
+					     voxel_centre(g, b, v, a)) *
+					    per_unit);
+			}
+	g->active_count = active;
+	free(g->value);
+	g->value = NULL;
+	return DRAPE_OK;
+}
+
+void grid_voxel_point(const offset_grid *g, size_t b, unsigned v, float out[3])
+{
+	const int16_t *q = g->offset + 3 * grid_voxel_index(g, b, v);
+	for (int a = 0; a < 3; a++)
+		out[a] = (float)((voxel_centre(g, b, v, a) +
+		                  (double)q[a] * g->offset_unit) *
+		                 g->voxel_size);
+}
+
 drape_status grid_index(offset_grid *g, drape_error *err)
 {
+	if (g->value) {
+		drape_status st = pack_offsets(g, err);
+		if (st)
+			return st;
+	}
 	size_t size = 16;
 	while (size < 2 * g->brick_count)
 		size *= 2;
@@ -121,10 +222,7 @@ long grid_find_brick(const offset_grid *g, int32_t i, int32_t j, int32_t k)
 
 size_t grid_active_voxels(const offset_grid *g)
 {
-	size_t n = 0;
-	for (size_t w = 0; w < 8 * g->brick_count; w++)
-		n += (size_t)__builtin_popcountll(g->mask[w]);
-	return n;
+	return g->active_count;
 }
 
 int grid_closest(const offset_grid *g, const float p[3], float out[3])
@@ -155,40 +253,44 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 		for (int c = 0; c < 8; c++)
 			all &= grid_voxel_active(mask, o + corner[c]);
 		if (all) {
-			const float *v =
-			    g->value +
-			    3 * (GRID_BRICK_VOXELS * (size_t)brick + o);
-			float fx = (float)f[0], fy = (float)f[1],
-			      fz = (float)f[2];
+			const int16_t *q[8];
+			for (int c = 0; c < 8; c++)
+				q[c] = g->offset +
+				       3 * grid_voxel_index(g, (size_t)brick,
+				                            o + corner[c]);
+			const float unit = g->offset_unit;
+			const float fx = (float)f[0], fy = (float)f[1],
+			            fz = (float)f[2];
 			float spread = 0;
 			for (int a = 0; a < 3; a++) {
-				float lo = v[a], hi = v[a];
-				for (int c = 1; c < 8; c++) {
-					float w = v[3 * corner[c] + a];
-					lo = w < lo ? w : lo;
-					hi = w > hi ? w : hi;
+				float d[8];
+				/* corner c = (dx, dy, dz) at offset 64dx + 8dy
+				 * + dz; its closest point, in voxels from the
+				 * cell's corner 0, is its own corner plus d */
+				for (int c = 0; c < 8; c++)
+					d[c] = (float)q[c][a] * unit;
+				float lo = 1e30f, hi = -1e30f;
+				for (int c = 0; c < 8; c++) {
+					float at =
+					    (float)(c >> (2 - a) & 1) + d[c];
+					lo = at < lo ? at : lo;
+					hi = at > hi ? at : hi;
 				}
 				spread = hi - lo > spread ? hi - lo : spread;
-				/* corner c = (dx, dy, dz) at offset 64dx + 8dy
-				 * + dz */
-				float c00 = v[a] + fz * (v[3 + a] - v[a]);
-				float c01 =
-				    v[24 + a] + fz * (v[27 + a] - v[24 + a]);
-				float c10 =
-				    v[192 + a] + fz * (v[195 + a] - v[192 + a]);
-				float c11 =
-				    v[216 + a] + fz * (v[219 + a] - v[216 + a]);
+				float c00 = d[0] + fz * (d[1] - d[0]);
+				float c01 = d[2] + fz * (d[3] - d[2]);
+				float c10 = d[4] + fz * (d[5] - d[4]);
+				float c11 = d[6] + fz * (d[7] - d[6]);
 				float c0 = c00 + fy * (c01 - c00);
 				float c1 = c10 + fy * (c11 - c10);
-				out[a] = c0 + fx * (c1 - c0);
+				out[a] = (float)(p[a] + (c0 + fx * (c1 - c0)) *
+				                            g->voxel_size);
 			}
 			/* corners a voxel apart on one smooth sheet have
 			 * closest points about a voxel apart; farther means the
 			 * cell sees two sheets (a crease) */
-			return spread >
-			               GRID_SPREAD_VOXELS * (float)g->voxel_size
-			           ? GRID_CREASE
-			           : GRID_SMOOTH;
+			return spread > GRID_SPREAD_VOXELS ? GRID_CREASE
+			                                   : GRID_SMOOTH;
 		}
 	}
 	/* Usually all eight corners share one brick: look it up once. */
@@ -222,17 +324,18 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 		 * agree, but at the edge of the band, where corners are
 		 * missing, the point would be pulled back towards the last
 		 * active voxels along the surface. */
-		const float *v =
-		    g->value + 3 * (GRID_BRICK_VOXELS * (size_t)brick + off);
-		acc[0] += w * (v[0] - (double)i * g->voxel_size);
-		acc[1] += w * (v[1] - (double)j * g->voxel_size);
-		acc[2] += w * (v[2] - (double)k * g->voxel_size);
+		const int16_t *q =
+		    g->offset + 3 * grid_voxel_index(g, (size_t)brick, off);
+		acc[0] += w * (double)q[0];
+		acc[1] += w * (double)q[1];
+		acc[2] += w * (double)q[2];
 		wsum += w;
 	}
 	if (!(wsum > 0))
 		return 0;
+	const double step = g->offset_unit * g->voxel_size;
 	for (int a = 0; a < 3; a++)
-		out[a] = (float)(p[a] + acc[a] / wsum);
+		out[a] = (float)(p[a] + acc[a] / wsum * step);
 	return GRID_CREASE; /* not known to be smooth */
 }
 

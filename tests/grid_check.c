@@ -80,8 +80,8 @@ int main(int argc, char **argv)
 			    (g.origin[3 * b] + (int)(o >> 6)) * v,
 			    (g.origin[3 * b + 1] + (int)(o >> 3 & 7)) * v,
 			    (g.origin[3 * b + 2] + (int)(o & 7)) * v};
-			const float *c =
-			    g.closest + 3 * (DRAPE_BRICK_VOXELS * b + o);
+			double c[3];
+			drape_grid_voxel_closest(&g, b, o, c);
 			double exact[3];
 			if (sphere)
 				sphere_closest(p, q, exact);

@@ -60,12 +60,12 @@ openvdb::Vec3SGrid::Ptr grid_to_vdb(const offset_grid &g)
 	for (size_t b = 0; b < g.brick_count; b++) {
 		const int32_t *o = g.origin + 3 * b;
 		auto *leaf = tree.touchLeaf(openvdb::Coord(o[0], o[1], o[2]));
-		const float *v = g.value + 3 * GRID_BRICK_VOXELS * b;
 		for (unsigned i = 0; i < GRID_BRICK_VOXELS; i++)
-			if (grid_voxel_active(g.mask + 8 * b, i))
-				leaf->setValueOn(i,
-				                 Vec3f(v[3 * i], v[3 * i + 1],
-				                       v[3 * i + 2]));
+			if (grid_voxel_active(g.mask + 8 * b, i)) {
+				float v[3];
+				grid_voxel_point(&g, b, i, v);
+				leaf->setValueOn(i, Vec3f(v[0], v[1], v[2]));
+			}
 	}
 	return out;
 }

@@ -179,10 +179,13 @@ int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 			         bx * DRAPE_BRICK_DIM + i);
 			if (!((og.mask[8 * b + (v >> 6)] >> (v & 63)) & 1u))
 				continue;
-			const float *cp = og.closest + 3 * (DRAPE_BRICK_VOXELS * b + v);
-			t[0] = (float)(cp[0] - (double)(o[0] + (int)i) * og.voxel_size);
-			t[1] = (float)(cp[1] - (double)(o[1] + (int)j) * og.voxel_size);
-			t[2] = (float)(cp[2] - (double)(o[2] + (int)k) * og.voxel_size);
+			const uint64_t below = og.mask[8 * b + (v >> 6)] & ((UINT64_C(1) << (v & 63)) - 1);
+			const int16_t *d = og.offset + 3 * (og.rank[8 * b + (v >> 6)] +
+			                                    (size_t)__builtin_popcountll(below));
+			const double step = og.offset_unit * og.voxel_size;
+			t[0] = (float)(d[0] * step);
+			t[1] = (float)(d[1] * step);
+			t[2] = (float)(d[2] * step);
 			t[3] = 1;
 		}
 	}

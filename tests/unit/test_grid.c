@@ -123,7 +123,8 @@ TEST(stored_points_are_exact_closest_points)
 		 * on a box's diagonal planes) any of them is right, so compare
 		 * distances and check that the stored point is on a surface */
 		v3 want = brute_closest(&m, p);
-		const float *gf = g->value + 3 * (512 * brick + off);
+		float gf[3];
+		grid_voxel_point(g, brick, off, gf);
 		v3 got = {gf[0], gf[1], gf[2]};
 		double d_want = sqrt(dot(sub(want, p), sub(want, p)));
 		double d_got = sqrt(dot(sub(got, p), sub(got, p)));
@@ -188,7 +189,8 @@ TEST(open_edge_extends_the_plane)
 			double x = ((double)o[0] + (off >> 6)) * g->voxel_size,
 			       y = ((double)o[1] + (off >> 3 & 7)) *
 			           g->voxel_size;
-			const float *v = g->value + 3 * (512 * brick + off);
+			float v[3];
+			grid_voxel_point(g, brick, off, v);
 			/* every voxel maps to the plane z = 0 straight below
 			 * it, also past the quad's open edges */
 			double d = fabs(v[0] - x) + fabs(v[1] - y) + fabs(v[2]);
@@ -197,7 +199,9 @@ TEST(open_edge_extends_the_plane)
 				outside++;
 		}
 	CHECK(outside > 100);
-	CHECK(worst < 1e-6);
+	/* to within the offsets' 16-bit steps: a 2^-13 voxel for a band of 3 */
+	CHECK(g->offset_unit <= 1.0f / 8192);
+	CHECK(worst <= 1.5 * g->offset_unit * g->voxel_size + 1e-7);
 	drape_bake_free(b);
 }
 
@@ -240,6 +244,153 @@ TEST(trilinear_lookup_projects_onto_a_plane)
 	drape_bake_free(b);
 }
 
+/* The surface of the packed-grid test: a ball of 30 voxels sunk into a
+ * plane 20 voxels below its centre (a smooth sheet, a curve and a crease),
+ * away from the origin as a scene's objects are. */
+static const double packed_voxel = 0.01, packed_at[3] = {1.3, -2.1, 0.7};
+
+static v3 packed_closest(v3 q)
+{
+	const double r = 30 * packed_voxel, floor_z = -20 * packed_voxel;
+	v3 c = {packed_at[0], packed_at[1], packed_at[2]};
+	v3 d = sub(q, c);
+	double l = sqrt(dot(d, d));
+	v3 on_ball = add(c, mul(d, r / l));
+	v3 on_floor = {q.x, q.y, c.z + floor_z};
+	double db = fabs(l - r), df = fabs(q.z - on_floor.z);
+	return db < df ? on_ball : on_floor;
+}
+
+/* The lookup as it was with a float per component: the eight corners'
+ * offsets, trilinear, inactive corners left out. */
+static int float_lookup(const offset_grid *g, const float *value,
+                        const float p[3], double out[3])
+{
+	double u[3] = {p[0] / g->voxel_size, p[1] / g->voxel_size,
+	               p[2] / g->voxel_size};
+	int32_t base[3];
+	double f[3];
+	for (int a = 0; a < 3; a++) {
+		base[a] = (int32_t)floor(u[a]);
+		f[a] = u[a] - floor(u[a]);
+	}
+	double acc[3] = {0, 0, 0}, wsum = 0;
+	for (int c = 0; c < 8; c++) {
+		int32_t ijk[3] = {base[0] + (c >> 2 & 1),
+		                  base[1] + (c >> 1 & 1), base[2] + (c & 1)};
+		long b = grid_find_brick(g, ijk[0], ijk[1], ijk[2]);
+		unsigned v = (unsigned)((ijk[0] & 7) << 6 | (ijk[1] & 7) << 3 |
+		                        (ijk[2] & 7));
+		if (b < 0 || !grid_voxel_active(g->mask + 8 * (size_t)b, v))
+			continue;
+		double w = ((c >> 2 & 1) ? f[0] : 1 - f[0]) *
+		           ((c >> 1 & 1) ? f[1] : 1 - f[1]) *
+		           ((c & 1) ? f[2] : 1 - f[2]);
+		const float *pt = value + 3 * (512 * (size_t)b + v);
+		for (int a = 0; a < 3; a++)
+			acc[a] += w * (pt[a] - ijk[a] * g->voxel_size);
+		wsum += w;
+	}
+	if (!(wsum > 0))
+		return 0;
+	for (int a = 0; a < 3; a++)
+		out[a] = p[a] + acc[a] / wsum;
+	return 1;
+}
+
+TEST(packed_offsets_answer_as_floats_did)
+{
+	const double h = packed_voxel;
+	int32_t lo[3], hi[3];
+	for (int a = 0; a < 3; a++) {
+		lo[a] = ((int32_t)floor(packed_at[a] / h) - 40) & ~7;
+		hi[a] = (int32_t)floor(packed_at[a] / h) + 40;
+	}
+	size_t n = 0;
+	for (int32_t i = lo[0]; i <= hi[0]; i += 8)
+		for (int32_t j = lo[1]; j <= hi[1]; j += 8)
+			for (int32_t k = lo[2]; k <= hi[2]; k += 8)
+				n++;
+	offset_grid g;
+	grid_init(&g);
+	drape_error err;
+	CHECK(grid_alloc(&g, n, &err) == DRAPE_OK);
+	g.voxel_size = h;
+	size_t b = 0;
+	for (int32_t i = lo[0]; i <= hi[0]; i += 8)
+		for (int32_t j = lo[1]; j <= hi[1]; j += 8)
+			for (int32_t k = lo[2]; k <= hi[2]; k += 8, b++) {
+				int32_t *o = g.origin + 3 * b;
+				o[0] = i, o[1] = j, o[2] = k;
+				for (unsigned v = 0; v < 512; v++) {
+					v3 q = {(i + (int32_t)(v >> 6)) * h,
+					        (j + (int32_t)(v >> 3 & 7)) * h,
+					        (k + (int32_t)(v & 7)) * h};
+					v3 c = packed_closest(q);
+					if (sqrt(dot(sub(c, q), sub(c, q))) >
+					    3 * h)
+						continue;
+					g.mask[8 * b + v / 64] |= UINT64_C(1)
+					                          << (v % 64);
+					float *out =
+					    g.value + 3 * (512 * b + v);
+					out[0] = (float)c.x;
+					out[1] = (float)c.y;
+					out[2] = (float)c.z;
+				}
+			}
+	grid_drop_empty_bricks(&g);
+	size_t bytes = 3 * 512 * g.brick_count * sizeof(float);
+	float *value = malloc(bytes);
+	CHECK(value != NULL);
+	if (!value)
+		return;
+	memcpy(value, g.value, bytes);
+	CHECK(grid_index(&g, &err) == DRAPE_OK);
+	CHECK(g.value == NULL && g.active_count > 100000);
+	/* a million points about the band: random voxels, random offsets */
+	double worst = 0;
+	size_t looked = 0, outside_differs = 0;
+	for (uint64_t t = 0; looked < 1000000; t++) {
+		size_t br = (size_t)(hash_mix64(t) % g.brick_count);
+		unsigned v = (unsigned)(hash_mix64(t ^ 0x5bd1e995u) % 512);
+		if (!grid_voxel_active(g.mask + 8 * br, v))
+			continue;
+		uint64_t r = hash_mix64(t * 3 + 1);
+		float p[3];
+		for (int a = 0; a < 3; a++) {
+			int32_t c = g.origin[3 * br + a] +
+			            (int32_t)(a == 0   ? v >> 6
+			                      : a == 1 ? v >> 3 & 7
+			                               : v & 7);
+			double d = (double)(r >> (21 * a) & 0x1fffff) /
+			               (double)0x200000 * 2 -
+			           1;
+			p[a] = (float)((c + d) * h);
+		}
+		double want[3];
+		float got[3];
+		int had = float_lookup(&g, value, p, want);
+		int has = grid_closest(&g, p, got) != GRID_OUTSIDE;
+		outside_differs += had != has;
+		if (had && has) {
+			double e[3] = {got[0] - want[0], got[1] - want[1],
+			               got[2] - want[2]};
+			worst = worse(
+			    worst,
+			    sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) / h);
+		}
+		looked++;
+	}
+	printf("# %zu active voxels in %zu bricks, offset step %g voxel; "
+	       "worst of 1e6 lookups %.5f voxel from the floats'\n",
+	       g.active_count, g.brick_count, (double)g.offset_unit, worst);
+	CHECK(outside_differs == 0);
+	CHECK(worst <= 0.01);
+	free(value);
+	grid_free(&g);
+}
+
 int main(void)
 {
 	RUN(stored_points_are_exact_closest_points);
@@ -247,6 +398,7 @@ int main(void)
 	RUN(open_edge_extends_the_plane);
 	RUN(closed_edge_keeps_the_edge_point);
 	RUN(trilinear_lookup_projects_onto_a_plane);
+	RUN(packed_offsets_answer_as_floats_did);
 	fixture_cleanup();
 	return harness_done();
 }

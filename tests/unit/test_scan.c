@@ -477,8 +477,8 @@ static void check_accuracy(const scene *sc, const double *box, int resolution)
 			    (g.origin[3 * b] + (int)(o >> 6)) * v,
 			    (g.origin[3 * b + 1] + (int)(o >> 3 & 7)) * v,
 			    (g.origin[3 * b + 2] + (int)(o & 7)) * v};
-			const float *c =
-			    g.closest + 3 * (DRAPE_BRICK_VOXELS * b + o);
+			double c[3];
+			drape_grid_voxel_closest(&g, b, o, c);
 			double exact[3];
 			exact_closest(sc, q, exact);
 			double e[3] = {c[0] - exact[0], c[1] - exact[1],
