@@ -23,7 +23,7 @@ libdrapecore_la_SOURCES = \
 	src/atomic_file.h src/atomic_file.c \
 	src/mesh.h src/mesh.c src/text_cursor.c src/mesh_read.c src/mesh_obj.c src/mesh_off.c \
 	src/mesh_ply.c src/mesh_stl.c src/mesh_topology.c src/mesh_files.c \
-	src/grid.h src/grid.c \
+	src/grid.h src/grid.c src/grid_pack.c \
 	src/point_hash.h src/point_hash.c \
 	src/sample.h src/sample.c \
 	src/bake_internal.h src/bake_data.c src/bake.c \

@@ -3,7 +3,9 @@
  * grid_bench - a bake's offset grid as a renderer meets it: the time to
  * read the file, the memory the loaded bake holds, and the closest-point
  * lookup over a million points about the band (random active voxels, each
- * moved by up to half a voxel on every axis, the same points every run).
+ * moved by up to half a voxel on every axis, the same points every run),
+ * in random order and again brick after brick, as a render's or a solve's
+ * coherent queries come.
  *
  *   grid_bench BAKE.vdb [-n POINTS] [-o ANSWERS] [-c ANSWERS]
  *
@@ -36,6 +38,12 @@ static uint64_t mix(uint64_t x)
 	x *= UINT64_C(0xc4ceb9fe1a85ec53);
 	x ^= x >> 33;
 	return x;
+}
+
+static int by_key(const void *a, const void *b)
+{
+	uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+	return (x > y) - (x < y);
 }
 
 int main(int argc, char **argv)
@@ -71,7 +79,9 @@ int main(int argc, char **argv)
 	drape_bake_grid(bake, &g);
 	float *p = malloc(3 * n * sizeof *p),
 	      *out = malloc(4 * n * sizeof *out);
-	if (!p || !out || !g.brick_count)
+	uint64_t *order = malloc(n * sizeof *order);
+	float *sorted = malloc(3 * n * sizeof *sorted);
+	if (!p || !out || !order || !sorted || !g.brick_count)
 		return 1;
 	for (size_t k = 0, t = 0; k < n; t++) {
 		size_t b = (size_t)(mix(t) % g.brick_count);
@@ -90,8 +100,13 @@ int main(int argc, char **argv)
 			                 (double)0x200000 -
 			             0.5) *
 			            g.voxel_size);
+		order[k] = (uint64_t)b << 40 | (uint64_t)v << 24 | k;
 		k++;
 	}
+	qsort(order, n, sizeof *order, by_key);
+	for (size_t k = 0; k < n; k++)
+		memcpy(sorted + 3 * k, p + 3 * (order[k] & 0xffffff),
+		       3 * sizeof *p);
 	double best = INFINITY;
 	for (int round = 0; round < 3; round++) {
 		t0 = now();
@@ -101,14 +116,28 @@ int main(int argc, char **argv)
 		double t = now() - t0;
 		best = t < best ? t : best;
 	}
+	double coherent = INFINITY;
+	for (int round = 0; round < 3; round++) {
+		float q[3];
+		double sum = 0;
+		t0 = now();
+		for (size_t k = 0; k < n; k++)
+			sum +=
+			    drape_bake_closest(bake, sorted + 3 * k, q) + q[0];
+		double t = now() - t0;
+		coherent = t < coherent ? t : coherent;
+		if (sum == 1e300)
+			puts("");
+	}
 	struct rusage ru;
 	getrusage(RUSAGE_SELF, &ru);
 	printf("bricks=%llu active_voxels=%llu read_s=%.3f memory_mib=%.1f "
-	       "lookup_ns=%.1f peak_rss_mb=%.0f\n",
+	       "lookup_ns=%.1f coherent_ns=%.1f peak_rss_mb=%.0f\n",
 	       (unsigned long long)s.bricks,
 	       (unsigned long long)s.active_voxels, t_read,
 	       (double)s.memory_bytes / (1024.0 * 1024.0),
-	       1e9 * best / (double)n, (double)ru.ru_maxrss / 1024.0);
+	       1e9 * best / (double)n, 1e9 * coherent / (double)n,
+	       (double)ru.ru_maxrss / 1024.0);
 	int rc = 0;
 	if (write_to) {
 		FILE *f = fopen(write_to, "wb");
@@ -151,6 +180,8 @@ int main(int argc, char **argv)
 	}
 	free(p);
 	free(out);
+	free(order);
+	free(sorted);
 	drape_bake_free(bake);
 	return rc;
 }

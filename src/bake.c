@@ -417,9 +417,8 @@ void drape_bake_summarize(const drape_bake *b, drape_bake_summary *s)
 	s->active_voxels = grid_active_voxels(&b->grid);
 	s->memory_bytes =
 	    b->grid.brick_count * (3 * sizeof(int32_t) + 8 * sizeof(uint64_t) +
-	                           8 * sizeof(uint32_t)) +
-	    b->grid.active_count * 3 * sizeof(int16_t) +
-	    b->grid.table_size * sizeof(uint32_t) +
+	                           sizeof(grid_code)) +
+	    b->grid.data_bytes + b->grid.table_size * sizeof(grid_slot) +
 	    b->point_count * (6 * sizeof(float) + sizeof(int32_t));
 	s->mesh_count = b->mesh_count;
 }
@@ -472,14 +471,20 @@ int drape_grid_voxel_closest(const drape_grid_view *g, size_t b, unsigned v,
 		return 0;
 	const uint64_t below =
 	    g->mask[8 * b + (v >> 6)] & ((UINT64_C(1) << (v & 63)) - 1);
-	const int16_t *d = g->offset + 3 * ((size_t)g->rank[8 * b + (v >> 6)] +
-	                                    grid_popcount64(below));
-	const int32_t c[3] = {g->origin[3 * b] + (int32_t)(v >> 6),
-	                      g->origin[3 * b + 1] + (int32_t)(v >> 3 & 7),
-	                      g->origin[3 * b + 2] + (int32_t)(v & 7)};
+	const unsigned r = g->code[b].rank[v >> 6] + grid_popcount64(below);
+	float q[3];
+	grid_residual(g->data, g->code + b, r, q);
+	const float x = (float)(v >> 6), y = (float)(v >> 3 & 7),
+	            z = (float)(v & 7);
+	const int32_t *o = g->origin + 3 * b;
+	const int32_t c[3] = {o[0] + (int32_t)(v >> 6),
+	                      o[1] + (int32_t)(v >> 3 & 7),
+	                      o[2] + (int32_t)(v & 7)};
 	for (int a = 0; a < 3; a++)
-		out[a] = ((double)c[a] + (double)d[a] * g->offset_unit) *
-		         g->voxel_size;
+		out[a] =
+		    ((double)c[a] + (double)(grid_fit(g->code + b, a, x, y, z) +
+		                             g->code[b].unit * q[a])) *
+		    g->voxel_size;
 	return 1;
 }
 
@@ -489,7 +494,7 @@ void drape_bake_grid(const drape_bake *b, drape_grid_view *out)
 	out->brick_count = b->grid.brick_count;
 	out->origin = b->grid.origin;
 	out->mask = b->grid.mask;
-	out->rank = b->grid.rank;
-	out->offset = b->grid.offset;
-	out->offset_unit = b->grid.offset_unit;
+	out->code = b->grid.code;
+	out->data = b->grid.data;
+	out->data_bytes = b->grid.data_bytes;
 }

@@ -802,6 +802,21 @@ DRAPE_API drape_status drape_map_area_report(const drape_map *map, int threads,
 	512 /* voxel (i, j, k) of a brick: i*64 + j*8 + k                      \
 	     */
 
+/*
+ * A brick's offsets: voxel (x, y, z) of the brick (0..7 each), with rank r
+ * (the brick's active voxels before it), lies at offset d from its centre, in
+ * voxels, d[a] = model[4a] (x - 3.5) + model[4a + 1] (y - 3.5) +
+ * model[4a + 2] (z - 3.5) + model[4a + 3] + unit * q[a], where q is the
+ * three int8 at data + start + 3 r, or, where start has its top bit, the
+ * three int16 (native byte order) at data + (start without it) + 6 r.
+ */
+typedef struct drape_grid_code {
+	float model[12];
+	float unit;
+	uint32_t start;
+	uint16_t rank[8]; /* active voxels of the brick before each mask word */
+} drape_grid_code;
+
 typedef struct drape_grid_view {
 	double voxel_size; /* voxel (i, j, k) is centred at
 	                      (i, j, k) * voxel_size */
@@ -810,14 +825,13 @@ typedef struct drape_grid_view {
 	                          (multiples of DRAPE_BRICK_DIM) */
 	const uint64_t *mask;  /* 8 per brick: bit v % 64 of word v / 64 is
 	                          set where voxel v is in the narrow band */
-	/* Only the active voxels are stored, in brick and voxel order: voxel
-	 * v of brick b is number rank[8 b + v / 64] + (the set bits of
-	 * mask[8 b + v / 64] below bit v % 64). */
-	const uint32_t *rank;  /* 8 per brick */
-	const int16_t *offset; /* 3 per active voxel: its closest surface
-	                          point is (voxel + offset * offset_unit) *
-	                          voxel_size */
-	float offset_unit;     /* in voxels, a power of two */
+	/* Only the active voxels are stored, brick by brick: voxel v of
+	 * brick b has rank code[b].rank[v / 64] + (the set bits of
+	 * mask[8 b + v / 64] below bit v % 64), and code[b] gives its
+	 * offset to its closest point. */
+	const drape_grid_code *code; /* 1 per brick */
+	const uint8_t *data;
+	size_t data_bytes;
 } drape_grid_view;
 
 DRAPE_API void drape_bake_grid(const drape_bake *bake, drape_grid_view *out);

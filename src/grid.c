@@ -17,14 +17,14 @@ void grid_free(offset_grid *g)
 {
 	free(g->origin);
 	free(g->mask);
-	free(g->rank);
-	free(g->offset);
+	free(g->code);
+	free(g->data);
 	free(g->value);
 	free(g->table);
 	grid_init(g);
 }
 
-drape_status grid_alloc(offset_grid *g, size_t n, drape_error *err)
+drape_status grid_alloc(offset_grid *g, size_t n, int staging, drape_error *err)
 {
 	grid_free(g);
 	if (n >= UINT32_MAX / 2)
@@ -33,8 +33,9 @@ drape_status grid_alloc(offset_grid *g, size_t n, drape_error *err)
 	size_t m = n ? n : 1;
 	g->origin = malloc(3 * m * sizeof *g->origin);
 	g->mask = calloc(8 * m, sizeof *g->mask);
-	g->value = calloc(3 * GRID_BRICK_VOXELS * m, sizeof *g->value);
-	if (!g->origin || !g->mask || !g->value) {
+	if (staging)
+		g->value = calloc(3 * GRID_BRICK_VOXELS * m, sizeof *g->value);
+	if (!g->origin || !g->mask || (staging && !g->value)) {
 		grid_free(g);
 		return err_fail(err, DRAPE_E_NOMEM,
 		                "out of memory for %zu grid bricks", n);
@@ -71,106 +72,28 @@ static size_t slot_of(int32_t i, int32_t j, int32_t k, size_t size)
 	return (size_t)(hash_mix64(key) & (size - 1));
 }
 
-float grid_offset_unit(double max_abs)
-{
-	/* the smallest power of two that brings max_abs within 16 bits */
-	float unit = 1.0f / 32768.0f;
-	while (unit < 1.0f && max_abs / unit > 32767.0)
-		unit *= 2.0f;
-	return unit;
-}
-
-static double voxel_centre(const offset_grid *g, size_t b, unsigned v, int a)
-{
-	const int32_t c =
-	    g->origin[3 * b + (size_t)a] + (int32_t)(a == 0   ? v >> 6
-	                                             : a == 1 ? v >> 3 & 7
-	                                                      : v & 7);
-	return (double)c;
-}
-
-/* The staging floats to 16-bit offsets of the active voxels alone. */
-static drape_status pack_offsets(offset_grid *g, drape_error *err)
-{
-	const double inv = 1.0 / g->voxel_size;
-	size_t m = g->brick_count ? g->brick_count : 1;
-	free(g->rank);
-	g->rank = malloc(8 * m * sizeof *g->rank);
-	if (!g->rank)
-		return err_fail(err, DRAPE_E_NOMEM,
-		                "out of memory packing the grid");
-	size_t active = 0;
-	double max_abs = 0;
-	for (size_t b = 0; b < g->brick_count; b++)
-		for (unsigned w = 0; w < 8; w++) {
-			if (active > UINT32_MAX)
-				return err_fail(err, DRAPE_E_INPUT,
-				                "offset grid too large (%zu "
-				                "active voxels)",
-				                active);
-			g->rank[8 * b + w] = (uint32_t)active;
-			uint64_t word = g->mask[8 * b + w];
-			active += grid_popcount64(word);
-			for (; word; word &= word - 1) {
-				unsigned v =
-				    64 * w + (unsigned)__builtin_ctzll(word);
-				const float *p =
-				    g->value + 3 * (GRID_BRICK_VOXELS * b + v);
-				for (int a = 0; a < 3; a++) {
-					double d =
-					    fabs(p[a] * inv -
-					         voxel_centre(g, b, v, a));
-					max_abs = d > max_abs ? d : max_abs;
-				}
-			}
-		}
-	if (!(max_abs < 32767.0))
-		return err_fail(err, DRAPE_E_INPUT,
-		                "a closest point %.3g voxels from its voxel",
-		                max_abs);
-	free(g->offset);
-	g->offset = malloc(3 * (active ? active : 1) * sizeof *g->offset);
-	if (!g->offset)
-		return err_fail(err, DRAPE_E_NOMEM,
-		                "out of memory packing the grid");
-	g->offset_unit = grid_offset_unit(max_abs);
-	const double per_unit = 1.0 / g->offset_unit;
-	int16_t *q = g->offset;
-	for (size_t b = 0; b < g->brick_count; b++)
-		for (unsigned w = 0; w < 8; w++)
-			for (uint64_t word = g->mask[8 * b + w]; word;
-			     word &= word - 1) {
-				unsigned v =
-				    64 * w + (unsigned)__builtin_ctzll(word);
-				const float *p =
-				    g->value + 3 * (GRID_BRICK_VOXELS * b + v);
-				for (int a = 0; a < 3; a++)
-					*q++ = (int16_t)lrint(
-					    (p[a] * inv -
-					     voxel_centre(g, b, v, a)) *
-					    per_unit);
-			}
-	g->active_count = active;
-	free(g->value);
-	g->value = NULL;
-	return DRAPE_OK;
-}
-
 void grid_voxel_point(const offset_grid *g, size_t b, unsigned v, float out[3])
 {
-	const int16_t *q = g->offset + 3 * grid_voxel_index(g, b, v);
+	float d[3];
+	grid_voxel_offset(g, b, v, d);
+	const int32_t *o = g->origin + 3 * b;
+	const int32_t c[3] = {o[0] + (int32_t)(v >> 6),
+	                      o[1] + (int32_t)(v >> 3 & 7),
+	                      o[2] + (int32_t)(v & 7)};
 	for (int a = 0; a < 3; a++)
-		out[a] = (float)((voxel_centre(g, b, v, a) +
-		                  (double)q[a] * g->offset_unit) *
-		                 g->voxel_size);
+		out[a] = (float)(((double)c[a] + (double)d[a]) * g->voxel_size);
 }
 
 drape_status grid_index(offset_grid *g, drape_error *err)
 {
 	if (g->value) {
-		drape_status st = pack_offsets(g, err);
+		drape_status st = grid_pack_begin(g, err);
 		if (st)
 			return st;
+		for (size_t b = 0; b < g->brick_count; b++)
+			grid_pack_brick(g, b,
+			                g->value + 3 * GRID_BRICK_VOXELS * b);
+		grid_pack_end(g);
 	}
 	size_t size = 16;
 	while (size < 2 * g->brick_count)
@@ -190,14 +113,15 @@ drape_status grid_index(offset_grid *g, drape_error *err)
 			                "a multiple of %d",
 			                o[0], o[1], o[2], GRID_BRICK_DIM);
 		size_t s = slot_of(o[0], o[1], o[2], size);
-		while (g->table[s] != UINT32_MAX) {
-			const int32_t *q = g->origin + 3 * g->table[s];
+		while (g->table[s].brick != UINT32_MAX) {
+			const int32_t *q = g->table[s].origin;
 			if (q[0] == o[0] && q[1] == o[1] && q[2] == o[2])
 				return err_fail(err, DRAPE_E_INPUT,
 				                "duplicate grid brick");
 			s = (s + 1) & (size - 1);
 		}
-		g->table[s] = (uint32_t)b;
+		memcpy(g->table[s].origin, o, sizeof g->table[s].origin);
+		g->table[s].brick = (uint32_t)b;
 	}
 	return DRAPE_OK;
 }
@@ -210,12 +134,12 @@ long grid_find_brick(const offset_grid *g, int32_t i, int32_t j, int32_t k)
 	        ok = k & ~(GRID_BRICK_DIM - 1);
 	size_t s = slot_of(oi, oj, ok, g->table_size);
 	for (;;) {
-		uint32_t b = g->table[s];
-		if (b == UINT32_MAX)
+		const grid_slot *t = g->table + s;
+		if (t->brick == UINT32_MAX)
 			return -1;
-		const int32_t *q = g->origin + 3 * (size_t)b;
-		if (q[0] == oi && q[1] == oj && q[2] == ok)
-			return (long)b;
+		if (t->origin[0] == oi && t->origin[1] == oj &&
+		    t->origin[2] == ok)
+			return (long)t->brick;
 		s = (s + 1) & (g->table_size - 1);
 	}
 }
@@ -225,6 +149,13 @@ size_t grid_active_voxels(const offset_grid *g)
 	return g->active_count;
 }
 
+/* The ranks' bit counts take one instruction where the machine has it (the
+ * same answer either way): the baseline x86-64 target has none.  Not under
+ * the sanitizers, whose run-time is not up when an ifunc resolver runs. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) &&         \
+    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+__attribute__((target_clones("popcnt", "default")))
+#endif
 int grid_closest(const offset_grid *g, const float p[3], float out[3])
 {
 	const double inv = 1.0 / g->voxel_size;
@@ -245,46 +176,89 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 		long brick = grid_find_brick(g, base[0], base[1], base[2]);
 		if (brick < 0)
 			return 0;
-		unsigned o = (unsigned)((base[0] & 7) << 6 |
-		                        (base[1] & 7) << 3 | (base[2] & 7));
+		/* the cell's corners: bits b, b + 1, b + 8, b + 9 of mask
+		 * words x and x + 1 */
+		const unsigned x = (unsigned)(base[0] & 7),
+		               b = (unsigned)((base[1] & 7) << 3 |
+		                              (base[2] & 7));
 		const uint64_t *mask = g->mask + 8 * (size_t)brick;
-		static const unsigned corner[8] = {0, 1, 8, 9, 64, 65, 72, 73};
-		int all = 1;
-		for (int c = 0; c < 8; c++)
-			all &= grid_voxel_active(mask, o + corner[c]);
-		if (all) {
-			const int16_t *q[8];
-			for (int c = 0; c < 8; c++)
-				q[c] = g->offset +
-				       3 * grid_voxel_index(g, (size_t)brick,
-				                            o + corner[c]);
-			const float unit = g->offset_unit;
+		const uint64_t w0 = mask[x] >> b, w1 = mask[x + 1] >> b;
+		const uint64_t corners = UINT64_C(0x303);
+		if ((w0 & corners) == corners && (w1 & corners) == corners) {
+			const grid_code *code = g->code + brick;
+			const uint64_t below = (UINT64_C(1) << b) - 1;
+			/* ranks of the corners (dx, dy, 0); (dx, dy, 1) follow
+			 */
+			unsigned r[4];
+			r[0] = code->rank[x] + grid_popcount64(mask[x] & below);
+			r[2] = code->rank[x + 1] +
+			       grid_popcount64(mask[x + 1] & below);
+			r[1] = r[0] + grid_popcount64(w0 & 0xff);
+			r[3] = r[2] + grid_popcount64(w1 & 0xff);
+			/* the corners' residuals, in steps */
+			float q[3][8];
+			if (code->start & GRID_WIDE_START) {
+				const uint8_t *at =
+				    g->data + (code->start & ~GRID_WIDE_START);
+				for (int c = 0; c < 8; c++) {
+					int16_t v[3];
+					memcpy(v,
+					       at + 6 * (r[c >> 1] + (c & 1)),
+					       sizeof v);
+					for (int a = 0; a < 3; a++)
+						q[a][c] = (float)v[a];
+				}
+			} else {
+				const int8_t *at =
+				    (const int8_t *)(g->data + code->start);
+				for (int c = 0; c < 8; c++) {
+					const int8_t *v =
+					    at + 3 * (r[c >> 1] + (c & 1));
+					for (int a = 0; a < 3; a++)
+						q[a][c] = (float)v[a];
+				}
+			}
 			const float fx = (float)f[0], fy = (float)f[1],
-			            fz = (float)f[2];
+			            fz = (float)f[2], unit = code->unit;
+			const float x0 = (float)x, y0 = (float)(base[1] & 7),
+			            z0 = (float)(base[2] & 7);
 			float spread = 0;
 			for (int a = 0; a < 3; a++) {
-				float d[8];
-				/* corner c = (dx, dy, dz) at offset 64dx + 8dy
-				 * + dz; its closest point, in voxels from the
-				 * cell's corner 0, is its own corner plus d */
-				for (int c = 0; c < 8; c++)
-					d[c] = (float)q[c][a] * unit;
-				float lo = 1e30f, hi = -1e30f;
-				for (int c = 0; c < 8; c++) {
-					float at =
-					    (float)(c >> (2 - a) & 1) + d[c];
-					lo = at < lo ? at : lo;
-					hi = at > hi ? at : hi;
+				const float *m = code->model + 4 * a;
+				const float *v = q[a];
+				/* corner c = (dx, dy, dz)'s closest point, in
+				 * voxels from the cell's corner 0: its own
+				 * corner plus the fit there (affine: steps s
+				 * from corner 0's) plus its residual */
+				const float s0 = m[0] + (a == 0),
+				            s1 = m[1] + (a == 1),
+				            s2 = m[2] + (a == 2);
+				const float f0 = grid_fit(code, a, x0, y0, z0);
+				const float e0 = f0, e2 = f0 + s1, e4 = f0 + s0,
+				            e6 = e4 + s1;
+				const float at[8] = {
+				    e0 + unit * v[0], e0 + s2 + unit * v[1],
+				    e2 + unit * v[2], e2 + s2 + unit * v[3],
+				    e4 + unit * v[4], e4 + s2 + unit * v[5],
+				    e6 + unit * v[6], e6 + s2 + unit * v[7]};
+				float lo = at[0], hi = at[0];
+				for (int c = 1; c < 8; c++) {
+					lo = at[c] < lo ? at[c] : lo;
+					hi = at[c] > hi ? at[c] : hi;
 				}
 				spread = hi - lo > spread ? hi - lo : spread;
-				float c00 = d[0] + fz * (d[1] - d[0]);
-				float c01 = d[2] + fz * (d[3] - d[2]);
-				float c10 = d[4] + fz * (d[5] - d[4]);
-				float c11 = d[6] + fz * (d[7] - d[6]);
+				/* the fit is affine, so its blend is the fit at
+				 * p; the residuals blend trilinearly */
+				float c00 = v[0] + fz * (v[1] - v[0]);
+				float c01 = v[2] + fz * (v[3] - v[2]);
+				float c10 = v[4] + fz * (v[5] - v[4]);
+				float c11 = v[6] + fz * (v[7] - v[6]);
 				float c0 = c00 + fy * (c01 - c00);
 				float c1 = c10 + fy * (c11 - c10);
-				out[a] = (float)(p[a] + (c0 + fx * (c1 - c0)) *
-				                            g->voxel_size);
+				float d = f0 + fx * m[0] + fy * m[1] +
+				          fz * m[2] +
+				          unit * (c0 + fx * (c1 - c0));
+				out[a] = (float)(p[a] + d * g->voxel_size);
 			}
 			/* corners a voxel apart on one smooth sheet have
 			 * closest points about a voxel apart; farther means the
@@ -293,22 +267,19 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 			                                   : GRID_SMOOTH;
 		}
 	}
-	/* Usually all eight corners share one brick: look it up once. */
-	long brick = -1;
-	int32_t bi = INT32_MIN, bj = 0, bk = 0;
+	/* The corners lie in at most two bricks along each axis where the cell
+	 * crosses a brick's seam: look each up once. */
+	const int seam = ((base[0] & 7) == 7) << 2 | ((base[1] & 7) == 7) << 1 |
+	                 ((base[2] & 7) == 7);
+	long bricks[8] = {-2, -2, -2, -2, -2, -2, -2, -2};
 	double acc[3] = {0, 0, 0}, wsum = 0;
 	for (int c = 0; c < 8; c++) {
 		int32_t i = base[0] + (c >> 2 & 1), j = base[1] + (c >> 1 & 1),
 		        k = base[2] + (c & 1);
-		int32_t oi = i & ~(GRID_BRICK_DIM - 1),
-		        oj = j & ~(GRID_BRICK_DIM - 1),
-		        ok = k & ~(GRID_BRICK_DIM - 1);
-		if (oi != bi || oj != bj || ok != bk) {
-			brick = grid_find_brick(g, i, j, k);
-			bi = oi;
-			bj = oj;
-			bk = ok;
-		}
+		long *brick_of = bricks + (c & seam);
+		if (*brick_of == -2)
+			*brick_of = grid_find_brick(g, i, j, k);
+		const long brick = *brick_of;
 		if (brick < 0)
 			continue;
 		unsigned off =
@@ -324,18 +295,17 @@ int grid_closest(const offset_grid *g, const float p[3], float out[3])
 		 * agree, but at the edge of the band, where corners are
 		 * missing, the point would be pulled back towards the last
 		 * active voxels along the surface. */
-		const int16_t *q =
-		    g->offset + 3 * grid_voxel_index(g, (size_t)brick, off);
-		acc[0] += w * (double)q[0];
-		acc[1] += w * (double)q[1];
-		acc[2] += w * (double)q[2];
+		float d[3];
+		grid_voxel_offset(g, (size_t)brick, off, d);
+		acc[0] += w * (double)d[0];
+		acc[1] += w * (double)d[1];
+		acc[2] += w * (double)d[2];
 		wsum += w;
 	}
 	if (!(wsum > 0))
 		return 0;
-	const double step = g->offset_unit * g->voxel_size;
 	for (int a = 0; a < 3; a++)
-		out[a] = (float)(p[a] + acc[a] / wsum * step);
+		out[a] = (float)(p[a] + acc[a] / wsum * g->voxel_size);
 	return GRID_CREASE; /* not known to be smooth */
 }
 

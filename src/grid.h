@@ -2,12 +2,13 @@
 /*
  * The offset (closest-point) grid as plain C arrays: OpenVDB's 8^3 leaf
  * nodes flattened into bricks, found through an open-addressing hash of
- * their origins.  Each brick keeps only its active voxels: their offsets
- * from the voxel centre to the closest point, quantised to 16 bits a
- * component in steps of a power of two of a voxel (1/8192 voxel for the
- * usual band of 3), found by the rank of their bit in the brick's mask.
- * Read-only once built; lookups allocate nothing and take no locks, so any
- * number of threads may sample one grid.
+ * their origins.  Each brick keeps only its active voxels' offsets from the
+ * voxel centre to the closest point, in voxels: an affine fit over the
+ * brick (exact on a plane) plus each voxel's residual, 8 bits a component
+ * where the residuals are small enough for steps of under 0.0115 voxel
+ * (within 0.01 voxel), 16 bits elsewhere (grid_pack.c).  Read-only once
+ * built; lookups allocate nothing and take no locks, so any number of
+ * threads may sample one grid.
  */
 #ifndef DRAPE_GRID_H
 #define DRAPE_GRID_H
@@ -16,6 +17,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -25,49 +27,67 @@ extern "C" {
 #define GRID_BRICK_DIM DRAPE_BRICK_DIM
 #define GRID_BRICK_VOXELS DRAPE_BRICK_VOXELS
 
+typedef struct grid_slot {
+	int32_t origin[3];
+	uint32_t brick;
+} grid_slot;
+
+/* A brick's code (drape.h documents the layout for ports). */
+typedef drape_grid_code grid_code;
+#define GRID_WIDE_START UINT32_C(0x80000000) /* start's bit: 16 bits */
+
 /* Voxel (x, y, z) of a brick sits at offset x*64 + y*8 + z, as in OpenVDB. */
 typedef struct offset_grid {
 	double voxel_size; /* world = index * voxel_size (voxel centres) */
 	size_t brick_count;
-	int32_t *origin;     /* 3 per brick: index of its voxel (0,0,0) */
-	uint64_t *mask;      /* 8 per brick: active voxels */
-	uint32_t *rank;      /* 8 per brick: index in offset of the first active
-	                        voxel of each mask word */
-	int16_t *offset;     /* 3 per active voxel: closest point minus voxel
-	                        centre, in units of offset_unit voxels */
-	float offset_unit;   /* a power of two */
+	int32_t *origin; /* 3 per brick: index of its voxel (0,0,0) */
+	uint64_t *mask;  /* 8 per brick: active voxels */
+	grid_code *code; /* 1 per brick */
+	uint8_t *data;   /* the residuals, brick after brick */
+	size_t data_bytes;
 	size_t active_count; /* active voxels */
-	/* While the grid is built: 3 * 512 floats per brick, the closest
-	 * points in world space; grid_index packs them and frees this. */
+	/* In a grid built here (not read): 3 * 512 floats per brick, the
+	 * closest points in world space as found, which grid_index packs and
+	 * a bake file keeps whole, so that reading it packs the same bytes. */
 	float *value;
-	/* hash of brick origins -> brick index (UINT32_MAX: empty slot) */
+	/* hash of brick origins -> brick index (UINT32_MAX: empty slot),
+	 * the origin beside it so that a probe reads one cache line */
 	size_t table_size;
-	uint32_t *table;
+	grid_slot *table;
 } offset_grid;
 
 void grid_init(offset_grid *g);
 void grid_free(offset_grid *g);
 
-/* Allocates room for n bricks (origins, masks, zeroed values). */
-drape_status grid_alloc(offset_grid *g, size_t n, drape_error *err);
+/* Allocates room for n bricks: origins, masks and, with staging, zeroed
+ * values for a builder to fill. */
+drape_status grid_alloc(offset_grid *g, size_t n, int staging,
+                        drape_error *err);
 
 /* Removes bricks without active voxels, keeping the others' order. */
 void grid_drop_empty_bricks(offset_grid *g);
 
-/* After the bricks are filled: packs the active voxels' offsets (and frees
- * value), then builds the origin hash. */
+/* After the bricks are filled: packs the active voxels' offsets from value
+ * (where there is one), then builds the origin hash. */
 drape_status grid_index(offset_grid *g, drape_error *err);
 
-/* Offset packing on its own, for a reader that fills rank and offset
- * itself: the unit for offsets up to max_abs voxels. */
-float grid_offset_unit(double max_abs);
+/*
+ * Packing brick by brick (grid_pack.c), for a reader that has no value
+ * array: grid_pack_begin once the masks are set, grid_pack_brick for each
+ * brick in order with its 3 * 512 closest points (world; inactive voxels'
+ * ignored), grid_pack_end.
+ */
+drape_status grid_pack_begin(offset_grid *g, drape_error *err);
+void grid_pack_brick(offset_grid *g, size_t b, const float *points);
+void grid_pack_end(offset_grid *g);
 
 /* The closest point (world) of active voxel v of brick b. */
 void grid_voxel_point(const offset_grid *g, size_t b, unsigned v, float out[3]);
 
 /* Set bits of w; inline bit arithmetic, since the baseline x86-64 target
  * has no popcnt instruction and the builtin would be a library call in the
- * lookups' inner loop. */
+ * lookups' inner loop (GCC turns this into popcnt where the target has it:
+ * grid_closest's popcnt clone). */
 static inline unsigned grid_popcount64(uint64_t w)
 {
 	w -= (w >> 1) & UINT64_C(0x5555555555555555);
@@ -77,14 +97,58 @@ static inline unsigned grid_popcount64(uint64_t w)
 	return (unsigned)((w * UINT64_C(0x0101010101010101)) >> 56);
 }
 
-/* Index in offset of active voxel v of brick b. */
-static inline size_t grid_voxel_index(const offset_grid *g, size_t b,
-                                      unsigned v)
+/* Active voxels of brick b before voxel v. */
+static inline unsigned grid_voxel_rank(const offset_grid *g, size_t b,
+                                       unsigned v)
 {
 	const uint64_t word = g->mask[8 * b + (v >> 6)];
 	const uint64_t below = (UINT64_C(1) << (v & 63)) - 1;
-	return (size_t)g->rank[8 * b + (v >> 6)] +
-	       (size_t)grid_popcount64(word & below);
+	return g->code[b].rank[v >> 6] + grid_popcount64(word & below);
+}
+
+/* The residual steps of the voxel of rank r under code c. */
+static inline void grid_residual(const uint8_t *data, const grid_code *c,
+                                 unsigned r, float q[3])
+{
+	if (c->start & GRID_WIDE_START) {
+		const uint8_t *at =
+		    data + (c->start & ~GRID_WIDE_START) + 6 * r;
+		for (int a = 0; a < 3; a++) {
+			int16_t v;
+			memcpy(&v, at + 2 * a, sizeof v);
+			q[a] = (float)v;
+		}
+	} else {
+		const int8_t *at = (const int8_t *)(data + c->start) + 3 * r;
+		for (int a = 0; a < 3; a++)
+			q[a] = (float)at[a];
+	}
+}
+
+/* The fit of code c at the brick's voxel (x, y, z), axis a, in voxels. */
+static inline float grid_fit(const grid_code *c, int a, float x, float y,
+                             float z)
+{
+	const float *m = c->model + 4 * a;
+	return m[0] * (x - 3.5f) + m[1] * (y - 3.5f) + m[2] * (z - 3.5f) + m[3];
+}
+
+/* Offset (voxels) from the centre of active voxel v of brick b to its
+ * closest point.  Inlined where GCC would not: it is the lookup's inner
+ * step where a cell spans bricks (a third of all lookups). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void
+grid_voxel_offset(const offset_grid *g, size_t b, unsigned v, float d[3])
+{
+	const grid_code *c = g->code + b;
+	float q[3];
+	grid_residual(g->data, c, grid_voxel_rank(g, b, v), q);
+	const float x = (float)(v >> 6), y = (float)(v >> 3 & 7),
+	            z = (float)(v & 7);
+	for (int a = 0; a < 3; a++)
+		d[a] = grid_fit(c, a, x, y, z) + c->unit * q[a];
 }
 
 /* Brick holding voxel (i, j, k), or -1. */

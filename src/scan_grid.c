@@ -895,7 +895,7 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	if (!st)
 		st = band_bricks(&bk, job.reach, &keys, &n_keys, err);
 	if (!st)
-		st = grid_alloc(g, n_keys, err);
+		st = grid_alloc(g, n_keys, 1, err);
 	worker *workers = st ? NULL : calloc((size_t)threads, sizeof *workers);
 	if (!st && !workers)
 		st = err_fail(err, DRAPE_E_NOMEM, "out of memory for the grid");

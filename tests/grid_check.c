@@ -104,7 +104,7 @@ int main(int argc, char **argv)
 				box_closest(p, cd, on);
 			double off[3] = {on[0] - c[0], on[1] - c[1],
 			                 on[2] - c[2]};
-			if (tie < 1e-3 && sqrt(dot(off, off)) / v < 1e-3)
+			if (tie < 0.02 && sqrt(dot(off, off)) / v < 0.02)
 				error = fmin(error, tie);
 			worst = isnan(error) || error > worst ? error : worst;
 			active++;

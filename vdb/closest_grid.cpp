@@ -174,7 +174,7 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 
 			openvdb::tree::LeafManager<const openvdb::Int32Tree>
 			    leaves(hints->tree());
-			st = grid_alloc(g, leaves.leafCount(), err);
+			st = grid_alloc(g, leaves.leafCount(), 1, err);
 			if (st)
 				return;
 			g->voxel_size = voxel_size;

@@ -60,10 +60,19 @@ openvdb::Vec3SGrid::Ptr grid_to_vdb(const offset_grid &g)
 	for (size_t b = 0; b < g.brick_count; b++) {
 		const int32_t *o = g.origin + 3 * b;
 		auto *leaf = tree.touchLeaf(openvdb::Coord(o[0], o[1], o[2]));
+		// the points as found where the bake was made here, so that
+		// reading packs the same bytes; else as packed
 		for (unsigned i = 0; i < GRID_BRICK_VOXELS; i++)
 			if (grid_voxel_active(g.mask + 8 * b, i)) {
 				float v[3];
-				grid_voxel_point(&g, b, i, v);
+				if (g.value)
+					memcpy(
+					    v,
+					    g.value +
+					        3 * (GRID_BRICK_VOXELS * b + i),
+					    sizeof v);
+				else
+					grid_voxel_point(&g, b, i, v);
 				leaf->setValueOn(i, Vec3f(v[0], v[1], v[2]));
 			}
 	}
@@ -421,7 +430,7 @@ static drape_status read_grid(const openvdb::Vec3SGrid &vg, drape_bake *b,
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 		                   "'%s' must have a uniform linear transform",
 		                   kGridName);
-	drape_status st = grid_alloc(&b->grid, vg.tree().leafCount(), err);
+	drape_status st = grid_alloc(&b->grid, vg.tree().leafCount(), 0, err);
 	if (st)
 		return st;
 	b->grid.voxel_size = vs.x();
@@ -434,14 +443,24 @@ static drape_status read_grid(const openvdb::Vec3SGrid &vg, drape_bake *b,
 		for (openvdb::Index w = 0; w < 8; w++)
 			b->grid.mask[8 * l + w] =
 			    leaf->getValueMask().getWord<uint64_t>(w);
-		float *out = b->grid.value + 3 * GRID_BRICK_VOXELS * l;
+	}
+	// pack brick by brick: the whole grid as floats would be eight times
+	// the packed size
+	st = grid_pack_begin(&b->grid, err);
+	if (st)
+		return st;
+	std::vector<float> points(3 * GRID_BRICK_VOXELS);
+	l = 0;
+	for (auto leaf = vg.tree().cbeginLeaf(); leaf; ++leaf, ++l) {
 		for (auto it = leaf->cbeginValueOn(); it; ++it) {
 			const Vec3f v = *it;
-			out[3 * it.pos() + 0] = v.x();
-			out[3 * it.pos() + 1] = v.y();
-			out[3 * it.pos() + 2] = v.z();
+			points[3 * it.pos() + 0] = v.x();
+			points[3 * it.pos() + 1] = v.y();
+			points[3 * it.pos() + 2] = v.z();
 		}
+		grid_pack_brick(&b->grid, l, points.data());
 	}
+	grid_pack_end(&b->grid);
 	return grid_index(&b->grid, err);
 }
 

@@ -12,30 +12,64 @@
  * R^T - I, and R^-1 as a quaternion. */
 #define POINT_TEXELS 6
 
-static const char *map_fs =
+/* in parts: ISO C promises string literals up to 4095 characters only */
+static const char *map_fs_head =
     "#version 330 core\n"
     "in vec2 uv;\n"
     "uniform sampler2D pos, nrm;\n"
     "uniform usamplerBuffer start, near;\n"
     "uniform samplerBuffer points;\n"
     "uniform isampler3D bricks;\n"
-    "uniform sampler3D atlas;\n"
+    "uniform samplerBuffer codes;\n"
+    "uniform usamplerBuffer bits, data;\n"
     "uniform int present;\n"
     "uniform ivec3 dim, brick_lo, brick_dim;\n"
-    "uniform ivec2 atlas_bricks;\n"
     "uniform vec3 origin, eye;\n"
     "uniform float inv_cell, inv_r2, voxel, lift;\n"
     "layout(location = 0) out vec4 result;\n"
-    "int cell(ivec3 c) { return (c.x * dim.y + c.y) * dim.z + c.z; }\n"
-    "/* a voxel's offset to its closest point, w = 1 when active */\n"
+    "int cell(ivec3 c) { return (c.x * dim.y + c.y) * dim.z + c.z; }\n";
+static const char *map_fs_grid =
+    "uint ones(uint x) {\n"
+    "  x -= (x >> 1) & 0x55555555u;\n"
+    "  x = (x & 0x33333333u) + ((x >> 2) & 0x33333333u);\n"
+    "  return (((x + (x >> 4)) & 0x0f0f0f0fu) * 0x01010101u) >> 24;\n"
+    "}\n"
+    "/* a voxel's offset to its closest point, w = 1 when active: the\n"
+    "   packed bricks as drape_grid_view lays them out (drape.h) */\n"
     "vec4 offset_at(ivec3 v) {\n"
     "  ivec3 b = (v >> 3) - brick_lo;\n"
     "  if (any(lessThan(b, ivec3(0))) || any(greaterThanEqual(b, brick_dim))) return vec4(0);\n"
     "  int k = texelFetch(bricks, b, 0).r;\n"
     "  if (k < 0) return vec4(0);\n"
-    "  ivec3 a = ivec3(k % atlas_bricks.x, (k / atlas_bricks.x) % atlas_bricks.y,\n"
-    "                  k / (atlas_bricks.x * atlas_bricks.y)) * 8 + (v & 7);\n"
-    "  return texelFetch(atlas, a, 0);\n"
+    "  ivec3 l = v & 7;\n"
+    "  int word = l.x, bit = l.y * 8 + l.z;\n"
+    "  uvec4 m = texelFetch(bits, 6 * k + (word >> 1));\n"
+    "  uint lo = (word & 1) == 0 ? m.x : m.z, hi = (word & 1) == 0 ? m.y : m.w;\n"
+    "  uint on = bit < 32 ? lo >> bit & 1u : hi >> (bit - 32) & 1u;\n"
+    "  if (on == 0u) return vec4(0);\n"
+    "  uint below = bit < 32 ? ones(lo & ((1u << bit) - 1u))\n"
+    "                        : ones(lo) + ones(hi & ((1u << (bit - 32)) - 1u));\n"
+    "  uvec4 rk = texelFetch(bits, 6 * k + 4), st = texelFetch(bits, 6 * k + 5);\n"
+    "  uint r = (rk[word >> 1] >> (16 * (word & 1)) & 0xffffu) + below;\n"
+    "  vec3 q;\n"
+    "  for (int a = 0; a < 3; a++) {\n"
+    "    int s;\n"
+    "    if (st.y != 0u) {\n"
+    "      int at = int(st.x + 6u * r) + 2 * a;\n"
+    "      s = int(texelFetch(data, at).r | texelFetch(data, at + 1).r << 8);\n"
+    "      if (s >= 32768) s -= 65536;\n"
+    "    } else {\n"
+    "      s = int(texelFetch(data, int(st.x + 3u * r) + a).r);\n"
+    "      if (s >= 128) s -= 256;\n"
+    "    }\n"
+    "    q[a] = float(s);\n"
+    "  }\n"
+    "  vec4 c0 = texelFetch(codes, 4 * k), c1 = texelFetch(codes, 4 * k + 1),\n"
+    "       c2 = texelFetch(codes, 4 * k + 2);\n"
+    "  vec3 x = vec3(l) - 3.5;\n"
+    "  vec3 d = vec3(dot(c0.xyz, x) + c0.w, dot(c1.xyz, x) + c1.w, dot(c2.xyz, x) + c2.w) +\n"
+    "           texelFetch(codes, 4 * k + 3).x * q;\n"
+    "  return vec4(d * voxel, 1);\n"
     "}\n"
     "/* grid_closest: 0 outside the band, 1 one smooth sheet, 2 a crease */\n"
     "int closest(vec3 p, out vec3 on) {\n"
@@ -59,7 +93,8 @@ static const char *map_fs =
     "  /* as grid.c: a cell across a brick's seam is not known smooth */\n"
     "  return corners < 8 || any(equal(base & 7, ivec3(7))) ||\n"
     "         max(spread.x, max(spread.y, spread.z)) > 2 * voxel ? 2 : 1;\n"
-    "}\n"
+    "}\n";
+static const char *map_fs_main =
     "void main() {\n"
     "  vec4 y = texture(pos, uv);\n"
     "  vec3 x = y.xyz;\n"
@@ -108,7 +143,24 @@ static const char *map_fs =
 
 GLuint gpu_map_program(void)
 {
-	return shader_program(shader_fullscreen_vs, NULL, map_fs);
+	size_t a = strlen(map_fs_head), b = strlen(map_fs_grid), c = strlen(map_fs_main);
+	char *fs = malloc(a + b + c + 1);
+	if (!fs)
+		return 0;
+	memcpy(fs, map_fs_head, a);
+	memcpy(fs + a, map_fs_grid, b);
+	memcpy(fs + a + b, map_fs_main, c + 1);
+	GLuint prog = shader_program(shader_fullscreen_vs, NULL, fs);
+	free(fs);
+	return prog;
+}
+
+static void buffer_texture(GLuint buf, GLuint tex, GLenum format, const void *data, size_t bytes)
+{
+	glBindBuffer(GL_TEXTURE_BUFFER, buf);
+	glBufferData(GL_TEXTURE_BUFFER, (GLsizeiptr)bytes, data, GL_DYNAMIC_DRAW);
+	glBindTexture(GL_TEXTURE_BUFFER, tex);
+	glTexBuffer(GL_TEXTURE_BUFFER, format, buf);
 }
 
 int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
@@ -140,21 +192,22 @@ int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 		if (g->brick_dim[a] > max3d)
 			return -1;
 	}
-	/* the atlas: bricks side by side, atlas_bricks[0] x [1] per layer */
-	int per_side = max3d / DRAPE_BRICK_DIM;
-	g->atlas_bricks[0] = per_side < 32 ? per_side : 32;
-	g->atlas_bricks[1] = g->atlas_bricks[0];
-	size_t layer = (size_t)g->atlas_bricks[0] * (size_t)g->atlas_bricks[1];
-	size_t layers = n ? (n + layer - 1) / layer : 1;
-	if (layers * DRAPE_BRICK_DIM > (size_t)max3d)
+	/* the packed bricks as they are: per brick 4 texels of code (the
+	 * fit's rows, then the step) and 6 of bits (the mask's 16 words, the
+	 * ranks two to a word, the start and whether 16 bits); the
+	 * residuals byte by byte */
+	GLint max_texels;
+	glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texels);
+	size_t m = n ? n : 1;
+	if (6 * m > (size_t)max_texels || og.data_bytes + 1 > (size_t)max_texels)
 		return -1;
 	int32_t *index = malloc(cells * sizeof *index);
-	size_t aw = (size_t)g->atlas_bricks[0] * DRAPE_BRICK_DIM,
-	       ah = (size_t)g->atlas_bricks[1] * DRAPE_BRICK_DIM, ad = layers * DRAPE_BRICK_DIM;
-	float *texels = calloc(aw * ah * ad * 4, sizeof *texels);
-	if (!index || !texels) {
+	float *codes = calloc(16 * m, sizeof *codes);
+	uint32_t *bits = calloc(24 * m, sizeof *bits);
+	if (!index || !codes || !bits) {
 		free(index);
-		free(texels);
+		free(codes);
+		free(bits);
 		return -1;
 	}
 	for (size_t c = 0; c < cells; c++)
@@ -168,26 +221,18 @@ int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 		index[((size_t)c[2] * (size_t)g->brick_dim[1] + (size_t)c[1]) *
 		          (size_t)g->brick_dim[0] +
 		      (size_t)c[0]] = (int32_t)b;
-		size_t bx = b % (size_t)g->atlas_bricks[0],
-		       by = (b / (size_t)g->atlas_bricks[0]) % (size_t)g->atlas_bricks[1],
-		       bz = b / layer;
-		for (unsigned v = 0; v < DRAPE_BRICK_VOXELS; v++) {
-			unsigned i = v >> 6, j = (v >> 3) & 7, k = v & 7;
-			float *t =
-			    texels +
-			    4 * (((bz * DRAPE_BRICK_DIM + k) * ah + by * DRAPE_BRICK_DIM + j) * aw +
-			         bx * DRAPE_BRICK_DIM + i);
-			if (!((og.mask[8 * b + (v >> 6)] >> (v & 63)) & 1u))
-				continue;
-			const uint64_t below = og.mask[8 * b + (v >> 6)] & ((UINT64_C(1) << (v & 63)) - 1);
-			const int16_t *d = og.offset + 3 * (og.rank[8 * b + (v >> 6)] +
-			                                    (size_t)__builtin_popcountll(below));
-			const double step = og.offset_unit * og.voxel_size;
-			t[0] = (float)(d[0] * step);
-			t[1] = (float)(d[1] * step);
-			t[2] = (float)(d[2] * step);
-			t[3] = 1;
+		const drape_grid_code *code = og.code + b;
+		memcpy(codes + 16 * b, code->model, sizeof code->model);
+		codes[16 * b + 12] = code->unit;
+		uint32_t *t = bits + 24 * b;
+		for (int w = 0; w < 8; w++) {
+			t[2 * w] = (uint32_t)og.mask[8 * b + (size_t)w];
+			t[2 * w + 1] = (uint32_t)(og.mask[8 * b + (size_t)w] >> 32);
 		}
+		for (int w = 0; w < 8; w++)
+			t[16 + w / 2] |= (uint32_t)code->rank[w] << (16 * (w & 1));
+		t[20] = code->start & 0x7fffffffu;
+		t[21] = code->start >> 31;
 	}
 	glGenTextures(1, &g->bricks);
 	glBindTexture(GL_TEXTURE_3D, g->bricks);
@@ -195,18 +240,23 @@ int gpu_grid_init(gpu_grid *g, const drape_bake *bake)
 	             0, GL_RED_INTEGER, GL_INT, index);
 	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
 	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-	glGenTextures(1, &g->atlas);
-	glBindTexture(GL_TEXTURE_3D, g->atlas);
-	glTexImage3D(GL_TEXTURE_3D, 0, GL_RGBA32F, (GLsizei)aw, (GLsizei)ah, (GLsizei)ad, 0,
-	             GL_RGBA, GL_FLOAT, texels);
-	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-	glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+	glGenBuffers(3, g->buf);
+	glGenTextures(3, g->tex);
+	buffer_texture(g->buf[0], g->tex[0], GL_RGBA32F, codes, 16 * m * sizeof *codes);
+	buffer_texture(g->buf[1], g->tex[1], GL_RGBA32UI, bits, 24 * m * sizeof *bits);
+	static const uint8_t none = 0;
+	buffer_texture(g->buf[2], g->tex[2], GL_R8UI, og.data_bytes ? og.data : &none,
+	               og.data_bytes ? og.data_bytes : 1);
 	free(index);
-	free(texels);
+	free(codes);
+	free(bits);
 	if (glGetError() != GL_NO_ERROR) {
 		glDeleteTextures(1, &g->bricks);
-		glDeleteTextures(1, &g->atlas);
-		g->bricks = g->atlas = 0;
+		glDeleteTextures(3, g->tex);
+		glDeleteBuffers(3, g->buf);
+		g->bricks = 0;
+		memset(g->tex, 0, sizeof g->tex);
+		memset(g->buf, 0, sizeof g->buf);
 		return -1;
 	}
 	return 0;
@@ -221,14 +271,6 @@ void gpu_points_init(gpu_points *p)
 	glGenTextures(1, &p->start_tex);
 	glGenTextures(1, &p->near_tex);
 	glGenTextures(1, &p->point_tex);
-}
-
-static void buffer_texture(GLuint buf, GLuint tex, GLenum format, const void *data, size_t bytes)
-{
-	glBindBuffer(GL_TEXTURE_BUFFER, buf);
-	glBufferData(GL_TEXTURE_BUFFER, (GLsizeiptr)bytes, data, GL_DYNAMIC_DRAW);
-	glBindTexture(GL_TEXTURE_BUFFER, tex);
-	glTexBuffer(GL_TEXTURE_BUFFER, format, buf);
 }
 
 int gpu_points_upload(gpu_points *p, const drape_map *map)
@@ -287,12 +329,12 @@ void gpu_map_bind(GLuint prog, const gpu_grid *g, const gpu_points *p, float lif
 		const char *name;
 		GLenum target;
 		GLuint tex;
-	} t[] = {{"start", GL_TEXTURE_BUFFER, p->start_tex},
-	         {"near", GL_TEXTURE_BUFFER, p->near_tex},
-	         {"points", GL_TEXTURE_BUFFER, p->point_tex},
-	         {"bricks", GL_TEXTURE_3D, g->bricks},
-	         {"atlas", GL_TEXTURE_3D, g->atlas}};
-	for (int i = 0; i < 5; i++) {
+	} t[] = {
+	    {"start", GL_TEXTURE_BUFFER, p->start_tex},  {"near", GL_TEXTURE_BUFFER, p->near_tex},
+	    {"points", GL_TEXTURE_BUFFER, p->point_tex}, {"bricks", GL_TEXTURE_3D, g->bricks},
+	    {"codes", GL_TEXTURE_BUFFER, g->tex[0]},     {"bits", GL_TEXTURE_BUFFER, g->tex[1]},
+	    {"data", GL_TEXTURE_BUFFER, g->tex[2]}};
+	for (int i = 0; i < 7; i++) {
 		glActiveTexture(GL_TEXTURE2 + (GLenum)i);
 		glBindTexture(t[i].target, t[i].tex);
 		glUniform1i(glGetUniformLocation(prog, t[i].name), 2 + i);
@@ -304,8 +346,6 @@ void gpu_map_bind(GLuint prog, const gpu_grid *g, const gpu_points *p, float lif
 	            g->brick_lo[2]);
 	glUniform3i(glGetUniformLocation(prog, "brick_dim"), g->brick_dim[0], g->brick_dim[1],
 	            g->brick_dim[2]);
-	glUniform2i(glGetUniformLocation(prog, "atlas_bricks"), g->atlas_bricks[0],
-	            g->atlas_bricks[1]);
 	glUniform3f(glGetUniformLocation(prog, "origin"), p->origin[0], p->origin[1], p->origin[2]);
 	glUniform3f(glGetUniformLocation(prog, "eye"), (float)eye[0], (float)eye[1], (float)eye[2]);
 	glUniform1f(glGetUniformLocation(prog, "inv_cell"), p->inv_cell);

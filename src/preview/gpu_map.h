@@ -3,7 +3,8 @@
  * The inverse map evaluated per fragment on the GPU: the same blend of the
  * solution's points as the library's exact map (map.c), over the same
  * cells, followed by the same projection onto the surface through the
- * offset grid (grid.c), whose bricks live in a 3D texture atlas.  The
+ * offset grid (grid.c), whose packed bricks are uploaded as they are
+ * (buffer textures of codes, masks and residuals; a 3D brick index).  The
  * points and cells are uploaded after each solve; the grid once.
  *
  * Where the blend leaves the narrow band (between floor and wall at a
@@ -19,8 +20,9 @@
 #include <epoxy/gl.h>
 
 typedef struct gpu_grid {
-	GLuint atlas, bricks; /* 3D textures: offsets + active; brick index */
-	int brick_lo[3], brick_dim[3], atlas_bricks[2];
+	GLuint bricks;         /* 3D texture: brick index */
+	GLuint buf[3], tex[3]; /* buffer textures: codes, bits, residuals */
+	int brick_lo[3], brick_dim[3];
 	float voxel;
 } gpu_grid;
 

@@ -314,11 +314,10 @@ TEST(file_round_trip_is_exact)
 	size_t nb = a->grid.brick_count;
 	CHECK(memcmp(a->grid.origin, b->grid.origin, nb * 12) == 0);
 	CHECK(memcmp(a->grid.mask, b->grid.mask, nb * 64) == 0);
-	CHECK(memcmp(a->grid.rank, b->grid.rank, nb * 32) == 0);
-	CHECK(a->grid.active_count == b->grid.active_count &&
-	      a->grid.offset_unit == b->grid.offset_unit);
-	CHECK(memcmp(a->grid.offset, b->grid.offset,
-	             a->grid.active_count * 6) == 0);
+	CHECK(memcmp(a->grid.code, b->grid.code, nb * sizeof *a->grid.code) ==
+	      0);
+	CHECK(a->grid.data_bytes == b->grid.data_bytes &&
+	      memcmp(a->grid.data, b->grid.data, a->grid.data_bytes) == 0);
 	CHECK(b->mesh_count == 1 &&
 	      a->meshes[0].checksum == b->meshes[0].checksum &&
 	      a->meshes[0].triangles == b->meshes[0].triangles &&

@@ -108,7 +108,7 @@ TEST(stored_points_are_exact_closest_points)
 	CHECK(mesh_read_file(&m, paths[0], 0, NULL, &e) == DRAPE_OK);
 	CHECK(mesh_read_file(&m, paths[1], 1, NULL, &e) == DRAPE_OK);
 	const offset_grid *g = &b->grid;
-	double extent = 2.0, worst = 0;
+	double worst = 0;
 	size_t tested = 0;
 	for (size_t k = 0; k < 3000; k++) {
 		size_t brick = (size_t)(hash_mix64(k) % g->brick_count);
@@ -137,7 +137,9 @@ TEST(stored_points_are_exact_closest_points)
 	printf("# %zu voxels, worst |stored - brute force| = %.3g\n", tested,
 	       worst);
 	CHECK(tested > 300);
-	CHECK(worst <= 1e-5 * extent);
+	/* the packed offsets: within 0.01 voxel each of distance and of
+	 * the surface */
+	CHECK(worst <= 0.02 * g->voxel_size);
 	mesh_free(&m);
 	drape_bake_free(b);
 }
@@ -199,9 +201,10 @@ TEST(open_edge_extends_the_plane)
 				outside++;
 		}
 	CHECK(outside > 100);
-	/* to within the offsets' 16-bit steps: a 2^-13 voxel for a band of 3 */
-	CHECK(g->offset_unit <= 1.0f / 8192);
-	CHECK(worst <= 1.5 * g->offset_unit * g->voxel_size + 1e-7);
+	/* a plane's offsets are affine: the brick's fit takes them nearly
+	 * whole, and what is left rounds to well under a thousandth of a
+	 * voxel */
+	CHECK(worst <= 1e-3 * g->voxel_size);
 	drape_bake_free(b);
 }
 
@@ -314,7 +317,7 @@ TEST(packed_offsets_answer_as_floats_did)
 	offset_grid g;
 	grid_init(&g);
 	drape_error err;
-	CHECK(grid_alloc(&g, n, &err) == DRAPE_OK);
+	CHECK(grid_alloc(&g, n, 1, &err) == DRAPE_OK);
 	g.voxel_size = h;
 	size_t b = 0;
 	for (int32_t i = lo[0]; i <= hi[0]; i += 8)
@@ -347,7 +350,7 @@ TEST(packed_offsets_answer_as_floats_did)
 		return;
 	memcpy(value, g.value, bytes);
 	CHECK(grid_index(&g, &err) == DRAPE_OK);
-	CHECK(g.value == NULL && g.active_count > 100000);
+	CHECK(g.active_count > 100000);
 	/* a million points about the band: random voxels, random offsets */
 	double worst = 0;
 	size_t looked = 0, outside_differs = 0;
@@ -382,11 +385,15 @@ TEST(packed_offsets_answer_as_floats_did)
 		}
 		looked++;
 	}
-	printf("# %zu active voxels in %zu bricks, offset step %g voxel; "
+	printf("# %zu active voxels in %zu bricks, %.2f bytes each; "
 	       "worst of 1e6 lookups %.5f voxel from the floats'\n",
-	       g.active_count, g.brick_count, (double)g.offset_unit, worst);
+	       g.active_count, g.brick_count,
+	       (double)g.data_bytes / (double)g.active_count, worst);
 	CHECK(outside_differs == 0);
 	CHECK(worst <= 0.01);
+	/* 3 bytes a voxel on the smooth sheets, 6 across the crease and
+	 * where the ball curves most within a brick: 3.73 measured */
+	CHECK(g.data_bytes <= 4 * g.active_count);
 	free(value);
 	grid_free(&g);
 }

@@ -484,7 +484,8 @@ static void check_accuracy(const scene *sc, const double *box, int resolution)
 			double e[3] = {c[0] - exact[0], c[1] - exact[1],
 			               c[2] - exact[2]};
 			double err = sqrt(dot(e, e)) / v;
-			/* where two closest points tie, either is right */
+			/* where two closest points tie (to the packed grid's
+			 * 0.01 voxel), either is right */
 			double dq[3] = {c[0] - q[0], c[1] - q[1], c[2] - q[2]},
 			       de[3] = {exact[0] - q[0], exact[1] - q[1],
 			                exact[2] - q[2]};
@@ -494,7 +495,7 @@ static void check_accuracy(const scene *sc, const double *box, int resolution)
 			exact_closest(sc, cd, on);
 			double off[3] = {on[0] - c[0], on[1] - c[1],
 			                 on[2] - c[2]};
-			if (tie < 1e-3 && sqrt(dot(off, off)) / v < 1e-3)
+			if (tie < 0.02 && sqrt(dot(off, off)) / v < 0.02)
 				err = fmin(err, tie);
 			if (getenv("SCAN_DEBUG") && err > 0.1)
 				printf("# q %.3f %.3f %.3f got %.3f %.3f %.3f "
