@@ -469,22 +469,14 @@ int drape_grid_voxel_closest(const drape_grid_view *g, size_t b, unsigned v,
 	if (!g || b >= g->brick_count || v >= GRID_BRICK_VOXELS ||
 	    !grid_voxel_active(g->mask + 8 * b, v))
 		return 0;
-	const uint64_t below =
-	    g->mask[8 * b + (v >> 6)] & ((UINT64_C(1) << (v & 63)) - 1);
-	const unsigned r = g->code[b].rank[v >> 6] + grid_popcount64(below);
-	float q[3];
-	grid_residual(g->data, g->code + b, r, q);
-	const float x = (float)(v >> 6), y = (float)(v >> 3 & 7),
-	            z = (float)(v & 7);
+	float d[3];
+	grid_brick_offset(g->mask + 8 * b, g->code + b, g->data, v, d);
 	const int32_t *o = g->origin + 3 * b;
 	const int32_t c[3] = {o[0] + (int32_t)(v >> 6),
 	                      o[1] + (int32_t)(v >> 3 & 7),
 	                      o[2] + (int32_t)(v & 7)};
 	for (int a = 0; a < 3; a++)
-		out[a] =
-		    ((double)c[a] + (double)(grid_fit(g->code + b, a, x, y, z) +
-		                             g->code[b].unit * q[a])) *
-		    g->voxel_size;
+		out[a] = ((double)c[a] + (double)d[a]) * g->voxel_size;
 	return 1;
 }
 

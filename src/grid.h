@@ -97,15 +97,6 @@ static inline unsigned grid_popcount64(uint64_t w)
 	return (unsigned)((w * UINT64_C(0x0101010101010101)) >> 56);
 }
 
-/* Active voxels of brick b before voxel v. */
-static inline unsigned grid_voxel_rank(const offset_grid *g, size_t b,
-                                       unsigned v)
-{
-	const uint64_t word = g->mask[8 * b + (v >> 6)];
-	const uint64_t below = (UINT64_C(1) << (v & 63)) - 1;
-	return g->code[b].rank[v >> 6] + grid_popcount64(word & below);
-}
-
 /* The residual steps of the voxel of rank r under code c. */
 static inline void grid_residual(const uint8_t *data, const grid_code *c,
                                  unsigned r, float q[3])
@@ -133,22 +124,36 @@ static inline float grid_fit(const grid_code *c, int a, float x, float y,
 	return m[0] * (x - 3.5f) + m[1] * (y - 3.5f) + m[2] * (z - 3.5f) + m[3];
 }
 
-/* Offset (voxels) from the centre of active voxel v of brick b to its
- * closest point.  Inlined where GCC would not: it is the lookup's inner
- * step where a cell spans bricks (a third of all lookups). */
+/* Offset (voxels) from the centre of active voxel v of a brick (its 8 mask
+ * words, its code, the residuals) to its closest point.  Inlined where GCC
+ * would not: it is the lookup's inner step where a cell spans bricks (a
+ * third of all lookups). */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void
+grid_brick_offset(const uint64_t *mask, const grid_code *c, const uint8_t *data,
+                  unsigned v, float d[3])
+{
+	const uint64_t below = (UINT64_C(1) << (v & 63)) - 1;
+	float q[3];
+	grid_residual(data, c,
+	              c->rank[v >> 6] + grid_popcount64(mask[v >> 6] & below),
+	              q);
+	const float x = (float)(v >> 6), y = (float)(v >> 3 & 7),
+	            z = (float)(v & 7);
+	for (int a = 0; a < 3; a++)
+		d[a] = grid_fit(c, a, x, y, z) + c->unit * q[a];
+}
+
+/* The same for brick b of grid g. */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
 static inline void
 grid_voxel_offset(const offset_grid *g, size_t b, unsigned v, float d[3])
 {
-	const grid_code *c = g->code + b;
-	float q[3];
-	grid_residual(g->data, c, grid_voxel_rank(g, b, v), q);
-	const float x = (float)(v >> 6), y = (float)(v >> 3 & 7),
-	            z = (float)(v & 7);
-	for (int a = 0; a < 3; a++)
-		d[a] = grid_fit(c, a, x, y, z) + c->unit * q[a];
+	grid_brick_offset(g->mask + 8 * b, g->code + b, g->data, v, d);
 }
 
 /* Brick holding voxel (i, j, k), or -1. */
