@@ -23,7 +23,7 @@ libdrapecore_la_SOURCES = \
 	src/atomic_file.h src/atomic_file.c \
 	src/mesh.h src/mesh.c src/text_cursor.c src/mesh_read.c src/mesh_obj.c src/mesh_off.c \
 	src/mesh_ply.c src/mesh_stl.c src/mesh_topology.c src/mesh_files.c \
-	src/grid.h src/grid.c src/grid_pack.c \
+	src/grid.h src/grid.c src/grid_pack.c src/grid_file.c \
 	src/point_hash.h src/point_hash.c \
 	src/sample.h src/sample.c \
 	src/bake_internal.h src/bake_data.c src/bake.c \
@@ -36,9 +36,9 @@ libdrapecore_la_SOURCES = \
 	src/solution.c src/solution_file.c src/vdb_seal.h src/vdb_seal.c \
 	src/map_internal.h src/map.c src/map_blend.c src/map_eval.c src/map_fit.c src/map_area.c src/map_table.c \
 	src/viz.c src/png_write.c src/mesh_pov.c
-libdrapecore_la_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS)
+libdrapecore_la_CPPFLAGS = $(AM_CPPFLAGS) $(PNG_CFLAGS) $(ZSTD_CFLAGS)
 libdrapecore_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden
-libdrapecore_la_LIBADD = libdrapevdb.la $(PNG_LIBS)
+libdrapecore_la_LIBADD = libdrapevdb.la $(PNG_LIBS) $(ZSTD_LIBS)
 libdrape_la_LIBADD = libdrapecore.la
 libdrape_la_LDFLAGS = -version-info 0:0:0 -export-symbols-regex '^drape_' $(OPENMP_CFLAGS) $(SANITIZE_FLAGS)
 
@@ -57,7 +57,7 @@ bin_PROGRAMS = drape
 drape_SOURCES = src/cli/cli.h src/cli/main.c src/cli/commands.c \
 	src/cli/util.c src/cli/progress_bar.c src/cli/output_guard.c \
 	src/cli/cmd_bake.c src/cli/cli_scene.h src/cli/cmd_bake_scene.c \
-	src/cli/cmd_info.c src/cli/cmd_solve.c \
+	src/cli/cmd_info.c src/cli/cmd_export.c src/cli/cmd_solve.c \
 	src/cli/cmd_remap.c src/cli/cmd_viz.c src/cli/cmd_mesh2pov.c
 drape_LDADD = libdrape.la -lm
 

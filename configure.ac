@@ -113,9 +113,11 @@ AC_LANG_POP([C++])
 # AC_CHECK_LIB prepends to LIBS; the libraries that need them say so.
 LIBS=`echo "$LIBS" | sed -e 's/-lmpfr//g' -e 's/-lgmp//g'`
 
-# --- OpenEXR and libpng -------------------------------------------------------
+# --- OpenEXR, zstd and libpng -------------------------------------------------
 PKG_CHECK_MODULES([OPENEXR], [OpenEXR >= 3], [],
   [AC_MSG_ERROR([OpenEXR not found: install libopenexr-dev (scripts/setup does)])])
+PKG_CHECK_MODULES([ZSTD], [libzstd >= 1.4], [],
+  [AC_MSG_ERROR([zstd not found: install libzstd-dev (scripts/setup does)])])
 PKG_CHECK_MODULES([PNG], [libpng >= 1.6], [],
   [AC_MSG_ERROR([libpng not found: install libpng-dev (scripts/setup does)])])
 

@@ -32,6 +32,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <time.h>
@@ -259,4 +260,39 @@ drape_status file_read_all(const char *path, char **data, size_t *size,
 	*data = buf;
 	*size = len;
 	return DRAPE_OK;
+}
+
+drape_status file_map(const char *path, file_view *out, drape_error *err)
+{
+	memset(out, 0, sizeof *out);
+	int fd = open(path, O_RDONLY | O_CLOEXEC);
+	struct stat st;
+	if (fd >= 0 && fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
+	    st.st_size > 0 && (uintmax_t)st.st_size < SIZE_MAX / 2) {
+		void *p = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE,
+		               fd, 0);
+		if (p != MAP_FAILED) {
+			close(fd);
+			out->bytes = p;
+			out->size = (size_t)st.st_size;
+			out->mapped = 1;
+			return DRAPE_OK;
+		}
+	}
+	if (fd >= 0)
+		close(fd);
+	char *data;
+	drape_status s = file_read_all(path, &data, &out->size, err);
+	if (!s)
+		out->bytes = (const unsigned char *)data;
+	return s;
+}
+
+void file_unmap(file_view *view)
+{
+	if (view->mapped)
+		munmap((void *)view->bytes, view->size);
+	else
+		free((void *)view->bytes);
+	memset(view, 0, sizeof *view);
 }

@@ -18,4 +18,17 @@ drape_status file_write_atomic(const char *path, const void *data, size_t size,
 drape_status file_read_all(const char *path, char **data, size_t *size,
                            drape_error *err);
 
+/* A whole file's bytes, mapped read-only where it is a regular file (a
+ * bake of tens of megabytes is then neither copied nor paged twice), else
+ * read as by file_read_all.  Release with file_unmap.  Drape replaces
+ * files by rename, so a mapped file never shrinks under its reader. */
+typedef struct file_view {
+	const unsigned char *bytes;
+	size_t size;
+	int mapped;
+} file_view;
+
+drape_status file_map(const char *path, file_view *out, drape_error *err);
+void file_unmap(file_view *view);
+
 #endif

@@ -356,19 +356,31 @@ drape_status drape_bake_meshes(const char *const *paths, size_t count,
 	return st;
 }
 
-drape_status drape_bake_write(const drape_bake *b, const char *path,
-                              drape_error *err)
+static drape_status write_bake(const drape_bake *b, const char *path,
+                               int float_grid, drape_error *err)
 {
 	drape_error_clear(err);
 	if (!b || !path)
 		return err_fail(err, DRAPE_E_INVALID, "no bake or path");
 	void *bytes = NULL;
 	size_t size = 0;
-	drape_status st = dvdb_encode_bake(b, &bytes, &size, err);
+	drape_status st = dvdb_encode_bake(b, float_grid, &bytes, &size, err);
 	if (!st)
 		st = file_write_atomic(path, bytes, size, err);
 	free(bytes);
 	return st;
+}
+
+drape_status drape_bake_write(const drape_bake *b, const char *path,
+                              drape_error *err)
+{
+	return write_bake(b, path, 0, err);
+}
+
+drape_status drape_bake_export(const drape_bake *b, const char *path,
+                               drape_error *err)
+{
+	return write_bake(b, path, 1, err);
 }
 
 drape_status drape_bake_read(const char *path, drape_bake **out,
@@ -381,12 +393,12 @@ drape_status drape_bake_read(const char *path, drape_bake **out,
 	struct drape_bake *b = calloc(1, sizeof *b);
 	if (!b)
 		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
-	char *bytes = NULL;
-	size_t size = 0;
-	drape_status st = file_read_all(path, &bytes, &size, err);
-	if (!st)
-		st = dvdb_decode_bake(bytes, size, path, b, err);
-	free(bytes);
+	file_view file;
+	drape_status st = file_map(path, &file, err);
+	if (!st) {
+		st = dvdb_decode_bake(file.bytes, file.size, path, b, err);
+		file_unmap(&file);
+	}
 	if (st) {
 		drape_bake_free(b);
 		return st;

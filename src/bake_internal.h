@@ -10,7 +10,12 @@
 extern "C" {
 #endif
 
-#define DRAPE_FORMAT_VERSION 1
+/* A bake's format: 2 packs the closest points (a MaskGrid `band` and its
+ * metadata), 1 kept them as a Vec3SGrid of floats, as an exported bake of
+ * format 2 still does; both are read. */
+#define DRAPE_FORMAT_VERSION 2
+#define DRAPE_FORMAT_FLOAT_GRID 1
+#define DRAPE_SOLUTION_FORMAT 1
 #define DRAPE_MAX_LEVELS DRAPE_LEVELS_MAX
 
 typedef struct bake_mesh_info {

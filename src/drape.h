@@ -283,9 +283,19 @@ DRAPE_API drape_status drape_bake_scan(const drape_scan *scan,
 DRAPE_API void drape_scan_free(drape_scan *scan);
 
 /* Writes the bake as an OpenVDB file, atomically (temporary file in the
- * same folder, then rename).  Same bake, same bytes. */
+ * same folder, then rename).  Same bake, same bytes.  The closest points
+ * are packed (doc/bake.md): a MaskGrid `band` of the narrow band carries
+ * them as metadata, which other tools keep as opaque bytes; reading the
+ * file gives back the same packed bytes. */
 DRAPE_API drape_status drape_bake_write(const drape_bake *bake,
                                         const char *path, drape_error *err);
+
+/* Writes the bake with its closest points as a standard Vec3SGrid
+ * `closest_point` of world positions (within 0.01 voxel of the packed
+ * ones), as Houdini, Blender and vdb_print read them, instead of the
+ * packed band; three to four times the size.  drape reads it too. */
+DRAPE_API drape_status drape_bake_export(const drape_bake *bake,
+                                         const char *path, drape_error *err);
 
 DRAPE_API drape_status drape_bake_read(const char *path, drape_bake **out,
                                        drape_error *err);

@@ -19,7 +19,9 @@ void grid_free(offset_grid *g)
 	free(g->mask);
 	free(g->code);
 	free(g->data);
-	free(g->value);
+	for (size_t b = 0; g->staged && b < g->brick_count; b++)
+		free(g->staged[b]);
+	free(g->staged);
 	free(g->table);
 	grid_init(g);
 }
@@ -33,9 +35,11 @@ drape_status grid_alloc(offset_grid *g, size_t n, int staging, drape_error *err)
 	size_t m = n ? n : 1;
 	g->origin = malloc(3 * m * sizeof *g->origin);
 	g->mask = calloc(8 * m, sizeof *g->mask);
-	if (staging)
-		g->value = calloc(3 * GRID_BRICK_VOXELS * m, sizeof *g->value);
-	if (!g->origin || !g->mask || (staging && !g->value)) {
+	if (staging) {
+		g->code = calloc(m, sizeof *g->code);
+		g->staged = calloc(m, sizeof *g->staged);
+	}
+	if (!g->origin || !g->mask || (staging && (!g->code || !g->staged))) {
 		grid_free(g);
 		return err_fail(err, DRAPE_E_NOMEM,
 		                "out of memory for %zu grid bricks", n);
@@ -49,15 +53,23 @@ void grid_drop_empty_bricks(offset_grid *g)
 	size_t kept = 0;
 	for (size_t b = 0; b < g->brick_count; b++) {
 		const uint64_t *m = g->mask + 8 * b;
-		if (!(m[0] | m[1] | m[2] | m[3] | m[4] | m[5] | m[6] | m[7]))
+		if (!(m[0] | m[1] | m[2] | m[3] | m[4] | m[5] | m[6] | m[7])) {
+			if (g->staged) {
+				free(g->staged[b]);
+				g->staged[b] = NULL;
+			}
 			continue;
+		}
 		if (kept != b) {
 			memcpy(g->origin + 3 * kept, g->origin + 3 * b,
 			       3 * sizeof *g->origin);
 			memcpy(g->mask + 8 * kept, m, 8 * sizeof *g->mask);
-			memcpy(g->value + 3 * GRID_BRICK_VOXELS * kept,
-			       g->value + 3 * GRID_BRICK_VOXELS * b,
-			       3 * GRID_BRICK_VOXELS * sizeof *g->value);
+			if (g->code)
+				g->code[kept] = g->code[b];
+			if (g->staged) {
+				g->staged[kept] = g->staged[b];
+				g->staged[b] = NULL;
+			}
 		}
 		kept++;
 	}
@@ -86,14 +98,10 @@ void grid_voxel_point(const offset_grid *g, size_t b, unsigned v, float out[3])
 
 drape_status grid_index(offset_grid *g, drape_error *err)
 {
-	if (g->value) {
-		drape_status st = grid_pack_begin(g, err);
+	if (g->staged) {
+		drape_status st = grid_pack_join(g, err);
 		if (st)
 			return st;
-		for (size_t b = 0; b < g->brick_count; b++)
-			grid_pack_brick(g, b,
-			                g->value + 3 * GRID_BRICK_VOXELS * b);
-		grid_pack_end(g);
 	}
 	size_t size = 16;
 	while (size < 2 * g->brick_count)

@@ -46,10 +46,10 @@ typedef struct offset_grid {
 	uint8_t *data;   /* the residuals, brick after brick */
 	size_t data_bytes;
 	size_t active_count; /* active voxels */
-	/* In a grid built here (not read): 3 * 512 floats per brick, the
-	 * closest points in world space as found, which grid_index packs and
-	 * a bake file keeps whole, so that reading it packs the same bytes. */
-	float *value;
+	/* While a builder fills the grid: per brick, its residuals as
+	 * grid_stage_brick packed them (malloc'ed), which grid_index joins
+	 * into data; NULL in a grid read from a file. */
+	uint8_t **staged;
 	/* hash of brick origins -> brick index (UINT32_MAX: empty slot),
 	 * the origin beside it so that a probe reads one cache line */
 	size_t table_size;
@@ -59,27 +59,46 @@ typedef struct offset_grid {
 void grid_init(offset_grid *g);
 void grid_free(offset_grid *g);
 
-/* Allocates room for n bricks: origins, masks and, with staging, zeroed
- * values for a builder to fill. */
+/* Allocates room for n bricks: origins, masks and, with staging, codes
+ * and the staged residuals for a builder to fill. */
 drape_status grid_alloc(offset_grid *g, size_t n, int staging,
                         drape_error *err);
+
+/* Packs brick b of a staging grid once its origin and mask are final,
+ * from its 3 * 512 closest points (world; inactive voxels' ignored):
+ * bricks may be staged by any threads at once, each brick by one. */
+drape_status grid_stage_brick(offset_grid *g, size_t b, const float *points);
 
 /* Removes bricks without active voxels, keeping the others' order. */
 void grid_drop_empty_bricks(offset_grid *g);
 
-/* After the bricks are filled: packs the active voxels' offsets from value
- * (where there is one), then builds the origin hash. */
+/* After the bricks are filled: joins the staged residuals (where they
+ * are), then builds the origin hash. */
 drape_status grid_index(offset_grid *g, drape_error *err);
 
 /*
- * Packing brick by brick (grid_pack.c), for a reader that has no value
- * array: grid_pack_begin once the masks are set, grid_pack_brick for each
- * brick in order with its 3 * 512 closest points (world; inactive voxels'
- * ignored), grid_pack_end.
+ * Packing brick by brick (grid_pack.c), for a reader: grid_pack_begin once
+ * the masks are set, grid_pack_brick for each brick in order with its
+ * 3 * 512 closest points (world; inactive voxels' ignored), grid_pack_end.
  */
 drape_status grid_pack_begin(offset_grid *g, drape_error *err);
 void grid_pack_brick(offset_grid *g, size_t b, const float *points);
 void grid_pack_end(offset_grid *g);
+
+/* The staged residuals joined into data, brick after brick (grid_index). */
+drape_status grid_pack_join(offset_grid *g, drape_error *err);
+
+/*
+ * The packed grid as a bake file stores it (grid_file.c): codes and
+ * residuals, compressed; the origins and masks are the file's to keep.
+ * grid_encode writes brick order[i] (or i, without order) i-th, into a
+ * malloc'ed buffer; grid_decode fills a grid whose origins and masks are
+ * set, in that order, and checks what it reads.
+ */
+drape_status grid_encode(const offset_grid *g, const uint32_t *order,
+                         uint8_t **bytes, size_t *size, drape_error *err);
+drape_status grid_decode(offset_grid *g, const uint8_t *bytes, size_t size,
+                         drape_error *err);
 
 /* The closest point (world) of active voxel v of brick b. */
 void grid_voxel_point(const offset_grid *g, size_t b, unsigned v, float out[3]);

@@ -7,7 +7,9 @@
  * squares affine fit and each active voxel its residual.  Where the
  * residuals stay within 127 steps of at most 0.0115 voxel, a component
  * takes 8 bits and the rounding moves a point by under 0.01 voxel; across
- * creases and thin parts, where they do not, 16 bits.
+ * creases and thin parts, where they do not, 16 bits.  Steps are 0.008
+ * voxel or coarser: within 0.007 voxel, and small numbers for a file to
+ * store (grid_file.c).
  */
 #include "grid.h"
 
@@ -18,15 +20,13 @@
 #include <string.h>
 
 #define NARROW_STEP_MAX 0.0115 /* sqrt(3) / 2 of it: under 0.01 voxel */
+#define STEP_MIN 0.008         /* rounding within 0.007 voxel */
 
-drape_status grid_pack_begin(offset_grid *g, drape_error *err)
+/* Each brick's ranks from its mask; the active voxels of all of them. */
+static size_t set_ranks(offset_grid *g)
 {
-	size_t m = g->brick_count ? g->brick_count : 1;
-	free(g->code);
-	free(g->data);
-	g->code = calloc(m, sizeof *g->code);
 	size_t active = 0;
-	for (size_t b = 0; g->code && b < g->brick_count; b++) {
+	for (size_t b = 0; b < g->brick_count; b++) {
 		unsigned before = 0;
 		for (unsigned w = 0; w < 8; w++) {
 			g->code[b].rank[w] = (uint16_t)before;
@@ -34,13 +34,31 @@ drape_status grid_pack_begin(offset_grid *g, drape_error *err)
 		}
 		active += before;
 	}
+	return active;
+}
+
+static drape_status too_large(size_t active, drape_error *err)
+{
+	return err_fail(err, DRAPE_E_INPUT,
+	                "offset grid too large (%zu active voxels)", active);
+}
+
+drape_status grid_pack_begin(offset_grid *g, drape_error *err)
+{
+	size_t m = g->brick_count ? g->brick_count : 1;
+	free(g->code);
+	free(g->data);
+	g->data = NULL;
+	g->code = calloc(m, sizeof *g->code);
+	if (!g->code)
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory packing the grid");
+	const size_t active = set_ranks(g);
 	/* the widest packing bounds the data; grid_pack_end trims it */
 	if (active > (GRID_WIDE_START - 1) / 6)
-		return err_fail(err, DRAPE_E_INPUT,
-		                "offset grid too large (%zu active voxels)",
-		                active);
+		return too_large(active, err);
 	g->data = malloc(6 * (active ? active : 1));
-	if (!g->code || !g->data)
+	if (!g->data)
 		return err_fail(err, DRAPE_E_NOMEM,
 		                "out of memory packing the grid");
 	g->active_count = active;
@@ -84,19 +102,23 @@ static void solve4(double a[4][4], double r[3][4], double x[3][4])
 		}
 }
 
-void grid_pack_brick(offset_grid *g, size_t b, const float *points)
+/* Fits brick b's offsets into code (all but its start's offset, which
+ * holds only the wide bit) and writes its residuals to out; returns their
+ * bytes. */
+static size_t pack_brick(const offset_grid *g, size_t b, const float *points,
+                         grid_code *code, uint8_t *out)
 {
 	const double inv = 1.0 / g->voxel_size;
 	const int32_t *o = g->origin + 3 * b;
 	const uint64_t *mask = g->mask + 8 * b;
 	/* offsets of the active voxels, in voxels, and the normal equations
-	 * of the fit over (x - 3.5, y - 3.5, z - 3.5, 1); a small ridge
-	 * keeps a flat or tiny set of voxels solvable */
-	static const double ridge = 1e-3;
-	double a[4][4] = {{ridge, 0, 0, 0},
-	                  {0, ridge, 0, 0},
-	                  {0, 0, ridge, 0},
-	                  {0, 0, 0, ridge}};
+	 * of the fit over (x - 3.5, y - 3.5, z - 3.5, 1); a small ridge on
+	 * the slopes keeps a flat or tiny set of voxels solvable (the
+	 * constant stays free of it: a ridge there pulled a plane's offsets
+	 * off it by 1e-5 voxel, which the steps no longer take up) */
+	static const double ridge = 1e-6;
+	double a[4][4] = {
+	    {ridge, 0, 0, 0}, {0, ridge, 0, 0}, {0, 0, ridge, 0}, {0, 0, 0, 0}};
 	double r[3][4] = {{0}};
 	for (unsigned v = 0; v < GRID_BRICK_VOXELS; v++) {
 		if (!grid_voxel_active(mask, v))
@@ -116,7 +138,8 @@ void grid_pack_brick(offset_grid *g, size_t b, const float *points)
 			for (int k = 0; k < 4; k++)
 				a[i][k] += x[i] * x[k];
 	}
-	grid_code *code = g->code + b;
+	if (a[3][3] == 0)
+		a[3][3] = 1; /* no active voxel: a zero fit */
 	double fit[3][4];
 	solve4(a, r, fit);
 	for (int s = 0; s < 3; s++)
@@ -127,13 +150,16 @@ void grid_pack_brick(offset_grid *g, size_t b, const float *points)
 	for (int pass = 0; pass < 2; pass++) {
 		const int wide = worst > 127 * NARROW_STEP_MAX;
 		const double limit = wide ? 32767 : 127;
-		const double unit = worst > 0 ? worst / limit : 1;
+		/* no finer than STEP_MIN: finer steps buy accuracy
+		 * far inside the bound at the price of bigger numbers, which
+		 * a file then stores in more bits */
+		const double unit =
+		    worst > 0 ? fmax(worst / limit, STEP_MIN) : 1;
 		if (pass == 1) {
 			code->unit = (float)unit;
-			code->start = (uint32_t)g->data_bytes |
-			              (wide ? GRID_WIDE_START : 0);
+			code->start = wide ? GRID_WIDE_START : 0;
 		}
-		uint8_t *at = g->data + g->data_bytes;
+		uint8_t *at = out;
 		for (unsigned v = 0; v < GRID_BRICK_VOXELS; v++) {
 			if (!grid_voxel_active(mask, v))
 				continue;
@@ -162,8 +188,66 @@ void grid_pack_brick(offset_grid *g, size_t b, const float *points)
 			}
 		}
 		if (pass == 1)
-			g->data_bytes = (size_t)(at - g->data);
+			return (size_t)(at - out);
 	}
+	return 0;
+}
+
+void grid_pack_brick(offset_grid *g, size_t b, const float *points)
+{
+	grid_code *code = g->code + b;
+	const size_t n =
+	    pack_brick(g, b, points, code, g->data + g->data_bytes);
+	code->start |= (uint32_t)g->data_bytes;
+	g->data_bytes += n;
+}
+
+drape_status grid_stage_brick(offset_grid *g, size_t b, const float *points)
+{
+	size_t n = 0;
+	for (unsigned w = 0; w < 8; w++)
+		n += grid_popcount64(g->mask[8 * b + w]);
+	free(g->staged[b]);
+	g->staged[b] = malloc(6 * (n ? n : 1));
+	if (!g->staged[b])
+		return DRAPE_E_NOMEM;
+	pack_brick(g, b, points, g->code + b, g->staged[b]);
+	return DRAPE_OK;
+}
+
+drape_status grid_pack_join(offset_grid *g, drape_error *err)
+{
+	const size_t active = set_ranks(g);
+	if (active > (GRID_WIDE_START - 1) / 6)
+		return too_large(active, err);
+	size_t bytes = 0;
+	for (size_t b = 0; b < g->brick_count; b++) {
+		const unsigned n =
+		    g->code[b].rank[7] + grid_popcount64(g->mask[8 * b + 7]);
+		bytes += n * (g->code[b].start & GRID_WIDE_START ? 6u : 3u);
+	}
+	free(g->data);
+	g->data = malloc(bytes ? bytes : 1);
+	if (!g->data)
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory packing the grid");
+	size_t at = 0;
+	for (size_t b = 0; b < g->brick_count; b++) {
+		grid_code *c = g->code + b;
+		const unsigned n =
+		    c->rank[7] + grid_popcount64(g->mask[8 * b + 7]);
+		const size_t len = n * (c->start & GRID_WIDE_START ? 6u : 3u);
+		if (len)
+			memcpy(g->data + at, g->staged[b], len);
+		free(g->staged[b]);
+		c->start = (c->start & GRID_WIDE_START) | (uint32_t)at;
+		at += len;
+	}
+	free(g->staged);
+	g->staged = NULL;
+	g->active_count = active;
+	g->data_bytes = at;
+	return DRAPE_OK;
 }
 
 void grid_pack_end(offset_grid *g)

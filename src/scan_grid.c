@@ -795,7 +795,7 @@ static int fill_brick(const grid_job *job, worker *w, int thread, uint64_t key,
 		g->origin[3 * index + a] = (int32_t)o[a];
 	near_cells(job, w);
 	uint64_t *mask = g->mask + 8 * index;
-	float *value = g->value + 3 * GRID_BRICK_VOXELS * index;
+	float value[3 * GRID_BRICK_VOXELS]; /* the active voxels' */
 	memset(mask, 0, 8 * sizeof *mask);
 	const long dim = job->dim, m = job->margin;
 	for (int x = 0; x < 8; x++)
@@ -819,7 +819,7 @@ static int fill_brick(const grid_job *job, worker *w, int thread, uint64_t key,
 				for (int a = 0; a < 3; a++)
 					value[3 * off + a] = (float)p[a];
 			}
-	return 0;
+	return grid_stage_brick(g, index, value) ? -1 : 0;
 }
 
 typedef struct offset_len {

@@ -283,6 +283,43 @@ static int read_descriptor(const unsigned char *bytes, size_t size, size_t at,
 	return 1;
 }
 
+int vdb_find_grid_meta(const unsigned char *bytes, size_t size,
+                       const vdb_grid_span *g, const char *name,
+                       const char *type, vdb_meta_span *out)
+{
+	vdb_grid_span d;
+	if (!read_descriptor(bytes, size, g->at, &d))
+		return 0;
+	walker w = {bytes, size, g->at};
+	const char *s;
+	size_t len;
+	uint32_t flags;
+	/* past the descriptor: name, type, parent, three offsets */
+	for (int k = 0; k < 3; k++)
+		if (!take_string(&w, &s, &len))
+			return 0;
+	if (!take_bytes(&w, 24, NULL) || !take_u32(&w, &flags))
+		return 0;
+	out->count_at = w.at;
+	if (!take_u32(&w, &out->count))
+		return 0;
+	for (uint32_t i = 0; i < out->count; i++) {
+		const size_t at = w.at;
+		meta_entry m;
+		if (!take_entry(&w, &m))
+			return 0;
+		if (is(m.name, m.name_len, name) &&
+		    is(m.type, m.type_len, type)) {
+			out->entry_at = at;
+			out->entry_end = w.at;
+			out->value = m.value;
+			out->value_len = m.value_len;
+			return 1;
+		}
+	}
+	return 0;
+}
+
 drape_status vdb_unseal(const unsigned char *bytes, size_t size,
                         const char *path, const vdb_layout *layout,
                         vdb_grid_span *grids, int max, int *count,

@@ -77,6 +77,26 @@ drape_status vdb_seal(unsigned char *bytes, size_t size,
                       const char *const *names, const char *const *types,
                       int count, drape_error *err);
 
+/* A grid's metadata entry as the file holds it: the entry's extent and
+ * its value, and where the grid's metadata count is. */
+typedef struct vdb_meta_span {
+	size_t count_at; /* the uint32 count of the grid's metadata */
+	uint32_t count;
+	size_t entry_at, entry_end;
+	const unsigned char *value;
+	size_t value_len;
+} vdb_meta_span;
+
+/* Finds the metadata entry name of type type of grid g (its descriptor
+ * found by vdb_unseal) in the bytes that follow the descriptor: the
+ * grid's compression flags, then its metadata.  1 when found.  A reader
+ * takes a large value from here, in place, and hands OpenVDB the file
+ * without it (vdb/vdb_file.cpp): OpenVDB copied a 16 MB value three times
+ * over. */
+int vdb_find_grid_meta(const unsigned char *bytes, size_t size,
+                       const vdb_grid_span *g, const char *name,
+                       const char *type, vdb_meta_span *out);
+
 /* Recomputes only the checksum of bytes that walk (1 when done): what a
  * forger would do, for the tests and the fuzzer to reach what lies behind
  * the checksum. */

@@ -21,6 +21,7 @@
 #include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -179,6 +180,7 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 				return;
 			g->voxel_size = voxel_size;
 			const double limit = band * voxel_size;
+			std::atomic<bool> out_of_memory(false);
 			tbb::parallel_for(
 			    tbb::blocked_range<size_t>(0, leaves.leafCount(),
 			                               16),
@@ -198,9 +200,8 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 						    g->mask[8 * l + w] =
 						        mask.getWord<uint64_t>(
 						            w);
-					    float *out =
-					        g->value +
-					        3 * GRID_BRICK_VOXELS * l;
+					    // the active voxels' points
+					    float out[3 * GRID_BRICK_VOXELS];
 					    uint64_t *bits = g->mask + 8 * l;
 					    for (auto it = leaf.cbeginValueOn();
 					         it; ++it) {
@@ -233,8 +234,15 @@ extern "C" drape_status dvdb_build_closest_grid(const mesh *m,
 						    v[1] = float(p.y());
 						    v[2] = float(p.z());
 					    }
+					    if (grid_stage_brick(g, l, out))
+						    out_of_memory = true;
 				    }
 			    });
+			if (out_of_memory) {
+				st = err_fail(err, DRAPE_E_NOMEM,
+				              "out of memory packing the grid");
+				return;
+			}
 			grid_drop_empty_bricks(g);
 			st = grid_index(g, err);
 		});

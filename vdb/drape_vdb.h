@@ -27,13 +27,15 @@ drape_status dvdb_build_closest_grid(const mesh *m, double voxel_size,
                                      drape_error *err);
 
 /*
- * Encodes a bake as the bytes of a .vdb file (grids `closest_point` and
- * `deformation_points`, file metadata), sealed (src/vdb_seal.h): with a
- * checksum, and deterministically, OpenVDB's random file UUID replaced by
- * one derived from the contents.  *bytes is malloc'ed.
+ * Encodes a bake as the bytes of a .vdb file (grids `band`, a MaskGrid
+ * carrying the packed closest points, and `deformation_points`, file
+ * metadata), sealed (src/vdb_seal.h): with a checksum, and
+ * deterministically, OpenVDB's random file UUID replaced by one derived
+ * from the contents.  With float_grid, a Vec3SGrid `closest_point` of world
+ * positions replaces `band`, as other tools read it.  *bytes is malloc'ed.
  */
-drape_status dvdb_encode_bake(const struct drape_bake *b, void **bytes,
-                              size_t *size, drape_error *err);
+drape_status dvdb_encode_bake(const struct drape_bake *b, int float_grid,
+                              void **bytes, size_t *size, drape_error *err);
 
 /* Reads the bytes of a .vdb written by dvdb_encode_bake into b
  * (zero-initialised), its seal verified before OpenVDB parses them; errors

@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //
-// The bake as an OpenVDB file: the closest-point grid as a Vec3SGrid, the
-// deformation points as a PointDataGrid, the settings as file metadata.
-// Reading flattens both into the C arrays the core samples directly.
+// The bake as an OpenVDB file: the narrow band as a MaskGrid `band` whose
+// metadata `closest_point` holds the packed closest points (src/grid_file.c),
+// the deformation points as a PointDataGrid, the settings as file metadata.
+// An exported bake, and a bake of format 1, holds the closest points as a
+// standard Vec3SGrid `closest_point` of world positions instead.  Reading
+// flattens them into the C arrays the core samples directly.
 #include "drape_vdb.h"
 
 #include "../src/error_internal.h"
@@ -34,6 +37,11 @@ using openvdb::StringMetadata;
 using openvdb::Vec3f;
 
 const char *const kGridName = "closest_point";
+const char *const kBandName = "band";
+// the packed closest points as the band grid's metadata: a type of
+// Drape's, which OpenVDB and the tools built on it keep as opaque bytes
+const char *const kPackedName = "closest_point";
+const char *const kPackedType = "drape_packed_offsets";
 const char *const kPointsName = "deformation_points";
 
 std::string key(const char *prefix, size_t i, const char *suffix)
@@ -60,23 +68,50 @@ openvdb::Vec3SGrid::Ptr grid_to_vdb(const offset_grid &g)
 	for (size_t b = 0; b < g.brick_count; b++) {
 		const int32_t *o = g.origin + 3 * b;
 		auto *leaf = tree.touchLeaf(openvdb::Coord(o[0], o[1], o[2]));
-		// the points as found where the bake was made here, so that
-		// reading packs the same bytes; else as packed
 		for (unsigned i = 0; i < GRID_BRICK_VOXELS; i++)
 			if (grid_voxel_active(g.mask + 8 * b, i)) {
 				float v[3];
-				if (g.value)
-					memcpy(
-					    v,
-					    g.value +
-					        3 * (GRID_BRICK_VOXELS * b + i),
-					    sizeof v);
-				else
-					grid_voxel_point(&g, b, i, v);
+				grid_voxel_point(&g, b, i, v);
 				leaf->setValueOn(i, Vec3f(v[0], v[1], v[2]));
 			}
 	}
 	return out;
+}
+
+// The band as a MaskGrid and the packed closest points on it, brick by
+// brick in the tree's order (the order reading gives them).
+drape_status band_to_vdb(const offset_grid &g, openvdb::MaskGrid::Ptr &out,
+                         drape_error *err)
+{
+	out = openvdb::MaskGrid::create(false);
+	out->setName(kBandName);
+	out->setTransform(
+	    openvdb::math::Transform::createLinearTransform(g.voxel_size));
+	auto &tree = out->tree();
+	for (size_t b = 0; b < g.brick_count; b++) {
+		const int32_t *o = g.origin + 3 * b;
+		auto *leaf = tree.touchLeaf(openvdb::Coord(o[0], o[1], o[2]));
+		auto &mask = leaf->getValueMask();
+		for (openvdb::Index w = 0; w < 8; w++)
+			mask.getWord<uint64_t>(w) = g.mask[8 * b + w];
+	}
+	std::vector<uint32_t> order;
+	order.reserve(g.brick_count);
+	for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
+		const openvdb::Coord o = leaf->origin();
+		order.push_back(
+		    uint32_t(grid_find_brick(&g, o.x(), o.y(), o.z())));
+	}
+	uint8_t *bytes;
+	size_t size;
+	drape_status st = grid_encode(&g, order.data(), &bytes, &size, err);
+	if (st)
+		return st;
+	openvdb::UnknownMetadata packed(kPackedType);
+	packed.setValue(openvdb::UnknownMetadata::ByteVec(bytes, bytes + size));
+	free(bytes);
+	out->insertMeta(kPackedName, packed);
+	return DRAPE_OK;
 }
 
 // A PointDataGrid over world positions, to which attributes are added in
@@ -238,12 +273,47 @@ drape_status guarded(drape_error *err, const char *path, F &&f)
 	}
 }
 
-// The bytes of a file as an input stream, without a copy.
+// The bytes of a file as an input stream, without a copy, in pieces: a
+// reader may leave one metadata entry out (a large value it reads in
+// place), the count of its grid's metadata patched to match.
 struct MemoryBuffer : std::streambuf {
+	struct Piece {
+		const char *p;
+		size_t n;
+	};
+	std::vector<Piece> pieces;
+	size_t next = 0;
+	char count[4];
+
 	MemoryBuffer(const void *bytes, size_t size)
 	{
-		char *p = static_cast<char *>(const_cast<void *>(bytes));
-		setg(p, p, p + size);
+		pieces.push_back({static_cast<const char *>(bytes), size});
+	}
+
+	// m inside pieces[0], the whole file, before anything is read
+	void leave_out(const vdb_meta_span &m)
+	{
+		const char *p = pieces[0].p;
+		const size_t size = pieces[0].n;
+		const uint32_t fewer = m.count - 1;
+		memcpy(count, &fewer, 4);
+		pieces = {{p, m.count_at},
+		          {count, 4},
+		          {p + m.count_at + 4, m.entry_at - m.count_at - 4},
+		          {p + m.entry_end, size - m.entry_end}};
+	}
+
+	int_type underflow() override
+	{
+		while (next < pieces.size()) {
+			const Piece &pc = pieces[next++];
+			if (pc.n) {
+				char *p = const_cast<char *>(pc.p);
+				setg(p, p, p + pc.n);
+				return traits_type::to_int_type(*p);
+			}
+		}
+		return traits_type::eof();
 	}
 };
 
@@ -252,13 +322,16 @@ struct MemoryBuffer : std::streambuf {
 // over all of it) so that OpenVDB, which parses the whole stream at once
 // and trusts every length in it, only ever sees what drape wrote.  Each
 // grid is then checked by name and type against what the caller expects
-// before OpenVDB reads it.
+// before OpenVDB reads it.  A bake's packed closest points are taken in
+// place and left out of what OpenVDB reads.
 struct VdbInput {
 	std::unique_ptr<MemoryBuffer> buffer;
 	std::unique_ptr<std::istream> in;
 	std::unique_ptr<openvdb::io::Stream> stream;
 	openvdb::MetaMap::Ptr meta;
 	std::vector<vdb_grid_span> grids;
+	bool has_packed = false;
+	vdb_meta_span packed;
 };
 
 // What a reader expects of a grid by its name: its type, or "" when the
@@ -322,6 +395,14 @@ drape_status open_vdb(const void *bytes, size_t size, const char *path,
 			                   want.c_str());
 	}
 	f.buffer.reset(new MemoryBuffer(bytes, size));
+	for (const auto &g : f.grids)
+		if (std::string(g.name, g.name_len) == kBandName &&
+		    vdb_find_grid_meta(p, size, &g, kPackedName, kPackedType,
+		                       &f.packed)) {
+			f.has_packed = true;
+			f.buffer->leave_out(f.packed);
+			break;
+		}
 	f.in.reset(new std::istream(f.buffer.get()));
 	// OpenVDB reads counts and loops on them without looking at the
 	// stream: a forged count ran a loop of four billion map insertions
@@ -346,13 +427,21 @@ bool get_meta(const openvdb::MetaMap &m, const std::string &name, T &out)
 } // namespace
 
 extern "C" drape_status dvdb_encode_bake(const struct drape_bake *b,
-                                         void **bytes, size_t *size,
-                                         drape_error *err)
+                                         int float_grid, void **bytes,
+                                         size_t *size, drape_error *err)
 {
 	return guarded(err, nullptr, [&]() -> drape_status {
 		openvdb::initialize();
 		openvdb::GridPtrVec grids;
-		grids.push_back(grid_to_vdb(b->grid));
+		if (float_grid) {
+			grids.push_back(grid_to_vdb(b->grid));
+		} else {
+			openvdb::MaskGrid::Ptr band;
+			drape_status st = band_to_vdb(b->grid, band, err);
+			if (st)
+				return st;
+			grids.push_back(band);
+		}
 		grids.push_back(points_to_vdb(*b));
 		return encode(grids, bake_metadata(*b), bytes, size, err);
 	});
@@ -464,8 +553,49 @@ static drape_status read_grid(const openvdb::Vec3SGrid &vg, drape_bake *b,
 	return grid_index(&b->grid, err);
 }
 
+static drape_status read_band(const openvdb::MaskGrid &mg,
+                              const VdbInput &file, drape_bake *b,
+                              const char *path, drape_error *err)
+{
+	const openvdb::Vec3d vs = mg.voxelSize();
+	if (!mg.transform().isLinear() || vs.x() != vs.y() ||
+	    vs.x() != vs.z() || !(vs.x() > 0))
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		                   "'%s' must have a uniform linear transform",
+		                   kBandName);
+	if (!file.has_packed)
+		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
+		                   "'%s' lacks its metadata '%s' of type %s",
+		                   kBandName, kPackedName, kPackedType);
+	drape_status st = grid_alloc(&b->grid, mg.tree().leafCount(), 0, err);
+	if (st)
+		return st;
+	b->grid.voxel_size = vs.x();
+	size_t l = 0;
+	for (auto leaf = mg.tree().cbeginLeaf(); leaf; ++leaf, ++l) {
+		const openvdb::Coord o = leaf->origin();
+		b->grid.origin[3 * l + 0] = o.x();
+		b->grid.origin[3 * l + 1] = o.y();
+		b->grid.origin[3 * l + 2] = o.z();
+		for (openvdb::Index w = 0; w < 8; w++)
+			b->grid.mask[8 * l + w] =
+			    leaf->getValueMask().getWord<uint64_t>(w);
+	}
+	st = grid_decode(&b->grid, file.packed.value, file.packed.value_len,
+	                 err);
+	if (st && err) {
+		const std::string why = err->message;
+		return err_fail_at(err, st, path, 0, 0, "%s", why.c_str());
+	}
+	if (st)
+		return st;
+	return grid_index(&b->grid, err);
+}
+
 static std::string bake_grid_type(const std::string &name)
 {
+	if (name == kBandName)
+		return openvdb::MaskGrid::gridType();
 	if (name == kGridName)
 		return openvdb::Vec3SGrid::gridType();
 	if (name == kPointsName)
@@ -489,12 +619,14 @@ extern "C" drape_status dvdb_decode_bake(const void *bytes, size_t size,
 			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                   "not a Drape bake (no drape_format "
 			                   "metadata)");
-		if (format != DRAPE_FORMAT_VERSION)
+		if (format < DRAPE_FORMAT_FLOAT_GRID ||
+		    format > DRAPE_FORMAT_VERSION)
 			return err_fail_at(
 			    err, DRAPE_E_INPUT, path, 0, 0,
-			    "bake format %d, this drape reads %d; "
+			    "bake format %d, this drape reads %d to %d; "
 			    "bake again",
-			    int(format), DRAPE_FORMAT_VERSION);
+			    int(format), DRAPE_FORMAT_FLOAT_GRID,
+			    DRAPE_FORMAT_VERSION);
 		int64_t seed = 0;
 		int32_t meshes = 0;
 		bool ok = get_meta(*meta, "resolution", b->resolution) &&
@@ -584,25 +716,32 @@ extern "C" drape_status dvdb_decode_bake(const void *bytes, size_t size,
 		}
 
 		openvdb::Vec3SGrid::Ptr vg;
+		openvdb::MaskGrid::Ptr mg;
 		openvdb::points::PointDataGrid::Ptr pg;
 		auto grids = file.stream->getGrids();
 		for (auto &g : *grids) {
 			if (g->getName() == kGridName)
 				vg =
 				    openvdb::gridPtrCast<openvdb::Vec3SGrid>(g);
+			else if (g->getName() == kBandName)
+				mg = openvdb::gridPtrCast<openvdb::MaskGrid>(g);
 			else if (g->getName() == kPointsName)
 				pg = openvdb::gridPtrCast<
 				    openvdb::points::PointDataGrid>(g);
 		}
-		if (!vg)
-			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-			                   "no Vec3SGrid named '%s'",
-			                   kGridName);
+		if (!vg == !mg)
+			return err_fail_at(
+			    err, DRAPE_E_INPUT, path, 0, 0, "%s",
+			    vg ? "both a MaskGrid 'band' and a Vec3SGrid "
+			         "'closest_point': which holds the closest points?"
+			       : "no MaskGrid named 'band' (nor a Vec3SGrid "
+			         "named 'closest_point')");
 		if (!pg)
 			return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 			                   "no PointDataGrid named '%s'",
 			                   kPointsName);
-		drape_status st = read_grid(*vg, b, path, err);
+		drape_status st = mg ? read_band(*mg, file, b, path, err)
+		                     : read_grid(*vg, b, path, err);
 		if (!st)
 			st = read_points(*pg, b, path, err);
 		return st;
@@ -656,7 +795,7 @@ extern "C" drape_status dvdb_encode_solutions(const drape_solution *const *sols,
 		}
 		openvdb::MetaMap meta;
 		meta.insertMeta("drape_format",
-		                Int32Metadata(DRAPE_FORMAT_VERSION));
+		                Int32Metadata(DRAPE_SOLUTION_FORMAT));
 		meta.insertMeta("drape_kind", StringMetadata("solution"));
 		meta.insertMeta(
 		    "creator",

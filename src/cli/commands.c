@@ -5,6 +5,7 @@
 
 int cli_bake(int argc, char **argv);
 int cli_info(int argc, char **argv);
+int cli_export(int argc, char **argv);
 int cli_solve(int argc, char **argv);
 int cli_remap(int argc, char **argv);
 int cli_viz(int argc, char **argv);
@@ -14,6 +15,8 @@ const cli_command cli_commands[] = {
     {"bake", "bake a POV-Ray scene or meshes into an offset grid and points",
      cli_bake},
     {"info", "describe a bake (.vdb)", cli_info},
+    {"export", "write a bake as standard OpenVDB grids, for Houdini or Blender",
+     cli_export},
     {"solve", "solve drape { } edits on a bake's deformation points",
      cli_solve},
     {"remap", "map points through a solution's inverse map (g^-1)", cli_remap},

@@ -26,10 +26,30 @@ check "info --json is one object with the level table" \
 if command -v vdb_print >/dev/null 2>&1; then
 	run vdb_print -l "$tmp/scene.vdb"
 	check "vdb_print opens it and shows both grids and the attributes" \
-		sh -c "[ $rc -eq 0 ] && grep -q 'Name: closest_point' '$tmp/out' && grep -q 'Name: deformation_points' '$tmp/out' && grep -q 'drape_format: 1' '$tmp/out'"
+		sh -c "[ $rc -eq 0 ] && grep -q 'Name: band' '$tmp/out' && grep -q 'Type: Tree_mask_5_4_3' '$tmp/out' && grep -q 'closest_point: <binary data>' '$tmp/out' && grep -q 'Name: deformation_points' '$tmp/out' && grep -q 'drape_format: 2' '$tmp/out'"
 else
 	skip "vdb_print opens it and shows both grids and the attributes" "vdb_print is not installed (libopenvdb-tools, scripts/setup)"
 fi
+
+# drape export: the closest points as a standard float grid, which drape
+# reads back to the same points within a hundredth of a voxel
+run "$DRAPE" export "$tmp/scene.vdb" "$tmp/export.vdb"
+check "export writes a bake three to four times the size" \
+	sh -c "[ $rc -eq 0 ] && [ \$(wc -c < '$tmp/export.vdb') -gt \$((2 * \$(wc -c < '$tmp/scene.vdb'))) ]"
+if command -v vdb_print >/dev/null 2>&1; then
+	run vdb_print -l "$tmp/export.vdb"
+	check "an exported bake holds a Vec3SGrid closest_point of world points" \
+		sh -c "[ $rc -eq 0 ] && grep -q 'Name: closest_point' '$tmp/out' && grep -q 'Type: Tree_vec3s_5_4_3' '$tmp/out' && ! grep -q 'Name: band' '$tmp/out'"
+else
+	skip "an exported bake holds a Vec3SGrid closest_point of world points" "vdb_print is not installed (libopenvdb-tools, scripts/setup)"
+fi
+"$DRAPE" info --json "$tmp/scene.vdb" | sed 's/"file":"[^"]*","file_size":[0-9]*,//' >"$tmp/packed.json"
+"$DRAPE" info --json "$tmp/export.vdb" | sed 's/"file":"[^"]*","file_size":[0-9]*,//' >"$tmp/exported.json"
+check "drape reads an exported bake as the same bake" cmp "$tmp/packed.json" "$tmp/exported.json"
+run "$DRAPE" export "$tmp/scene.vdb" "$tmp/scene.vdb"
+check "export refuses to write over its input" sh -c "[ $rc -eq 1 ] && grep -q 'export' '$tmp/err'"
+run "$DRAPE" export "$tmp/scene.vdb"
+check "export without an output is a usage error" sh -c "[ $rc -eq 1 ] && grep -q 'give a bake and an output file' '$tmp/err'"
 
 # Same inputs, same seed: same bytes, whatever the thread count.
 "$DRAPE" bake -q -r 40 --points 1500 -j 1 "$tmp/corner.obj" -o "$tmp/j1.vdb"

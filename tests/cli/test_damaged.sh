@@ -29,7 +29,7 @@ check "a bake without drape_format is not a Drape bake" \
 check "a solution given as a bake is named as one" \
 	refused kind "this is a solution (from drape solve), not a bake" meta drape_kind string solution
 check "a bake of another format asks for a new bake" \
-	refused format "bake format 99, this drape reads 1; bake again" meta drape_format int32 99
+	refused format "bake format 99, this drape reads 1 to 2; bake again" meta drape_format int32 99
 check "a bake without r0 has incomplete metadata" \
 	refused nor0 "incomplete or bad Drape metadata" drop-meta r0
 check "a bake of 0 levels has bad metadata" \
@@ -48,12 +48,16 @@ check "a bake counting 1000 objects it does not name is refused" \
 	refused phantom "the metadata counts 1000 objects but names only 1" meta mesh_count int32 1000
 check "level sizes that shrink are refused" \
 	refused shrink "bad level sizes in the metadata" meta level_${last}_points int64 1
-check "a bake without its closest-point grid is refused" \
-	refused nogrid "no Vec3SGrid named 'closest_point'" drop-grid closest_point
+check "a bake without its band grid is refused" \
+	refused nogrid "no MaskGrid named 'band' (nor a Vec3SGrid named 'closest_point')" drop-grid band
+check "a band without its packed closest points is refused" \
+	refused nopacked "'band' lacks its metadata 'closest_point' of type drape_packed_offsets" drop-grid-meta band closest_point
+check "packed closest points of another type are refused" \
+	refused packedtype "'band' lacks its metadata 'closest_point' of type drape_packed_offsets" grid-meta band closest_point string x
 check "a bake without its deformation points is refused" \
 	refused nopoints "no PointDataGrid named 'deformation_points'" drop-grid deformation_points
-check "a closest-point grid under a non-uniform scale is refused" \
-	refused stretched "'closest_point' must have a uniform linear transform" stretch-grid closest_point
+check "a band grid under a non-uniform scale is refused" \
+	refused stretched "'band' must have a uniform linear transform" stretch-grid band
 check "more points in the metadata than in the grid is refused" \
 	refused count "'deformation_points' holds" meta level_${last}_points int64 100000
 check "points without their normals are refused" \
@@ -90,9 +94,9 @@ check "a bake cut short is refused as damaged" cut_short
 check "a bake without its seal names drape bake to write it again" \
 	refused unsealed "no Drape checksum: the file was written by an older drape or rewritten by another program; write it again with drape bake" unseal
 check "a grid relabelled as another type is refused by name before it is read" \
-	refused vec3d "grid 'closest_point' is of type Tree_vec3d_5_4_3, not Tree_vec3s_5_4_3" retype closest_point Tree_vec3d_5_4_3
+	refused bool "grid 'band' is of type Tree_bool_5_4_3, not Tree_mask_5_4_3" retype band Tree_bool_5_4_3
 check "a grid a bake has no place for is refused" \
-	refused extra "a grid named 'closest' has no place in a Drape bake" rename-grid closest_point closest
+	refused extra "a grid named 'closest' has no place in a Drape bake" rename-grid band closest
 
 # solution_refused NAME TEXT OP...: likewise for the solution, read by
 # drape remap

@@ -24,7 +24,7 @@ static void bake_round_trip(const unsigned char *bytes, size_t size)
 		bake_set_identity(b);
 		void *again = NULL;
 		size_t again_size = 0;
-		if (dvdb_encode_bake(b, &again, &again_size, &e))
+		if (dvdb_encode_bake(b, 0, &again, &again_size, &e))
 			abort();
 		struct drape_bake *c = calloc(1, sizeof *c);
 		if (dvdb_decode_bake(again, again_size, "fuzz-out", c, &e))

@@ -327,6 +327,51 @@ TEST(file_round_trip_is_exact)
 	drape_bake_free(b);
 }
 
+/* An exported bake holds the closest points as floats, which read back
+ * within a hundredth of a voxel of the packed ones, on the same band. */
+TEST(exported_bake_reads_back_within_a_hundredth_of_a_voxel)
+{
+	drape_error e;
+	drape_bake *a = bake_corner(0, 1500, &e);
+	CHECK(a != NULL);
+	if (!a)
+		return;
+	char path[400];
+	snprintf(path, sizeof path, "%s/export.vdb", fixture_dir);
+	CHECK(drape_bake_export(a, path, &e) == DRAPE_OK);
+	drape_bake *b = NULL;
+	CHECK(drape_bake_read(path, &b, &e) == DRAPE_OK);
+	if (!b) {
+		printf("# %s\n", e.message);
+		drape_bake_free(a);
+		return;
+	}
+	const offset_grid *ga = &a->grid, *gb = &b->grid;
+	CHECK(ga->brick_count == gb->brick_count);
+	size_t nb = ga->brick_count < gb->brick_count ? ga->brick_count
+	                                              : gb->brick_count;
+	CHECK(memcmp(ga->origin, gb->origin, nb * 12) == 0);
+	CHECK(memcmp(ga->mask, gb->mask, nb * 64) == 0);
+	double worst = 0;
+	for (size_t k = 0; k < nb; k++)
+		for (unsigned v = 0; v < GRID_BRICK_VOXELS; v++) {
+			if (!grid_voxel_active(ga->mask + 8 * k, v))
+				continue;
+			float p[3], q[3];
+			grid_voxel_point(ga, k, v, p);
+			grid_voxel_point(gb, k, v, q);
+			double d = sqrt((double)(p[0] - q[0]) * (p[0] - q[0]) +
+			                (double)(p[1] - q[1]) * (p[1] - q[1]) +
+			                (double)(p[2] - q[2]) * (p[2] - q[2]));
+			worst = d > worst ? d : worst;
+		}
+	printf("# exported and read back: worst %.5f voxel\n",
+	       worst / ga->voxel_size);
+	CHECK(worst <= 0.01 * ga->voxel_size);
+	drape_bake_free(a);
+	drape_bake_free(b);
+}
+
 TEST(seed_changes_the_points)
 {
 	const char *paths[1] = {fixture("plane", 3, ".obj")};
@@ -421,7 +466,7 @@ TEST(damaged_bytes_are_refused_before_openvdb_reads_them)
 		return;
 	void *raw = NULL;
 	size_t size = 0;
-	CHECK(dvdb_encode_bake(b, &raw, &size, &e) == DRAPE_OK);
+	CHECK(dvdb_encode_bake(b, 0, &raw, &size, &e) == DRAPE_OK);
 	drape_bake_free(b);
 	if (!raw)
 		return;
@@ -474,6 +519,7 @@ int main(void)
 	RUN(triangles_from_memory_bake_as_the_same_files_do);
 	RUN(bad_triangles_are_refused_with_the_reason);
 	RUN(file_round_trip_is_exact);
+	RUN(exported_bake_reads_back_within_a_hundredth_of_a_voxel);
 	RUN(seed_changes_the_points);
 	RUN(options_are_checked_and_cancel_works);
 	RUN(reading_bad_files_fails_cleanly);

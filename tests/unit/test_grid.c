@@ -301,7 +301,10 @@ static int float_lookup(const offset_grid *g, const float *value,
 	return 1;
 }
 
-TEST(packed_offsets_answer_as_floats_did)
+/* The packed grid's test surface voxelised into bricks, staged (packed,
+ * not yet joined); value, where given, receives every brick's closest
+ * points as floats (3 * 512 a brick, malloc'ed). */
+static int packed_test_grid(offset_grid *g, float **value)
 {
 	const double h = packed_voxel;
 	int32_t lo[3], hi[3];
@@ -314,16 +317,21 @@ TEST(packed_offsets_answer_as_floats_did)
 		for (int32_t j = lo[1]; j <= hi[1]; j += 8)
 			for (int32_t k = lo[2]; k <= hi[2]; k += 8)
 				n++;
-	offset_grid g;
-	grid_init(&g);
+	grid_init(g);
 	drape_error err;
-	CHECK(grid_alloc(&g, n, 1, &err) == DRAPE_OK);
-	g.voxel_size = h;
+	float *all = calloc(3 * 512 * n, sizeof *all);
+	if (!all || grid_alloc(g, n, 1, &err) != DRAPE_OK) {
+		free(all);
+		return 0;
+	}
+	g->voxel_size = h;
 	size_t b = 0;
 	for (int32_t i = lo[0]; i <= hi[0]; i += 8)
 		for (int32_t j = lo[1]; j <= hi[1]; j += 8)
-			for (int32_t k = lo[2]; k <= hi[2]; k += 8, b++) {
-				int32_t *o = g.origin + 3 * b;
+			for (int32_t k = lo[2]; k <= hi[2]; k += 8) {
+				int32_t *o = g->origin + 3 * b;
+				uint64_t *mask = g->mask + 8 * b;
+				float *out = all + 3 * 512 * b;
 				o[0] = i, o[1] = j, o[2] = k;
 				for (unsigned v = 0; v < 512; v++) {
 					v3 q = {(i + (int32_t)(v >> 6)) * h,
@@ -333,22 +341,40 @@ TEST(packed_offsets_answer_as_floats_did)
 					if (sqrt(dot(sub(c, q), sub(c, q))) >
 					    3 * h)
 						continue;
-					g.mask[8 * b + v / 64] |= UINT64_C(1)
-					                          << (v % 64);
-					float *out =
-					    g.value + 3 * (512 * b + v);
-					out[0] = (float)c.x;
-					out[1] = (float)c.y;
-					out[2] = (float)c.z;
+					mask[v / 64] |= UINT64_C(1) << (v % 64);
+					out[3 * v] = (float)c.x;
+					out[3 * v + 1] = (float)c.y;
+					out[3 * v + 2] = (float)c.z;
 				}
+				uint64_t any = 0;
+				for (int w = 0; w < 8; w++)
+					any |= mask[w];
+				if (!any)
+					continue; /* the next brick takes its
+					             place */
+				if (grid_stage_brick(g, b, out) != DRAPE_OK) {
+					free(all);
+					return 0;
+				}
+				b++;
 			}
-	grid_drop_empty_bricks(&g);
-	size_t bytes = 3 * 512 * g.brick_count * sizeof(float);
-	float *value = malloc(bytes);
-	CHECK(value != NULL);
+	g->brick_count = b;
+	if (value)
+		*value = all;
+	else
+		free(all);
+	return 1;
+}
+
+TEST(packed_offsets_answer_as_floats_did)
+{
+	offset_grid g;
+	drape_error err;
+	float *value = NULL;
+	CHECK(packed_test_grid(&g, &value));
 	if (!value)
 		return;
-	memcpy(value, g.value, bytes);
+	const double h = packed_voxel;
 	CHECK(grid_index(&g, &err) == DRAPE_OK);
 	CHECK(g.active_count > 100000);
 	/* a million points about the band: random voxels, random offsets */
@@ -398,6 +424,117 @@ TEST(packed_offsets_answer_as_floats_did)
 	grid_free(&g);
 }
 
+/* A copy of g's bricks (origins, masks) in the order order[], unpacked. */
+static int band_copy(const offset_grid *g, const uint32_t *order,
+                     offset_grid *out)
+{
+	drape_error err;
+	grid_init(out);
+	if (grid_alloc(out, g->brick_count, 0, &err) != DRAPE_OK)
+		return 0;
+	out->voxel_size = g->voxel_size;
+	for (size_t i = 0; i < g->brick_count; i++) {
+		const size_t b = order ? order[i] : i;
+		memcpy(out->origin + 3 * i, g->origin + 3 * b, 12);
+		memcpy(out->mask + 8 * i, g->mask + 8 * b, 64);
+	}
+	return 1;
+}
+
+TEST(packed_file_form_reads_back_exactly_and_refuses_damage)
+{
+	offset_grid g, r;
+	drape_error err;
+	CHECK(packed_test_grid(&g, NULL));
+	CHECK(grid_index(&g, &err) == DRAPE_OK);
+	/* bricks written in reverse, as a file whose tree orders them so */
+	uint32_t *order = malloc(g.brick_count * sizeof *order);
+	CHECK(order != NULL);
+	if (!order)
+		return;
+	for (size_t i = 0; i < g.brick_count; i++)
+		order[i] = (uint32_t)(g.brick_count - 1 - i);
+	uint8_t *bytes = NULL;
+	size_t size = 0;
+	CHECK(grid_encode(&g, order, &bytes, &size, &err) == DRAPE_OK);
+	CHECK(band_copy(&g, order, &r));
+	CHECK(grid_decode(&r, bytes, size, &err) == DRAPE_OK);
+	int same = r.data_bytes == g.data_bytes;
+	for (size_t i = 0; same && i < g.brick_count; i++) {
+		const grid_code *a = g.code + order[i], *b = r.code + i;
+		const size_t n =
+		    (size_t)b->rank[7] + grid_popcount64(r.mask[8 * i + 7]);
+		const size_t w = (a->start & GRID_WIDE_START) ? 6 : 3;
+		same =
+		    memcmp(a->model, b->model, sizeof a->model) == 0 &&
+		    a->unit == b->unit &&
+		    (a->start & GRID_WIDE_START) ==
+		        (b->start & GRID_WIDE_START) &&
+		    memcmp(a->rank, b->rank, sizeof a->rank) == 0 &&
+		    memcmp(g.data + (a->start & ~GRID_WIDE_START),
+		           r.data + (b->start & ~GRID_WIDE_START), n * w) == 0;
+	}
+	CHECK(same);
+	printf("# %zu active voxels stored in %zu bytes, %.2f a voxel "
+	       "(%.2f in memory)\n",
+	       g.active_count, size, (double)size / (double)g.active_count,
+	       (double)g.data_bytes / (double)g.active_count);
+	CHECK(size < g.data_bytes);
+	grid_free(&r);
+	/* cuts and flipped bytes: refused with a reason, or read as numbers
+	 * a lookup can use; never a crash or a read out of bounds */
+	uint8_t *copy = malloc(size);
+	CHECK(copy != NULL);
+	int cuts_refused = 0, flips_read = 0;
+	for (int k = 0; copy && k < 300; k++) {
+		memcpy(copy, bytes, size);
+		size_t len = size;
+		if (k < 40) {
+			len = (size_t)(hash_unit((uint64_t)k + 99) * size);
+		} else {
+			size_t at =
+			    k < 100 ? (size_t)k % 40
+			            : (size_t)(hash_unit((uint64_t)k) * size);
+			copy[at] ^= (uint8_t)(1u << (k % 8));
+		}
+		CHECK(band_copy(&g, order, &r));
+		drape_status st = grid_decode(&r, copy, len, &err);
+		if (k < 40)
+			cuts_refused += st == DRAPE_E_INPUT;
+		else if (st == DRAPE_OK) {
+			flips_read++;
+			CHECK(grid_index(&r, &err) == DRAPE_OK);
+			float p[3] = {(float)packed_at[0], (float)packed_at[1],
+			              (float)packed_at[2]},
+			      q[3];
+			if (grid_closest(&r, p, q))
+				CHECK(isfinite(q[0]) && isfinite(q[1]) &&
+				      isfinite(q[2]));
+		} else {
+			CHECK(st == DRAPE_E_INPUT);
+		}
+		grid_free(&r);
+	}
+	printf("# 40 cuts refused: %d; 260 flipped bits read: %d\n",
+	       cuts_refused, flips_read);
+	CHECK(cuts_refused == 40);
+	/* the header names what it holds */
+	CHECK(band_copy(&g, order, &r));
+	r.brick_count--;
+	CHECK(grid_decode(&r, bytes, size, &err) == DRAPE_E_INPUT);
+	CHECK(strstr(err.message, "brick count") != NULL);
+	r.brick_count++;
+	memcpy(copy, bytes, size);
+	copy[4] = 9;
+	CHECK(grid_decode(&r, copy, size, &err) == DRAPE_E_INPUT);
+	CHECK(strstr(err.message, "layout 9, this drape reads 1") != NULL);
+	grid_free(&r);
+	free(copy);
+	free(bytes);
+	free(order);
+	grid_free(&g);
+}
+
 int main(void)
 {
 	RUN(stored_points_are_exact_closest_points);
@@ -406,6 +543,7 @@ int main(void)
 	RUN(closed_edge_keeps_the_edge_point);
 	RUN(trilinear_lookup_projects_onto_a_plane);
 	RUN(packed_offsets_answer_as_floats_did);
+	RUN(packed_file_form_reads_back_exactly_and_refuses_damage);
 	fixture_cleanup();
 	return harness_done();
 }
