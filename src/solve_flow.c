@@ -724,6 +724,43 @@ static void move_handles(flow *f)
 		             f->delta + 3 * j);
 }
 
+/* The handles whose places made the step's system singular: the closest
+ * two, named where the later of them is written. */
+static drape_status handles_meet(const flow *f, drape_error *err)
+{
+	size_t bi = 0, bj = 1;
+	double best = -1;
+	for (size_t i = 0; i < f->m; i++)
+		for (size_t j = i + 1; j < f->m; j++) {
+			const double *a = f->a + 3 * i, *b = f->a + 3 * j;
+			double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+			double dd = vec3_dot(d, d);
+			if (best < 0 || dd < best) {
+				best = dd;
+				bi = i;
+				bj = j;
+			}
+		}
+	const solve_constraint *c = f->s->constraints;
+	if (f->m < 2)
+		return err_fail_at(err, DRAPE_E_INPUT, f->s->edit_name,
+		                   c[0].pos.line, c[0].pos.column,
+		                   "the region's flow cannot carry this drag");
+	const solve_constraint *p = c + bi, *q = c + bj;
+	if (p->pos.line > q->pos.line ||
+	    (p->pos.line == q->pos.line && p->pos.column > q->pos.column)) {
+		const solve_constraint *t = p;
+		p = q;
+		q = t;
+	}
+	return err_fail_at(err, DRAPE_E_INPUT, f->s->edit_name, q->pos.line,
+	                   q->pos.column,
+	                   "the region's flow: this handle meets the one at "
+	                   "line %d on their way (their paths cross); drag "
+	                   "them apart or in two edits",
+	                   p->pos.line);
+}
+
 /* One step of the handles from fraction t0 to t1, split until each piece's
  * field is gentle enough. */
 static drape_status flow_step(flow *f, double t0, double t1, drape_error *err)
@@ -734,10 +771,7 @@ static drape_status flow_step(flow *f, double t0, double t1, drape_error *err)
 		for (int k = 0; k < split && ok; k++) {
 			place_handles(f, t0 + (t1 - t0) * (k + 1) / split);
 			if (!coefficients(f))
-				return err_fail(
-				    err, DRAPE_E_INPUT,
-				    "the region's flow: two handles "
-				    "meet on their way");
+				return handles_meet(f, err);
 			double slope = step_field(f, k == 0);
 			if (slope > FLOW_SLOPE && k == 0) {
 				if (split == FLOW_MAX_SPLIT) {

@@ -68,6 +68,11 @@ bad "one point dragged to two places" \
 	"drape { texture
   drag <0.5, 0.5, 0>, <0.6, 0.5, 0>
   drag <0.5, 0.5, 0>, <0.4, 0.5, 0> }" "$tmp/bad.drape:3:3: the same point is dragged to two places (also at line 2)"
+bad "two drags of a region's flow whose paths cross name both lines" \
+	"drape { texture
+  region { <0.5, 0.5, 0>, 0.4 }
+  drag <0.4, 0.5, 0>, <0.6, 0.5, 0>
+  drag <0.6, 0.5, 0>, <0.4, 0.5, 0> }" "$tmp/bad.drape:4:3: the region's flow: this handle meets the one at line 3 on their way (their paths cross)"
 bad "a pin and a drag on one point" \
 	"drape { texture
   pin <0.5, 0.5, 0>
