@@ -68,6 +68,14 @@ static uint64_t get64(const uint8_t *p)
 	return v;
 }
 
+/* Piece p's length of the raw_size bytes before compression. */
+static size_t piece_len(size_t raw_size, size_t p)
+{
+	const size_t from = p * GRID_FILE_PIECE;
+	return raw_size - from < GRID_FILE_PIECE ? raw_size - from
+	                                         : GRID_FILE_PIECE;
+}
+
 static size_t brick_active(const offset_grid *g, size_t b)
 {
 	size_t n = 0;
@@ -176,12 +184,9 @@ drape_status grid_encode(const offset_grid *g, const uint32_t *order,
 	int failed = 0;
 #pragma omp parallel for schedule(dynamic, 1) reduction(| : failed)
 	for (size_t p = 0; p < pieces; p++) {
-		const size_t from = p * GRID_FILE_PIECE;
-		const size_t len = raw_size - from < GRID_FILE_PIECE
-		                       ? raw_size - from
-		                       : GRID_FILE_PIECE;
-		packed_size[p] = ZSTD_compress(packed + p * bound, bound,
-		                               raw + from, len, ZSTD_LEVEL);
+		packed_size[p] = ZSTD_compress(
+		    packed + p * bound, bound, raw + p * GRID_FILE_PIECE,
+		    piece_len(raw_size, p), ZSTD_LEVEL);
 		failed |= ZSTD_isError(packed_size[p]) != 0;
 	}
 	free(raw);
@@ -241,12 +246,10 @@ static drape_status unpack_pieces(const uint8_t *bytes, size_t size,
 	int failed = 0;
 #pragma omp parallel for schedule(dynamic, 1) reduction(| : failed)
 	for (size_t p = 0; p < pieces; p++) {
-		const size_t at = p * GRID_FILE_PIECE;
-		const size_t len = raw_size - at < GRID_FILE_PIECE
-		                       ? raw_size - at
-		                       : GRID_FILE_PIECE;
-		const size_t got = ZSTD_decompress(
-		    raw + at, len, bytes + from[p], from[p + 1] - from[p]);
+		const size_t len = piece_len(raw_size, p);
+		const size_t got =
+		    ZSTD_decompress(raw + p * GRID_FILE_PIECE, len,
+		                    bytes + from[p], from[p + 1] - from[p]);
 		failed |= ZSTD_isError(got) || got != len;
 	}
 	free(from);

@@ -510,36 +510,48 @@ static drape_status read_points(const openvdb::points::PointDataGrid &pg,
 	return DRAPE_OK;
 }
 
-static drape_status read_grid(const openvdb::Vec3SGrid &vg, drape_bake *b,
-                              const char *path, drape_error *err)
+// A grid's bricks (origins, masks) into b's grid, in the tree's order, once
+// its transform is a uniform scale.
+template <typename GridT>
+drape_status read_bricks(const GridT &grid, const char *name, drape_bake *b,
+                         const char *path, drape_error *err)
 {
-	const openvdb::Vec3d vs = vg.voxelSize();
-	if (!vg.transform().isLinear() || vs.x() != vs.y() ||
+	const openvdb::Vec3d vs = grid.voxelSize();
+	if (!grid.transform().isLinear() || vs.x() != vs.y() ||
 	    vs.x() != vs.z() || !(vs.x() > 0))
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 		                   "'%s' must have a uniform linear transform",
-		                   kGridName);
-	drape_status st = grid_alloc(&b->grid, vg.tree().leafCount(), 0, err);
+		                   name);
+	drape_status st = grid_alloc(&b->grid, grid.tree().leafCount(), 0, err);
 	if (st)
 		return st;
 	b->grid.voxel_size = vs.x();
 	size_t l = 0;
-	for (auto leaf = vg.tree().cbeginLeaf(); leaf; ++leaf, ++l) {
+	for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf, ++l) {
 		const openvdb::Coord o = leaf->origin();
 		b->grid.origin[3 * l + 0] = o.x();
 		b->grid.origin[3 * l + 1] = o.y();
 		b->grid.origin[3 * l + 2] = o.z();
 		for (openvdb::Index w = 0; w < 8; w++)
 			b->grid.mask[8 * l + w] =
-			    leaf->getValueMask().getWord<uint64_t>(w);
+			    leaf->getValueMask().template getWord<uint64_t>(w);
 	}
+	return DRAPE_OK;
+}
+
+static drape_status read_grid(const openvdb::Vec3SGrid &vg, drape_bake *b,
+                              const char *path, drape_error *err)
+{
+	drape_status st = read_bricks(vg, kGridName, b, path, err);
+	if (st)
+		return st;
 	// pack brick by brick: the whole grid as floats would be eight times
 	// the packed size
 	st = grid_pack_begin(&b->grid, err);
 	if (st)
 		return st;
 	std::vector<float> points(3 * GRID_BRICK_VOXELS);
-	l = 0;
+	size_t l = 0;
 	for (auto leaf = vg.tree().cbeginLeaf(); leaf; ++leaf, ++l) {
 		for (auto it = leaf->cbeginValueOn(); it; ++it) {
 			const Vec3f v = *it;
@@ -553,34 +565,16 @@ static drape_status read_grid(const openvdb::Vec3SGrid &vg, drape_bake *b,
 	return grid_index(&b->grid, err);
 }
 
-static drape_status read_band(const openvdb::MaskGrid &mg,
-                              const VdbInput &file, drape_bake *b,
-                              const char *path, drape_error *err)
+static drape_status read_band(const openvdb::MaskGrid &mg, const VdbInput &file,
+                              drape_bake *b, const char *path, drape_error *err)
 {
-	const openvdb::Vec3d vs = mg.voxelSize();
-	if (!mg.transform().isLinear() || vs.x() != vs.y() ||
-	    vs.x() != vs.z() || !(vs.x() > 0))
-		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
-		                   "'%s' must have a uniform linear transform",
-		                   kBandName);
+	drape_status st = read_bricks(mg, kBandName, b, path, err);
+	if (st)
+		return st;
 	if (!file.has_packed)
 		return err_fail_at(err, DRAPE_E_INPUT, path, 0, 0,
 		                   "'%s' lacks its metadata '%s' of type %s",
 		                   kBandName, kPackedName, kPackedType);
-	drape_status st = grid_alloc(&b->grid, mg.tree().leafCount(), 0, err);
-	if (st)
-		return st;
-	b->grid.voxel_size = vs.x();
-	size_t l = 0;
-	for (auto leaf = mg.tree().cbeginLeaf(); leaf; ++leaf, ++l) {
-		const openvdb::Coord o = leaf->origin();
-		b->grid.origin[3 * l + 0] = o.x();
-		b->grid.origin[3 * l + 1] = o.y();
-		b->grid.origin[3 * l + 2] = o.z();
-		for (openvdb::Index w = 0; w < 8; w++)
-			b->grid.mask[8 * l + w] =
-			    leaf->getValueMask().getWord<uint64_t>(w);
-	}
 	st = grid_decode(&b->grid, file.packed.value, file.packed.value_len,
 	                 err);
 	if (st && err) {

@@ -276,23 +276,35 @@ TEST(bad_triangles_are_refused_with_the_reason)
 	CHECK(b == NULL);
 }
 
-TEST(file_round_trip_is_exact)
+/* The corner bake, written by write (drape_bake_write or _export) and read
+ * back: 1 with both, 0 (nothing to free) otherwise. */
+static int written_and_read(drape_status (*write)(const drape_bake *,
+                                                  const char *, drape_error *),
+                            const char *name, drape_bake **a, drape_bake **b)
 {
 	drape_error e;
-	drape_bake *a = bake_corner(0, 1500, &e);
-	CHECK(a != NULL);
-	if (!a)
-		return;
+	*a = bake_corner(0, 1500, &e);
+	*b = NULL;
+	CHECK(*a != NULL);
+	if (!*a)
+		return 0;
 	char path[400];
-	snprintf(path, sizeof path, "%s/rt.vdb", fixture_dir);
-	CHECK(drape_bake_write(a, path, &e) == DRAPE_OK);
-	drape_bake *b = NULL;
-	CHECK(drape_bake_read(path, &b, &e) == DRAPE_OK);
-	if (!b) {
+	snprintf(path, sizeof path, "%s/%s", fixture_dir, name);
+	CHECK(write(*a, path, &e) == DRAPE_OK);
+	CHECK(drape_bake_read(path, b, &e) == DRAPE_OK);
+	if (!*b) {
 		printf("# %s\n", e.message);
-		drape_bake_free(a);
-		return;
+		drape_bake_free(*a);
+		return 0;
 	}
+	return 1;
+}
+
+TEST(file_round_trip_is_exact)
+{
+	drape_bake *a, *b;
+	if (!written_and_read(drape_bake_write, "rt.vdb", &a, &b))
+		return;
 	CHECK(a->point_count == b->point_count && a->levels == b->levels);
 	CHECK(memcmp(a->level_end, b->level_end, sizeof a->level_end) == 0);
 	size_t n = a->point_count;
@@ -331,21 +343,9 @@ TEST(file_round_trip_is_exact)
  * within a hundredth of a voxel of the packed ones, on the same band. */
 TEST(exported_bake_reads_back_within_a_hundredth_of_a_voxel)
 {
-	drape_error e;
-	drape_bake *a = bake_corner(0, 1500, &e);
-	CHECK(a != NULL);
-	if (!a)
+	drape_bake *a, *b;
+	if (!written_and_read(drape_bake_export, "export.vdb", &a, &b))
 		return;
-	char path[400];
-	snprintf(path, sizeof path, "%s/export.vdb", fixture_dir);
-	CHECK(drape_bake_export(a, path, &e) == DRAPE_OK);
-	drape_bake *b = NULL;
-	CHECK(drape_bake_read(path, &b, &e) == DRAPE_OK);
-	if (!b) {
-		printf("# %s\n", e.message);
-		drape_bake_free(a);
-		return;
-	}
 	const offset_grid *ga = &a->grid, *gb = &b->grid;
 	CHECK(ga->brick_count == gb->brick_count);
 	size_t nb = ga->brick_count < gb->brick_count ? ga->brick_count
