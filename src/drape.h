@@ -293,7 +293,7 @@ DRAPE_API drape_status drape_bake_write(const drape_bake *bake,
 /* Writes the bake with its closest points as a standard Vec3SGrid
  * `closest_point` of world positions (within 0.01 voxel of the packed
  * ones), as Houdini, Blender and vdb_print read them, instead of the
- * packed band; three to four times the size.  drape reads it too. */
+ * packed band; up to four times the size.  drape reads it too. */
 DRAPE_API drape_status drape_bake_export(const drape_bake *bake,
                                          const char *path, drape_error *err);
 

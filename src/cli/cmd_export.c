@@ -6,20 +6,19 @@
 
 static void usage(FILE *out)
 {
-	fprintf(
-	    out,
-	    "usage: drape export SCENE.vdb OUT.vdb\n"
-	    "\n"
-	    "Writes a bake with its closest points as a standard OpenVDB\n"
-	    "Vec3SGrid 'closest_point' of world positions, as Houdini,\n"
-	    "Blender and vdb_print read them, in place of the packed\n"
-	    "MaskGrid 'band' that drape bake writes (doc/bake.md).  The\n"
-	    "points are those drape samples, within 0.01 voxel of the\n"
-	    "packed ones; the file is three to four times the size.  drape\n"
-	    "reads an exported bake too.\n"
-	    "\n"
-	    "options:\n"
-	    "  -h, --help  this text\n");
+	fprintf(out,
+	        "usage: drape export SCENE.vdb OUT.vdb\n"
+	        "\n"
+	        "Writes a bake with its closest points as a standard OpenVDB\n"
+	        "Vec3SGrid 'closest_point' of world positions, as Houdini,\n"
+	        "Blender and vdb_print read them, in place of the packed\n"
+	        "MaskGrid 'band' that drape bake writes (doc/bake.md).  The\n"
+	        "points are those drape samples, within 0.01 voxel of the\n"
+	        "packed ones; the file is up to four times the size.  drape\n"
+	        "reads an exported bake too.\n"
+	        "\n"
+	        "options:\n"
+	        "  -h, --help  this text\n");
 }
 
 int cli_export(int argc, char **argv)

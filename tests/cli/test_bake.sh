@@ -34,7 +34,7 @@ fi
 # drape export: the closest points as a standard float grid, which drape
 # reads back to the same points within a hundredth of a voxel
 run "$DRAPE" export "$tmp/scene.vdb" "$tmp/export.vdb"
-check "export writes a bake three to four times the size" \
+check "export writes a bake more than twice the size" \
 	sh -c "[ $rc -eq 0 ] && [ \$(wc -c < '$tmp/export.vdb') -gt \$((2 * \$(wc -c < '$tmp/scene.vdb'))) ]"
 if command -v vdb_print >/dev/null 2>&1; then
 	run vdb_print -l "$tmp/export.vdb"
