@@ -58,7 +58,10 @@ drape_SOURCES = src/cli/cli.h src/cli/main.c src/cli/commands.c \
 	src/cli/util.c src/cli/progress_bar.c src/cli/output_guard.c \
 	src/cli/cmd_bake.c src/cli/cli_scene.h src/cli/cmd_bake_scene.c \
 	src/cli/cmd_info.c src/cli/cmd_export.c src/cli/cmd_solve.c \
-	src/cli/cmd_remap.c src/cli/cmd_viz.c src/cli/cmd_mesh2pov.c
+	src/cli/cmd_remap.c src/cli/cmd_viz.c src/cli/cmd_mesh2pov.c \
+	src/cli/run_capture.c src/cli/cmd_farm.c src/cli/farm_shot.h \
+	src/cli/farm_shot.c src/cli/farm_script.h src/cli/farm_script.c \
+	src/cli/farm_scheduler.h src/cli/farm_slurm.c
 drape_LDADD = libdrape.la -lm
 
 # the GL companion (optional: GLFW and libepoxy)
@@ -160,8 +163,8 @@ TESTS = tests/unit/test_error tests/unit/test_mesh tests/unit/test_grid \
 	tests/unit/test_map tests/unit/test_viz tests/unit/test_plugin \
 	tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh tests/cli/test_damaged.sh \
-	tests/cli/test_outputs.sh tests/test_library.sh tests/test_format.sh tests/fuzz/test_replay.sh \
-	$(TSAN_TESTS) $(POVRAY_TESTS) $(PREVIEW_TESTS)
+	tests/cli/test_outputs.sh tests/cli/test_farm.sh tests/test_library.sh tests/test_format.sh \
+	tests/fuzz/test_replay.sh $(TSAN_TESTS) $(POVRAY_TESTS) $(PREVIEW_TESTS)
 # ThreadSanitizer (its own clang build of the core beside this one's
 # adapter); left out of the AddressSanitizer run, whose adapter it cannot
 # link
@@ -173,7 +176,8 @@ TSAN_TESTS = tests/tsan/test_tsan.sh
 # the sanitizer run too: Mesa's own allocations are not ours to check
 PREVIEW_TESTS = tests/preview/test_preview.sh
 POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_scene_bake.sh tests/povray/test_examples.sh \
-	tests/povray/test_components.sh tests/povray/test_objects.sh tests/povray/test_regression.sh
+	tests/povray/test_components.sh tests/povray/test_objects.sh tests/povray/test_regression.sh \
+	tests/farm/test_farm.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 \
 	tests/test_library.sh tests/test_format.sh tests/cli/test_damaged.sh tests/cli/test_outputs.sh src/preview/.clang-format tests/cli/test_cli.sh tests/cli/test_bake.sh tests/cli/test_solve.sh \
@@ -181,12 +185,12 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 
 	tests/povray/lib.sh tests/povray/test_errors.sh tests/povray/test_scene_bake.sh \
 	tests/povray/test_examples.sh tests/povray/test_components.sh \
 	tests/povray/test_objects.sh tests/povray/test_regression.sh tests/povray/golden \
-	tests/preview/test_preview.sh \
+	tests/preview/test_preview.sh tests/farm/test_farm.sh tests/farm/cluster.sh tests/cli/test_farm.sh \
 	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md doc/povray.md doc/preview.md doc/images .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo scripts/povray \
 	scripts/example \
 	.ci/run plugin/povray/patches plugin/povray/src plugin/povray/README.md examples \
-	bench/render bench/preview \
+	bench/render bench/preview bench/farm doc/farm.md \
 	bench/bake bench/bake_bench.c bench/solve bench/solve_bench.c \
 	bench/map bench/map_bench.c bench/grid bench/grid_bench.c \
 	tests/fuzz/run tests/fuzz/fuzz_edits.c tests/fuzz/fuzz_mesh.c tests/fuzz/fuzz_bake.c tests/fuzz/ubsan.ignore tests/fuzz/replay.c tests/fuzz/test_replay.sh \

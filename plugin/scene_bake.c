@@ -18,6 +18,9 @@ typedef struct request {
 	double box[6];
 	char only[512], exclude[512]; /* comma lists */
 	int progress;
+	int cache_read_only; /* cache=read: a bake missing from the cache is
+	                      * an error (a farm's frames; the bake job
+	                      * writes the cache) */
 } request;
 
 static void say(scene_bake_text *t, const char *fmt, ...)
@@ -108,6 +111,15 @@ static int parse_request(const char *options, request *r, scene_bake_text *why)
 			r->opt.threads = (int)d;
 		} else if (!strcmp(tok, "progress")) {
 			r->progress = strcmp(v, "0") != 0;
+		} else if (!strcmp(tok, "cache")) {
+			if (strcmp(v, "read") && strcmp(v, "write")) {
+				say(why,
+				    "bake option cache=%s: 'read' or "
+				    "'write'",
+				    v);
+				rc = -1;
+			}
+			r->cache_read_only = !strcmp(v, "read");
 		} else if (!strcmp(tok, "box")) {
 			rc = parse_box(v, r->box, why);
 			r->has_box = 1;
@@ -308,6 +320,14 @@ int scene_bake_run(const drape_surfaces *surfaces, const char *const *idents,
 		snprintf(path, sizeof path, "%s-%016" PRIx64 ".vdb",
 		         cache_prefix, drape_scan_key(scan));
 		cached = drape_bake_read(path, &bake, &err) == DRAPE_OK;
+		if (!cached && r.cache_read_only) {
+			say(why,
+			    "the scene's bake is not in the cache (%s), and "
+			    "cache=read: bake it first (drape farm's bake "
+			    "job does)",
+			    path);
+			goto done;
+		}
 	}
 	if (!bake && drape_bake_scan(scan, &hook, &bake, &err)) {
 		say(why, "%s", err.message);

@@ -47,6 +47,16 @@ void cli_hold_signals(sigset_t *saved);
 void cli_release_signals(const sigset_t *saved);
 int cli_parse_double(const char *s, double lo, double hi, double *out);
 
+/* Runs argv (argv[0] looked up on the PATH) to its end, with its stdout
+ * and stderr kept in *out (malloc'd, NUL-terminated); returns its exit
+ * status, 127 when it cannot be run, 128 + N when signal N stopped it, -1
+ * on an internal error (run_capture.c). */
+int cli_run_capture(const char *const *argv, char **out);
+
+/* $DRAPE_POVRAY, else povray-drape beside this program (installed) or in
+ * the build tree, else "povray-drape" for the PATH (cmd_bake_scene.c). */
+void cli_find_povray(char *out, size_t size);
+
 /*
  * A progress bar with ETA on stderr when it is a terminal; silent otherwise
  * or when quiet.  Redrawn at most ten times a second.

@@ -20,7 +20,7 @@
 
 /* $DRAPE_POVRAY, else beside this program (installed), else in the build
  * tree's povray/ folder, else povray-drape on the PATH. */
-static void find_povray(char *out, size_t size)
+void cli_find_povray(char *out, size_t size)
 {
 	const char *env = getenv("DRAPE_POVRAY");
 	if (env && env[0]) {
@@ -125,7 +125,7 @@ int cli_bake_scene(const char *scene, const char *output,
                    int quiet)
 {
 	char povray[PATH_MAX], options[2048], out_abs[PATH_MAX + 2];
-	find_povray(povray, sizeof povray);
+	cli_find_povray(povray, sizeof povray);
 	if (option_text(opt, so, !quiet && isatty(2), options, sizeof options))
 		return cli_usage("bake", "the bake options are too long");
 	if (output[0] == '/')

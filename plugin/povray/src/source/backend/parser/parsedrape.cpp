@@ -324,9 +324,14 @@ std::string CachePrefix(const UCS2String& input)
 // drape bake SCENE.pov runs povray-drape with $DRAPE_BAKE_OUTPUT: the scene
 // is parsed as for a render, baked into that file, and the process ends
 // there (0; 2 with a message when the bake fails), before any render.
+// With $DRAPE_BAKE_ONLY=1 instead (drape farm's bake job), output is NULL:
+// the bake its blocks want goes into the cache, or is found there, and
+// the process ends the same way, before the solve, photons and render.
 void Parser::Drape_Bake_Only(const char *output)
 {
 	std::string message, log;
+	if(output == NULL && (sceneData->drape == NULL || !sceneData->drape->WantsSceneBake()))
+		_exit(0); // every block names its bake: nothing to make
 	if(sceneData->drape == NULL)
 	{
 		sceneData->drape = new DrapeEdits();
@@ -336,7 +341,8 @@ void Parser::Drape_Bake_Only(const char *output)
 	DrapeSceneSurfaces surfaces(sceneData, drapeObjects.list);
 	if(surfaces.Count() == 0)
 		Error("drape bake: the scene has no object the camera can see");
-	bool ok = sceneData->drape->BakeScene(surfaces, getenv("DRAPE_BAKE_OPTIONS"), output, "", log, message);
+	bool ok = sceneData->drape->BakeScene(surfaces, getenv("DRAPE_BAKE_OPTIONS"), output,
+	                                      output ? "" : CachePrefix(sceneData->inputFile), log, message);
 	fflush(stdout);
 	if(!ok)
 	{
@@ -357,6 +363,9 @@ void Parser::Drape_Solve()
 	const char *output = getenv("DRAPE_BAKE_OUTPUT");
 	if((output != NULL) && (output[0] != '\0'))
 		Drape_Bake_Only(output);
+	const char *only = getenv("DRAPE_BAKE_ONLY");
+	if((only != NULL) && (strcmp(only, "1") == 0))
+		Drape_Bake_Only(NULL);
 	if(sceneData->drape == NULL)
 		return;
 	std::string message, log;
