@@ -318,11 +318,6 @@ int farm_shot_read(const char *ini, farm_shot *shot, char *why, size_t size)
 	if (!shot->animated)
 		return fail(&r, "names no animation: give Initial_Frame and "
 		                "Final_Frame (or +KFI and +KFF)");
-	if (r.cyclic)
-		return fail(&r,
-		            "Cyclic_Animation: drape farm renders "
-		            "Initial_Frame to Final_Frame; set the frames and "
-		            "clocks without it");
 	if (!r.has_scene)
 		return fail(&r, "names no scene: give Input_File_Name");
 	if (!r.to_file)
@@ -332,8 +327,10 @@ int farm_shot_read(const char *ini, farm_shot *shot, char *why, size_t size)
 		shot->final = shot->initial; /* as POV-Ray clamps it */
 	if (shot->step < 1)
 		shot->step = 1;
+	/* a cyclic animation's clock runs to the frame after the last, and
+	 * POV-Ray pads the names to that frame's digits */
 	shot->digits = 1;
-	for (long i = shot->final; i >= 10; i /= 10)
+	for (long i = shot->final + (r.cyclic ? 1 : 0); i >= 10; i /= 10)
 		shot->digits++;
 	return output_naming(&r);
 }

@@ -92,8 +92,9 @@ check "a frame that is not a number: its line" exits 2 \
 	"bad.ini:3: Final_Frame: 'eight' is not a frame number" submit bad.ini
 shot inc "Input_File_Name=scenes/s.pov" "Include_Ini=more.ini" "Final_Frame=8"
 check "Include_Ini: its line" exits 2 "inc.ini:2: Include_Ini" submit inc.ini
-shot cyc "Input_File_Name=scenes/s.pov" "Final_Frame=8" "Cyclic_Animation=on"
-check "Cyclic_Animation" exits 2 "Cyclic_Animation" submit cyc.ini
+shot cyc "Input_File_Name=scenes/s.pov" "Final_Frame=9" "Cyclic_Animation=on"
+check "Cyclic_Animation: frames 1-9, named to the digits of frame 10" \
+	names "1: scenes/s01.png" "9: scenes/s09.png" -- cyc.ini --frames 1,9
 shot noscene "Final_Frame=8"
 check "no scene" exits 2 "names no scene" submit noscene.ini
 shot off "Input_File_Name=scenes/s.pov" "Final_Frame=8" "Output_To_File=off"

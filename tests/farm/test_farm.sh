@@ -176,6 +176,12 @@ requeue_one() {
 	done
 	scontrol requeue "${job_d}_0"
 	echo "requeued ${job_d}_0"
+	# Slurm holds a requeued job back two minutes; the test need not wait
+	for _ in $(seq 1 100); do
+		[ "$(squeue -h -j "${job_d}_0" -o %r)" = BeginTime ] && break
+		sleep 0.1
+	done
+	scontrol update JobId="${job_d}_0" StartTime=now
 	wait_done "$job_d"
 	(cd "$d" && "$DRAPE" farm status) | tee "$tmp/status_d"
 	grep -q "8 frames: 8 done" "$tmp/status_d" &&
