@@ -760,12 +760,22 @@ static int cmd_status(int argc, char **argv)
 	       v.r.ini, v.count, v.tally[FRAME_DONE], v.tally[FRAME_RUNNING],
 	       v.tally[FRAME_QUEUED], v.tally[FRAME_FAILED],
 	       v.tally[FRAME_LEFT]);
-	for (size_t s = 0; s < v.nsubs; s++)
-		printf("  submission %d: bake job %s, frames job %s (%ld "
+	for (size_t s = 0; s < v.nsubs; s++) {
+		farm_task bake;
+		char why[512];
+		if (farm_slurm_job(v.subs[s].bake, &bake, why, sizeof why))
+			bake.name[0] = '\0';
+		printf("  submission %d: bake job %s (%s), frames job %s (%ld "
 		       "task%s of %ld)\n",
-		       v.subs[s].number, v.subs[s].bake, v.subs[s].job,
+		       v.subs[s].number, v.subs[s].bake,
+		       bake.name[0] ? bake.name : "no record", v.subs[s].job,
 		       v.subs[s].tasks, v.subs[s].tasks == 1 ? "" : "s",
 		       v.subs[s].chunk);
+		if (bake.state == FARM_TASK_FAILED)
+			printf("  the bake failed, and its frames with it: see "
+			       "%s/log/%s.bake.out\n",
+			       v.r.dir, v.subs[s].bake);
+	}
 	for (size_t i = 0; i < v.count; i++) {
 		const frame_state *f = &v.states[i];
 		if (f->state != FRAME_FAILED)

@@ -59,7 +59,7 @@ int farm_slurm_submit(const farm_job_request *req, char *id, size_t id_size,
 	snprintf(part, sizeof part, "--partition=%s",
 	         req->partition ? req->partition : "");
 	snprintf(cpus, sizeof cpus, "--cpus-per-task=%d", req->cpus);
-	const char **argv = calloc((size_t)req->extra_count + 16, sizeof *argv);
+	const char **argv = calloc((size_t)req->extra_count + 17, sizeof *argv);
 	if (!argv) {
 		snprintf(why, size, "out of memory");
 		return -1;
@@ -74,8 +74,12 @@ int farm_slurm_submit(const farm_job_request *req, char *id, size_t id_size,
 	argv[n++] = cpus;
 	if (req->tasks > 0)
 		argv[n++] = array;
-	if (req->after)
+	if (req->after) {
+		/* a bake job that failed cancels the frames, rather than
+		 * leaving them queued for a dependency that never comes */
 		argv[n++] = after;
+		argv[n++] = "--kill-on-invalid-dep=yes";
+	}
 	if (req->partition)
 		argv[n++] = part;
 	for (int i = 0; i < req->extra_count; i++)
@@ -171,6 +175,7 @@ static int completion_log(char *path, size_t size)
 	return found && text ? 0 : -1;
 }
 
+/* Array job id's tasks; or (count 0) job id itself, into tasks[0]. */
 static int from_completion_log(const char *id, farm_task *tasks, size_t count,
                                char *why, size_t size)
 {
@@ -188,13 +193,18 @@ static int from_completion_log(const char *id, farm_task *tasks, size_t count,
 	char line[8192];
 	while (fgets(line, sizeof line, f)) {
 		size_t len = 0, tl = 0, sl = 0;
-		const char *job = field(line, "ArrayJobId", &len);
+		const char *job =
+		    field(line, count ? "ArrayJobId" : "JobId", &len);
 		const char *task = field(line, "ArrayTaskId", &tl);
 		const char *state = field(line, "JobState", &sl);
-		if (!job || !task || !state || len != strlen(id) ||
+		if (!job || !state || len != strlen(id) ||
 		    strncmp(job, id, len))
 			continue;
-		set_task(tasks, count, strtol(task, NULL, 10), state, sl);
+		if (count && task)
+			set_task(tasks, count, strtol(task, NULL, 10), state,
+			         sl);
+		else if (!count && !task)
+			set_task(tasks, 1, 0, state, sl);
 	}
 	fclose(f);
 	return 0;
@@ -237,4 +247,32 @@ int farm_slurm_tasks(const char *id, farm_task *tasks, size_t count, char *why,
 		}
 	free(out);
 	return 0;
+}
+
+int farm_slurm_job(const char *id, farm_task *job, char *why, size_t size)
+{
+	memset(job, 0, sizeof *job);
+	const char *squeue[] = {"squeue", "-h", "-j", id, "-o", "%T", NULL};
+	char *out = NULL;
+	int rc = cli_run_capture(squeue, &out);
+	if (rc == 0 && out[0] && out[0] != '\n') {
+		set_task(job, 1, 0, out, strcspn(out, " \n"));
+		free(out);
+		return 0;
+	}
+	free(out);
+	const char *sacct[] = {"sacct", "-n", "-P",          "-X", "-j",
+	                       id,      "-o", "JobID,State", NULL};
+	rc = cli_run_capture(sacct, &out);
+	if (rc == 0)
+		for (char *save = NULL, *line = strtok_r(out, "\n", &save);
+		     line; line = strtok_r(NULL, "\n", &save)) {
+			char *bar = strchr(line, '|');
+			if (bar && (size_t)(bar - line) == strlen(id) &&
+			    !strncmp(line, id, strlen(id)))
+				set_task(job, 1, 0, bar + 1,
+				         strcspn(bar + 1, " "));
+		}
+	free(out);
+	return rc == 0 ? 0 : from_completion_log(id, job, 0, why, size);
 }

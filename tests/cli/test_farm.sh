@@ -145,7 +145,7 @@ echo "$n: $*" >>"$FAKE/sbatch.log"
 echo "$n"
 EOF2
 printf '#!/bin/sh
-cat "$FAKE/queue.txt" 2>/dev/null
+case "$*" in *-r*) cat "$FAKE/queue.txt" 2>/dev/null ;; esac
 ' >"$fake/squeue"
 printf '#!/bin/sh
 cat "$FAKE/sacct.txt"
@@ -161,7 +161,7 @@ fake_submit() {
 	has_text "$tmp/out" "8 frames in 4 tasks of 2; bake job 1, frames job 2 after it" &&
 		grep -q "^1: .*--time=5 .*/drape-farm/a/1.sh bake\$" "$fake/sbatch.log" &&
 		! grep -q "^1: .*--array" "$fake/sbatch.log" &&
-		grep -q "^2: .*--array=0-3 --dependency=afterok:1 --time=5 .*/1.sh frames\$" "$fake/sbatch.log" &&
+		grep -q "^2: .*--array=0-3 --dependency=afterok:1 --kill-on-invalid-dep=yes --time=5 .*/1.sh frames\$" "$fake/sbatch.log" &&
 		[ "$(cat drape-farm/a/1.frames | tr '\n' ' ')" = "1 s1.png 2 s2.png 3 s3.png 4 s4.png 5 s5.png 6 s6.png 7 s7.png 8 s8.png " ]
 }
 check "submit: the bake job, then the array after it, with sbatch's own options" fake_submit
@@ -169,7 +169,7 @@ whole_png() { printf '\211PNG\r\n\032\n\0\0\0\0IEND\256B`\202' >"$1"; }
 whole_png scenes/s1.png
 whole_png scenes/s2.png
 printf '\211PNG\r\n\032\n' >scenes/s3.png # cut short
-printf '2_0|COMPLETED\n2_1|FAILED\n2_2|CANCELLED by 0\n2_[3]|PENDING\n' >"$fake/sacct.txt"
+printf '1|COMPLETED\n2_0|COMPLETED\n2_1|FAILED\n2_2|CANCELLED by 0\n2_[3]|PENDING\n' >"$fake/sacct.txt"
 echo "3|RUNNING" >"$fake/queue.txt"
 fake_status() {
 	farm status 2 >"$tmp/out" 2>&1 || { cat "$tmp/out"; return 1; }
@@ -177,6 +177,7 @@ fake_status() {
 	has_text "$tmp/out" "8 frames: 2 done, 2 running, 0 queued, 4 failed, 0 left" &&
 		has_text "$tmp/out" "failed: frame 3 (task 2_1: FAILED" &&
 		has_text "$tmp/out" "failed: frame 5 (task 2_2: CANCELLED" &&
+		has_text "$tmp/out" "submission 1: bake job 1 (COMPLETED), frames job 2" &&
 		! has_text "$tmp/out" "again:"
 }
 check "status: whole frames done, the accounting's failed, the queue's running" fake_status
@@ -185,7 +186,7 @@ fake_resume() {
 	cat "$tmp/out"
 	has_text "$tmp/out" "4 frames in 2 tasks of 2; bake job 3, frames job 4" &&
 		[ "$(cat drape-farm/a/2.frames | tr '\n' ' ')" = "3 s3.png 4 s4.png 5 s5.png 6 s6.png " ] &&
-		grep -q "^4: .*--array=0-1 --dependency=afterok:3 .*/2.sh frames\$" "$fake/sbatch.log"
+		grep -q "^4: .*--array=0-1 --dependency=afterok:3 --kill-on-invalid-dep=yes .*/2.sh frames\$" "$fake/sbatch.log"
 }
 check "resume: only the frames neither done nor running, the chunk kept" fake_resume
 fake_script() { # the script a task runs: the frames of its chunk, renamed in whole

@@ -205,6 +205,24 @@ read_only() { # a frame task never bakes: with cache=read, a missing bake is an 
 }
 check "cache=read: a bake missing from the cache stops the frame, and none is written" read_only
 
+# ---- a bake that fails cancels its frames ----------------------------------
+e=$tmp/e
+shot_in "$e"
+echo 'sphere { 0, 1' >>"$e/scene.pov" # parses no more
+bake_fails() {
+	(cd "$e" && "$DRAPE" farm submit shot.ini) >"$tmp/submit_e" 2>&1 ||
+		{ cat "$tmp/submit_e"; return 1; }
+	job_e=$(job_of "$tmp/submit_e")
+	wait_done "$job_e"
+	(cd "$e" && "$DRAPE" farm status) | tee "$tmp/status_e"
+	grep -q "8 frames: 0 done, 0 running, 0 queued" "$tmp/status_e" &&
+		grep -q "bake job [0-9]* (FAILED)" "$tmp/status_e" &&
+		grep -q "the bake failed, and its frames with it" "$tmp/status_e" &&
+		grep -q "Parse Error" "$e"/drape-farm/shot/log/*.bake.out &&
+		[ ! -e "$e/frames" ]
+}
+check "a bake job that fails cancels the frames after it, and status says why" bake_fails
+
 # ---- bad input, with the cluster up: exit 2, and nothing submitted -----------
 c=$tmp/c
 shot_in "$c"
