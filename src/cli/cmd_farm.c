@@ -23,15 +23,18 @@
 #include <ctype.h>
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
 #define FARM_DIR "drape-farm"
 #define FARM_ENV_MAX 8
+#define FARM_SBATCH_MAX 32
 
 static const char *const forwarded_env[] = {"DRAPE_POVRAY_PLUGIN",
                                             "DRAPE_CACHE", "DRAPE_BAKE_OPTIONS",
@@ -116,6 +119,12 @@ static int input_error(const char *why)
 	return CLI_EXIT_INPUT;
 }
 
+static int out_of_memory(void)
+{
+	fprintf(stderr, "drape farm: out of memory\n");
+	return CLI_EXIT_INTERNAL;
+}
+
 /* --- the record of a shot ------------------------------------------------ */
 
 typedef struct shot_record {
@@ -128,6 +137,9 @@ typedef struct shot_record {
 	int threads;
 	int env_count;
 	char env[FARM_ENV_MAX][2048];
+	char partition[256]; /* "" for Slurm's default */
+	int sbatch_count;    /* the user's own options for sbatch */
+	char sbatch[FARM_SBATCH_MAX][512];
 } shot_record;
 
 typedef struct submission {
@@ -135,6 +147,11 @@ typedef struct submission {
 	char job[32], bake[32];
 	long tasks, chunk;
 } submission;
+
+typedef struct submissions {
+	submission *at;
+	size_t count;
+} submissions;
 
 /* Writes path whole: a temporary file beside it, then a rename. */
 static int write_whole(const char *path, const char *text, mode_t mode)
@@ -192,6 +209,13 @@ static int save_record(const shot_record *r)
 	     i++)
 		n += snprintf(text + n, sizeof text - (size_t)n, "env=%s\n",
 		              r->env[i]);
+	if (r->partition[0] && n > 0 && (size_t)n < sizeof text)
+		n += snprintf(text + n, sizeof text - (size_t)n,
+		              "partition=%s\n", r->partition);
+	for (int i = 0; i < r->sbatch_count && n > 0 && (size_t)n < sizeof text;
+	     i++)
+		n += snprintf(text + n, sizeof text - (size_t)n, "sbatch=%s\n",
+		              r->sbatch[i]);
 	snprintf(path, sizeof path, "%s/shot", r->dir);
 	return write_whole(path, text, 0644);
 }
@@ -227,26 +251,68 @@ static int load_record(const char *dir, shot_record *r)
 		else if (!strcmp(line, "env") && r->env_count < FARM_ENV_MAX)
 			snprintf(r->env[r->env_count++], sizeof r->env[0], "%s",
 			         v);
+		else if (!strcmp(line, "partition"))
+			snprintf(r->partition, sizeof r->partition, "%s", v);
+		else if (!strcmp(line, "sbatch") &&
+		         r->sbatch_count < FARM_SBATCH_MAX)
+			snprintf(r->sbatch[r->sbatch_count++],
+			         sizeof r->sbatch[0], "%s", v);
 	}
 	free(text);
 	return r->ini[0] && r->workdir[0] ? 0 : -1;
 }
 
-/* The submissions of a shot, oldest first; their count. */
-static size_t load_submissions(const char *dir, submission *subs, size_t room)
+static int all_digits(const char *t)
 {
+	return t[0] && strspn(t, "0123456789") == strlen(t);
+}
+
+/* The submissions of a shot, oldest first (none without a jobs file);
+ * -1 when the file is damaged. */
+static int load_submissions(const char *dir, submissions *out)
+{
+	out->at = NULL;
+	out->count = 0;
 	char path[PATH_MAX + 64];
 	snprintf(path, sizeof path, "%s/jobs", dir);
 	FILE *f = fopen(path, "r");
 	if (!f)
 		return 0;
-	size_t n = 0;
-	submission s;
-	while (n < room && fscanf(f, "%d %31s %31s %ld %ld", &s.number, s.job,
-	                          s.bake, &s.tasks, &s.chunk) == 5)
-		subs[n++] = s;
+	size_t room = 0;
+	int bad = 0;
+	char line[256];
+	while (!bad && fgets(line, sizeof line, f)) {
+		submission s;
+		char extra;
+		if (sscanf(line, "%d %31s %31s %ld %ld %c", &s.number, s.job,
+		           s.bake, &s.tasks, &s.chunk, &extra) != 5 ||
+		    s.number < 1 || s.tasks < 1 || s.chunk < 1 ||
+		    !all_digits(s.job) || !all_digits(s.bake) ||
+		    (out->count &&
+		     s.number <= out->at[out->count - 1].number)) {
+			bad = 1;
+			break;
+		}
+		if (out->count == room) {
+			room = room ? 2 * room : 16;
+			submission *grown =
+			    realloc(out->at, room * sizeof *grown);
+			if (!grown) {
+				bad = 1;
+				break;
+			}
+			out->at = grown;
+		}
+		out->at[out->count++] = s;
+	}
 	fclose(f);
-	return n;
+	if (bad) {
+		free(out->at);
+		out->at = NULL;
+		out->count = 0;
+		return -1;
+	}
+	return 0;
 }
 
 static int add_submission(const char *dir, const submission *s)
@@ -298,12 +364,13 @@ static int find_shot(const char *job, char *dir, size_t size)
 		char path[PATH_MAX];
 		format_text(path, sizeof path, "%s/" FARM_DIR "/%s", cwd,
 		            e->d_name);
-		submission subs[256];
-		size_t n = load_submissions(path, subs, 256);
+		submissions subs;
+		load_submissions(path, &subs);
 		int match = 0;
-		for (size_t i = 0; i < n && job; i++)
-			match |= !strcmp(subs[i].job, job) ||
-			         !strcmp(subs[i].bake, job);
+		for (size_t i = 0; i < subs.count && job; i++)
+			match |= !strcmp(subs.at[i].job, job) ||
+			         !strcmp(subs.at[i].bake, job);
+		free(subs.at);
 		char jobs[PATH_MAX + 8];
 		snprintf(jobs, sizeof jobs, "%s/jobs", path);
 		struct stat st;
@@ -331,6 +398,7 @@ typedef struct frame_state {
 	const submission *by; /* the last submission of the frame, or NULL */
 	long task;
 	char word[24];
+	struct timespec listed; /* when that submission listed it */
 } frame_state;
 
 static void frame_path(const farm_shot *shot, long frame, char *out,
@@ -341,59 +409,108 @@ static void frame_path(const farm_shot *shot, long frame, char *out,
 	format_text(out, size, "%s%s", shot->out_dir, name);
 }
 
-/* Each frame's state; the working folder is the shot's. */
+static int later(struct timespec a, struct timespec b)
+{
+	return a.tv_sec > b.tv_sec ||
+	       (a.tv_sec == b.tv_sec && a.tv_nsec > b.tv_nsec);
+}
+
+static int frame_index(const frame_state *out, size_t count, long frame)
+{
+	size_t lo = 0, hi = count; /* the frames are sorted */
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+		if (out[mid].frame < frame)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo < count && out[lo].frame == frame ? (int)lo : -1;
+}
+
+/* Each frame's state; the working folder is the shot's.  A frame is done
+ * when its file is whole and newer than the list of the last submission
+ * that asked for it (an older file is the render of another version of the
+ * shot); one not done that is queued or running in any submission is
+ * live, whatever a later one says.  -1, said, when Slurm or the record
+ * cannot be read. */
 static int frame_states(const shot_record *r, const farm_shot *shot,
                         const long *frames, size_t count, frame_state *out,
-                        const submission *subs, size_t nsubs)
+                        const submissions *subs)
 {
+	static const int from_task[] = {FRAME_LEFT, FRAME_QUEUED, FRAME_RUNNING,
+	                                FRAME_FAILED, FRAME_FAILED};
 	for (size_t i = 0; i < count; i++) {
 		memset(&out[i], 0, sizeof out[i]);
 		out[i].frame = frames[i];
 		out[i].state = FRAME_LEFT;
 	}
-	for (size_t s = 0; s < nsubs; s++) {
+	for (size_t s = 0; s < subs->count; s++) {
+		const submission *sub = &subs->at[s];
 		char path[PATH_MAX + 64];
 		snprintf(path, sizeof path, "%s/%d.frames", r->dir,
-		         subs[s].number);
+		         sub->number);
 		FILE *f = fopen(path, "r");
-		if (!f)
+		struct stat st;
+		if (!f || fstat(fileno(f), &st)) {
+			if (f)
+				fclose(f);
 			continue;
-		farm_task *tasks =
-		    calloc((size_t)subs[s].tasks + 1, sizeof *tasks);
+		}
+		farm_task *tasks = calloc((size_t)sub->tasks, sizeof *tasks);
 		char why[512];
-		if (!tasks ||
-		    farm_slurm_tasks(subs[s].job, tasks, (size_t)subs[s].tasks,
-		                     why, sizeof why)) {
-			if (tasks)
-				fprintf(stderr, "drape farm: %s\n", why);
+		if (!tasks) {
+			fclose(f);
+			return out_of_memory(), -1;
+		}
+		if (farm_slurm_tasks(sub->job, tasks, (size_t)sub->tasks, why,
+		                     sizeof why)) {
+			fprintf(stderr, "drape farm: %s\n", why);
 			free(tasks);
 			fclose(f);
 			return -1;
 		}
 		long frame, line = 0;
 		char name[512];
+		int bad = 0;
 		while (fscanf(f, "%ld %511s", &frame, name) == 2) {
-			long task = line++ / subs[s].chunk;
-			for (size_t i = 0; i < count; i++)
-				if (out[i].frame == frame) {
-					out[i].by = &subs[s];
-					out[i].task = task;
-					snprintf(out[i].word,
-					         sizeof out[i].word, "%s",
-					         tasks[task].name);
-					out[i].state = (int[]){
-					    FRAME_LEFT, FRAME_QUEUED,
-					    FRAME_RUNNING, FRAME_FAILED,
-					    FRAME_FAILED}[tasks[task].state];
-				}
+			long task = line++ / sub->chunk;
+			if (task >= sub->tasks) {
+				bad = 1;
+				break;
+			}
+			int i = frame_index(out, count, frame);
+			if (i < 0)
+				continue;
+			int state = from_task[tasks[task].state];
+			int live = out[i].state == FRAME_RUNNING ||
+			           out[i].state == FRAME_QUEUED;
+			if (live && state != FRAME_RUNNING &&
+			    state != FRAME_QUEUED)
+				continue;
+			out[i].by = sub;
+			out[i].task = task;
+			out[i].listed = st.st_mtim;
+			snprintf(out[i].word, sizeof out[i].word, "%s",
+			         tasks[task].name);
+			out[i].state = state;
 		}
 		free(tasks);
 		fclose(f);
+		if (bad) {
+			fprintf(stderr,
+			        "drape farm: %s: damaged: more frames than its "
+			        "submission's %ld tasks of %ld\n",
+			        path, sub->tasks, sub->chunk);
+			return -1;
+		}
 	}
 	for (size_t i = 0; i < count; i++) {
 		char path[PATH_MAX + 512];
+		struct stat st;
 		frame_path(shot, out[i].frame, path, sizeof path);
-		if (farm_frame_complete(path))
+		if (farm_frame_complete(path) && stat(path, &st) == 0 &&
+		    (!out[i].by || later(st.st_mtim, out[i].listed)))
 			out[i].state = FRAME_DONE;
 	}
 	return 0;
@@ -410,15 +527,21 @@ typedef struct submit_options {
 	char **extra;
 } submit_options;
 
+/* Submits the frames as the shot's next submission, and then records the
+ * shot (r) and the submission; nothing is recorded when Slurm refuses. */
 static int submit_frames(shot_record *r, const farm_shot *shot,
                          const long *frames, size_t count,
                          const submit_options *o)
 {
-	submission subs[256];
-	size_t nsubs = load_submissions(r->dir, subs, 256);
+	submissions subs;
+	if (load_submissions(r->dir, &subs)) {
+		fprintf(stderr, "drape farm: %s/jobs: damaged\n", r->dir);
+		return CLI_EXIT_INPUT;
+	}
 	submission s;
 	memset(&s, 0, sizeof s);
-	s.number = nsubs ? subs[nsubs - 1].number + 1 : 1;
+	s.number = subs.count ? subs.at[subs.count - 1].number + 1 : 1;
+	free(subs.at);
 	s.chunk = o->chunk;
 	s.tasks = ((long)count + o->chunk - 1) / o->chunk;
 
@@ -428,7 +551,7 @@ static int submit_frames(shot_record *r, const farm_shot *shot,
 	size_t cap = count * 300 + 1;
 	char *list = malloc(cap);
 	if (!list)
-		return input_error("out of memory");
+		return out_of_memory();
 	size_t len = 0;
 	for (size_t i = 0; i < count; i++) {
 		char name[256];
@@ -465,9 +588,18 @@ static int submit_frames(shot_record *r, const farm_shot *shot,
 	char name[300], log[PATH_MAX + 64], why[1024];
 	format_text(name, sizeof name, "drape-%s", slash ? slash + 1 : r->dir);
 	format_text(log, sizeof log, "%s/%%j.bake.out", logdir);
-	farm_job_request bake = {name, r->workdir,     script,     "bake",
-	                         log,  o->partition,   r->threads, 0,
-	                         NULL, o->extra_count, o->extra};
+	/* the user's sbatch options: this call's, else the shot's */
+	char *recorded[FARM_SBATCH_MAX];
+	for (int i = 0; i < r->sbatch_count; i++)
+		recorded[i] = r->sbatch[i];
+	int extra_count = o->extra ? o->extra_count : r->sbatch_count;
+	char *const *extra = o->extra ? o->extra : recorded;
+	const char *partition = o->partition
+	                            ? o->partition
+	                            : (r->partition[0] ? r->partition : NULL);
+	farm_job_request bake = {name, r->workdir,  script,     "bake",
+	                         log,  partition,   r->threads, 0,
+	                         NULL, extra_count, extra};
 	if (farm_slurm_submit(&bake, s.bake, sizeof s.bake, why, sizeof why))
 		return input_error(why);
 	format_text(log, sizeof log, "%s/%%A_%%a.out", logdir);
@@ -486,7 +618,7 @@ static int submit_frames(shot_record *r, const farm_shot *shot,
 		        s.bake);
 		return CLI_EXIT_INPUT;
 	}
-	if (add_submission(r->dir, &s)) {
+	if (save_record(r) || add_submission(r->dir, &s)) {
 		fprintf(stderr,
 		        "drape farm: cannot record the jobs in %s/jobs: "
 		        "%s (frames job %s, bake job %s)\n",
@@ -574,6 +706,72 @@ static int parse_common(int argc, char **argv, int *i, submit_options *o,
 	return 0;
 }
 
+/* One submit or resume of a shot at a time: the lock is the shot's own,
+ * held until this process ends.  -1 when it cannot be taken. */
+static int lock_shot(const char *dir)
+{
+	char path[PATH_MAX + 64];
+	snprintf(path, sizeof path, "%s/lock", dir);
+	int fd = open(path, O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+	if (fd < 0)
+		return -1;
+	if (flock(fd, LOCK_EX)) {
+		close(fd);
+		return -1;
+	}
+	return fd;
+}
+
+/* POV-Ray reads each of its arguments as a command line of its own, so a
+ * path it is given must hold none of the characters that split one. */
+static int plain_for_povray(const char *what, const char *text)
+{
+	size_t bad = strcspn(text, " \t\n;#[]=\"'*?\\");
+	if (text[bad] == '\0')
+		return 0;
+	fprintf(stderr,
+	        "drape farm: %s '%s' holds '%c', which POV-Ray's command line "
+	        "splits at; name it without one\n",
+	        what, text,
+	        text[bad] == '\t' || text[bad] == '\n' ? ' ' : text[bad]);
+	return CLI_EXIT_INPUT;
+}
+
+/* A queued or running job of an earlier submission: its id, else NULL. */
+static const char *live_job(const submissions *subs, char *why, size_t size,
+                            int *failed)
+{
+	*failed = 0;
+	for (size_t i = 0; i < subs->count; i++) {
+		const submission *sub = &subs->at[i];
+		farm_task bake;
+		if (farm_slurm_job(sub->bake, &bake, why, size)) {
+			*failed = 1;
+			return NULL;
+		}
+		if (bake.state == FARM_TASK_QUEUED ||
+		    bake.state == FARM_TASK_RUNNING)
+			return sub->bake;
+		farm_task *tasks = calloc((size_t)sub->tasks, sizeof *tasks);
+		if (!tasks || farm_slurm_tasks(sub->job, tasks,
+		                               (size_t)sub->tasks, why, size)) {
+			if (!tasks)
+				snprintf(why, size, "out of memory");
+			free(tasks);
+			*failed = 1;
+			return NULL;
+		}
+		int live = 0;
+		for (long t = 0; t < sub->tasks; t++)
+			live |= tasks[t].state == FARM_TASK_QUEUED ||
+			        tasks[t].state == FARM_TASK_RUNNING;
+		free(tasks);
+		if (live)
+			return sub->job;
+	}
+	return NULL;
+}
+
 static int cmd_submit(int argc, char **argv)
 {
 	if (argc < 3 || argv[2][0] == '-')
@@ -590,17 +788,34 @@ static int cmd_submit(int argc, char **argv)
 	char why[4096 + 512];
 	if (farm_shot_read(ini, &shot, why, sizeof why))
 		return input_error(why);
+	if (list && strlen(list) >= sizeof(((shot_record *)0)->frames))
+		return farm_usage("--frames: the list is too long (%.40s...); "
+		                  "give ranges",
+		                  list);
+	if (o.extra_count > FARM_SBATCH_MAX)
+		return farm_usage("more than 32 options for sbatch%s", "");
+	for (int k = 0; k < o.extra_count; k++)
+		if (strlen(o.extra[k]) >= sizeof(((shot_record *)0)->sbatch[0]))
+			return farm_usage("an option for sbatch is too long: "
+			                  "%.40s...",
+			                  o.extra[k]);
+	if ((rc = plain_for_povray("the INI file", shot.ini_file)) ||
+	    (rc = plain_for_povray("the frames' folder (Output_File_Name)",
+	                           shot.out_dir)) ||
+	    (rc = plain_for_povray("the frames' name (Output_File_Name)",
+	                           shot.out_base)))
+		return rc;
+	const char *epoch = getenv("SOURCE_DATE_EPOCH");
+	if (epoch && *epoch && !all_digits(epoch))
+		return input_error("SOURCE_DATE_EPOCH is not a number of "
+		                   "seconds since 1970");
 	long *frames = NULL;
 	size_t count = 0;
-	if (farm_frames_parse(&shot, list, &frames, &count, why, sizeof why))
+	rc = farm_frames_parse(&shot, list, &frames, &count, why, sizeof why);
+	if (rc == -2)
+		return out_of_memory();
+	if (rc)
 		return input_error(why);
-	for (const char *p = shot.out_base; *p; p++)
-		if (isspace((unsigned char)*p)) {
-			free(frames);
-			return input_error("the frames' names hold a space; "
-			                   "name them without one "
-			                   "(Output_File_Name)");
-		}
 	struct stat st;
 	if (stat(shot.scene, &st) != 0) {
 		format_text(why, sizeof why,
@@ -645,9 +860,13 @@ static int cmd_submit(int argc, char **argv)
 	snprintf(r.ini, sizeof r.ini, "%s", ini);
 	snprintf(r.frames, sizeof r.frames, "%s", list ? list : "");
 	r.threads = (int)threads;
-	const char *epoch = getenv("SOURCE_DATE_EPOCH");
 	r.epoch =
 	    epoch && *epoch ? strtoll(epoch, NULL, 10) : (long long)time(NULL);
+	snprintf(r.partition, sizeof r.partition, "%s",
+	         o.partition ? o.partition : "");
+	r.sbatch_count = o.extra_count;
+	for (int k = 0; k < o.extra_count; k++)
+		snprintf(r.sbatch[k], sizeof r.sbatch[0], "%s", o.extra[k]);
 	for (int k = 0; forwarded_env[k]; k++) {
 		const char *v = getenv(forwarded_env[k]);
 		if (v && r.env_count < FARM_ENV_MAX)
@@ -663,22 +882,54 @@ static int cmd_submit(int argc, char **argv)
 	mkdir(FARM_DIR, 0777);
 	format_text(r.dir, sizeof r.dir, "%s/" FARM_DIR "/%s", r.workdir, name);
 	mkdir(r.dir, 0777);
-	shot_record old;
-	if (load_record(r.dir, &old) == 0 && strcmp(old.ini, r.ini)) {
-		format_text(
-		    why, sizeof why,
-		    "%s holds the shot %s; submit %s from another folder, "
-		    "or rename it",
-		    r.dir, old.ini, r.ini);
-		free(frames);
-		return input_error(why);
-	}
-	if (save_record(&r)) {
-		fprintf(stderr, "drape farm: cannot write %s/shot: %s\n", r.dir,
+	if (lock_shot(r.dir) < 0) {
+		fprintf(stderr, "drape farm: cannot write in %s: %s\n", r.dir,
 		        strerror(errno));
 		free(frames);
 		return CLI_EXIT_INPUT;
 	}
+	shot_record *old = malloc(sizeof *old);
+	if (!old) {
+		free(frames);
+		return out_of_memory();
+	}
+	if (load_record(r.dir, old) == 0) {
+		if (strcmp(old->ini, r.ini)) {
+			format_text(
+			    why, sizeof why,
+			    "%s holds the shot %s; submit %s from another "
+			    "folder, or rename it",
+			    r.dir, old->ini, r.ini);
+			free(old);
+			free(frames);
+			return input_error(why);
+		}
+		/* the shot's render date stays its first submit's */
+		if (!(epoch && *epoch))
+			r.epoch = old->epoch;
+	}
+	free(old);
+	submissions subs;
+	if (load_submissions(r.dir, &subs)) {
+		fprintf(stderr, "drape farm: %s/jobs: damaged\n", r.dir);
+		free(frames);
+		return CLI_EXIT_INPUT;
+	}
+	int failed = 0;
+	const char *live = live_job(&subs, why, sizeof why, &failed);
+	if (live || failed) {
+		if (live)
+			format_text(
+			    why, sizeof why,
+			    "the shot's job %s is still queued or running: "
+			    "wait for it, or cancel it (scancel %s), "
+			    "before submitting the shot again",
+			    live, live);
+		free(subs.at);
+		free(frames);
+		return input_error(why);
+	}
+	free(subs.at);
 	rc = submit_frames(&r, &shot, frames, count, &o);
 	free(frames);
 	return rc;
@@ -688,8 +939,7 @@ static int cmd_submit(int argc, char **argv)
 typedef struct shot_view {
 	shot_record r;
 	farm_shot shot;
-	submission subs[256];
-	size_t nsubs;
+	submissions subs;
 	long *frames;
 	size_t count;
 	frame_state *states;
@@ -701,7 +951,11 @@ static int open_view(const char *job, shot_view *v)
 	memset(v, 0, sizeof *v);
 	char dir[PATH_MAX + 32], why[4096 + 512];
 	if (find_shot(job, dir, sizeof dir)) {
-		if (job)
+		if (job && strchr(job, '.'))
+			snprintf(why, sizeof why,
+			         "no shot of %s was submitted from here (%s/)",
+			         job, FARM_DIR);
+		else if (job)
 			snprintf(
 			    why, sizeof why,
 			    "no shot submitted from here (%s/) has the job "
@@ -723,16 +977,26 @@ static int open_view(const char *job, shot_view *v)
 		         strerror(errno));
 		return input_error(why);
 	}
-	if (farm_shot_read(v->r.ini, &v->shot, why, sizeof why) ||
+	if (farm_shot_read(v->r.ini, &v->shot, why, sizeof why))
+		return input_error(why);
+	int rc =
 	    farm_frames_parse(&v->shot, v->r.frames[0] ? v->r.frames : NULL,
-	                      &v->frames, &v->count, why, sizeof why))
+	                      &v->frames, &v->count, why, sizeof why);
+	if (rc == -2)
+		return out_of_memory();
+	if (rc)
 		return input_error(why);
 	if (farm_slurm_reachable(why, sizeof why))
 		return input_error(why);
-	v->nsubs = load_submissions(dir, v->subs, 256);
+	if (load_submissions(dir, &v->subs)) {
+		snprintf(why, sizeof why, "%s/jobs: damaged", dir);
+		return input_error(why);
+	}
 	v->states = calloc(v->count, sizeof *v->states);
-	if (!v->states || frame_states(&v->r, &v->shot, v->frames, v->count,
-	                               v->states, v->subs, v->nsubs))
+	if (!v->states)
+		return out_of_memory();
+	if (frame_states(&v->r, &v->shot, v->frames, v->count, v->states,
+	                 &v->subs))
 		return CLI_EXIT_INPUT;
 	for (size_t i = 0; i < v->count; i++)
 		v->tally[v->states[i].state]++;
@@ -743,6 +1007,7 @@ static void close_view(shot_view *v)
 {
 	free(v->frames);
 	free(v->states);
+	free(v->subs.at);
 }
 
 static int cmd_status(int argc, char **argv)
@@ -760,21 +1025,21 @@ static int cmd_status(int argc, char **argv)
 	       v.r.ini, v.count, v.tally[FRAME_DONE], v.tally[FRAME_RUNNING],
 	       v.tally[FRAME_QUEUED], v.tally[FRAME_FAILED],
 	       v.tally[FRAME_LEFT]);
-	for (size_t s = 0; s < v.nsubs; s++) {
+	for (size_t s = 0; s < v.subs.count; s++) {
 		farm_task bake;
 		char why[512];
-		if (farm_slurm_job(v.subs[s].bake, &bake, why, sizeof why))
+		if (farm_slurm_job(v.subs.at[s].bake, &bake, why, sizeof why))
 			bake.name[0] = '\0';
 		printf("  submission %d: bake job %s (%s), frames job %s (%ld "
 		       "task%s of %ld)\n",
-		       v.subs[s].number, v.subs[s].bake,
-		       bake.name[0] ? bake.name : "no record", v.subs[s].job,
-		       v.subs[s].tasks, v.subs[s].tasks == 1 ? "" : "s",
-		       v.subs[s].chunk);
+		       v.subs.at[s].number, v.subs.at[s].bake,
+		       bake.name[0] ? bake.name : "no record", v.subs.at[s].job,
+		       v.subs.at[s].tasks, v.subs.at[s].tasks == 1 ? "" : "s",
+		       v.subs.at[s].chunk);
 		if (bake.state == FARM_TASK_FAILED)
 			printf("  the bake failed, and its frames with it: see "
 			       "%s/log/%s.bake.out\n",
-			       v.r.dir, v.subs[s].bake);
+			       v.r.dir, v.subs.at[s].bake);
 	}
 	for (size_t i = 0; i < v.count; i++) {
 		const frame_state *f = &v.states[i];
@@ -791,7 +1056,8 @@ static int cmd_status(int argc, char **argv)
 	if (v.tally[FRAME_FAILED] + v.tally[FRAME_LEFT] &&
 	    !v.tally[FRAME_RUNNING] && !v.tally[FRAME_QUEUED])
 		printf("  again:  drape farm resume %s\n",
-		       v.nsubs ? v.subs[v.nsubs - 1].job : v.r.ini);
+		       v.subs.count ? v.subs.at[v.subs.count - 1].job
+		                    : v.r.ini);
 	close_view(&v);
 	return CLI_EXIT_OK;
 }
@@ -806,6 +1072,12 @@ static int cmd_resume(int argc, char **argv)
 	int rc = parse_common(argc, argv, &i, &o, &threads, &list, 0);
 	if (rc)
 		return rc;
+	char dir[PATH_MAX + 32];
+	if (find_shot(job, dir, sizeof dir) == 0 && lock_shot(dir) < 0) {
+		fprintf(stderr, "drape farm: cannot write in %s: %s\n", dir,
+		        strerror(errno));
+		return CLI_EXIT_INPUT;
+	}
 	shot_view v;
 	rc = open_view(job, &v);
 	if (rc) {
@@ -820,7 +1092,7 @@ static int cmd_resume(int argc, char **argv)
 			missing[n++] = v.states[k].frame;
 	if (!missing) {
 		close_view(&v);
-		return input_error("out of memory");
+		return out_of_memory();
 	}
 	if (n == 0) {
 		printf("drape farm: %s: nothing to resume: %d frames done, %d "
@@ -831,8 +1103,8 @@ static int cmd_resume(int argc, char **argv)
 		close_view(&v);
 		return CLI_EXIT_OK;
 	}
-	if (v.nsubs)
-		o.chunk = v.subs[v.nsubs - 1].chunk;
+	if (v.subs.count)
+		o.chunk = v.subs.at[v.subs.count - 1].chunk;
 	rc = submit_frames(&v.r, &v.shot, missing, n, &o);
 	free(missing);
 	close_view(&v);

@@ -44,7 +44,7 @@ int farm_script_write(FILE *f, const farm_script *s)
 	        "%s.\n"
 	        "# Usage: %d.sh bake | %d.sh frames (a task of a Slurm "
 	        "array)\n"
-	        "set -u\n",
+	        "set -uf\n",
 	        s->submission, s->ini, s->submission, s->submission);
 	fputs("cd ", f);
 	quoted(f, s->workdir);
@@ -81,7 +81,10 @@ int farm_script_write(FILE *f, const farm_script *s)
 	    "[ \"${1:-}\" = frames ] || { echo \"usage: $0 bake | frames\" >&2; "
 	    "exit 2; }\n"
 	    "task=${SLURM_ARRAY_TASK_ID:?not a task of a Slurm array}\n"
-	    "tmp=$out/.drape-farm-tmp/${SLURM_ARRAY_JOB_ID:-$$}_$task\n"
+	    "# a folder of this run's own: a requeued run of the task never "
+	    "shares it\n"
+	    "tmp=$out/.drape-farm-tmp/${SLURM_ARRAY_JOB_ID:-$$}_${task}_"
+	    "${SLURM_RESTART_COUNT:-0}\n"
 	    "# the frames read the bakes the bake job made, and never write one\n"
 	    "export DRAPE_BAKE_OPTIONS=\"${DRAPE_BAKE_OPTIONS:-} cache=read\"\n"
 	    "mkdir -p \"$out\" || exit 1\n"

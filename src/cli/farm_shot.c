@@ -156,6 +156,8 @@ static int one_switch(ini_reader *r, char *w)
 		r->cyclic = on;
 		return 0;
 	}
+	if (!strncasecmp(k, "STP", 3))
+		return frame_number(r, "+STP", k + 3, &s->step);
 	if (!strncasecmp(k, "SF", 2))
 		return frame_number(r, "+SF", k + 2, &s->subset_start);
 	if (!strncasecmp(k, "EF", 2))
@@ -189,21 +191,34 @@ static int line_of(ini_reader *r, char *text)
 		}
 		return 0;
 	}
-	char *eq = strchr(t, '=');
-	if (!eq)
-		return set_scene(r, unquote(t));
-	*eq = '\0';
-	/* a comment after the value */
-	char *v = eq + 1, *c = v;
+	/* a comment after the value or the word: ';' or '#' outside quotes */
 	char quote = 0;
-	for (; *c; c++) {
+	for (char *c = t; *c; c++) {
 		if (*c == '"' || *c == '\'')
 			quote = quote == *c ? 0 : (quote ? quote : *c);
-		else if (!quote && *c == ';')
+		else if (!quote && (*c == ';' || *c == '#')) {
+			*c = '\0';
 			break;
+		}
 	}
-	*c = '\0';
-	return option(r, trim(t), v);
+	t = trim(t);
+	char *eq = strchr(t, '=');
+	if (eq) {
+		*eq = '\0';
+		return option(r, trim(t), eq + 1);
+	}
+	/* a bare word, as POV-Ray's ProcessUnknownString takes it: a .pov
+	 * file is the scene, a folder (ending in '/') a library path, and
+	 * anything else another INI file to read */
+	char *word = unquote(t);
+	size_t n = strlen(word);
+	if (n > 4 && !strcasecmp(word + n - 4, ".pov"))
+		return set_scene(r, word);
+	if (n && word[n - 1] == '/')
+		return 0;
+	return fail(r, "%s: another INI file; drape farm reads one, so put "
+	               "the shot's options in this one",
+	            word);
 }
 
 static const char *extension_of(char type)
@@ -341,16 +356,12 @@ void farm_frame_name(const farm_shot *shot, long frame, char *out, size_t size)
 	         shot->out_ext);
 }
 
+/* POV-Ray steps from the subset's start when there is one */
 static int in_shot(const farm_shot *s, long f)
 {
-	return f >= s->initial && f <= s->final &&
-	       (f - s->initial) % s->step == 0;
-}
-
-static int compare_long(const void *a, const void *b)
-{
-	long x = *(const long *)a, y = *(const long *)b;
-	return (x > y) - (x < y);
+	long start = s->subset_start ? s->subset_start : s->initial;
+	return f >= s->initial && f <= s->final && f >= start &&
+	       (f - start) % s->step == 0;
 }
 
 int farm_frames_parse(const farm_shot *shot, const char *list, long **frames,
@@ -361,17 +372,15 @@ int farm_frames_parse(const farm_shot *shot, const char *list, long **frames,
 	long first = shot->subset_start ? shot->subset_start : shot->initial;
 	long last = shot->subset_end ? shot->subset_end : shot->final;
 	size_t room = (size_t)(shot->final - shot->initial) + 1;
-	long *out = malloc(room * sizeof *out);
-	if (!out) {
-		snprintf(why, size, "out of memory");
-		return -1;
-	}
-	size_t n = 0;
+	/* which frames of the shot the list names: repeats and overlaps
+	 * name a frame once */
+	unsigned char *named = calloc(room, 1);
 	char *copy = strdup(list ? list : "");
-	if (!copy) {
-		free(out);
+	if (!named || !copy) {
+		free(named);
+		free(copy);
 		snprintf(why, size, "out of memory");
-		return -1;
+		return -2;
 	}
 	char *save = NULL, *item = list ? strtok_r(copy, ",", &save) : NULL;
 	int rc = 0;
@@ -407,10 +416,19 @@ int farm_frames_parse(const farm_shot *shot, const char *list, long **frames,
 			}
 		}
 		for (long f = a; f <= b; f++)
-			if (in_shot(shot, f) && n < room)
-				out[n++] = f;
+			if (in_shot(shot, f))
+				named[f - shot->initial] = 1;
 	} while (item && (item = strtok_r(NULL, ",", &save)) != NULL);
 	free(copy);
+	size_t n = 0;
+	for (size_t i = 0; i < room; i++)
+		n += named[i];
+	long *out = rc || n == 0 ? NULL : malloc(n * sizeof *out);
+	if (!rc && n && !out) {
+		free(named);
+		snprintf(why, size, "out of memory");
+		return -2;
+	}
 	if (!rc && n == 0) {
 		snprintf(why, size,
 		         "no frame of the shot (%ld-%ld, step %ld) "
@@ -419,16 +437,16 @@ int farm_frames_parse(const farm_shot *shot, const char *list, long **frames,
 		rc = -1;
 	}
 	if (rc) {
-		free(out);
+		free(named);
 		return -1;
 	}
-	qsort(out, n, sizeof *out, compare_long);
-	size_t u = 0;
-	for (size_t i = 0; i < n; i++)
-		if (u == 0 || out[u - 1] != out[i])
-			out[u++] = out[i];
+	n = 0;
+	for (size_t i = 0; i < room; i++)
+		if (named[i])
+			out[n++] = shot->initial + (long)i;
+	free(named);
 	*frames = out;
-	*count = u;
+	*count = n;
 	return 0;
 }
 

@@ -30,8 +30,9 @@ int farm_shot_read(const char *ini, farm_shot *shot, char *why, size_t size);
 void farm_frame_name(const farm_shot *shot, long frame, char *out, size_t size);
 
 /* The frames of the shot a list names ("1-240", "1-8,12,20-24"; NULL: the
- * INI's frames, or its subset); each must be a frame of the shot.  Sorted,
- * without repeats; -1 with a message in why. */
+ * INI's frames, or its subset): each must lie in the shot, and those off
+ * its Frame_Step are left out.  Sorted, without repeats; -1 with a message
+ * in why, -2 when out of memory. */
 int farm_frames_parse(const farm_shot *shot, const char *list, long **frames,
                       size_t *count, char *why, size_t size);
 

@@ -125,8 +125,10 @@ static farm_task_state state_of(const char *word)
 	return FARM_TASK_FAILED;
 }
 
+/* live: the word is the queue's, and whatever it says, the task is not
+ * over (RESV_DEL_HOLD, STOPPED, SPECIAL_EXIT ...) */
 static void set_task(farm_task *tasks, size_t count, long task,
-                     const char *word, size_t word_len)
+                     const char *word, size_t word_len, int live)
 {
 	if (task < 0 || (size_t)task >= count)
 		return;
@@ -136,6 +138,28 @@ static void set_task(farm_task *tasks, size_t count, long task,
 	memcpy(t->name, word, word_len);
 	t->name[word_len] = '\0';
 	t->state = state_of(t->name);
+	if (live && t->state != FARM_TASK_RUNNING)
+		t->state = FARM_TASK_QUEUED;
+}
+
+/* squeue's answer for job id; -1 when the queue cannot be read.  A job
+ * the controller has forgotten is no error: it is over. */
+static int read_queue(const char *const *argv, char **out, char *why,
+                      size_t size)
+{
+	int rc = cli_run_capture(argv, out);
+	if (rc == 0)
+		return 0;
+	if (rc > 0 && *out && strstr(*out, "Invalid job id")) {
+		(*out)[0] = '\0';
+		return 0;
+	}
+	char line[256];
+	first_line(*out ? *out : "", line, sizeof line);
+	snprintf(why, size, "squeue failed (%s)", line[0] ? line : "no output");
+	free(*out);
+	*out = NULL;
+	return -1;
 }
 
 /* "KEY=VALUE" in a job completion record: the value's start and length. */
@@ -202,9 +226,9 @@ static int from_completion_log(const char *id, farm_task *tasks, size_t count,
 			continue;
 		if (count && task)
 			set_task(tasks, count, strtol(task, NULL, 10), state,
-			         sl);
+			         sl, 0);
 		else if (!count && !task)
-			set_task(tasks, 1, 0, state, sl);
+			set_task(tasks, 1, 0, state, sl, 0);
 	}
 	fclose(f);
 	return 0;
@@ -227,7 +251,7 @@ int farm_slurm_tasks(const char *id, farm_task *tasks, size_t count, char *why,
 			if (!us || !bar || us > bar || us[1] == '[')
 				continue;
 			set_task(tasks, count, strtol(us + 1, NULL, 10),
-			         bar + 1, strcspn(bar + 1, " "));
+			         bar + 1, strcspn(bar + 1, " "), 0);
 		}
 	}
 	free(out);
@@ -236,15 +260,15 @@ int farm_slurm_tasks(const char *id, farm_task *tasks, size_t count, char *why,
 	/* the live ones, from the queue */
 	const char *squeue[] = {"squeue", "-h", "-r",    "-j",
 	                        id,       "-o", "%K|%T", NULL};
-	rc = cli_run_capture(squeue, &out);
-	if (rc == 0)
-		for (char *save = NULL, *line = strtok_r(out, "\n", &save);
-		     line; line = strtok_r(NULL, "\n", &save)) {
-			char *bar = strchr(line, '|');
-			if (bar)
-				set_task(tasks, count, strtol(line, NULL, 10),
-				         bar + 1, strcspn(bar + 1, " "));
-		}
+	if (read_queue(squeue, &out, why, size))
+		return -1;
+	for (char *save = NULL, *line = strtok_r(out, "\n", &save); line;
+	     line = strtok_r(NULL, "\n", &save)) {
+		char *bar = strchr(line, '|');
+		if (bar)
+			set_task(tasks, count, strtol(line, NULL, 10), bar + 1,
+			         strcspn(bar + 1, " "), 1);
+	}
 	free(out);
 	return 0;
 }
@@ -254,16 +278,17 @@ int farm_slurm_job(const char *id, farm_task *job, char *why, size_t size)
 	memset(job, 0, sizeof *job);
 	const char *squeue[] = {"squeue", "-h", "-j", id, "-o", "%T", NULL};
 	char *out = NULL;
-	int rc = cli_run_capture(squeue, &out);
-	if (rc == 0 && out[0] && out[0] != '\n') {
-		set_task(job, 1, 0, out, strcspn(out, " \n"));
+	if (read_queue(squeue, &out, why, size))
+		return -1;
+	if (out[0] && out[0] != '\n') {
+		set_task(job, 1, 0, out, strcspn(out, " \n"), 1);
 		free(out);
 		return 0;
 	}
 	free(out);
 	const char *sacct[] = {"sacct", "-n", "-P",          "-X", "-j",
 	                       id,      "-o", "JobID,State", NULL};
-	rc = cli_run_capture(sacct, &out);
+	int rc = cli_run_capture(sacct, &out);
 	if (rc == 0)
 		for (char *save = NULL, *line = strtok_r(out, "\n", &save);
 		     line; line = strtok_r(NULL, "\n", &save)) {
@@ -271,7 +296,7 @@ int farm_slurm_job(const char *id, farm_task *job, char *why, size_t size)
 			if (bar && (size_t)(bar - line) == strlen(id) &&
 			    !strncmp(line, id, strlen(id)))
 				set_task(job, 1, 0, bar + 1,
-				         strcspn(bar + 1, " "));
+				         strcspn(bar + 1, " "), 0);
 		}
 	free(out);
 	return rc == 0 ? 0 : from_completion_log(id, job, 0, why, size);

@@ -82,6 +82,16 @@ shot h "; switches, as POV-Ray takes them in an INI" "scenes/s.pov" "+KFI2 +KFF4
 	"[Long]" "+KFF400" "[other]" "+KFF9"
 check "switches and a bare scene name" names "2: shot2.png" "3: shot3.png" "4: shot4.png" -- h.ini
 check "a section: the top and [Long]" names "400: shot400.png" -- "h.ini[long]" --frames 400
+check "overlapping ranges name each frame once" names "1: scenes/s1.png" "2: scenes/s2.png" \
+	"3: scenes/s3.png" "4: scenes/s4.png" -- a.ini --frames 3-4,1-3,2
+shot hash "Input_File_Name=scenes/s.pov # the scene" "Initial_Frame=1" "Final_Frame=8 # the last" \
+	"+KFF8 +STP3 ; a step of 3, as a switch" "lib/"
+check "'#' comments after values, +STP, a library folder as a bare word" \
+	names "1: scenes/s1.png" "4: scenes/s4.png" "7: scenes/s7.png" -- hash.ini
+shot sub "Input_File_Name=scenes/s.pov" "Initial_Frame=1" "Final_Frame=10" "Frame_Step=2" \
+	"Subset_Start_Frame=4"
+check "Frame_Step counts from the subset's start, as POV-Ray does" \
+	names "4: scenes/s04.png" "6: scenes/s06.png" "8: scenes/s08.png" "10: scenes/s10.png" -- sub.ini
 
 # ---- bad input: exit 2, with the file and line -----------------------------
 shot still "Input_File_Name=scenes/s.pov" "Width=320"
@@ -102,6 +112,14 @@ check "Output_To_File=off" exits 2 "Output_To_File is off" submit off.ini
 shot out "Input_File_Name=scenes/s.pov" "Final_Frame=8" "Output_File_Name=-"
 check "frames to stdout" exits 2 "not to -" submit out.ini
 check "a section that is not there" exits 2 "no section [Short]" submit "h.ini[Short]"
+shot other "Input_File_Name=scenes/s.pov" "Final_Frame=8" "common.ini"
+check "a bare INI name (another INI to read): its line" exits 2 \
+	"other.ini:3: common.ini: another INI file" submit other.ini
+shot spaced "Input_File_Name=scenes/s.pov" "Final_Frame=8" 'Output_File_Name="out dir/s"'
+check "a space in the frames' folder: POV-Ray would split it" exits 2 \
+	"the frames' folder (Output_File_Name) 'out dir/' holds ' '" submit spaced.ini
+check "SOURCE_DATE_EPOCH that is not a number" \
+	sh -c 'SOURCE_DATE_EPOCH=yesterday "$DRAPE" farm submit a.ini 2>&1 | grep -q "SOURCE_DATE_EPOCH is not a number" '
 shot gone "Input_File_Name=scenes/gone.pov" "Final_Frame=8"
 check "a scene that is not there" exits 2 "the scene scenes/gone.pov is not there" submit gone.ini
 check "--frames outside the shot" exits 2 "--frames 7-9: outside the shot's frames 1-8" \
@@ -126,6 +144,7 @@ check "no Slurm controller answering: exit 2" nobody
 check "...and no record is left of any of it" test ! -e drape-farm
 check "status with nothing submitted here: exit 2" exits 2 "no shot was submitted from here" status
 check "resume of a job not submitted here: exit 2" exits 2 "has the job 77" resume 77
+check "status of an INI not submitted here: exit 2" exits 2 "no shot of a.ini was submitted" status a.ini
 
 # ---- submit, status and resume against a stand-in for Slurm's commands ----
 # (the real cluster is tests/farm/test_farm.sh's; here sacct answers, as a
@@ -186,9 +205,36 @@ fake_resume() {
 	cat "$tmp/out"
 	has_text "$tmp/out" "4 frames in 2 tasks of 2; bake job 3, frames job 4" &&
 		[ "$(cat drape-farm/a/2.frames | tr '\n' ' ')" = "3 s3.png 4 s4.png 5 s5.png 6 s6.png " ] &&
-		grep -q "^4: .*--array=0-1 --dependency=afterok:3 --kill-on-invalid-dep=yes .*/2.sh frames\$" "$fake/sbatch.log"
+		grep -q "^4: .*--array=0-1 --dependency=afterok:3 --kill-on-invalid-dep=yes --time=5 .*/2.sh frames\$" "$fake/sbatch.log"
 }
-check "resume: only the frames neither done nor running, the chunk kept" fake_resume
+check "resume: only the frames neither done nor running, the chunk and sbatch's options kept" fake_resume
+live_refused() {
+	farm submit a.ini >"$tmp/out" 2>&1
+	code=$?
+	cat "$tmp/out"
+	[ "$code" -eq 2 ] && has_text "$tmp/out" "the shot's job 2 is still queued or running" &&
+		[ "$(grep -c . "$fake/sbatch.log")" -eq 4 ]
+}
+check "submit while the shot's frames run: refused, exit 2, nothing submitted" live_refused
+farm_status_of() { farm status >"$tmp/out" 2>&1; cat "$tmp/out"; has_text "$tmp/out" "$1"; }
+old_frame() { # a whole frame older than the submission that asked for it is not done
+	touch -d 2000-01-01 scenes/s2.png
+	farm_status_of "8 frames: 1 done"
+	code=$?
+	touch scenes/s2.png
+	return $code
+}
+check "a frame left from an older render of the shot is not counted done" old_frame
+fake_damaged() {
+	cp drape-farm/a/jobs "$tmp/jobs.keep"
+	echo "3 4 3 0 2" >>drape-farm/a/jobs
+	farm status >"$tmp/out" 2>&1
+	code=$?
+	cp "$tmp/jobs.keep" drape-farm/a/jobs
+	cat "$tmp/out"
+	[ "$code" -eq 2 ] && has_text "$tmp/out" "drape-farm/a/jobs: damaged"
+}
+check "a damaged jobs file: status says so, exit 2" fake_damaged
 fake_script() { # the script a task runs: the frames of its chunk, renamed in whole
 	sh -n drape-farm/a/2.sh &&
 		grep -q "^export SOURCE_DATE_EPOCH=" drape-farm/a/2.sh &&
