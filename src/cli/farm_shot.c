@@ -216,8 +216,9 @@ static int line_of(ini_reader *r, char *text)
 		return set_scene(r, word);
 	if (n && word[n - 1] == '/')
 		return 0;
-	return fail(r, "%s: another INI file; drape farm reads one, so put "
-	               "the shot's options in this one",
+	return fail(r,
+	            "%s: another INI file; drape farm reads one, so put "
+	            "the shot's options in this one",
 	            word);
 }
 
