@@ -298,7 +298,7 @@ static int load_submissions(const char *dir, submissions *out)
 			submission *grown =
 			    realloc(out->at, room * sizeof *grown);
 			if (!grown) {
-				bad = 1;
+				bad = 2;
 				break;
 			}
 			out->at = grown;
@@ -310,7 +310,7 @@ static int load_submissions(const char *dir, submissions *out)
 		free(out->at);
 		out->at = NULL;
 		out->count = 0;
-		return -1;
+		return bad == 2 ? -2 : -1;
 	}
 	return 0;
 }
@@ -349,8 +349,10 @@ static int find_shot(const char *job, char *dir, size_t size)
 		if (dot)
 			*dot = '\0';
 		format_text(dir, size, "%s/" FARM_DIR "/%s", cwd, name);
+		char record[PATH_MAX + 64];
+		snprintf(record, sizeof record, "%s/shot", dir);
 		struct stat st;
-		return stat(dir, &st) == 0 ? 0 : -1;
+		return stat(record, &st) == 0 ? 0 : -1;
 	}
 	DIR *d = opendir(FARM_DIR);
 	if (!d)
@@ -433,7 +435,7 @@ static int frame_index(const frame_state *out, size_t count, long frame)
  * that asked for it (an older file is the render of another version of the
  * shot); one not done that is queued or running in any submission is
  * live, whatever a later one says.  -1, said, when Slurm or the record
- * cannot be read. */
+ * cannot be read; -2 when out of memory. */
 static int frame_states(const shot_record *r, const farm_shot *shot,
                         const long *frames, size_t count, frame_state *out,
                         const submissions *subs)
@@ -461,7 +463,7 @@ static int frame_states(const shot_record *r, const farm_shot *shot,
 		char why[512];
 		if (!tasks) {
 			fclose(f);
-			return out_of_memory(), -1;
+			return -2;
 		}
 		if (farm_slurm_tasks(sub->job, tasks, (size_t)sub->tasks, why,
 		                     sizeof why)) {
@@ -534,7 +536,10 @@ static int submit_frames(shot_record *r, const farm_shot *shot,
                          const submit_options *o)
 {
 	submissions subs;
-	if (load_submissions(r->dir, &subs)) {
+	int loaded = load_submissions(r->dir, &subs);
+	if (loaded == -2)
+		return out_of_memory();
+	if (loaded) {
 		fprintf(stderr, "drape farm: %s/jobs: damaged\n", r->dir);
 		return CLI_EXIT_INPUT;
 	}
@@ -737,37 +742,25 @@ static int plain_for_povray(const char *what, const char *text)
 	return CLI_EXIT_INPUT;
 }
 
-/* A queued or running job of an earlier submission: its id, else NULL. */
+/* A job of an earlier submission still in the queue: its id, else NULL
+ * (and *failed when the queue cannot be read).  The queue alone tells:
+ * a cluster without accounting can still submit a shot again. */
 static const char *live_job(const submissions *subs, char *why, size_t size,
                             int *failed)
 {
 	*failed = 0;
 	for (size_t i = 0; i < subs->count; i++) {
 		const submission *sub = &subs->at[i];
-		farm_task bake;
-		if (farm_slurm_job(sub->bake, &bake, why, size)) {
-			*failed = 1;
-			return NULL;
+		const char *ids[2] = {sub->bake, sub->job};
+		for (int k = 0; k < 2; k++) {
+			int queued = 0;
+			if (farm_slurm_queued(ids[k], &queued, why, size)) {
+				*failed = 1;
+				return NULL;
+			}
+			if (queued)
+				return ids[k];
 		}
-		if (bake.state == FARM_TASK_QUEUED ||
-		    bake.state == FARM_TASK_RUNNING)
-			return sub->bake;
-		farm_task *tasks = calloc((size_t)sub->tasks, sizeof *tasks);
-		if (!tasks || farm_slurm_tasks(sub->job, tasks,
-		                               (size_t)sub->tasks, why, size)) {
-			if (!tasks)
-				snprintf(why, size, "out of memory");
-			free(tasks);
-			*failed = 1;
-			return NULL;
-		}
-		int live = 0;
-		for (long t = 0; t < sub->tasks; t++)
-			live |= tasks[t].state == FARM_TASK_QUEUED ||
-			        tasks[t].state == FARM_TASK_RUNNING;
-		free(tasks);
-		if (live)
-			return sub->job;
 	}
 	return NULL;
 }
@@ -910,10 +903,15 @@ static int cmd_submit(int argc, char **argv)
 	}
 	free(old);
 	submissions subs;
-	if (load_submissions(r.dir, &subs)) {
-		fprintf(stderr, "drape farm: %s/jobs: damaged\n", r.dir);
+	int loaded = load_submissions(r.dir, &subs);
+	if (loaded) {
+		if (loaded == -2)
+			fprintf(stderr, "drape farm: out of memory\n");
+		else
+			fprintf(stderr, "drape farm: %s/jobs: damaged\n",
+			        r.dir);
 		free(frames);
-		return CLI_EXIT_INPUT;
+		return loaded == -2 ? CLI_EXIT_INTERNAL : CLI_EXIT_INPUT;
 	}
 	int failed = 0;
 	const char *live = live_job(&subs, why, sizeof why, &failed);
@@ -988,15 +986,21 @@ static int open_view(const char *job, shot_view *v)
 		return input_error(why);
 	if (farm_slurm_reachable(why, sizeof why))
 		return input_error(why);
-	if (load_submissions(dir, &v->subs)) {
+	rc = load_submissions(dir, &v->subs);
+	if (rc == -2)
+		return out_of_memory();
+	if (rc) {
 		snprintf(why, sizeof why, "%s/jobs: damaged", dir);
 		return input_error(why);
 	}
 	v->states = calloc(v->count, sizeof *v->states);
 	if (!v->states)
 		return out_of_memory();
-	if (frame_states(&v->r, &v->shot, v->frames, v->count, v->states,
-	                 &v->subs))
+	rc = frame_states(&v->r, &v->shot, v->frames, v->count, v->states,
+	                  &v->subs);
+	if (rc == -2)
+		return out_of_memory();
+	if (rc)
 		return CLI_EXIT_INPUT;
 	for (size_t i = 0; i < v->count; i++)
 		v->tally[v->states[i].state]++;

@@ -2,8 +2,9 @@
 /*
  * What `drape farm` asks of a cluster's scheduler: is it there, run this
  * script (once, or as an array of tasks, after another job), and how did
- * a job, or each task of an array, fare.  farm_slurm.c answers for Slurm;
- * another scheduler would answer the same four calls.
+ * a job, or each task of an array, fare, and is a job still in the queue.
+ * farm_slurm.c answers for Slurm; another scheduler would answer the same
+ * five calls.
  */
 #ifndef DRAPE_FARM_SCHEDULER_H
 #define DRAPE_FARM_SCHEDULER_H
@@ -48,6 +49,10 @@ int farm_slurm_submit(const farm_job_request *req, char *id, size_t id_size,
  * those queued or running, else the scheduler's accounting's last. */
 int farm_slurm_tasks(const char *id, farm_task *tasks, size_t count, char *why,
                      size_t size);
+
+/* Whether job id (or a task of array job id) is still in the queue:
+ * pending, running or held.  The queue alone answers, no accounting. */
+int farm_slurm_queued(const char *id, int *queued, char *why, size_t size);
 
 /* The state of job id (not an array) in *job. */
 int farm_slurm_job(const char *id, farm_task *job, char *why, size_t size);

@@ -357,12 +357,14 @@ void farm_frame_name(const farm_shot *shot, long frame, char *out, size_t size)
 	         shot->out_ext);
 }
 
-/* POV-Ray steps from the subset's start when there is one */
+/* POV-Ray steps from the subset's start when there is one (raised to
+ * Initial_Frame, as POV-Ray raises it); a frame before that start is on
+ * the same steps, counted back */
 static int in_shot(const farm_shot *s, long f)
 {
-	long start = s->subset_start ? s->subset_start : s->initial;
-	return f >= s->initial && f <= s->final && f >= start &&
-	       (f - start) % s->step == 0;
+	long start =
+	    s->subset_start > s->initial ? s->subset_start : s->initial;
+	return f >= s->initial && f <= s->final && (f - start) % s->step == 0;
 }
 
 int farm_frames_parse(const farm_shot *shot, const char *list, long **frames,

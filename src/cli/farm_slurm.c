@@ -273,6 +273,19 @@ int farm_slurm_tasks(const char *id, farm_task *tasks, size_t count, char *why,
 	return 0;
 }
 
+int farm_slurm_queued(const char *id, int *queued, char *why, size_t size)
+{
+	const char *squeue[] = {"squeue", "-h", "-r", "-j",
+	                        id,       "-o", "%T", NULL};
+	char *out = NULL;
+	*queued = 0;
+	if (read_queue(squeue, &out, why, size))
+		return -1;
+	*queued = out[0] != '\0' && out[0] != '\n';
+	free(out);
+	return 0;
+}
+
 int farm_slurm_job(const char *id, farm_task *job, char *why, size_t size)
 {
 	memset(job, 0, sizeof *job);

@@ -92,6 +92,13 @@ shot sub "Input_File_Name=scenes/s.pov" "Initial_Frame=1" "Final_Frame=10" "Fram
 	"Subset_Start_Frame=4"
 check "Frame_Step counts from the subset's start, as POV-Ray does" \
 	names "4: scenes/s04.png" "6: scenes/s06.png" "8: scenes/s08.png" "10: scenes/s10.png" -- sub.ini
+check "...and --frames before the subset's start keeps to the same steps" \
+	names "2: scenes/s02.png" "4: scenes/s04.png" -- sub.ini --frames 1-4
+shot low "Input_File_Name=scenes/s.pov" "Initial_Frame=10" "Final_Frame=20" "Frame_Step=2" \
+	"Subset_Start_Frame=5"
+check "a subset starting before Initial_Frame starts there, as POV-Ray raises it" \
+	names "10: scenes/s10.png" "12: scenes/s12.png" "14: scenes/s14.png" "16: scenes/s16.png" \
+	"18: scenes/s18.png" "20: scenes/s20.png" -- low.ini
 
 # ---- bad input: exit 2, with the file and line -----------------------------
 shot still "Input_File_Name=scenes/s.pov" "Width=320"
@@ -164,7 +171,7 @@ echo "$n: $*" >>"$FAKE/sbatch.log"
 echo "$n"
 EOF2
 printf '#!/bin/sh
-case "$*" in *-r*) cat "$FAKE/queue.txt" 2>/dev/null ;; esac
+case "$*" in *"-r -j 2 "*) cat "$FAKE/queue.txt" 2>/dev/null ;; esac
 ' >"$fake/squeue"
 printf '#!/bin/sh
 cat "$FAKE/sacct.txt"
