@@ -176,16 +176,14 @@ requeue_one() {
 	done
 	scontrol requeue "${job_d}_0"
 	echo "requeued ${job_d}_0"
-	# Slurm holds a requeued job back two minutes; the test need not wait
-	for _ in $(seq 1 100); do
-		[ "$(squeue -h -j "${job_d}_0" -o %r)" = BeginTime ] && break
-		sleep 0.1
-	done
-	scontrol update JobId="${job_d}_0" StartTime=now
+	# Slurm holds a requeued job back about two minutes; released sooner
+	# (scontrol update StartTime=now) the new run failed once on a loaded
+	# machine, so the test waits as a cluster would
 	wait_done "$job_d"
 	(cd "$d" && "$DRAPE" farm status) | tee "$tmp/status_d"
 	grep -q "8 frames: 8 done" "$tmp/status_d" &&
-		grep -q "frame 1 was written already" "$d/drape-farm/shot/log/${job_d}_0.out"
+		grep -q "frame 1 was written already" "$d/drape-farm/shot/log/${job_d}_0.out" ||
+		{ cat "$d/drape-farm/shot/log/${job_d}_0.out"; false; }
 }
 check "a requeued task goes on where it stopped: the frames it wrote are kept" requeue_one
 same_as_a() {
