@@ -29,6 +29,7 @@
 #include <string.h>
 
 #include <exception>
+#include <map>
 
 // frame.h must always be the first POV file included (pulls in platform config)
 #include "backend/frame.h"
@@ -296,6 +297,110 @@ void Parser::Drape_Object_Identifier()
 	drapeObjects.innerObjects++;
 }
 
+// ---- a moving scene's reference frame ---------------------------------------
+
+// The constructor: what the options set before anything is parsed, which
+// the scene's #version may change (a reference parse starts from them).
+void Parser::Drape_Init()
+{
+	drapeReference = false;
+	drapeVersion = sceneData->languageVersion;
+	drapeVersionSet = sceneData->languageVersionSet;
+}
+
+namespace
+{
+
+void Nothing()
+{
+}
+
+// An animation's value as the front end declares it (frame_number, ...).
+bool Declared(const SceneData& sd, const char *name, double& value)
+{
+	std::map<std::string, std::string>::const_iterator i = sd.declaredVariables.find(name);
+	if((i == sd.declaredVariables.end()) || i->second.empty() || (i->second[0] == '"'))
+		return false;
+	value = atof(i->second.c_str());
+	return true;
+}
+
+}
+
+// The clock of the frame an animated scene is baked and solved at: its
+// first frame's, as the front end computes it (in single precision).
+// False where this frame is that one, or the render is no animation: its
+// own parse is the reference.
+bool Parser::Drape_Reference_Clock(DBL& clock) const
+{
+	double initial;
+	if(!useClock || !Declared(*sceneData, "initial_clock", initial))
+		return false;
+	clock = (DBL)(float)initial;
+	return clockValue != clock;
+}
+
+// Parses the scene again as it stands at the reference clock, into scene
+// data of its own, as the front end would for that frame (its frame_number,
+// the options' language version); quietly, since this frame's parse has
+// said all there is.  Its blocks are read and left: this frame's are solved.
+void Parser::Drape_Parse_Reference(DBL clock, shared_ptr<SceneData>& ref, std::vector<DrapeObjectNote>& notes)
+{
+	ref.reset(new SceneData());
+	SceneData& r = *ref;
+	const SceneData& s = *sceneData;
+	r.sceneId = s.sceneId;
+	r.backendAddress = s.backendAddress;
+	r.frontendAddress = s.frontendAddress;
+	r.languageVersion = drapeVersion;
+	r.languageVersionSet = drapeVersionSet;
+	r.warningLevel = s.warningLevel;
+	r.inputFile = s.inputFile;
+	r.headerFile = s.headerFile;
+	r.defaultFileType = s.defaultFileType;
+	r.clocklessAnimation = s.clocklessAnimation;
+	r.splitUnions = s.splitUnions;
+	r.removeBounds = s.removeBounds;
+	r.boundingMethod = s.boundingMethod;
+	r.outputAlpha = s.outputAlpha;
+	if(!r.outputAlpha)
+		r.backgroundColour = Colour(0.0);
+	r.realTimeRaytracing = s.realTimeRaytracing;
+	r.declaredVariables = s.declaredVariables;
+	std::map<std::string, std::string>::iterator first = r.declaredVariables.find("initial_frame");
+	if(first != r.declaredVariables.end())
+		r.declaredVariables["frame_number"] = first->second;
+
+	// on a thread of its own, as every parse: a task's thread holds the
+	// messaging context its file requests go through
+	Parser *parser = new Parser(ref, true, clock);
+	TaskData *data = parser->GetDataPtr();
+	parser->drapeReference = true;
+	parser->Start(Nothing);
+	try
+	{
+		while(!parser->IsDone())
+		{
+			Cooperate(); // a render stopped now stops it too
+			Delay(2);
+		}
+	}
+	catch(...)
+	{
+		parser->Stop();
+		delete parser;
+		delete (SceneThreadData *)data;
+		throw;
+	}
+	parser->Stop();
+	bool failed = parser->Failed();
+	notes = parser->drapeObjects.list;
+	delete parser;
+	delete (SceneThreadData *)data;
+	if(failed)
+		Error("drape: the scene does not parse at its reference frame (clock %g), where it is baked", clock);
+}
+
 // ---- after the whole frame is parsed ----------------------------------------
 
 namespace
@@ -338,7 +443,13 @@ void Parser::Drape_Bake_Only(const char *output)
 		if(!sceneData->drape->Load(message))
 			Error("%s", message.c_str());
 	}
-	DrapeSceneSurfaces surfaces(sceneData, drapeObjects.list);
+	// drape farm's bake job: the frames' bake is the reference frame's
+	shared_ptr<SceneData> ref = sceneData;
+	std::vector<DrapeObjectNote> notes = drapeObjects.list;
+	DBL clock = 0.0;
+	if((output == NULL) && Drape_Reference_Clock(clock))
+		Drape_Parse_Reference(clock, ref, notes);
+	DrapeSceneSurfaces surfaces(ref, notes);
 	if(surfaces.Count() == 0)
 		Error("drape bake: the scene has no object the camera can see");
 	bool ok = sceneData->drape->BakeScene(surfaces, getenv("DRAPE_BAKE_OPTIONS"), output,
@@ -357,9 +468,13 @@ void Parser::Drape_Bake_Only(const char *output)
 }
 
 // When the lights are known: bake the scene where a block asks for it,
-// then solve.
+// then solve.  In an animation, the scene is baked as it stands at its
+// reference frame, and the parts that moved since are found: edits ride
+// on them.
 void Parser::Drape_Solve()
 {
+	if(drapeReference)
+		return;
 	const char *output = getenv("DRAPE_BAKE_OUTPUT");
 	if((output != NULL) && (output[0] != '\0'))
 		Drape_Bake_Only(output);
@@ -370,22 +485,35 @@ void Parser::Drape_Solve()
 		return;
 	std::string message, log;
 	DrapeSourcePos where;
+	DrapeMotions motions;
 	if(sceneData->drape->WantsSceneBake())
 	{
-		DrapeSceneSurfaces surfaces(sceneData, drapeObjects.list);
-		if(surfaces.Count() == 0)
-			Error("drape: the scene has no object the camera can see, to bake");
-		if(!sceneData->drape->BakeScene(surfaces, getenv("DRAPE_BAKE_OPTIONS"), NULL,
-		                                CachePrefix(sceneData->inputFile), log, message))
-			Error("drape: the scene's bake: %s", message.c_str());
+		shared_ptr<SceneData> ref = sceneData;
+		std::vector<DrapeObjectNote> notes = drapeObjects.list;
+		DBL clock = 0.0;
+		if(Drape_Reference_Clock(clock))
+			Drape_Parse_Reference(clock, ref, notes);
+		{
+			DrapeSceneSurfaces surfaces(ref, notes);
+			if(surfaces.Count() == 0)
+				Error("drape: the scene has no object the camera can see, to bake");
+			if(!sceneData->drape->BakeScene(surfaces, getenv("DRAPE_BAKE_OPTIONS"), NULL,
+			                                CachePrefix(sceneData->inputFile), log, message))
+				Error("drape: the scene's bake: %s", message.c_str());
+		}
 		if(!log.empty())
 			fprintf(stderr, "%s\n", log.c_str());
+		if(ref != sceneData)
+			DrapeFindMotions(sceneData, drapeObjects.list, ref, notes, clock, motions);
 	}
 	if(!sceneData->drape->Solve((int)sceneData->lightSources.size(), sceneData->photonSettings.photonsEnabled,
 	                            sceneData->radiositySettings.radiosityEnabled, message, where))
 		DrapeReader::ErrorAt(*this, where, message);
 	if(!sceneData->drape->BindObjects(sceneData->objects, drapeObjects.list, message, where))
 		DrapeReader::ErrorAt(*this, where, message);
+	sceneData->drape->SetMotions(motions);
+	for(size_t i = 0; i < motions.warnings.size(); i++)
+		DrapeReader::WarningAt(*this, sceneData->drape->BlockAt(0), motions.warnings[i]);
 	for(size_t i = 0; i < sceneData->drape->WarningCount(); i++)
 	{
 		std::string warning = sceneData->drape->Warning(i, where);

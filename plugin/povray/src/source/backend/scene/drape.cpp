@@ -20,6 +20,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include <cmath>
+
 // frame.h must always be the first POV file included (pulls in platform config)
 #include "backend/frame.h"
 #include "backend/scene/drape.h"
@@ -280,8 +282,42 @@ bool DrapeEdits::BindObjects(const std::vector<ObjectBase *>& objects, const std
 	return true;
 }
 
-bool DrapeEdits::MapPoint(int block, const Vector3d& p, const Vector3d *n, Vector3d& x) const
+namespace
 {
+
+// A moving object's point, direction or normal carried between this
+// frame's world and the reference frame's, where the bake and the solve
+// are: toRef when into it.
+void Carry(const DrapeMotion& m, bool toRef, double v[3], int kind)
+{
+	VECTOR in = { v[X], v[Y], v[Z] }, out;
+	if(kind == 0)
+		toRef ? MInvTransPoint(out, in, &m.toFrame) : MTransPoint(out, in, &m.toFrame);
+	else if(kind == 1)
+		toRef ? MInvTransDirection(out, in, &m.toFrame) : MTransDirection(out, in, &m.toFrame);
+	else
+	{
+		toRef ? MInvTransNormal(out, in, &m.toFrame) : MTransNormal(out, in, &m.toFrame);
+		double len = sqrt(out[X] * out[X] + out[Y] * out[Y] + out[Z] * out[Z]);
+		if(len > 0.0)
+			for(int a = 0; a < 3; a++)
+				out[a] /= len;
+	}
+	v[X] = out[X];
+	v[Y] = out[Y];
+	v[Z] = out[Z];
+}
+
+enum { kPoint = 0, kDirection = 1, kNormal = 2 };
+
+}
+
+// On a moving object, y (and its normal) go back to the reference frame,
+// are mapped there, and x comes forward again: the edit rides on it.
+bool DrapeEdits::MapPoint(int block, const Vector3d& p, const Vector3d *n, Vector3d& x, const DrapeMotion *m) const
+{
+	if((m != NULL) && !m->edited)
+		return false;
 	double y[3] = { p[X], p[Y], p[Z] }, out[3];
 	double normal[3] = { 0.0, 0.0, 0.0 };
 	if(n != NULL)
@@ -290,32 +326,75 @@ bool DrapeEdits::MapPoint(int block, const Vector3d& p, const Vector3d *n, Vecto
 		normal[Y] = (*n)[Y];
 		normal[Z] = (*n)[Z];
 	}
+	if(m != NULL)
+	{
+		Carry(*m, true, y, kPoint);
+		Carry(*m, true, normal, kNormal);
+	}
 	if(!api->map_point(scene, block, y, (n != NULL) ? normal : NULL, out))
 		return false;
+	if(m != NULL)
+		Carry(*m, false, out, kPoint);
 	x = Vector3d(out[X], out[Y], out[Z]);
 	return true;
 }
 
-bool DrapeEdits::GatherPoint(int block, bool lift, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const
+bool DrapeEdits::GatherPoint(int block, bool lift, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2,
+                             const DrapeMotion *m) const
 {
+	if((m != NULL) && !m->edited)
+		return false;
 	double y[3] = { p[X], p[Y], p[Z] }, out[3];
 	double a[3] = { n1[X], n1[Y], n1[Z] }, b[3] = { n2[X], n2[Y], n2[Z] };
+	if(m != NULL)
+	{
+		Carry(*m, true, y, kPoint);
+		Carry(*m, true, a, kNormal);
+		Carry(*m, true, b, kNormal);
+	}
 	if(!api->gather_point(scene, block, lift ? 1 : 0, y, out, a, b))
 		return false;
+	if(m != NULL)
+	{
+		Carry(*m, false, out, kPoint);
+		Carry(*m, false, a, kNormal);
+		Carry(*m, false, b, kNormal);
+	}
 	x = Vector3d(out[X], out[Y], out[Z]);
 	n1 = Vector3d(a[X], a[Y], a[Z]);
 	n2 = Vector3d(b[X], b[Y], b[Z]);
 	return true;
 }
 
+// A moving mirror's ray is turned in the reference frame, the eye carried
+// there too, so it sees at y what it saw at x as the mirror stood then.
 bool DrapeEdits::TurnRay(int block, double ior, const Vector3d& from, const Vector3d& incoming, const Vector3d& normal,
-                         Vector3d& origin, Vector3d& direction) const
+                         Vector3d& origin, Vector3d& direction, const DrapeMotion *m) const
 {
+	if((m != NULL) && !m->edited)
+		return false;
 	double eye[3] = { from[X], from[Y], from[Z] }, in[3] = { incoming[X], incoming[Y], incoming[Z] };
 	double n[3] = { normal[X], normal[Y], normal[Z] };
 	double o[3] = { origin[X], origin[Y], origin[Z] }, d[3] = { direction[X], direction[Y], direction[Z] };
+	if(m != NULL)
+	{
+		Carry(*m, true, eye, kPoint);
+		Carry(*m, true, in, kDirection);
+		Carry(*m, true, n, kNormal);
+		Carry(*m, true, o, kPoint);
+		Carry(*m, true, d, kDirection);
+	}
 	if(!api->turn_ray(scene, block, ior, eye, in, n, o, d))
 		return false;
+	if(m != NULL)
+	{
+		Carry(*m, false, o, kPoint);
+		Carry(*m, false, d, kDirection);
+		double len = sqrt(d[X] * d[X] + d[Y] * d[Y] + d[Z] * d[Z]);
+		if(len > 0.0)
+			for(int a = 0; a < 3; a++)
+				d[a] /= len;
+	}
 	origin = Vector3d(o[X], o[Y], o[Z]);
 	direction = Vector3d(d[X], d[Y], d[Z]);
 	return true;

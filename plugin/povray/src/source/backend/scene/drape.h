@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "backend/math/vector.h"
+#include "backend/math/matrices.h"
 
 struct drape_povray_api;
 struct drape_povray_scene;
@@ -52,6 +53,51 @@ struct DrapeObjectNote
 	DrapeSourcePos pos;
 	std::string keyword, identifier;
 };
+
+/// How a part of the scene stands at this frame to the reference frame the
+/// scene was baked at (an animation's first frame): carried by the
+/// transforms the scene applied to it (rigid motion most often), or changed
+/// otherwise, or new since then; then no edit applies to it at this frame.
+struct DrapeMotion
+{
+	TRANSFORM toFrame; ///< the reference frame's world -> this frame's
+	bool edited;       ///< false: changed or new, its signal stays
+};
+
+/// This frame's moving and changed parts: each primitive (what an
+/// intersection names) with its motion, sorted by primitive.
+struct DrapeMotions
+{
+	std::vector<DrapeMotion> motions;
+	std::vector< std::pair<const ObjectBase *, size_t> > primitives;
+	/// what the user should know: an object changed or new
+	std::vector<std::string> warnings;
+};
+
+/// The motion a Trace shades one hit with, restored when its shading ends
+/// (a reflected ray shades another object in between).
+class DrapeMotionScope
+{
+	public:
+		DrapeMotionScope(const DrapeMotion *& slot_, const DrapeMotion *motion) : slot(slot_), saved(slot_)
+		{
+			slot = motion;
+		}
+		~DrapeMotionScope() { slot = saved; }
+	private:
+		const DrapeMotion *& slot;
+		const DrapeMotion *saved;
+};
+
+/// Finds how each top-level object of this frame (sd, notes) stands to the
+/// reference frame's (ref, refNotes): objects are matched by where they
+/// were written (and their order there), their primitives in order; each
+/// primitive's motion is its transforms now after the inverse of its
+/// transforms then, checked by rays against both shapes.  clock: the
+/// reference frame's, for the warnings.
+void DrapeFindMotions(shared_ptr<SceneData> sd, const std::vector<DrapeObjectNote>& notes,
+                      shared_ptr<SceneData> ref, const std::vector<DrapeObjectNote>& refNotes, double clock,
+                      DrapeMotions& out);
 
 /// The notes, and where the parser is inside the top-level object now.
 struct DrapeObjectNotes
@@ -189,20 +235,38 @@ class DrapeEdits
 		{
 			return causticParts.parts.empty() ? NULL : &causticParts;
 		}
-		bool PartCausticPoint(int block, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const
+		bool PartCausticPoint(int block, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2,
+		                      const DrapeMotion *m) const
 		{
-			return GatherPoint(block, false, p, x, n1, n2);
+			return GatherPoint(block, false, p, x, n1, n2, m);
 		}
 		/// ShadowPoint and TurnRay for one block's part.
-		bool PartShadowPoint(int block, const Vector3d& p, const Vector3d& n, Vector3d& x) const
+		bool PartShadowPoint(int block, const Vector3d& p, const Vector3d& n, Vector3d& x, const DrapeMotion *m) const
 		{
-			return MapPoint(block, p, &n, x);
+			return MapPoint(block, p, &n, x, m);
 		}
 		bool PartTurnRay(int block, double ior, const Vector3d& from, const Vector3d& incoming,
-		                 const Vector3d& normal, Vector3d& origin, Vector3d& direction) const
+		                 const Vector3d& normal, Vector3d& origin, Vector3d& direction, const DrapeMotion *m) const
 		{
-			return TurnRay(block, ior, from, incoming, normal, origin, direction);
+			return TurnRay(block, ior, from, incoming, normal, origin, direction, m);
 		}
+
+		/// The moving and changed parts of this frame (parsedrape.cpp).
+		void SetMotions(const DrapeMotions& m) { motions = m; }
+		/// The motion of the object an intersection names (a primitive),
+		/// or NULL where it stands as it did in the bake's frame.
+		const DrapeMotion *MotionOf(const ObjectBase *object) const
+		{
+			if(motions.primitives.empty())
+				return NULL;
+			std::vector< std::pair<const ObjectBase *, size_t> >::const_iterator i = std::lower_bound(
+				motions.primitives.begin(), motions.primitives.end(), std::make_pair(object, (size_t)0));
+			if((i == motions.primitives.end()) || (i->first != object))
+				return NULL;
+			return &motions.motions[i->second];
+		}
+		/// Where block i's 'drape' word is.
+		DrapeSourcePos BlockAt(int block) const { return Where(block, 0, 0); }
 
 		/// What Solve found that changes nothing: count, and each one.
 		size_t WarningCount() const;
@@ -210,20 +274,23 @@ class DrapeEdits
 
 		/// True when the shadow of light light_index (0-based, in scene
 		/// order) is moved at p: then x is where its shadow ray leaves,
-		/// lifted off the surface along the remapped normal n.
-		bool ShadowPoint(int light_index, const Vector3d& p, const Vector3d& n, Vector3d& x) const
+		/// lifted off the surface along the remapped normal n.  m: the
+		/// motion of the object p is on (every hook takes it), NULL when
+		/// it stands as in the bake's frame.
+		bool ShadowPoint(int light_index, const Vector3d& p, const Vector3d& n, Vector3d& x,
+		                 const DrapeMotion *m) const
 		{
 			if(light_index < 0 || light_index >= (int)shadowBlock.size() || shadowBlock[light_index] < 0)
 				return false;
-			return MapPoint(shadowBlock[light_index], p, &n, x);
+			return MapPoint(shadowBlock[light_index], p, &n, x, m);
 		}
 
 		/// True when the solid texture at p is taken from x instead.
-		bool TexturePoint(const Vector3d& p, Vector3d& x) const
+		bool TexturePoint(const Vector3d& p, Vector3d& x, const DrapeMotion *m) const
 		{
 			if(textureBlock < 0)
 				return false;
-			return MapPoint(textureBlock, p, NULL, x);
+			return MapPoint(textureBlock, p, NULL, x, m);
 		}
 
 		/// True when the reflection (ior 0) or refraction (relative ior;
@@ -232,36 +299,37 @@ class DrapeEdits
 		/// instead, for the eye at from (looking along incoming), so
 		/// what the eye saw reflected at x is seen at origin.
 		bool TurnRay(double ior, const Vector3d& from, const Vector3d& incoming, const Vector3d& normal,
-		             Vector3d& origin, Vector3d& direction) const
+		             Vector3d& origin, Vector3d& direction, const DrapeMotion *m) const
 		{
 			int block = (ior == 0.0) ? reflectionBlock : refractionBlock;
 			if(block < 0)
 				return false;
-			return TurnRay(block, ior, from, incoming, normal, origin, direction);
+			return TurnRay(block, ior, from, incoming, normal, origin, direction, m);
 		}
 		/// True when the photons (caustic) or the radiosity (indirect)
 		/// gathered at p are gathered at x instead: then the two normals
 		/// are turned by the map's rotation into x's frame.  Indirect
 		/// light is gathered a voxel off x's surface, as shadow rays
 		/// leave; photons lie on the surface and are gathered at x.
-		bool CausticPoint(const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const
+		bool CausticPoint(const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2, const DrapeMotion *m) const
 		{
 			if(causticBlock < 0)
 				return false;
-			return GatherPoint(causticBlock, false, p, x, n1, n2);
+			return GatherPoint(causticBlock, false, p, x, n1, n2, m);
 		}
-		bool IndirectPoint(const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const
+		bool IndirectPoint(const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2, const DrapeMotion *m) const
 		{
 			if(indirectBlock < 0)
 				return false;
-			return GatherPoint(indirectBlock, true, p, x, n1, n2);
+			return GatherPoint(indirectBlock, true, p, x, n1, n2, m);
 		}
 
 	private:
-		bool MapPoint(int block, const Vector3d& p, const Vector3d *n, Vector3d& x) const;
+		bool MapPoint(int block, const Vector3d& p, const Vector3d *n, Vector3d& x, const DrapeMotion *m) const;
 		bool TurnRay(int block, double ior, const Vector3d& from, const Vector3d& incoming, const Vector3d& normal,
-		             Vector3d& origin, Vector3d& direction) const;
-		bool GatherPoint(int block, bool lift, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2) const;
+		             Vector3d& origin, Vector3d& direction, const DrapeMotion *m) const;
+		bool GatherPoint(int block, bool lift, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2,
+		                 const DrapeMotion *m) const;
 		DrapeSourcePos Where(int block, int line, int column) const;
 		bool BindParts(unsigned component, int light, const std::vector<ObjectBase *>& objects,
 		               const std::vector<DrapeObjectNote>& notes, unsigned int flag, bool warnWithout, const char *what,
@@ -278,6 +346,7 @@ class DrapeEdits
 		/// BindObjects' warnings, after the plug-in's
 		std::vector< std::pair<std::string, DrapeSourcePos> > objectWarnings;
 		int textureBlock, reflectionBlock, refractionBlock, causticBlock, indirectBlock;
+		DrapeMotions motions;
 };
 
 }

@@ -1,0 +1,158 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Edits on moving objects: examples/moving-receiver's three frames at
+# 160x120 with one render thread, against their golden images; per frame,
+# the dragged spot is where the crate's own motion carries the drag's
+# target (measured on the image); a frame rendered alone is the same file
+# as that frame of the whole animation; and a scene whose objects change
+# other than by their transforms, or appear later, warns and keeps their
+# signal.
+set -eu
+. "${srcdir:-.}/tests/tap.sh"
+. "$srcdir/tests/povray/lib.sh"
+skip_without_povray
+
+out=$tmp/out
+mr=$out/moving-receiver
+# the render date in the PNGs: a fixed one, so frames compare as files
+SOURCE_DATE_EPOCH=1700000000
+export SOURCE_DATE_EPOCH
+
+render_checks moving-receiver
+golden_checks moving-receiver
+
+# carried X Y Z FRAME: the crate's motion at that frame (clock FRAME / 2)
+# applied to a point where the crate stood at the first frame: POV-Ray's
+# rotate y * Turn * clock, then translate Slide * clock.
+turn=$(sed -n 's/^#declare Turn = \([0-9.]*\);.*/\1/p' "$srcdir/examples/moving-receiver/scene.pov")
+slide=$(declared_of moving-receiver Slide)
+carried() {
+	echo "$1 $2 $3 $4 $turn $slide" | awk '{
+		c = $4 / 2; a = $5 * c * atan2(0, -1) / 180
+		printf "%.9g %.9g %.9g\n", $1 * cos(a) + $3 * sin(a) + $6 * c, $2 + $7 * c, -$1 * sin(a) + $3 * cos(a) + $8 * c }'
+}
+
+# spot IMAGE: "COUNT COL ROW" of the red spot's pixels (IMAGE against the
+# crate without it, plain, of the same frame)
+spot() {
+	"$IMGTOOL" shadow "$mr/$1.png" "$mr/plain${1#"${1%?}"}.png"
+}
+# at FRAME POINT: "COL ROW" of the example's POINT carried to that frame
+at() {
+	# shellcheck disable=SC2046
+	pixel_of moving-receiver $(carried $(declared_of moving-receiver "$2") "$1")
+}
+# spot_carried FRAME: unedited, the spot's centroid is where the crate's
+# motion carries its centre (so the motion the test computes is the scene's)
+spot_carried() {
+	set -- "$1" $(spot "before$1") $(at "$1" Source)
+	echo "before$1: the spot's $2 pixels centre on $3 $4; its centre carried to frame $1 lands at $5 $6"
+	awk -v n="$2" -v c="$3" -v r="$4" -v pc="$5" -v pr="$6" 'BEGIN {
+		d = sqrt((c - pc) ^ 2 + (r - pr) ^ 2); print "distance: " d " px"; exit !(n >= 20 && d <= 1.5) }'
+}
+# spot_rides FRAME: the dragged spot moved from the first frame's place as
+# the crate carries the drag's target (within a pixel: the crate's turn
+# foreshortens the spot a little), and the target's pixel shows the spot's
+# red, which the unedited frame does not
+spot_rides() {
+	set -- "$1" $(spot "frame$1") $(spot frame0) $(at "$1" Target) $(at 0 Target)
+	echo "frame$1: the dragged spot's $2 pixels centre on $3 $4 (frame 0: $6 $7); the target carried lands at $8 $9 (frame 0: ${10} ${11})"
+	awk -v c="$3" -v r="$4" -v c0="$6" -v r0="$7" -v tc="$8" -v tr="$9" -v tc0="${10}" -v tr0="${11}" -v n="$2" 'BEGIN {
+		d = sqrt((c - c0 - (tc - tc0)) ^ 2 + (r - r0 - (tr - tr0)) ^ 2)
+		print "the spot'"'"'s move against the target'"'"'s: " d " px apart"; exit !(n >= 20 && d <= 1) }' || return 1
+	red() { "$IMGTOOL" probe "$mr/$1.png" "$2" "$3" 1 --rgb | awk '{ print (($1 > 2 * $2) ? "red" : "not red") }'; }
+	a=$(red "frame$1" "$8" "$9") b=$(red "before$1" "$8" "$9")
+	echo "the target's pixel: $a after the edit, $b before"
+	[ "$a" = red ] && [ "$b" = "not red" ]
+}
+for f in 0 1 2; do
+	check "moving-receiver frame $f, unedited: the spot is where the crate's motion carries its centre (the check can tell)" \
+		spot_carried "$f"
+	[ "$f" = 0 ] && what="the dragged spot sits on the drag's target" ||
+		what="the dragged spot rides on the crate: it moved as the crate carries the drag's target"
+	check "moving-receiver frame $f: $what" spot_rides "$f"
+done
+
+# a frame rendered alone parses the reference frame itself: the same file
+alone() {
+	DRAPE_CACHE=$mr/drape-cache DRAPE_BAKE_OPTIONS=resolution=128 render_image moving-receiver alone Declare=Drape=1 +KFI0 +KFF2 +KI0 +KF1 +SF2 +EF2 +WT1 &&
+		cmp "$mr/alone2.png" "$mr/frame2.png"
+}
+check "moving-receiver: frame 2 rendered alone is the same file as frame 2 of the animation" alone
+one_bake() {
+	n=$(ls "$mr/drape-cache"/*.vdb | wc -l)
+	echo "$n bake(s) in the cache"
+	[ "$n" -eq 1 ]
+}
+check "moving-receiver: the three frames share one bake, the first frame's" one_bake
+
+# ---- what cannot ride: warnings at the block, and the signal kept ----------
+w=$tmp/warn
+mkdir -p "$w"
+cat >"$w/scene.pov" <<'EOF'
+#version 3.7;
+global_settings { assumed_gamma 1.0 }
+camera { location <0, 3, -4> look_at <0, 0.5, 0> angle 50 }
+light_source { <-3, 6, -4> color rgb 1 }
+plane { y, 0 pigment { checker color rgb 0.9 color rgb 0.5 scale 0.1 } }
+sphere { <0, 0.5, 0>, 0.5 + 0.002 * clock pigment { checker color rgb <1, 0, 0> color rgb 1 scale 0.1 } }
+#if (clock > 0.4)
+  box { <0.25, 0, -0.55>, <0.45, 0.2, -0.35> pigment { checker color rgb <0, 0, 1> color rgb 1 scale 0.05 } }
+#end
+#ifndef (Drape) #declare Drape = 1; #end
+#if (Drape)
+drape {
+  texture
+  drag <0, 0.5, -0.5>, <0.1, 0.6, -0.48>
+  drag <-0.35, 0, -0.45>, <-0.2, 0, -0.55>
+  region { <0, 0.3, -0.6>, 0.6 }
+}
+#end
+EOF
+render_warn() {
+	(cd "$w" && DRAPE_CACHE=$w/cache DRAPE_BAKE_OPTIONS=resolution=64 "$POVRAY_DRAPE" +Iscene.pov +W80 +H60 -D -P +FN \
+		+KFI0 +KFF2 +KI0 +KF1 +WT1 "+O$w/$1.png" "$2") >"$w/$1.log" 2>&1 || { tail -n 5 "$w/$1.log"; return 1; }
+}
+check "a scene whose sphere grows and whose box appears renders" render_warn edited Declare=Drape=1
+check "... and without its block" render_warn plain Declare=Drape=0
+warned() {
+	n=$(grep -c "line 12: Parse Warning: drape: $1" "$w/edited.log" || true)
+	echo "$n warnings at the block's line (12) beginning '$1'"
+	[ "$n" -eq "$2" ]
+}
+check "the sphere changed other than by its transforms: a warning at the block in frames 1 and 2" \
+	warned "sphere (scene.pov:6) changed" 2
+check "the box is not in the reference frame: a warning in frames 1 and 2" \
+	warned "box (scene.pov:8) is not in" 2
+no_more_warnings() {
+	n=$(grep -c "Parse Warning: drape" "$w/edited.log" || true)
+	echo "$n drape warnings in all"
+	[ "$n" -eq 4 ]
+}
+check "... and no other warning (none at the reference frame itself)" no_more_warnings
+# same_at IMAGE-A IMAGE-B X Y Z: the pixel of that scene point is the same
+same_at() {
+	# shellcheck disable=SC2046
+	set -- "$1" "$2" $("$IMGTOOL" project 0 3 -4 0 0.5 0 50 80 60 "$3" "$4" "$5")
+	a=$("$IMGTOOL" probe "$w/$1.png" "$3" "$4" 1 --rgb) b=$("$IMGTOOL" probe "$w/$2.png" "$3" "$4" 1 --rgb)
+	echo "pixel $3,$4: $1 $a, $2 $b"
+	[ "$a" = "$b" ]
+}
+changed_at() {
+	if same_at "$@"; then return 1; fi
+}
+check "frame 0: the edit moves the sphere's texture (the checks below can tell)" \
+	changed_at edited0 plain0 0.05 0.55 -0.49
+check "frame 2: the grown sphere keeps its own texture" same_at edited2 plain2 0.05 0.55 -0.49
+check "frame 2: the new box keeps its own texture" same_at edited2 plain2 0.35 0.1 -0.55
+check "frame 2: the floor's edit still shows" "$IMGTOOL" differs "$w/edited2.png" "$w/plain2.png" 10
+
+# the reference frame must parse: its errors stop the frame that needs it
+sed 's/^#version 3.7;/#version 3.7;\n#if (clock = 0) #error "no reference" #end/' "$w/scene.pov" >"$w/bad.pov"
+bad_reference() {
+	! (cd "$w" && DRAPE_CACHE=$w/cache "$POVRAY_DRAPE" +Ibad.pov +W16 +H12 -D -P +FN +KFI0 +KFF2 +KI0 +KF1 \
+		+SF1 +EF1 "+O$w/bad.png") >"$w/bad.log" 2>&1 &&
+		grep -q "drape: the scene does not parse at its" "$w/bad.log"
+}
+check "a scene that does not parse at its reference frame stops that frame, saying so" bad_reference
+
+done_testing
