@@ -603,6 +603,13 @@ static int wants_scene_bake(const drape_povray_scene *s)
 	return 0;
 }
 
+static int block_uses_scene_bake(const drape_povray_scene *s, int block)
+{
+	if (block < 0 || (size_t)block >= s->block_count)
+		return 0;
+	return s->blocks[block].bake_path == NULL;
+}
+
 static int bake_scene(drape_povray_scene *s, const drape_surfaces *surfaces,
                       const char *const *idents, const char *options,
                       const char *output, const char *cache_dir, char *log,
@@ -649,7 +656,8 @@ static const drape_povray_api api = {
     part,
     map_point,
     gather_point,
-    turn_ray};
+    turn_ray,
+    block_uses_scene_bake};
 
 __attribute__((visibility("default"))) const drape_povray_api *
 drape_povray_entry(unsigned abi)

@@ -29,7 +29,7 @@
 extern "C" {
 #endif
 
-#define DRAPE_POVRAY_ABI 5
+#define DRAPE_POVRAY_ABI 6
 #define DRAPE_POVRAY_ENTRY "drape_povray_entry"
 
 /* All drape { } blocks of one frame. */
@@ -137,6 +137,11 @@ typedef struct drape_povray_api {
 	                const double from[3], const double incoming[3],
 	                const double normal[3], double origin[3],
 	                double direction[3]);
+
+	/* 1 when block `block` names no bake and so maps with the scene's
+	 * own (an animation's reference frame: its queries on a moving object
+	 * are carried by that object's motion); 0 otherwise. */
+	int (*block_uses_scene_bake)(const drape_povray_scene *scene, int block);
 } drape_povray_api;
 
 typedef const drape_povray_api *(*drape_povray_api_fn)(unsigned abi);

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // moving-receiver: an edit that rides on a moving object.  A crate slides
 // across the floor and turns as the clock runs from 0 to 1; the red spot of
-// its solid texture is dragged from the top onto the front face at the
-// first frame (clock 0), and stays there on the crate in every frame: the
+// its solid texture is dragged across its top to the front left corner at
+// the first frame (clock 0), and stays there on the crate in every frame: the
 // scene is baked and solved once, as it stands at the first frame, and a
 // shading point on the crate is carried back by the crate's own motion.
 //
@@ -10,6 +10,7 @@
 #version 3.7;
 #ifndef (Drape)    #declare Drape = 1;    #end
 #ifndef (Spotless) #declare Spotless = 0; #end // 1: no spot (tests)
+#ifndef (Still)    #declare Still = 0;    #end // 1: the crate stands (bench/render)
 
 global_settings { assumed_gamma 1.0 }
 background { color rgb <0.6, 0.7, 0.9> }
@@ -44,14 +45,15 @@ object { Floor pigment { color rgb <0.85, 0.85, 0.8> } finish { ambient 0.12 dif
 // the motion: 30 degrees about the crate's axis and 1.2 along x
 #declare Turn = 30;
 #declare Slide = <1.2, 0, 0>;
+#if (Still) #declare Turn = 0; #declare Slide = <0, 0, 0>; #end
 object { Crate rotate y * Turn * clock translate Slide * clock }
 
-// the edit, written at the first frame: the spot onto the front face
-#declare Target = <-0.1, 0.55, -0.5>;
+// the edit, written at the first frame: the spot to the top's front left
+#declare Target = <-0.2, 1, -0.2>;
 #if (Drape)
   drape {
     texture
     drag Source, Target
-    region { <0, 0.7, -0.2>, 0.75 }
+    region { <0, 1, -0.05>, 0.5 }
   }
 #end

@@ -73,8 +73,10 @@ for f in 0 1 2; do
 done
 
 # a frame rendered alone parses the reference frame itself: the same file
+# (the example's cache and bake options, as scripts/example passes them)
+options=$(grep -v '^#' "$srcdir/examples/moving-receiver/bake.opts" | sed 's/^cache *//; s/--\([a-z0-9]*\) \([^ ]*\)/\1=\2/g')
 alone() {
-	DRAPE_CACHE=$mr/drape-cache DRAPE_BAKE_OPTIONS=resolution=128 render_image moving-receiver alone Declare=Drape=1 +KFI0 +KFF2 +KI0 +KF1 +SF2 +EF2 +WT1 &&
+	DRAPE_CACHE=$mr/drape-cache DRAPE_BAKE_OPTIONS=$options render_image moving-receiver alone Declare=Drape=1 +KFI0 +KFF2 +KI0 +KF1 +SF2 +EF2 +WT1 &&
 		cmp "$mr/alone2.png" "$mr/frame2.png"
 }
 check "moving-receiver: frame 2 rendered alone is the same file as frame 2 of the animation" alone

@@ -324,6 +324,9 @@ TEST(failures_name_the_block_and_position)
 	CHECK(a->wants_scene_bake(s) == 0);
 	CHECK(read_text(s, "drape {\n  shadow\n}\n", "", &f, NULL) == 0);
 	CHECK(a->wants_scene_bake(s) == 1);
+	CHECK(a->block_uses_scene_bake(s, 0) == 1);
+	CHECK(a->block_uses_scene_bake(s, 1) == 0);
+	CHECK(a->block_uses_scene_bake(s, -1) == 0);
 	CHECK(a->solve(s, 1, &f) == -1);
 	CHECK(f.block == 0);
 	CHECK_STR_CONTAINS(f.message, "the scene was not baked");
@@ -332,6 +335,7 @@ TEST(failures_name_the_block_and_position)
 	CHECK(read_text(s, "drape {\n  shadow\n  bake \"/no/such.vdb\"\n}\n",
 	                "", &f, NULL) == 0);
 	CHECK(a->wants_scene_bake(s) == 0);
+	CHECK(a->block_uses_scene_bake(s, 0) == 0);
 	CHECK(a->solve(s, 1, &f) == -1);
 	CHECK(f.block == 0 && f.line == 3 && f.column == 3);
 	CHECK_STR_CONTAINS(f.message, "/no/such.vdb");

@@ -168,6 +168,9 @@ bool DrapeEdits::Solve(int light_count, bool photons, bool radiosity, std::strin
 		where = Where(failure.block, failure.line, failure.column);
 		return false;
 	}
+	sceneBaked.assign(blockPos.size(), false);
+	for(size_t b = 0; b < blockPos.size(); b++)
+		sceneBaked[b] = (api->block_uses_scene_bake(scene, (int)b) != 0);
 	shadowBlock.resize(light_count);
 	for(int l = 0; l < light_count; l++)
 		shadowBlock[l] = api->block_of(scene, DRAPE_SHADOW, l);
@@ -316,6 +319,7 @@ enum { kPoint = 0, kDirection = 1, kNormal = 2 };
 // are mapped there, and x comes forward again: the edit rides on it.
 bool DrapeEdits::MapPoint(int block, const Vector3d& p, const Vector3d *n, Vector3d& x, const DrapeMotion *m) const
 {
+	m = Carried(block, m);
 	if((m != NULL) && !m->edited)
 		return false;
 	double y[3] = { p[X], p[Y], p[Z] }, out[3];
@@ -342,6 +346,7 @@ bool DrapeEdits::MapPoint(int block, const Vector3d& p, const Vector3d *n, Vecto
 bool DrapeEdits::GatherPoint(int block, bool lift, const Vector3d& p, Vector3d& x, Vector3d& n1, Vector3d& n2,
                              const DrapeMotion *m) const
 {
+	m = Carried(block, m);
 	if((m != NULL) && !m->edited)
 		return false;
 	double y[3] = { p[X], p[Y], p[Z] }, out[3];
@@ -371,6 +376,7 @@ bool DrapeEdits::GatherPoint(int block, bool lift, const Vector3d& p, Vector3d& 
 bool DrapeEdits::TurnRay(int block, double ior, const Vector3d& from, const Vector3d& incoming, const Vector3d& normal,
                          Vector3d& origin, Vector3d& direction, const DrapeMotion *m) const
 {
+	m = Carried(block, m);
 	if((m != NULL) && !m->edited)
 		return false;
 	double eye[3] = { from[X], from[Y], from[Z] }, in[3] = { incoming[X], incoming[Y], incoming[Z] };

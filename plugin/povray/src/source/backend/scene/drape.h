@@ -325,6 +325,12 @@ class DrapeEdits
 		}
 
 	private:
+		/// A block with a bake file of its own is not carried: that bake
+		/// stands for the scene as it was baked, not the reference frame.
+		const DrapeMotion *Carried(int block, const DrapeMotion *m) const
+		{
+			return ((m != NULL) && sceneBaked[block]) ? m : NULL;
+		}
 		bool MapPoint(int block, const Vector3d& p, const Vector3d *n, Vector3d& x, const DrapeMotion *m) const;
 		bool TurnRay(int block, double ior, const Vector3d& from, const Vector3d& incoming, const Vector3d& normal,
 		             Vector3d& origin, Vector3d& direction, const DrapeMotion *m) const;
@@ -347,6 +353,7 @@ class DrapeEdits
 		std::vector< std::pair<std::string, DrapeSourcePos> > objectWarnings;
 		int textureBlock, reflectionBlock, refractionBlock, causticBlock, indirectBlock;
 		DrapeMotions motions;
+		std::vector<bool> sceneBaked; ///< per block: it maps with the scene's own bake
 };
 
 }
