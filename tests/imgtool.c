@@ -15,6 +15,9 @@
  *   imgtool differs A.png B.png [MIN-PIXELS]
  *   imgtool probe IMG.png COL ROW [RADIUS [--rgb]]
  *   imgtool project LX LY LZ  AX AY AZ  ANGLE  W H  X Y Z
+ *   imgtool unproject LX LY LZ  AX AY AZ  ANGLE  W H  COL ROW  Y
+ *       (the point of the plane at height Y that pixel position shows;
+ *       COL ROW as a centroid gives them, pixel i spanning [i, i + 1))
  *   imgtool outside A.png B.png COL0 ROW0 COL1 ROW1
  *   imgtool shadow LIT.png UNSHADOWED.png
  *   imgtool gain WITH.png WITHOUT.png [MIN]
@@ -334,6 +337,42 @@ static int cmd_project(int argc, char **argv)
 	return 0;
 }
 
+/* The camera ray through an image position (pixel i spans [i, i + 1), as
+ * project floors it), met with the plane at height y. */
+static int cmd_unproject(int argc, char **argv)
+{
+	if (argc < 14)
+		return 2;
+	double loc[3], at[3];
+	for (int a = 0; a < 3; a++) {
+		loc[a] = atof(argv[2 + a]);
+		at[a] = atof(argv[5 + a]);
+	}
+	double angle = atof(argv[8]) * 3.14159265358979323846 / 180.0;
+	int w = atoi(argv[9]), h = atoi(argv[10]);
+	double col = atof(argv[11]) + 0.5, row = atof(argv[12]) + 0.5;
+	double y = atof(argv[13]);
+	double dir[3] = {at[0] - loc[0], at[1] - loc[1], at[2] - loc[2]};
+	double sky[3] = {0, 1, 0}, right[3], up[3];
+	normalize(dir);
+	cross(sky, dir, right);
+	normalize(right);
+	cross(dir, right, up);
+	double half = tan(angle / 2);
+	double sx = (col / w - 0.5) * 2 * half;
+	double sy = (0.5 - row / h) * 2 * half * h / w;
+	double d[3];
+	for (int a = 0; a < 3; a++)
+		d[a] = dir[a] + sx * right[a] + sy * up[a];
+	if (!(fabs(d[1]) > 1e-12) || !((y - loc[1]) / d[1] > 0)) {
+		fprintf(stderr, "imgtool: that pixel does not see the plane\n");
+		return 2;
+	}
+	double t = (y - loc[1]) / d[1];
+	printf("%.9g %.9g %.9g\n", loc[0] + t * d[0], y, loc[2] + t * d[2]);
+	return 0;
+}
+
 static int cmd_outside(int argc, char **argv)
 {
 	if (argc < 8)
@@ -515,6 +554,8 @@ int main(int argc, char **argv)
 		rc = cmd_probe(argc, argv);
 	else if (argc >= 2 && !strcmp(argv[1], "project"))
 		rc = cmd_project(argc, argv);
+	else if (argc >= 2 && !strcmp(argv[1], "unproject"))
+		rc = cmd_unproject(argc, argv);
 	else if (argc >= 2 && !strcmp(argv[1], "outside"))
 		rc = cmd_outside(argc, argv);
 	else if (argc >= 2 && !strcmp(argv[1], "gain"))

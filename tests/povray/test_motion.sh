@@ -87,6 +87,56 @@ one_bake() {
 }
 check "moving-receiver: the three frames share one bake, the first frame's" one_bake
 
+# ---- a shadow edited on the moving crate rides on it too --------------------
+# (the caster, a ball on a post, is part of the crate; the light shines
+# straight down, so the ball's own shadow on the crate stays where it is on
+# it as the crate slides and turns)
+s=$tmp/shadow
+mkdir -p "$s"
+cat >"$s/scene.pov" <<'EOF'
+#version 3.7;
+#ifndef (Drape) #declare Drape = 1; #end
+global_settings { assumed_gamma 1.0 }
+background { color rgb <0.6, 0.7, 0.9> }
+camera { location <0.6, 2.8, -3.4> look_at <0.6, 0.45, 0.1> angle 55 }
+light_source { <0, 10, 0> color rgb 1.1 parallel point_at <0, 0, 0> }
+light_source { <-3, 6, -4> color rgb 0.4 shadowless }
+plane { y, 0 pigment { color rgb 0.85 } }
+#declare Crate = union {
+  box { <-0.5, 0, -0.5>, <0.5, 1, 0.5> }
+  sphere { <0.2, 1.5, 0.2>, 0.12 }
+  cylinder { <0.2, 1, 0.2>, <0.2, 1.4, 0.2>, 0.02 }
+  pigment { color rgb 0.9 }
+}
+object { Crate rotate y * 30 * clock translate <1.2, 0, 0> * clock }
+#if (Drape)
+drape { shadow light 1 drag <0.2, 1, 0.2>, <-0.2, 1, -0.2> region { <0, 1, -0.05>, 0.5 } }
+#end
+EOF
+render_shadow() {
+	(cd "$s" && DRAPE_CACHE=$s/cache DRAPE_BAKE_OPTIONS="resolution=128 levels=4" "$POVRAY_DRAPE" +Iscene.pov +W160 +H120 -D -P +FN \
+		+KFI0 +KFF2 +KI0 +KF1 +WT1 "+O$s/$1.png" "$2") >"$s/$1.log" 2>&1 || { tail -n 5 "$s/$1.log"; return 1; }
+}
+check "a crate carrying a ball on a post, its shadow edited, renders" render_shadow edited Declare=Drape=1
+check "... and unedited" render_shadow before Declare=Drape=0
+# shadow_rides FRAME: where the edit darkened the crate's top (the edited
+# frame against the unedited one: the shadow at its new place) is where
+# the crate carries the point of its top that frame 0 showed there (within
+# a pixel and a half, the projection's rounding)
+cam="0.6 2.8 -3.4 0.6 0.45 0.1 55 160 120"
+shadow_rides() {
+	# shellcheck disable=SC2086
+	set -- "$1" $("$IMGTOOL" shadow "$s/edited$1.png" "$s/before$1.png") $("$IMGTOOL" shadow "$s/edited0.png" "$s/before0.png")
+	# shellcheck disable=SC2086
+	w=$("$IMGTOOL" unproject $cam "$6" "$7" 1) && p=$("$IMGTOOL" project $cam $(carried $w "$1")) || return 1
+	echo "frame $1: the darkened $2 pixels centre on $3 $4; frame 0's ($6 $7: the crate's top at $w) carried lands at $p"
+	echo "$2 $3 $4 $p" | awk '{ d = sqrt(($2 - $4 - 0.5) ^ 2 + ($3 - $5 - 0.5) ^ 2)
+		print "distance: " d " px"; exit !($1 >= 10 && d <= 1.5) }'
+}
+for f in 0 1 2; do
+	check "frame $f: the crate's edited shadow rides on it, as the crate carries the drag's target" shadow_rides "$f"
+done
+
 # ---- what cannot ride: warnings at the block, and the signal kept ----------
 w=$tmp/warn
 mkdir -p "$w"
