@@ -610,6 +610,20 @@ static int block_uses_scene_bake(const drape_povray_scene *s, int block)
 	return s->blocks[block].bake_path == NULL;
 }
 
+static const char *block_follow(const drape_povray_scene *s, int block,
+                                drape_source_pos *pos)
+{
+	if (block < 0 || (size_t)block >= s->block_count)
+		return NULL;
+	return drape_edit_follow(s->blocks[block].edit, pos);
+}
+
+static void carry_block(drape_povray_scene *s, int block, const double m[12])
+{
+	if (block >= 0 && (size_t)block < s->block_count)
+		drape_edit_carry(s->blocks[block].edit, m);
+}
+
 static int bake_scene(drape_povray_scene *s, const drape_surfaces *surfaces,
                       const char *const *idents, const char *options,
                       const char *output, const char *cache_dir, char *log,
@@ -657,7 +671,9 @@ static const drape_povray_api api = {
     map_point,
     gather_point,
     turn_ray,
-    block_uses_scene_bake};
+    block_uses_scene_bake,
+    block_follow,
+    carry_block};
 
 __attribute__((visibility("default"))) const drape_povray_api *
 drape_povray_entry(unsigned abi)

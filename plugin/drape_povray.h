@@ -141,7 +141,17 @@ typedef struct drape_povray_api {
 	/* 1 when block `block` names no bake and so maps with the scene's
 	 * own (an animation's reference frame: its queries on a moving object
 	 * are carried by that object's motion); 0 otherwise. */
-	int (*block_uses_scene_bake)(const drape_povray_scene *scene, int block);
+	int (*block_uses_scene_bake)(const drape_povray_scene *scene,
+	                             int block);
+
+	/* The object block `block` follows (`follow Car`: its positions
+	 * move with that object), NULL when none; *pos: where it was named. */
+	const char *(*block_follow)(const drape_povray_scene *scene, int block,
+	                            drape_source_pos *pos);
+	/* Carries the block's positions by the affine map m (row-major
+	 * 3x4, drape_edit_carry), before solve. */
+	void (*carry_block)(drape_povray_scene *scene, int block,
+	                    const double m[12]);
 } drape_povray_api;
 
 typedef const drape_povray_api *(*drape_povray_api_fn)(unsigned abi);

@@ -470,6 +470,18 @@ DRAPE_API drape_status drape_edit_set_weights(drape_edit *e, double distance,
                                               double surface, drape_error *err);
 DRAPE_API drape_status drape_edit_set_vcycles(drape_edit *e, int vcycles,
                                               drape_error *err);
+/* The block's drags, pins, region and sketches move with one object of
+ * the scene, named by the identifier it was #declared with (`follow
+ * Car`): written where they are at an animation's reference frame, they
+ * are carried by that object's motion at each frame (drape_edit_carry). */
+DRAPE_API drape_status drape_edit_set_follow(drape_edit *e, const char *name,
+                                             const drape_source_pos *pos,
+                                             drape_error *err);
+/* Carries every position of the block (drag sources and targets, pins,
+ * the region's centre, the sketches' control points) by the affine map
+ * m, row-major 3x4: x'_i = m[4i] x + m[4i+1] y + m[4i+2] z + m[4i+3].
+ * The region's radius is kept: the map is meant to be a rigid motion. */
+DRAPE_API void drape_edit_carry(drape_edit *e, const double m[12]);
 
 /* Accessors. */
 DRAPE_API const char *drape_edit_bake(const drape_edit *e); /* NULL: none */
@@ -487,6 +499,9 @@ DRAPE_API const drape_region *drape_edit_region(const drape_edit *e);
 DRAPE_API void drape_edit_weights(const drape_edit *e, double *distance,
                                   double *surface);
 DRAPE_API int drape_edit_vcycles(const drape_edit *e);
+/* The object the block follows (NULL: none), and where it was named. */
+DRAPE_API const char *drape_edit_follow(const drape_edit *e,
+                                        drape_source_pos *pos);
 DRAPE_API drape_source_pos drape_edit_pos(const drape_edit *e);
 DRAPE_API drape_source_pos drape_edit_bake_pos(const drape_edit *e);
 /* Where a component was first named; with light > 0 (shadows), where

@@ -51,6 +51,7 @@ void drape_edit_free(drape_edit *e)
 	if (!e)
 		return;
 	free(e->bake);
+	free(e->follow);
 	for (int i = 0; i < DRAPE_COMPONENT_COUNT; i++)
 		edit_objects_free(&e->objects[i]);
 	for (size_t i = 0; i < e->light_count; i++)
@@ -145,6 +146,33 @@ static int is_identifier(const char *s)
 		if (!isalnum((unsigned char)*s) && *s != '_')
 			return 0;
 	return 1;
+}
+
+drape_status drape_edit_set_follow(drape_edit *e, const char *name,
+                                   const drape_source_pos *pos,
+                                   drape_error *err)
+{
+	if (!e || !name)
+		return err_fail(err, DRAPE_E_INVALID, "no object name");
+	if (strlen(name) > EDIT_MAX_OBJECT_NAME || !is_identifier(name))
+		return err_fail(err, DRAPE_E_INVALID,
+		                "an object name is an identifier of at most "
+		                "%d letters, digits or '_'",
+		                EDIT_MAX_OBJECT_NAME);
+	char *copy = strdup(name);
+	if (!copy)
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
+	free(e->follow);
+	e->follow = copy;
+	e->follow_pos = pos_or_unknown(pos);
+	return DRAPE_OK;
+}
+
+const char *drape_edit_follow(const drape_edit *e, drape_source_pos *pos)
+{
+	if (pos)
+		*pos = e->follow_pos;
+	return e->follow;
 }
 
 drape_status drape_edit_add_object(drape_edit *e, unsigned component, int light,
@@ -453,6 +481,9 @@ int drape_edit_equal(const drape_edit *a, const drape_edit *b)
 {
 	if ((a->bake == NULL) != (b->bake == NULL) ||
 	    (a->bake && strcmp(a->bake, b->bake) != 0))
+		return 0;
+	if ((a->follow == NULL) != (b->follow == NULL) ||
+	    (a->follow && strcmp(a->follow, b->follow) != 0))
 		return 0;
 	if (a->components != b->components ||
 	    a->light_count != b->light_count ||

@@ -428,6 +428,34 @@ static drape_status parse_weights(grammar *g, drape_edit *e)
 	return built(g, drape_edit_set_weights(e, d, s, g->err));
 }
 
+/* follow NAME: the block's positions move with that object. */
+static drape_status parse_follow(grammar *g, drape_edit *e)
+{
+	drape_source_pos at = take_word(g);
+	if (peek(g))
+		return g->st;
+	if (g->tok.kind != DRAPE_TOKEN_WORD) {
+		char q[40], msg[200];
+		snprintf(
+		    msg, sizeof msg,
+		    "expected the name of an object after 'follow', found %s",
+		    quote(g, q, sizeof q));
+		return fail_here(g, "%s", msg);
+	}
+	drape_token name = g->tok;
+	if (e->follow)
+		return fail_at(g, at, "'follow' given twice in one block%s",
+		               "");
+	drape_error why;
+	drape_status st = drape_edit_set_follow(e, name.text, &at, &why);
+	if (st == DRAPE_E_INVALID)
+		return fail_at(g, name.pos, "%s", why.message);
+	if (st)
+		return g->st = err_fail(g->err, st, "%s", why.message);
+	skip(g);
+	return g->st;
+}
+
 static drape_status parse_vcycles(grammar *g, drape_edit *e)
 {
 	int v;
@@ -440,10 +468,10 @@ static drape_status parse_vcycles(grammar *g, drape_edit *e)
 static const struct {
 	const char *word;
 	drape_status (*parse)(grammar *, drape_edit *);
-} elements[] = {{"bake", parse_bake},      {"drag", parse_drag},
-                {"pin", parse_pin},        {"region", parse_region},
-                {"sketch", parse_sketch},  {"weights", parse_weights},
-                {"vcycles", parse_vcycles}};
+} elements[] = {{"bake", parse_bake},       {"drag", parse_drag},
+                {"pin", parse_pin},         {"region", parse_region},
+                {"sketch", parse_sketch},   {"weights", parse_weights},
+                {"vcycles", parse_vcycles}, {"follow", parse_follow}};
 
 static drape_status unknown_element(grammar *g)
 {
@@ -454,15 +482,16 @@ static drape_status unknown_element(grammar *g)
 		    msg, sizeof msg,
 		    "unknown element %s in a drape block (expected bake, "
 		    "shadow, reflection, refraction, texture, caustic, "
-		    "indirect, drag, pin, region, sketch, weights, vcycles or "
-		    "'}')",
+		    "indirect, follow, drag, pin, region, sketch, weights, "
+		    "vcycles or '}')",
 		    what);
 	else
 		snprintf(
 		    msg, sizeof msg,
 		    "unexpected %s in a drape block (expected bake, shadow, "
 		    "reflection, refraction, texture, caustic, indirect, "
-		    "drag, pin, region, sketch, weights, vcycles or '}')",
+		    "follow, drag, pin, region, sketch, weights, vcycles or "
+		    "'}')",
 		    what);
 	return fail_here(g, "%s", msg);
 }

@@ -53,6 +53,8 @@ struct drape_edit {
 	drape_region region;
 	double w_distance, w_surface;
 	int vcycles;
+	char *follow; /* the object the positions move with, or NULL */
+	drape_source_pos follow_pos;
 	drape_source_pos pos;
 };
 

@@ -121,6 +121,8 @@ static void put_block(out *o, const drape_edit *e)
 			put_objects(o, &e->objects[bit]);
 		}
 	}
+	if (e->follow)
+		put(o, "  follow %s\n", e->follow);
 	for (size_t i = 0; i < e->constraint_count; i++) {
 		const drape_constraint *c = &e->constraints[i];
 		if (c->kind == DRAPE_PIN) {

@@ -15,8 +15,8 @@
  *   imgtool differs A.png B.png [MIN-PIXELS]
  *   imgtool probe IMG.png COL ROW [RADIUS [--rgb]]
  *   imgtool project LX LY LZ  AX AY AZ  ANGLE  W H  X Y Z
- *   imgtool unproject LX LY LZ  AX AY AZ  ANGLE  W H  COL ROW  Y
- *       (the point of the plane at height Y that pixel position shows;
+ *   imgtool unproject LX LY LZ  AX AY AZ  ANGLE  W H  COL ROW  x|y|z V
+ *       (the point of the plane x, y or z = V that image position shows;
  *       COL ROW as a centroid gives them, pixel i spanning [i, i + 1))
  *   imgtool outside A.png B.png COL0 ROW0 COL1 ROW1
  *   imgtool shadow LIT.png UNSHADOWED.png
@@ -338,10 +338,11 @@ static int cmd_project(int argc, char **argv)
 }
 
 /* The camera ray through an image position (pixel i spans [i, i + 1), as
- * project floors it), met with the plane at height y. */
+ * project floors it), met with the plane of one axis at a value. */
 static int cmd_unproject(int argc, char **argv)
 {
-	if (argc < 14)
+	if (argc < 15 || !argv[13][0] || argv[13][1] ||
+	    !strchr("xyz", argv[13][0]))
 		return 2;
 	double loc[3], at[3];
 	for (int a = 0; a < 3; a++) {
@@ -351,7 +352,8 @@ static int cmd_unproject(int argc, char **argv)
 	double angle = atof(argv[8]) * 3.14159265358979323846 / 180.0;
 	int w = atoi(argv[9]), h = atoi(argv[10]);
 	double col = atof(argv[11]) + 0.5, row = atof(argv[12]) + 0.5;
-	double y = atof(argv[13]);
+	int axis = argv[13][0] - 'x';
+	double value = atof(argv[14]);
 	double dir[3] = {at[0] - loc[0], at[1] - loc[1], at[2] - loc[2]};
 	double sky[3] = {0, 1, 0}, right[3], up[3];
 	normalize(dir);
@@ -364,12 +366,13 @@ static int cmd_unproject(int argc, char **argv)
 	double d[3];
 	for (int a = 0; a < 3; a++)
 		d[a] = dir[a] + sx * right[a] + sy * up[a];
-	if (!(fabs(d[1]) > 1e-12) || !((y - loc[1]) / d[1] > 0)) {
+	if (!(fabs(d[axis]) > 1e-12) || !((value - loc[axis]) / d[axis] > 0)) {
 		fprintf(stderr, "imgtool: that pixel does not see the plane\n");
 		return 2;
 	}
-	double t = (y - loc[1]) / d[1];
-	printf("%.9g %.9g %.9g\n", loc[0] + t * d[0], y, loc[2] + t * d[2]);
+	double t = (value - loc[axis]) / d[axis];
+	printf("%.9g %.9g %.9g\n", loc[0] + t * d[0], loc[1] + t * d[1],
+	       loc[2] + t * d[2]);
 	return 0;
 }
 

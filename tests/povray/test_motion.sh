@@ -128,7 +128,7 @@ shadow_rides() {
 	# shellcheck disable=SC2086
 	set -- "$1" $("$IMGTOOL" shadow "$s/edited$1.png" "$s/before$1.png") $("$IMGTOOL" shadow "$s/edited0.png" "$s/before0.png")
 	# shellcheck disable=SC2086
-	w=$("$IMGTOOL" unproject $cam "$6" "$7" 1) && p=$("$IMGTOOL" project $cam $(carried $w "$1")) || return 1
+	w=$("$IMGTOOL" unproject $cam "$6" "$7" y 1) && p=$("$IMGTOOL" project $cam $(carried $w "$1")) || return 1
 	echo "frame $1: the darkened $2 pixels centre on $3 $4; frame 0's ($6 $7: the crate's top at $w) carried lands at $p"
 	echo "$2 $3 $4 $p" | awk '{ d = sqrt(($2 - $4 - 0.5) ^ 2 + ($3 - $5 - 0.5) ^ 2)
 		print "distance: " d " px"; exit !($1 >= 10 && d <= 1.5) }'
@@ -136,6 +136,79 @@ shadow_rides() {
 for f in 0 1 2; do
 	check "frame $f: the crate's edited shadow rides on it, as the crate carries the drag's target" shadow_rides "$f"
 done
+
+# ---- a block that follows a moving object: its handles move with it --------
+# A block slides across the floor; its shadow, dragged over the floor at
+# the first frame, is dragged the same way in every frame: `follow Block`
+# carries the handles and the region by the block's motion.  (The light is
+# parallel: the block's own shadow slides with it.)
+fw=$tmp/follow
+mkdir -p "$fw"
+cat >"$fw/scene.pov" <<'EOF'
+#version 3.7;
+#ifndef (Drape) #declare Drape = 1; #end
+#ifndef (Follow) #declare Follow = 1; #end
+global_settings { assumed_gamma 1.0 }
+background { color rgb <0.6, 0.7, 0.9> }
+camera { location <0.6, 3.2, -2.2> look_at <0.6, 0, 0.6> angle 60 }
+light_source { <-1, 3, 2> color rgb 1.1 parallel point_at <0, 0, 0> }
+light_source { <3, 5, -5> color rgb 0.3 shadowless }
+#declare Floor = plane { y, 0 }
+object { Floor pigment { color rgb 0.85 } }
+#declare Block = box { <-0.25, 0, 0.3>, <0.25, 0.6, 0.7> }
+object { Block translate <clock, 0, 0> pigment { color rgb <0.7, 0.3, 0.2> } }
+#if (Drape)
+drape {
+  shadow light 1
+  #if (Follow) follow Block #end
+  drag <0.25, 0, 0.05>, <0.6, 0, -0.3>
+  region { <0.4, 0, -0.1>, 0.55 }
+}
+#end
+EOF
+render_follow() {
+	img=$1
+	shift
+	(cd "$fw" && DRAPE_CACHE=$fw/cache DRAPE_BAKE_OPTIONS="resolution=128 levels=4 only=Floor box=-1,-0.2,-1.2,2.6,1,1.2" "$POVRAY_DRAPE" +Iscene.pov \
+		+W160 +H120 -D -P +FN +KFI0 +KFF2 +KI0 +KF1 +WT1 "+O$fw/$img.png" "$@") >"$fw/$img.log" 2>&1 ||
+		{ tail -n 5 "$fw/$img.log"; return 1; }
+}
+check "a block's shadow edit that follows it renders" render_follow edited Declare=Drape=1
+check "... without 'follow'" render_follow still Declare=Drape=1 Declare=Follow=0
+check "... and unedited" render_follow before Declare=Drape=0
+# dragged_along IMAGE FRAME: where the edit darkened the floor at that
+# frame is where the block's motion (clock FRAME / 2 along x) carries what
+# frame 0 darkened; prints the distance in pixels
+fcam="0.6 3.2 -2.2 0.6 0 0.6 60 160 120"
+dragged_along() {
+	# shellcheck disable=SC2046
+	set -- "$1" "$2" $("$IMGTOOL" shadow "$fw/$1$2.png" "$fw/before$2.png") $("$IMGTOOL" shadow "$fw/${1}0.png" "$fw/before0.png")
+	# shellcheck disable=SC2086
+	w=$("$IMGTOOL" unproject $fcam "$7" "$8" y 0) || return 1
+	# shellcheck disable=SC2086
+	p=$("$IMGTOOL" project $fcam $(echo "$w $2" | awk '{ print $1 + $4 / 2, $2, $3 }')) || return 1
+	echo "$1 frame $2: the darkened $3 pixels centre on $4 $5; frame 0's ($7 $8: the floor at $w) carried by the block lands at $p"
+	echo "$4 $5 $p" | awk '{ printf "distance: %.2f px\n", sqrt(($1 - $3 - 0.5) ^ 2 + ($2 - $4 - 0.5) ^ 2) }'
+}
+follows() {
+	d=$(dragged_along edited "$1" | tee /dev/stderr | sed -n 's/^distance: //p' | cut -d' ' -f1)
+	awk -v d="$d" 'BEGIN { exit !(d <= 1.5) }'
+}
+stays() {
+	d=$(dragged_along still "$1" | tee /dev/stderr | sed -n 's/^distance: //p' | cut -d' ' -f1)
+	awk -v d="$d" 'BEGIN { exit !(d > 5) }'
+}
+for f in 1 2; do
+	check "frame $f: the shadow edit following the block is dragged along with it" follows "$f"
+done
+check "frame 2 without 'follow': the edit stays where the first frame had it (the check can tell)" stays 2
+sed 's/follow Block/follow Blocks/' "$fw/scene.pov" >"$fw/unknown.pov"
+unknown_object() {
+	! (cd "$fw" && DRAPE_CACHE=$fw/cache DRAPE_BAKE_OPTIONS="resolution=128 levels=4 only=Floor box=-1,-0.2,-1.2,2.6,1,1.2" "$POVRAY_DRAPE" +Iunknown.pov \
+		+W16 +H12 -D -P +FN "+O$fw/unknown.png") >"$fw/unknown.log" 2>&1 &&
+		grep -q "line 16: Parse Error: drape: 'Blocks' names no object" "$fw/unknown.log"
+}
+check "follow with a name no object has is an error at its line" unknown_object
 
 # ---- what cannot ride: warnings at the block, and the signal kept ----------
 w=$tmp/warn

@@ -29,7 +29,7 @@ static const char *full =
     "samples 8 }\n"
     "  weights { distance 0.25 surface 0.9 } vcycles 12\n"
     "}\n"
-    "drape { caustic drag <1,2,3>, <4,5,6> }\n";
+    "drape { caustic follow Car drag <1,2,3>, <4,5,6> }\n";
 
 TEST(parses_every_element)
 {
@@ -65,6 +65,11 @@ TEST(parses_every_element)
 	CHECK(drape_edit_components(b) == DRAPE_CAUSTIC);
 	CHECK(drape_edit_bake(b) == NULL);
 	CHECK(drape_edit_vcycles(b) == 10);
+	drape_source_pos fp;
+	CHECK(drape_edit_follow(a, NULL) == NULL);
+	CHECK(drape_edit_follow(b, &fp) &&
+	      !strcmp(drape_edit_follow(b, &fp), "Car"));
+	CHECK(fp.line == 12 && fp.column == 17);
 	drape_edit_list_free(l);
 }
 
@@ -152,6 +157,10 @@ TEST(errors_name_line_and_column)
 	/* the one grammar's wording, in .drape files and in scenes alike */
 	expect_error("drape { texture frobnicate }", 1, 17,
 	             "unknown element 'frobnicate' in a drape block");
+	expect_error("drape { texture follow }", 1, 24,
+	             "expected the name of an object after 'follow'");
+	expect_error("drape { texture follow A follow B }", 1, 26,
+	             "'follow' given twice in one block");
 	expect_error("drape { texture < }", 1, 17,
 	             "unexpected '<' in a drape block");
 	expect_error("drape { bake \"x.vdb }", 1, 14, "unterminated string");
@@ -399,6 +408,9 @@ static drape_edit *random_edit(uint64_t *s)
 		                       (double)(rng(s) % 1001) / 1000, NULL);
 	if (rng(s) % 2)
 		drape_edit_set_vcycles(e, 1 + (int)(rng(s) % 1000), NULL);
+	if (rng(s) % 3 == 0)
+		drape_edit_set_follow(e, rng(s) % 2 ? "Car" : "vase_2", NULL,
+		                      NULL);
 	return e;
 }
 
@@ -437,6 +449,34 @@ TEST(random_edits_round_trip_through_the_canonical_form)
 	}
 }
 
+/* A followed block's positions carried by a motion: drags, pins, the
+ * region's centre and the sketches' control points, all of them. */
+TEST(carry_moves_every_position)
+{
+	drape_error e;
+	drape_edit_list *l = parse(full, &e);
+	CHECK(l != NULL);
+	if (!l)
+		return;
+	drape_edit *a = (drape_edit *)drape_edit_list_get(l, 0);
+	/* a quarter turn about y, then 1 along x */
+	const double m[12] = {0, 0, 1, 1, 0, 1, 0, 0, -1, 0, 0, 0};
+	drape_edit_carry(a, m);
+	const drape_constraint *c = drape_edit_constraint(a, 0);
+	/* <0.4, 0, 1> -> <1 + 1, 0, -0.4>; <0.4, 1.2, 2> -> <3, 1.2, -0.4> */
+	CHECK(c->from[0] == 2 && c->from[1] == 0 && c->from[2] == -0.4);
+	CHECK(c->to[0] == 3 && c->to[1] == 1.2 && c->to[2] == -0.4);
+	c = drape_edit_constraint(a, 1);
+	CHECK(c->from[0] == 0.5 && c->from[2] == -2);
+	CHECK(c->to[0] == c->from[0] && c->to[2] == c->from[2]);
+	const drape_region *r = drape_edit_region(a);
+	CHECK(r->center[0] == 2 && r->center[2] == -0.4 && r->radius == 1.5);
+	const drape_sketch *s = drape_edit_sketch(a, 0);
+	CHECK(s->from[3 * 2] == 1 && s->from[3 * 2 + 2] == -2);
+	CHECK(s->to[3 * 1 + 1] == 1 && s->to[3 * 1] == 1);
+	drape_edit_list_free(l);
+}
+
 int main(void)
 {
 	RUN(editing_handles);
@@ -448,5 +488,6 @@ int main(void)
 	RUN(never_reads_past_the_end);
 	RUN(empty_input_is_an_empty_list);
 	RUN(random_edits_round_trip_through_the_canonical_form);
+	RUN(carry_moves_every_position);
 	return harness_done();
 }

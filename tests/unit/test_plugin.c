@@ -181,6 +181,34 @@ TEST(abi_is_versioned)
 	CHECK_STR_CONTAINS(api()->version, ".");
 }
 
+/* A block that follows an object is carried by its motion before the
+ * solve: its drag then maps the carried target to the carried source. */
+TEST(a_followed_block_is_carried_before_its_solve)
+{
+	const drape_povray_api *a = api();
+	drape_povray_scene *s = a->scene_new();
+	drape_povray_failure f;
+	int b = read_text(s,
+	                  block("  texture\n  follow Car\n"
+	                        "  drag <0.4, 0.5, 0>, <0.5, 0.5, 0>\n"
+	                        "  region { <0.4, 0.5, 0>, 0.3 }\n"),
+	                  "", &f, NULL);
+	CHECK(b == 0);
+	drape_source_pos at;
+	const char *name = a->block_follow(s, 0, &at);
+	CHECK(name && !strcmp(name, "Car"));
+	CHECK(at.line == 4 && at.column == 3);
+	const double m[12] = {1, 0, 0, 0.1, 0, 1, 0, 0, 0, 0, 1, 0};
+	a->carry_block(s, 0, m);
+	CHECK(a->solve(s, 2, &f) == 0);
+	CHECK(a->bind(s, 0, 0, 0, &f) == 0);
+	double y[3] = {0.6, 0.5, 0}, x[3];
+	CHECK(a->map_point(s, 0, y, NULL, x) == 1);
+	CHECK_NEAR(x[0], 0.5, 0.01);
+	CHECK_NEAR(x[1], 0.5, 0.01);
+	a->scene_free(s);
+}
+
 TEST(a_solved_block_maps_the_target_to_the_source)
 {
 	const drape_povray_api *a = api();
@@ -327,6 +355,9 @@ TEST(failures_name_the_block_and_position)
 	CHECK(a->block_uses_scene_bake(s, 0) == 1);
 	CHECK(a->block_uses_scene_bake(s, 1) == 0);
 	CHECK(a->block_uses_scene_bake(s, -1) == 0);
+	drape_source_pos fp;
+	CHECK(a->block_follow(s, 0, &fp) == NULL);
+	CHECK(a->block_follow(s, 1, &fp) == NULL);
 	CHECK(a->solve(s, 1, &f) == -1);
 	CHECK(f.block == 0);
 	CHECK_STR_CONTAINS(f.message, "the scene was not baked");
@@ -833,6 +864,7 @@ int main(void)
 	}
 	drape_bake_free(b);
 	RUN(abi_is_versioned);
+	RUN(a_followed_block_is_carried_before_its_solve);
 	RUN(a_solved_block_maps_the_target_to_the_source);
 	RUN(blocks_on_one_bake_share_it);
 	RUN(blocks_on_two_bakes_each_map_on_their_own);

@@ -506,6 +506,8 @@ void Parser::Drape_Solve()
 		if(ref != sceneData)
 			DrapeFindMotions(sceneData, drapeObjects.list, ref, notes, clock, motions);
 	}
+	if(!sceneData->drape->Follow(sceneData->objects, drapeObjects.list, motions, message, where))
+		DrapeReader::ErrorAt(*this, where, message);
 	if(!sceneData->drape->Solve((int)sceneData->lightSources.size(), sceneData->photonSettings.photonsEnabled,
 	                            sceneData->radiositySettings.radiosityEnabled, message, where))
 		DrapeReader::ErrorAt(*this, where, message);

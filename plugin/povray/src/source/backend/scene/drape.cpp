@@ -158,6 +158,53 @@ bool DrapeEdits::BakeScene(const DrapeSceneSurfaces& surfaces, const char *optio
 	return true;
 }
 
+bool DrapeEdits::Follow(const std::vector<ObjectBase *>& objects, const std::vector<DrapeObjectNote>& notes,
+                        const DrapeMotions& motions, std::string& message, DrapeSourcePos& where)
+{
+	for(size_t b = 0; b < blockPos.size(); b++)
+	{
+		drape_source_pos at;
+		const char *name = api->block_follow(scene, (int)b, &at);
+		if(name == NULL)
+			continue;
+		where = Where((int)b, at.line, at.column);
+		if(!api->block_uses_scene_bake(scene, (int)b))
+		{
+			message = "'follow' carries a block by its object's motion since the reference frame its scene is "
+			          "baked at: a block with a bake file of its own cannot follow";
+			return false;
+		}
+		const DrapeMotion *motion = NULL;
+		bool found = false;
+		for(size_t j = 0; j < notes.size(); j++)
+		{
+			if(notes[j].identifier != name)
+				continue;
+			found = true;
+			for(size_t o = notes[j].first; (o < notes[j].last) && (o < objects.size()) && (motion == NULL); o++)
+				motion = DrapeObjectMotion(motions, objects[o]);
+		}
+		if(!found)
+		{
+			message = std::string("'") + name + "' names no object of the scene (a top-level object { " + name +
+			          " ... } after its #declare)";
+			return false;
+		}
+		if(motion == NULL)
+			continue; // it stands as at the reference frame
+		// POV-Ray's matrices act on row vectors: x'_i = sum_j x_j M[j][i] + M[3][i]
+		double m[12];
+		for(int i = 0; i < 3; i++)
+		{
+			for(int j = 0; j < 3; j++)
+				m[4 * i + j] = motion->toFrame.matrix[j][i];
+			m[4 * i + 3] = motion->toFrame.matrix[3][i];
+		}
+		api->carry_block(scene, (int)b, m);
+	}
+	return true;
+}
+
 bool DrapeEdits::Solve(int light_count, bool photons, bool radiosity, std::string& message, DrapeSourcePos& where)
 {
 	drape_povray_failure failure;

@@ -99,6 +99,10 @@ void DrapeFindMotions(shared_ptr<SceneData> sd, const std::vector<DrapeObjectNot
                       shared_ptr<SceneData> ref, const std::vector<DrapeObjectNote>& refNotes, double clock,
                       DrapeMotions& out);
 
+/// The motion of a top-level object's part (its first primitive that moved
+/// rigidly), or NULL where none moved.
+const DrapeMotion *DrapeObjectMotion(const DrapeMotions& motions, ObjectBase *object);
+
 /// The notes, and where the parser is inside the top-level object now.
 struct DrapeObjectNotes
 {
@@ -203,6 +207,14 @@ class DrapeEdits
 		/// defaults).  log: what was done.  False with a message.
 		bool BakeScene(const DrapeSceneSurfaces& surfaces, const char *options, const char *output,
 		               const std::string& cachePrefix, std::string& log, std::string& message);
+
+		/// Before Solve: each block that follows an object (`follow Car`)
+		/// is carried by that object's motion at this frame (motions: this
+		/// frame's, none at the reference frame itself), among the scene's
+		/// top-level objects (notes; objects: the scene's list).  False
+		/// with a message and where, at a name no object of the scene has.
+		bool Follow(const std::vector<ObjectBase *>& objects, const std::vector<DrapeObjectNote>& notes,
+		            const DrapeMotions& motions, std::string& message, DrapeSourcePos& where);
 
 		/// Solves every block, then binds each component (and each of
 		/// light_count lights' shadow) to the one block that moves it.

@@ -209,6 +209,20 @@ std::string Key(const DrapeObjectNote& note)
 
 }
 
+const DrapeMotion *DrapeObjectMotion(const DrapeMotions& motions, ObjectBase *object)
+{
+	std::vector<ObjectPtr> parts;
+	Primitives(object, parts);
+	for(size_t k = 0; k < parts.size(); k++)
+	{
+		std::vector< std::pair<const ObjectBase *, size_t> >::const_iterator i = std::lower_bound(
+			motions.primitives.begin(), motions.primitives.end(), std::make_pair((const ObjectBase *)parts[k], (size_t)0));
+		if((i != motions.primitives.end()) && (i->first == parts[k]) && motions.motions[i->second].edited)
+			return &motions.motions[i->second];
+	}
+	return NULL;
+}
+
 void DrapeFindMotions(shared_ptr<SceneData> sd, const std::vector<DrapeObjectNote>& notes,
                       shared_ptr<SceneData> ref, const std::vector<DrapeObjectNote>& refNotes, double clock,
                       DrapeMotions& out)
