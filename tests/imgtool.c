@@ -301,38 +301,50 @@ static void normalize(double v[3])
 }
 
 /* POV-Ray's perspective camera with location, look_at, angle and the
- * default right <W/H, 0, 0>-like aspect, up y (left-handed axes). */
+ * default right <W/H, 0, 0>-like aspect, up y (left-handed axes), from
+ * arguments 2..10: LX LY LZ AX AY AZ ANGLE W H. */
+typedef struct camera {
+	double loc[3], dir[3], right[3], up[3];
+	double half; /* the image spans 2 half across at depth 1 */
+	int w, h;
+} camera;
+
+static void camera_of(char **argv, camera *c)
+{
+	double at[3], sky[3] = {0, 1, 0};
+	for (int a = 0; a < 3; a++) {
+		c->loc[a] = atof(argv[2 + a]);
+		at[a] = atof(argv[5 + a]);
+		c->dir[a] = at[a] - c->loc[a];
+	}
+	c->half = tan(atof(argv[8]) * 3.14159265358979323846 / 360.0);
+	c->w = atoi(argv[9]);
+	c->h = atoi(argv[10]);
+	normalize(c->dir);
+	cross(sky, c->dir, c->right);
+	normalize(c->right);
+	cross(c->dir, c->right, c->up);
+}
+
 static int cmd_project(int argc, char **argv)
 {
 	if (argc < 14)
 		return 2;
-	double loc[3], at[3], p[3];
-	for (int a = 0; a < 3; a++) {
-		loc[a] = atof(argv[2 + a]);
-		at[a] = atof(argv[5 + a]);
-		p[a] = atof(argv[11 + a]);
-	}
-	double angle = atof(argv[8]) * 3.14159265358979323846 / 180.0;
-	int w = atoi(argv[9]), h = atoi(argv[10]);
-	double dir[3] = {at[0] - loc[0], at[1] - loc[1], at[2] - loc[2]};
-	double sky[3] = {0, 1, 0}, right[3], up[3];
-	normalize(dir);
-	cross(sky, dir, right);
-	normalize(right);
-	cross(dir, right, up);
-	double d[3] = {p[0] - loc[0], p[1] - loc[1], p[2] - loc[2]};
-	double depth = d[0] * dir[0] + d[1] * dir[1] + d[2] * dir[2];
+	camera c;
+	camera_of(argv, &c);
+	double d[3];
+	for (int a = 0; a < 3; a++)
+		d[a] = atof(argv[11 + a]) - c.loc[a];
+	double depth = d[0] * c.dir[0] + d[1] * c.dir[1] + d[2] * c.dir[2];
 	if (!(depth > 0)) {
 		fprintf(stderr, "imgtool: the point is behind the camera\n");
 		return 2;
 	}
-	/* the image spans 2 tan(angle / 2) across at depth 1 */
-	double half = tan(angle / 2);
 	double sx =
-	    (d[0] * right[0] + d[1] * right[1] + d[2] * right[2]) / depth;
-	double sy = (d[0] * up[0] + d[1] * up[1] + d[2] * up[2]) / depth;
-	double col = (sx / half * 0.5 + 0.5) * w;
-	double row = (0.5 - sy / half * 0.5 * w / h) * h;
+	    (d[0] * c.right[0] + d[1] * c.right[1] + d[2] * c.right[2]) / depth;
+	double sy = (d[0] * c.up[0] + d[1] * c.up[1] + d[2] * c.up[2]) / depth;
+	double col = (sx / c.half * 0.5 + 0.5) * c.w;
+	double row = (0.5 - sy / c.half * 0.5 * c.w / c.h) * c.h;
 	printf("%d %d\n", (int)floor(col), (int)floor(row));
 	return 0;
 }
@@ -344,35 +356,23 @@ static int cmd_unproject(int argc, char **argv)
 	if (argc < 15 || !argv[13][0] || argv[13][1] ||
 	    !strchr("xyz", argv[13][0]))
 		return 2;
-	double loc[3], at[3];
-	for (int a = 0; a < 3; a++) {
-		loc[a] = atof(argv[2 + a]);
-		at[a] = atof(argv[5 + a]);
-	}
-	double angle = atof(argv[8]) * 3.14159265358979323846 / 180.0;
-	int w = atoi(argv[9]), h = atoi(argv[10]);
+	camera c;
+	camera_of(argv, &c);
 	double col = atof(argv[11]) + 0.5, row = atof(argv[12]) + 0.5;
 	int axis = argv[13][0] - 'x';
 	double value = atof(argv[14]);
-	double dir[3] = {at[0] - loc[0], at[1] - loc[1], at[2] - loc[2]};
-	double sky[3] = {0, 1, 0}, right[3], up[3];
-	normalize(dir);
-	cross(sky, dir, right);
-	normalize(right);
-	cross(dir, right, up);
-	double half = tan(angle / 2);
-	double sx = (col / w - 0.5) * 2 * half;
-	double sy = (0.5 - row / h) * 2 * half * h / w;
+	double sx = (col / c.w - 0.5) * 2 * c.half;
+	double sy = (0.5 - row / c.h) * 2 * c.half * c.h / c.w;
 	double d[3];
 	for (int a = 0; a < 3; a++)
-		d[a] = dir[a] + sx * right[a] + sy * up[a];
-	if (!(fabs(d[axis]) > 1e-12) || !((value - loc[axis]) / d[axis] > 0)) {
+		d[a] = c.dir[a] + sx * c.right[a] + sy * c.up[a];
+	double t = (value - c.loc[axis]) / d[axis];
+	if (!(fabs(d[axis]) > 1e-12) || !(t > 0)) {
 		fprintf(stderr, "imgtool: that pixel does not see the plane\n");
 		return 2;
 	}
-	double t = (value - loc[axis]) / d[axis];
-	printf("%.9g %.9g %.9g\n", loc[0] + t * d[0], loc[1] + t * d[1],
-	       loc[2] + t * d[2]);
+	printf("%.9g %.9g %.9g\n", c.loc[0] + t * d[0], c.loc[1] + t * d[1],
+	       c.loc[2] + t * d[2]);
 	return 0;
 }
 

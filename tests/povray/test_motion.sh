@@ -31,6 +31,17 @@ carried() {
 		printf "%.9g %.9g %.9g\n", $1 * cos(a) + $3 * sin(a) + $6 * c, $2 + $7 * c, -$1 * sin(a) + $3 * cos(a) + $8 * c }'
 }
 
+# render_in DIR IMAGE BAKE-OPTIONS WxH POV-RAY-OPTIONS...: DIR/scene.pov's
+# three frames (clock 0, 0.5, 1) into DIR/IMAGE0..2.png with one render
+# thread, its bakes cached in DIR/cache
+render_in() {
+	dir=$1 img=$2 opts=$3 size=$4
+	shift 4
+	(cd "$dir" && DRAPE_CACHE=$dir/cache DRAPE_BAKE_OPTIONS=$opts "$POVRAY_DRAPE" +Iscene.pov \
+		"+W${size%x*}" "+H${size#*x}" -D -P +FN +KFI0 +KFF2 +KI0 +KF1 +WT1 "+O$dir/$img.png" "$@") \
+		>"$dir/$img.log" 2>&1 || { tail -n 5 "$dir/$img.log"; return 1; }
+}
+
 # spot IMAGE: "COUNT COL ROW" of the red spot's pixels (IMAGE against the
 # crate without it, plain, of the same frame)
 spot() {
@@ -114,8 +125,7 @@ drape { shadow light 1 drag <0.2, 1, 0.2>, <-0.2, 1, -0.2> region { <0, 1, -0.05
 #end
 EOF
 render_shadow() {
-	(cd "$s" && DRAPE_CACHE=$s/cache DRAPE_BAKE_OPTIONS="resolution=128 levels=4" "$POVRAY_DRAPE" +Iscene.pov +W160 +H120 -D -P +FN \
-		+KFI0 +KFF2 +KI0 +KF1 +WT1 "+O$s/$1.png" "$2") >"$s/$1.log" 2>&1 || { tail -n 5 "$s/$1.log"; return 1; }
+	render_in "$s" "$1" "resolution=128 levels=4" 160x120 "$2"
 }
 check "a crate carrying a ball on a post, its shadow edited, renders" render_shadow edited Declare=Drape=1
 check "... and unedited" render_shadow before Declare=Drape=0
@@ -166,12 +176,11 @@ drape {
 }
 #end
 EOF
+follow_options="resolution=128 levels=4 only=Floor box=-1,-0.2,-1.2,2.6,1,1.2"
 render_follow() {
 	img=$1
 	shift
-	(cd "$fw" && DRAPE_CACHE=$fw/cache DRAPE_BAKE_OPTIONS="resolution=128 levels=4 only=Floor box=-1,-0.2,-1.2,2.6,1,1.2" "$POVRAY_DRAPE" +Iscene.pov \
-		+W160 +H120 -D -P +FN +KFI0 +KFF2 +KI0 +KF1 +WT1 "+O$fw/$img.png" "$@") >"$fw/$img.log" 2>&1 ||
-		{ tail -n 5 "$fw/$img.log"; return 1; }
+	render_in "$fw" "$img" "$follow_options" 160x120 "$@"
 }
 check "a block's shadow edit that follows it renders" render_follow edited Declare=Drape=1
 check "... without 'follow'" render_follow still Declare=Drape=1 Declare=Follow=0
@@ -204,7 +213,7 @@ done
 check "frame 2 without 'follow': the edit stays where the first frame had it (the check can tell)" stays 2
 sed 's/follow Block/follow Blocks/' "$fw/scene.pov" >"$fw/unknown.pov"
 unknown_object() {
-	! (cd "$fw" && DRAPE_CACHE=$fw/cache DRAPE_BAKE_OPTIONS="resolution=128 levels=4 only=Floor box=-1,-0.2,-1.2,2.6,1,1.2" "$POVRAY_DRAPE" +Iunknown.pov \
+	! (cd "$fw" && DRAPE_CACHE=$fw/cache DRAPE_BAKE_OPTIONS=$follow_options "$POVRAY_DRAPE" +Iunknown.pov \
 		+W16 +H12 -D -P +FN "+O$fw/unknown.png") >"$fw/unknown.log" 2>&1 &&
 		grep -q "line 16: Parse Error: drape: 'Blocks' names no object" "$fw/unknown.log"
 }
@@ -234,8 +243,7 @@ drape {
 #end
 EOF
 render_warn() {
-	(cd "$w" && DRAPE_CACHE=$w/cache DRAPE_BAKE_OPTIONS=resolution=64 "$POVRAY_DRAPE" +Iscene.pov +W80 +H60 -D -P +FN \
-		+KFI0 +KFF2 +KI0 +KF1 +WT1 "+O$w/$1.png" "$2") >"$w/$1.log" 2>&1 || { tail -n 5 "$w/$1.log"; return 1; }
+	render_in "$w" "$1" resolution=64 80x60 "$2"
 }
 check "a scene whose sphere grows and whose box appears renders" render_warn edited Declare=Drape=1
 check "... and without its block" render_warn plain Declare=Drape=0
