@@ -133,6 +133,7 @@ bool DrapeEdits::ReadBlock(const drape_reader& reader, const std::string& dir, s
 		where = Where((int)blockPos.size() - 1, failure.line, failure.column);
 		return false;
 	}
+	sceneBaked.push_back(api->block_uses_scene_bake(scene, (int)blockPos.size() - 1) != 0);
 	return true;
 }
 
@@ -168,7 +169,7 @@ bool DrapeEdits::Follow(const std::vector<ObjectBase *>& objects, const std::vec
 		if(name == NULL)
 			continue;
 		where = Where((int)b, at.line, at.column);
-		if(!api->block_uses_scene_bake(scene, (int)b))
+		if(!sceneBaked[b])
 		{
 			message = "'follow' carries a block by its object's motion since the reference frame its scene is "
 			          "baked at: a block with a bake file of its own cannot follow";
@@ -215,9 +216,6 @@ bool DrapeEdits::Solve(int light_count, bool photons, bool radiosity, std::strin
 		where = Where(failure.block, failure.line, failure.column);
 		return false;
 	}
-	sceneBaked.assign(blockPos.size(), false);
-	for(size_t b = 0; b < blockPos.size(); b++)
-		sceneBaked[b] = (api->block_uses_scene_bake(scene, (int)b) != 0);
 	shadowBlock.resize(light_count);
 	for(int l = 0; l < light_count; l++)
 		shadowBlock[l] = api->block_of(scene, DRAPE_SHADOW, l);

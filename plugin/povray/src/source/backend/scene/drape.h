@@ -72,6 +72,13 @@ struct DrapeMotions
 	std::vector< std::pair<const ObjectBase *, size_t> > primitives;
 	/// what the user should know: an object changed or new
 	std::vector<std::string> warnings;
+	/// The motion of one primitive, or NULL where it stands as it did.
+	const DrapeMotion *Of(const ObjectBase *object) const
+	{
+		std::vector< std::pair<const ObjectBase *, size_t> >::const_iterator i =
+			std::lower_bound(primitives.begin(), primitives.end(), std::make_pair(object, (size_t)0));
+		return ((i == primitives.end()) || (i->first != object)) ? NULL : &motions[i->second];
+	}
 };
 
 /// The motion a Trace shades one hit with, restored when its shading ends
@@ -269,13 +276,7 @@ class DrapeEdits
 		/// or NULL where it stands as it did in the bake's frame.
 		const DrapeMotion *MotionOf(const ObjectBase *object) const
 		{
-			if(motions.primitives.empty())
-				return NULL;
-			std::vector< std::pair<const ObjectBase *, size_t> >::const_iterator i = std::lower_bound(
-				motions.primitives.begin(), motions.primitives.end(), std::make_pair(object, (size_t)0));
-			if((i == motions.primitives.end()) || (i->first != object))
-				return NULL;
-			return &motions.motions[i->second];
+			return motions.primitives.empty() ? NULL : motions.Of(object);
 		}
 		/// Where block i's 'drape' word is.
 		DrapeSourcePos BlockAt(int block) const { return Where(block, 0, 0); }

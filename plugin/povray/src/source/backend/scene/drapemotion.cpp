@@ -215,10 +215,9 @@ const DrapeMotion *DrapeObjectMotion(const DrapeMotions& motions, ObjectBase *ob
 	Primitives(object, parts);
 	for(size_t k = 0; k < parts.size(); k++)
 	{
-		std::vector< std::pair<const ObjectBase *, size_t> >::const_iterator i = std::lower_bound(
-			motions.primitives.begin(), motions.primitives.end(), std::make_pair((const ObjectBase *)parts[k], (size_t)0));
-		if((i != motions.primitives.end()) && (i->first == parts[k]) && motions.motions[i->second].edited)
-			return &motions.motions[i->second];
+		const DrapeMotion *m = motions.Of(parts[k]);
+		if((m != NULL) && m->edited)
+			return m;
 	}
 	return NULL;
 }
