@@ -98,6 +98,7 @@ SH_LOG_COMPILER = $(SHELL)
 AM_TESTS_ENVIRONMENT = \
 	DRAPE='$(abs_top_builddir)/drape'; export DRAPE; \
 	MKMESH='$(abs_top_builddir)/tests/mkmesh'; export MKMESH; \
+	SLOW_RENAME='$(abs_top_builddir)/tests/.libs/libslowrename.so'; export SLOW_RENAME; \
 	srcdir='$(srcdir)'; export srcdir; \
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1; export ASAN_OPTIONS; \
 	LSAN_OPTIONS=suppressions='$(abs_top_srcdir)/tests/lsan.supp'; export LSAN_OPTIONS; \
@@ -129,6 +130,11 @@ tests_imgtool_LDADD = $(PNG_LIBS) -lm
 tests_grid_check_SOURCES = tests/grid_check.c
 tests_grid_check_LDADD = libdrape.la -lm
 tests_mkmesh_SOURCES = tests/mkmesh.c
+# preloaded by test_outputs to hold a run inside its write window
+check_LTLIBRARIES = tests/libslowrename.la
+tests_libslowrename_la_SOURCES = tests/slow_rename.c
+tests_libslowrename_la_LDFLAGS = -module -avoid-version -shared -rpath /nowhere
+tests_libslowrename_la_LIBADD = -ldl
 tests_mkmesh_LDADD = -lm
 # the C++ adapter is linked statically here: its runtime is named
 UNIT_LDADD = libdrapecore.la -lstdc++ -lm

@@ -42,9 +42,13 @@ int cli_parse_long(const char *s, long lo, long hi, long *out);
  * one of the inputs; CLI_EXIT_OK otherwise (output_guard.c). */
 int cli_refuse_input_as_output(const char *cmd, const char *output,
                                const char *const *inputs, size_t count);
-/* SIGINT, SIGTERM and SIGHUP wait while an output is written. */
-void cli_hold_signals(sigset_t *saved);
-void cli_release_signals(const sigset_t *saved);
+/* SIGINT, SIGTERM and SIGHUP wait while an output is written: a signal
+ * that arrives in between takes effect at cli_release_signals. */
+typedef struct cli_signal_hold {
+	struct sigaction old[3];
+} cli_signal_hold;
+void cli_hold_signals(cli_signal_hold *hold);
+void cli_release_signals(const cli_signal_hold *hold);
 int cli_parse_double(const char *s, double lo, double hi, double *out);
 
 /* Runs argv (argv[0] looked up on the PATH) to its end, with its stdout

@@ -310,7 +310,7 @@ int cli_bake(int argc, char **argv)
 	if (!st) {
 		if (hook.fn)
 			hook.fn(hook.user, "write", 0, 1);
-		sigset_t saved;
+		cli_signal_hold saved;
 		cli_hold_signals(&saved);
 		st = drape_bake_write(bake, output, &err);
 		cli_release_signals(&saved);

@@ -46,7 +46,7 @@ int cli_export(int argc, char **argv)
 	drape_bake *bake;
 	if (drape_bake_read(in, &bake, &err))
 		return cli_fail(&err);
-	sigset_t saved;
+	cli_signal_hold saved;
 	cli_hold_signals(&saved);
 	drape_status st = drape_bake_export(bake, out, &err);
 	cli_release_signals(&saved);

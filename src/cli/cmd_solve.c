@@ -255,7 +255,7 @@ int cli_solve(int argc, char **argv)
 		rc = solve_blocks(&a, solver, bake, edits, edits_path, sols,
 		                  &nsol);
 		if (rc == CLI_EXIT_OK) {
-			sigset_t saved;
+			cli_signal_hold saved;
 			cli_hold_signals(&saved);
 			if (drape_solutions_write(
 			        (const drape_solution *const *)sols, nsol,

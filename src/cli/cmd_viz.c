@@ -195,7 +195,7 @@ int cli_viz(int argc, char **argv)
 		rc = cli_fail(&err);
 		goto done;
 	}
-	sigset_t saved;
+	cli_signal_hold saved;
 	cli_hold_signals(&saved);
 	st = drape_png_write(output, rgb, w, h, &err);
 	cli_release_signals(&saved);

@@ -33,17 +33,39 @@ int cli_refuse_input_as_output(const char *cmd, const char *output,
 	return CLI_EXIT_OK;
 }
 
-void cli_hold_signals(sigset_t *saved)
+/* Blocking the signals (sigprocmask) would hold them in the calling
+ * thread only: the bake's worker threads would still take a process-wide
+ * SIGTERM and end the run mid-write.  A handler is process-wide, so
+ * whichever thread the signal lands in, it only notes it; the signal is
+ * raised again, with its own disposition back, once the write is over. */
+static const int held[] = {SIGINT, SIGTERM, SIGHUP};
+static volatile sig_atomic_t pending;
+
+static void note_signal(int sig)
 {
-	sigset_t hold;
-	sigemptyset(&hold);
-	sigaddset(&hold, SIGINT);
-	sigaddset(&hold, SIGTERM);
-	sigaddset(&hold, SIGHUP);
-	sigprocmask(SIG_BLOCK, &hold, saved);
+	pending = sig;
 }
 
-void cli_release_signals(const sigset_t *saved)
+void cli_hold_signals(cli_signal_hold *hold)
 {
-	sigprocmask(SIG_SETMASK, saved, NULL);
+	struct sigaction note;
+	memset(&note, 0, sizeof note);
+	note.sa_handler = note_signal;
+	note.sa_flags = SA_RESTART; /* the write goes on where it was */
+	sigfillset(&note.sa_mask);
+	pending = 0;
+	for (size_t i = 0; i < sizeof held / sizeof *held; i++) {
+		sigaction(held[i], NULL, &hold->old[i]);
+		/* a signal the caller ignores (nohup) stays ignored */
+		if (hold->old[i].sa_handler != SIG_IGN)
+			sigaction(held[i], &note, NULL);
+	}
+}
+
+void cli_release_signals(const cli_signal_hold *hold)
+{
+	for (size_t i = 0; i < sizeof held / sizeof *held; i++)
+		sigaction(held[i], &hold->old[i], NULL);
+	if (pending)
+		raise(pending);
 }

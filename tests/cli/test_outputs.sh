@@ -112,4 +112,37 @@ signals_leave_nothing_half() {
 }
 check "SIGTERM, SIGINT or SIGHUP at any moment leave no temporary file and no half output" signals_leave_nothing_half
 
+# The case above lands in the write window by chance.  This one is sure to:
+# a shim ($SLOW_RENAME) holds the bake's final rename for a second, with
+# its temporary file complete, and says when it is there; the signal then
+# arrives while the bake's worker threads are alive to take it.  SIGINT is
+# given its default back (env), since a shell's background job ignores it.
+signal_during_write() {
+	s=$1
+	rm -f "$tmp"/mid.vdb "$tmp"/mid.vdb.tmp.* "$tmp/mark"
+	env --default-signal="$s" SLOW_RENAME_MARK="$tmp/mark" SLOW_RENAME_SECONDS=1 \
+		LD_PRELOAD="$SLOW_RENAME" ASAN_OPTIONS="${ASAN_OPTIONS:-}:verify_asan_link_order=0" \
+		"$DRAPE" bake -q -r 32 --points 800 "$tmp/plane.obj" -o "$tmp/mid.vdb" &
+	pid=$!
+	while [ ! -e "$tmp/mark" ] && kill -0 "$pid" 2>/dev/null; do
+		sleep 0.01
+	done
+	[ -e "$tmp/mark" ] || { echo "the bake ended without renaming its output"; return 1; }
+	ls "$tmp"/mid.vdb.tmp.* >/dev/null 2>&1 || { echo "no temporary file at the rename"; return 1; }
+	kill -s "$s" "$pid"
+	st=0
+	wait "$pid" || st=$?
+	if ls "$tmp"/mid.vdb.tmp.* >/dev/null 2>&1; then
+		echo "SIG$s during the write left a temporary file (exit $st)"
+		return 1
+	fi
+	# the signal is not lost: it ends the run as itself once the write is over
+	[ "$st" -eq $((128 + $(kill -l "$s"))) ] || { echo "SIG$s during the write: exit $st"; return 1; }
+	"$DRAPE" info "$tmp/mid.vdb" >/dev/null || { echo "SIG$s during the write left a damaged output"; return 1; }
+	echo "SIG$s during the write: whole output, no temporary file, exit $st"
+}
+for s in TERM INT HUP; do
+	check "SIG$s during the write waits for it, then ends the run as SIG$s" signal_during_write "$s"
+done
+
 done_testing
