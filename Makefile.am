@@ -83,7 +83,8 @@ endif
 # ---- drape-povray.so: the plug-in povray-drape loads -----------------------
 pkglib_LTLIBRARIES = drape-povray.la
 drape_povray_la_SOURCES = plugin/drape_povray.h plugin/drape_povray.c \
-	plugin/ray_turn.h plugin/ray_turn.c plugin/scene_bake.h plugin/scene_bake.c
+	plugin/ray_turn.h plugin/ray_turn.c plugin/scene_bake.h plugin/scene_bake.c \
+	plugin/solve_cache.h plugin/solve_cache.c
 drape_povray_la_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/plugin
 drape_povray_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden
 drape_povray_la_LIBADD = libdrape.la -lm
@@ -160,7 +161,7 @@ tests_unit_test_viz_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tes
 tests_unit_test_viz_LDADD = $(UNIT_LDADD)
 tests_unit_test_plugin_SOURCES = tests/unit/harness.h tests/unit/mesh_fixture.h tests/unit/test_plugin.c \
 	plugin/drape_povray.c plugin/drape_povray.h plugin/ray_turn.c plugin/ray_turn.h \
-	plugin/scene_bake.c plugin/scene_bake.h
+	plugin/scene_bake.c plugin/scene_bake.h plugin/solve_cache.c plugin/solve_cache.h
 tests_unit_test_plugin_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/plugin
 tests_unit_test_plugin_LDADD = $(UNIT_LDADD)
 

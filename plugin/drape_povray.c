@@ -13,6 +13,7 @@
 #include "drape_povray.h"
 #include "ray_turn.h"
 #include "scene_bake.h"
+#include "solve_cache.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -180,7 +181,7 @@ static int read_block(drape_povray_scene *s, const drape_reader *reader,
 }
 
 /* The bake of a block, read (and its solver built) on first use. */
-static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
+static int load_bake(drape_povray_scene *s, block *b, int index,
                      drape_povray_failure *f)
 {
 	const char *path = b->bake_path ? b->bake_path : s->scene_bake_label;
@@ -214,17 +215,11 @@ static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
 		fail_at(f, index, drape_edit_bake_pos(b->edit), msg);
 		return -1;
 	}
-	if (drape_solver_new(lb.bake, threads, &lb.solver, &err)) {
-		drape_bake_free(lb.bake);
-		fail_at(f, index, drape_edit_bake_pos(b->edit), err.message);
-		return -1;
-	}
 	drape_bake_summary sum;
 	drape_bake_summarize(lb.bake, &sum);
 	lb.voxel = sum.voxel_size;
 	lb.path = strdup(path);
 	if (!lb.path) {
-		drape_solver_free(lb.solver);
 		drape_bake_free(lb.bake);
 		fail_at(f, index, drape_edit_bake_pos(b->edit),
 		        "out of memory");
@@ -235,33 +230,74 @@ static int load_bake(drape_povray_scene *s, block *b, int index, int threads,
 	return 0;
 }
 
-static int solve(drape_povray_scene *s, int threads, drape_povray_failure *f)
+/* Solves block i, or reads its solution from the cache: what it did is
+ * added to log. */
+static int solve_block(drape_povray_scene *s, size_t i, int threads,
+                       const char *cache_prefix, char *log, size_t log_size,
+                       drape_povray_failure *f)
 {
+	block *b = &s->blocks[i];
+	loaded_bake *lb = &s->bakes[b->bake];
+	drape_solve_options opt;
+	drape_solve_options_init(&opt);
+	opt.threads = threads;
+	char path[4096 + 64];
+	int cached = cache_prefix && cache_prefix[0] &&
+	             solve_cache_path(cache_prefix, lb->bake, b->edit, &opt,
+	                              path, sizeof path) == 0;
+	drape_error err;
+	size_t used = log ? strlen(log) : 0;
+	if (cached && (b->solution = solve_cache_read(path))) {
+		if (log)
+			snprintf(log + used, log_size - used,
+			         "%sdrape: block %zu's solution, unchanged: %s",
+			         used ? "\n" : "", i + 1, path);
+		return 0;
+	}
+	if (!lb->solver &&
+	    drape_solver_new(lb->bake, threads, &lb->solver, &err)) {
+		fail_at(f, (int)i, drape_edit_bake_pos(b->edit), err.message);
+		return -1;
+	}
+	drape_solve_report report;
+	if (drape_solve(lb->solver, b->edit, "drape", NULL, &opt, &b->solution,
+	                &report, &err)) {
+		fail_at(f, (int)i, (drape_source_pos){err.line, err.column},
+		        err.message);
+		return -1;
+	}
+	if (!cached || !log)
+		return 0;
+	drape_error werr;
+	int kept = solve_cache_write(path, b->solution, &werr) == 0;
+	snprintf(log + used, log_size - used,
+	         "%sdrape: solved block %zu in %.3f s%s%s", used ? "\n" : "",
+	         i + 1, report.seconds,
+	         kept ? " into " : "; not kept: ", kept ? path : werr.message);
+	return 0;
+}
+
+static int solve(drape_povray_scene *s, int threads, const char *cache_prefix,
+                 char *log, size_t log_size, drape_povray_failure *f)
+{
+	if (log && log_size)
+		log[0] = '\0';
 	for (size_t i = 0; i < s->block_count; i++) {
 		block *b = &s->blocks[i];
 		if (b->map)
 			continue;
-		if (load_bake(s, b, (int)i, threads, f))
+		if (load_bake(s, b, (int)i, f) ||
+		    solve_block(s, i, threads, cache_prefix, log, log_size, f))
 			return -1;
-		loaded_bake *lb = &s->bakes[b->bake];
-		drape_solve_options opt;
-		drape_solve_options_init(&opt);
-		opt.threads = threads;
-		drape_error err;
-		if (drape_solve(lb->solver, b->edit, "drape", NULL, &opt,
-		                &b->solution, NULL, &err)) {
-			fail_at(f, (int)i,
-			        (drape_source_pos){err.line, err.column},
-			        err.message);
-			return -1;
-		}
 		/* the renderer queries the map inside an edit at every
 		 * shading point: tabulated, a query costs a quarter */
 		drape_map_options mo;
 		drape_map_options_init(&mo);
 		mo.tabulate = 1;
 		mo.threads = threads;
-		if (drape_map_new(lb->bake, b->solution, &mo, &b->map, &err)) {
+		drape_error err;
+		if (drape_map_new(s->bakes[b->bake].bake, b->solution, &mo,
+		                  &b->map, &err)) {
 			fail_at(f, (int)i, drape_edit_bake_pos(b->edit),
 			        err.message);
 			return -1;

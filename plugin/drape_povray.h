@@ -29,7 +29,7 @@
 extern "C" {
 #endif
 
-#define DRAPE_POVRAY_ABI 6
+#define DRAPE_POVRAY_ABI 7
 #define DRAPE_POVRAY_ENTRY "drape_povray_entry"
 
 /* All drape { } blocks of one frame. */
@@ -83,8 +83,14 @@ typedef struct drape_povray_api {
 	                  size_t log_size, drape_povray_failure *failure);
 
 	/* Loads the bakes and solves every block (threads: 0 for all cores;
-	 * the result does not depend on it).  Returns 0, or -1. */
+	 * the result does not depend on it).  cache_prefix ("DIR/stem", as
+	 * for bake_scene; NULL: none): a block's solution is read from
+	 * DIR/stem-solve-KEY.vdb, KEY a hash of its bake's identity, its
+	 * canonical form and the solver's version, or solved and kept there
+	 * (plugin/solve_cache.h); log: a line per block on which it was.
+	 * Returns 0, or -1. */
 	int (*solve)(drape_povray_scene *scene, int threads,
+	             const char *cache_prefix, char *log, size_t log_size,
 	             drape_povray_failure *failure);
 
 	/* Binds each component, and the shadow of each of the scene's

@@ -433,6 +433,7 @@ void drape_bake_summarize(const drape_bake *b, drape_bake_summary *s)
 	    b->grid.data_bytes + b->grid.table_size * sizeof(grid_slot) +
 	    b->point_count * (6 * sizeof(float) + sizeof(int32_t));
 	s->mesh_count = b->mesh_count;
+	s->identity = b->identity;
 }
 
 drape_status drape_bake_object_info(const drape_bake *b, size_t i,

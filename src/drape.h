@@ -316,6 +316,10 @@ typedef struct drape_bake_summary {
 	uint64_t bricks, active_voxels;
 	uint64_t memory_bytes; /* in-memory size of grid and points */
 	size_t mesh_count;
+	/* a hash of the points, their levels and the voxel size: what a
+	 * solution is tied to (two bakes with the same identity solve an
+	 * edit to the same solution) */
+	uint64_t identity;
 } drape_bake_summary;
 
 DRAPE_API void drape_bake_summarize(const drape_bake *bake,
@@ -600,6 +604,10 @@ DRAPE_API void drape_edit_list_free(drape_edit_list *l);
  * *text is malloc'ed and NUL-terminated.  Parsing it gives an equal edit. */
 DRAPE_API drape_status drape_edits_format(const drape_edit_list *l, char **text,
                                           drape_error *err);
+/* The canonical literal form of one block (as drape_edits_format writes
+ * it, without the file's heading comment). */
+DRAPE_API drape_status drape_edit_format(const drape_edit *e, char **text,
+                                         drape_error *err);
 /* Writes the canonical form atomically. */
 DRAPE_API drape_status drape_edits_write(const drape_edit_list *l,
                                          const char *path, drape_error *err);

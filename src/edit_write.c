@@ -186,6 +186,22 @@ drape_status drape_edits_format(const drape_edit_list *l, char **text,
 	return DRAPE_OK;
 }
 
+drape_status drape_edit_format(const drape_edit *e, char **text,
+                               drape_error *err)
+{
+	drape_error_clear(err);
+	if (!e || !text)
+		return err_fail(err, DRAPE_E_INVALID, "no edit");
+	out o = {0};
+	put_block(&o, e);
+	if (o.failed) {
+		free(o.buf);
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
+	}
+	*text = o.buf;
+	return DRAPE_OK;
+}
+
 drape_status drape_edits_write(const drape_edit_list *l, const char *path,
                                drape_error *err)
 {

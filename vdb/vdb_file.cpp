@@ -753,11 +753,17 @@ extern "C" drape_status dvdb_encode_solutions(const drape_solution *const *sols,
 		openvdb::GridPtrVec grids;
 		for (size_t k = 0; k < count; k++) {
 			const drape_solution &s = *sols[k];
-			std::vector<Vec3f> pos(s.count), rest(s.count);
+			// P is stored relative to its voxel, which does not
+			// give the float back bit for bit; "world" keeps the
+			// position as solved, so a solution read again maps as
+			// it did
+			std::vector<Vec3f> pos(s.count), rest(s.count),
+			    world(s.count);
 			std::vector<openvdb::math::Quats> orient(s.count);
 			std::vector<int32_t> level(s.count), id(s.count);
 			for (size_t i = 0; i < s.count; i++) {
 				pos[i] = Vec3f(s.x[i], s.y[i], s.z[i]);
+				world[i] = pos[i];
 				rest[i] = Vec3f(s.rx[i], s.ry[i], s.rz[i]);
 				orient[i] = openvdb::math::Quats(
 				    s.q[4 * i], s.q[4 * i + 1], s.q[4 * i + 2],
@@ -768,6 +774,7 @@ extern "C" drape_status dvdb_encode_solutions(const drape_solution *const *sols,
 			PointsBuilder pb(pos, 2.0 * s.r_M,
 			                 key("solution_", k, ""));
 			pb.add("rest", rest);
+			pb.add("world", world);
 			pb.add("orient", orient);
 			pb.add("level", level);
 			pb.add("id", id);
@@ -847,6 +854,13 @@ static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
 				    pg.getName().c_str(), name);
 			}
 		pts::AttributeHandle<Vec3f> P(leaf->constAttributeArray("P"));
+		// solutions written before "world" was kept have P alone
+		const bool exact = leaf->attributeSet().find("world") !=
+		                   pts::AttributeSet::INVALID_POS;
+		std::unique_ptr<pts::AttributeHandle<Vec3f>> world;
+		if (exact)
+			world.reset(new pts::AttributeHandle<Vec3f>(
+			    leaf->constAttributeArray("world")));
 		pts::AttributeHandle<Vec3f> rest(
 		    leaf->constAttributeArray("rest"));
 		pts::AttributeHandle<openvdb::math::Quats> orient(
@@ -865,8 +879,10 @@ static drape_status read_solution(const openvdb::points::PointDataGrid &pg,
 			}
 			seen[size_t(i)] = 1;
 			// positions: voxel-relative P back to world space
-			const openvdb::Vec3d w = pg.transform().indexToWorld(
-			    P.get(*it) + it.getCoord().asVec3d());
+			const openvdb::Vec3d w =
+			    exact ? openvdb::Vec3d(world->get(*it))
+			          : pg.transform().indexToWorld(
+			                P.get(*it) + it.getCoord().asVec3d());
 			const Vec3f r = rest.get(*it);
 			const openvdb::math::Quats q = orient.get(*it);
 			s->x[i] = float(w.x());

@@ -12,6 +12,16 @@ skip_without_povray() {
 	fi
 }
 
+# when the test began: nothing it renders may write into the source tree
+: >"$tmp/.began"
+# source_untouched: a check that the examples' folders hold no file made
+# since (a cache beside a scene there: bakes, kept solutions)
+source_untouched() {
+	made=$(find "$srcdir/examples" -newer "$tmp/.began" -print)
+	[ -z "$made" ] || { echo "written into the source tree: $made"; return 1; }
+	echo "nothing written under $srcdir/examples"
+}
+
 # render_example NAME: scripts/example at 160x120, one render thread.
 render_example() {
 	DRAPE_OUT=$tmp/out DRAPE_BUILD=$DRAPE_BUILD \
@@ -25,7 +35,8 @@ render_image() {
 	dir=$tmp/out/$1
 	img=$2
 	shift 2
-	(cd "$dir" && "$POVRAY_DRAPE" "+I$ex/scene.pov" "+L$ex" +W160 +H120 -D -P +FN \
+	# the cache (bakes, kept solutions) in the output, not beside the scene
+	(cd "$dir" && DRAPE_CACHE=${DRAPE_CACHE:-$dir/drape-cache} "$POVRAY_DRAPE" "+I$ex/scene.pov" "+L$ex" +W160 +H120 -D -P +FN \
 		"+O$dir/$img.png" "$@") >"$dir/$img.log" 2>&1 ||
 		{ tail -n 5 "$dir/$img.log"; return 1; }
 }

@@ -241,4 +241,6 @@ refraction_slides_on_a_sphere() {
 }
 check "refraction through a curved glass: what the sphere shows at A, it shows at B" refraction_slides_on_a_sphere
 
+check "the renders wrote nothing beside the examples in the source tree" source_untouched
+
 done_testing

@@ -72,8 +72,8 @@ primitives_arrived() {
 }
 check "primitives: the block's shadow left its place on the floor plane for the drag's target" \
 	primitives_arrived
-check "primitives: the render baked the scene into the example's cache, once" \
-	sh -c "[ \$(ls '$out/primitives/drape-cache' | wc -l) = 1 ] && grep -q 'baked the scene' '$out/primitives/after.log'"
+check "primitives: the render baked the scene into the example's cache, once (beside it: the block's solution)" \
+	sh -c "[ \$(ls '$out/primitives/drape-cache' | grep -cv -- -solve-) = 1 ] && grep -q 'baked the scene' '$out/primitives/after.log'"
 
 # ---- two-lights: only light 1's shadow moves -----------------------------
 tl=$out/two-lights
@@ -237,5 +237,7 @@ keyframed_arrived() { # K
 for k in 1 2 3 4; do
 	check "keyframed: frame $k's shadow reaches that frame's drag target (lit floor before)" keyframed_arrived $k
 done
+
+check "the renders wrote nothing beside the examples in the source tree" source_untouched
 
 done_testing

@@ -92,11 +92,34 @@ alone() {
 }
 check "moving-receiver: frame 2 rendered alone is the same file as frame 2 of the animation" alone
 one_bake() {
-	n=$(ls "$mr/drape-cache"/*.vdb | wc -l)
+	n=$(ls "$mr/drape-cache"/*.vdb | grep -cv -- '-solve-')
 	echo "$n bake(s) in the cache"
 	[ "$n" -eq 1 ]
 }
 check "moving-receiver: the three frames share one bake, the first frame's" one_bake
+# the block does not depend on the clock: the shot solves it once, and
+# every later frame, and a frame rendered again, reads that solution
+one_solve() {
+	n=$(ls "$mr/drape-cache"/*-solve-*.vdb | wc -l)
+	echo "$n solution(s) in the cache"
+	[ "$n" -eq 1 ] || return 1
+	grep "solution" "$mr/alone.log"
+	grep -q "drape: block 1's solution, unchanged: $mr/drape-cache/" "$mr/alone.log" &&
+		! grep -q "drape: solved block" "$mr/alone.log"
+}
+check "moving-receiver: the shot solves its block once; frame 2 alone reads that solution" one_solve
+# ... and what it reads is what a solve gives: frame 2 alone with the bake
+# but no solution in its cache solves, and makes the same file
+solved_afresh() {
+	mkdir -p "$mr/cold-cache"
+	for f in "$mr/drape-cache"/*.vdb; do
+		case $f in *-solve-*) ;; *) cp "$f" "$mr/cold-cache/" ;; esac
+	done
+	DRAPE_CACHE=$mr/cold-cache DRAPE_BAKE_OPTIONS=$options render_image moving-receiver cold Declare=Drape=1 +KFI0 +KFF2 +KI0 +KF1 +SF2 +EF2 +WT1 || return 1
+	grep "solved block" "$mr/cold.log" || return 1
+	cmp "$mr/cold2.png" "$mr/frame2.png"
+}
+check "moving-receiver: frame 2 solved afresh is the same file as with the kept solution" solved_afresh
 
 # ---- a shadow edited on the moving crate rides on it too --------------------
 # (the caster, a ball on a post, is part of the crate; the light shines

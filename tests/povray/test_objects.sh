@@ -136,4 +136,6 @@ check "object-caustic: the ring's caustic cusp at the drag's source before is at
 check "object-caustic: without photons the edit changes no pixel" \
 	same_pixels "$oc/nophotons.png" "$oc/nophotons-after.png"
 
+check "the renders wrote nothing beside the examples in the source tree" source_untouched
+
 done_testing

@@ -222,12 +222,18 @@ render() { # SCENE IMAGE [OPTIONS]
 	shift 2
 	(cd "$tmp" && "$POVRAY_DRAPE" "+I$s.pov" +W160 +H120 -D -P +FN "+O$i.png" +WT1 -GS -GR "$@") >"$tmp/$i.log" 2>&1
 }
+# bakes DIR, solutions DIR: how many of the cache's files are each
+bakes() { ls "$@" | grep -cv -- '-solve-' || true; }
+solutions() { ls "$@" | grep -c -- '-solve-' || true; }
 render drag after || true
-check "the first render bakes the scene into the cache" \
-	sh -c "grep -q 'baked the scene' '$tmp/after.log' && [ \$(ls '$tmp/cache' | wc -l) = 1 ]"
+check "the first render bakes the scene into the cache, and keeps the block's solution beside it" \
+	sh -c "grep -q 'baked the scene' '$tmp/after.log' && grep -q 'solved block 1 in' '$tmp/after.log' &&
+		[ \$(ls '$tmp/cache' | grep -cv -- -solve-) = 1 ] && [ \$(ls '$tmp/cache' | grep -c -- -solve-) = 1 ]"
 render drag after2 || true
-check "a render of the unchanged scene reuses the bake" \
-	sh -c "grep -q 'unchanged' '$tmp/after2.log' && ! grep -q 'baked the scene' '$tmp/after2.log' && [ \$(ls '$tmp/cache' | wc -l) = 1 ]"
+check "a render of the unchanged scene reuses the bake and the solution" \
+	sh -c "grep -q 'bake, unchanged' '$tmp/after2.log' && ! grep -q 'baked the scene' '$tmp/after2.log' &&
+		grep -q 'solution, unchanged' '$tmp/after2.log' && ! grep -q 'solved block' '$tmp/after2.log' &&
+		[ \$(ls '$tmp/cache' | wc -l) = 2 ]"
 # (pixels: POV-Ray's PNGs carry the time of the render)
 check "the render that baked and the one that read the cache give the same pixels" \
 	"$IMGTOOL" diff "$tmp/after.png" "$tmp/after2.png" --max 0 --mean 0
@@ -249,8 +255,9 @@ sed 's/<1.5, 0.8, 1.5>/<1.5, 0.8, 1.6>/' "$tmp/drag.pov" >"$tmp/moved.pov"
 cp "$tmp/drag.pov" "$tmp/drag.keep"
 cp "$tmp/moved.pov" "$tmp/drag.pov"
 render drag after3 || true
-check "a changed scene bakes again, into a file of its own" \
-	sh -c "grep -q 'baked the scene' '$tmp/after3.log' && [ \$(ls '$tmp/cache' | wc -l) = 2 ]"
+check "a changed scene bakes again, into a file of its own, and solves again on it" \
+	sh -c "grep -q 'baked the scene' '$tmp/after3.log' && grep -q 'solved block 1 in' '$tmp/after3.log' &&
+		[ \$(ls '$tmp/cache' | grep -cv -- -solve-) = 2 ] && [ \$(ls '$tmp/cache' | grep -c -- -solve-) = 2 ]"
 cp "$tmp/drag.keep" "$tmp/drag.pov"
 export DRAPE_CACHE="$tmp/cache2"
 render drag p1 & p1=$!
@@ -260,8 +267,8 @@ wait $p1 || rc1=$?
 wait $p2 || rc2=$?
 shared_cache() {
 	echo "exit statuses $rc1 $rc2; cache: $(ls "$tmp/cache2" | tr '\n' ' ')"
-	[ "$rc1" = 0 ] && [ "$rc2" = 0 ] && [ "$(ls "$tmp/cache2" | wc -l)" = 1 ] &&
-		"$DRAPE" info "$tmp"/cache2/*.vdb >/dev/null &&
+	[ "$rc1" = 0 ] && [ "$rc2" = 0 ] && [ "$(bakes "$tmp/cache2")" = 1 ] && [ "$(solutions "$tmp/cache2")" = 1 ] &&
+		"$DRAPE" info "$(ls "$tmp"/cache2/*.vdb | grep -v -- -solve-)" >/dev/null &&
 		"$IMGTOOL" diff "$tmp/p1.png" "$tmp/p2.png" --max 0 --mean 0
 }
 check "two frames rendered at once share the cache without corrupting it" shared_cache

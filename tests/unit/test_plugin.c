@@ -13,6 +13,7 @@
 #include <ctype.h>
 #include <pthread.h>
 #include <stdlib.h>
+#include <string.h>
 
 static char bake_path[400];
 
@@ -200,13 +201,82 @@ TEST(a_followed_block_is_carried_before_its_solve)
 	CHECK(at.line == 4 && at.column == 3);
 	const double m[12] = {1, 0, 0, 0.1, 0, 1, 0, 0, 0, 0, 1, 0};
 	a->carry_block(s, 0, m);
-	CHECK(a->solve(s, 2, &f) == 0);
+	CHECK(a->solve(s, 2, NULL, NULL, 0, &f) == 0);
 	CHECK(a->bind(s, 0, 0, 0, &f) == 0);
 	double y[3] = {0.6, 0.5, 0}, x[3];
 	CHECK(a->map_point(s, 0, y, NULL, x) == 1);
 	CHECK_NEAR(x[0], 0.5, 0.01);
 	CHECK_NEAR(x[1], 0.5, 0.01);
 	a->scene_free(s);
+}
+
+/* Solves the drag's block with the solution cache at prefix: map_point's
+ * answers at a row of points, and the solve's log line. */
+static int solve_cached(const char *prefix, const char *drag, double xs[30],
+                        char *log, size_t log_size)
+{
+	const drape_povray_api *a = api();
+	drape_povray_scene *s = a->scene_new();
+	drape_povray_failure f;
+	char body[200];
+	snprintf(body, sizeof body, "  texture\n  drag %s\n", drag);
+	int ok = read_text(s, block(body), "", &f, NULL) == 0 &&
+	         a->solve(s, 1, prefix, log, log_size, &f) == 0;
+	for (int i = 0; ok && i < 10; i++) {
+		double y[3] = {0.45 + 0.02 * i, 0.5, 0};
+		xs[3 * i] = xs[3 * i + 1] = xs[3 * i + 2] = -1;
+		a->map_point(s, 0, y, NULL, xs + 3 * i);
+	}
+	a->scene_free(s);
+	return ok ? 0 : -1;
+}
+
+/* The path a log line names after its last space. */
+static const char *logged_path(const char *log)
+{
+	const char *sp = strrchr(log, ' ');
+	return sp ? sp + 1 : "";
+}
+
+TEST(a_solution_is_kept_and_read_again_bit_for_bit)
+{
+	char prefix[400], log[2000], kept[2000];
+	snprintf(prefix, sizeof prefix, "%s/solves/plane", fixture_dir);
+	double cold[30], warm[30], other[30];
+	const char *drag = "<0.5, 0.5, 0>, <0.56, 0.5, 0>";
+	CHECK(solve_cached(prefix, drag, cold, log, sizeof log) == 0);
+	CHECK_STR_CONTAINS(log, "drape: solved block 1 in ");
+	snprintf(kept, sizeof kept, "%s", logged_path(log));
+	CHECK_STR_CONTAINS(kept, "/solves/plane-solve-");
+	FILE *fp = fopen(kept, "rb");
+	CHECK(fp != NULL);
+	if (fp)
+		fclose(fp);
+	/* the same block again: read, not solved, and the same map */
+	CHECK(solve_cached(prefix, drag, warm, log, sizeof log) == 0);
+	CHECK_STR_CONTAINS(log, "drape: block 1's solution, unchanged: ");
+	CHECK(strcmp(logged_path(log), kept) == 0);
+	CHECK(memcmp(cold, warm, sizeof cold) == 0);
+	/* another drag is another solve, in another file */
+	CHECK(solve_cached(prefix, "<0.5, 0.5, 0>, <0.5, 0.56, 0>", other, log,
+	                   sizeof log) == 0);
+	CHECK_STR_CONTAINS(log, "drape: solved block 1 in ");
+	CHECK(strcmp(logged_path(log), kept) != 0);
+	CHECK(memcmp(cold, other, sizeof cold) != 0);
+	/* a damaged file is solved again and replaced */
+	fp = fopen(kept, "wb");
+	CHECK(fp && fputs("not a solution", fp) >= 0);
+	if (fp)
+		fclose(fp);
+	CHECK(solve_cached(prefix, drag, warm, log, sizeof log) == 0);
+	CHECK_STR_CONTAINS(log, "drape: solved block 1 in ");
+	CHECK(memcmp(cold, warm, sizeof cold) == 0);
+	CHECK(solve_cached(prefix, drag, warm, log, sizeof log) == 0);
+	CHECK_STR_CONTAINS(log, "unchanged");
+	/* no cache: solved, nothing said */
+	CHECK(solve_cached(NULL, drag, warm, log, sizeof log) == 0);
+	CHECK(log[0] == '\0');
+	CHECK(memcmp(cold, warm, sizeof cold) == 0);
 }
 
 TEST(a_solved_block_maps_the_target_to_the_source)
@@ -220,7 +290,7 @@ TEST(a_solved_block_maps_the_target_to_the_source)
 	                        "  region { <0.5, 0.5, 0>, 0.3 }\n"),
 	                  "", &f, NULL);
 	CHECK(b == 0);
-	CHECK(a->solve(s, 2, &f) == 0);
+	CHECK(a->solve(s, 2, NULL, NULL, 0, &f) == 0);
 	CHECK(a->bind(s, 2, 0, 0, &f) == 0);
 	CHECK(a->block_of(s, DRAPE_SHADOW, 1) == 0);
 	CHECK(a->block_of(s, DRAPE_SHADOW, 0) == -1);
@@ -262,7 +332,7 @@ TEST(a_shadow_point_is_lifted_a_voxel_along_the_turned_normal)
 	CHECK(read_text(
 	          s, block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"),
 	          "", &f, NULL) == 0);
-	CHECK(a->solve(s, 1, &f) == 0);
+	CHECK(a->solve(s, 1, NULL, NULL, 0, &f) == 0);
 	double y[3] = {0.6, 0.5, 0}, on[3], lifted[3], n[3] = {0, 0, 5};
 	CHECK(a->map_point(s, 0, y, NULL, on) == 1);
 	CHECK(a->map_point(s, 0, y, n, lifted) == 1);
@@ -288,7 +358,7 @@ TEST(blocks_on_one_bake_share_it)
 	CHECK(read_text(
 	          s, block("  texture\n  drag <0.3, 0.3, 0>, <0.3, 0.4, 0>\n"),
 	          "", &f, NULL) == 1);
-	CHECK(a->solve(s, 1, &f) == 0);
+	CHECK(a->solve(s, 1, NULL, NULL, 0, &f) == 0);
 	double y[3] = {0.3, 0.4, 0}, x[3];
 	CHECK(a->map_point(s, 1, y, NULL, x) == 1);
 	CHECK_NEAR(x[1], 0.3, 0.02);
@@ -312,16 +382,16 @@ TEST(blocks_on_one_bake_share_it)
 	         "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n}\n",
 	         copy);
 	CHECK(read_text(s, text, "", &f, NULL) == 0);
-	CHECK(a->solve(s, 1, &f) == 0);
+	CHECK(a->solve(s, 1, NULL, NULL, 0, &f) == 0);
 	CHECK(unlink(copy) == 0);
 	CHECK(read_text(s, text, "", &f, NULL) == 1);
-	CHECK(a->solve(s, 1, &f) == 0);
+	CHECK(a->solve(s, 1, NULL, NULL, 0, &f) == 0);
 	snprintf(text, sizeof text,
 	         "drape {\n  bake \"%s.gone\"\n  texture\n"
 	         "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n}\n",
 	         copy);
 	CHECK(read_text(s, text, "", &f, NULL) == 2);
-	CHECK(a->solve(s, 1, &f) == -1);
+	CHECK(a->solve(s, 1, NULL, NULL, 0, &f) == -1);
 	a->scene_free(s);
 }
 
@@ -358,7 +428,7 @@ TEST(failures_name_the_block_and_position)
 	drape_source_pos fp;
 	CHECK(a->block_follow(s, 0, &fp) == NULL);
 	CHECK(a->block_follow(s, 1, &fp) == NULL);
-	CHECK(a->solve(s, 1, &f) == -1);
+	CHECK(a->solve(s, 1, NULL, NULL, 0, &f) == -1);
 	CHECK(f.block == 0);
 	CHECK_STR_CONTAINS(f.message, "the scene was not baked");
 	a->scene_free(s);
@@ -367,7 +437,7 @@ TEST(failures_name_the_block_and_position)
 	                "", &f, NULL) == 0);
 	CHECK(a->wants_scene_bake(s) == 0);
 	CHECK(a->block_uses_scene_bake(s, 0) == 0);
-	CHECK(a->solve(s, 1, &f) == -1);
+	CHECK(a->solve(s, 1, NULL, NULL, 0, &f) == -1);
 	CHECK(f.block == 0 && f.line == 3 && f.column == 3);
 	CHECK_STR_CONTAINS(f.message, "/no/such.vdb");
 	a->scene_free(s);
@@ -377,7 +447,7 @@ TEST(failures_name_the_block_and_position)
 	                block("  shadow\n  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n"
 	                      "  pin <5, 5, 5>\n"),
 	                "", &f, NULL) == 0);
-	CHECK(a->solve(s, 1, &f) == -1);
+	CHECK(a->solve(s, 1, NULL, NULL, 0, &f) == -1);
 	CHECK(f.line == 5);
 	CHECK_STR_CONTAINS(f.message, "farther than 3 voxels");
 	a->scene_free(s);
@@ -391,7 +461,7 @@ static drape_povray_scene *solved(const char *const *texts)
 	for (int i = 0; texts[i]; i++)
 		if (read_text(s, texts[i], "", &f, NULL) != i)
 			printf("# %s\n", f.message);
-	if (api()->solve(s, 1, &f))
+	if (api()->solve(s, 1, NULL, NULL, 0, &f))
 		printf("# %s\n", f.message);
 	return s;
 }
@@ -547,7 +617,7 @@ TEST(a_relative_bake_is_found_beside_the_scene)
 	                "drape {\n  bake \"plane.vdb\"\n  shadow\n"
 	                "  drag <0.5, 0.5, 0>, <0.6, 0.5, 0>\n}\n",
 	                fixture_dir, &f, NULL) == 0);
-	CHECK(a->solve(s, 1, &f) == 0);
+	CHECK(a->solve(s, 1, NULL, NULL, 0, &f) == 0);
 	a->scene_free(s);
 }
 
@@ -679,7 +749,7 @@ TEST(blocks_on_two_bakes_each_map_on_their_own)
 	         "  drag <0.5, 0.5, 0>, <0, 0.5, 0.3>\n}\n",
 	         corner);
 	CHECK(read_text(s, text, "", &f, NULL) == 1);
-	CHECK(a->solve(s, 1, &f) == 0);
+	CHECK(a->solve(s, 1, NULL, NULL, 0, &f) == 0);
 	CHECK(a->bind(s, 1, 1, 1, &f) == 0);
 	CHECK(a->block_of(s, DRAPE_SHADOW, 0) == 0);
 	CHECK(a->block_of(s, DRAPE_TEXTURE, 0) == 1);
@@ -756,7 +826,7 @@ TEST(a_block_without_a_bake_uses_the_scenes_cached_one)
 		                    prefix, log, sizeof log, &f) == 0);
 		/* baked into the cache once, read from it after */
 		CHECK_STR_CONTAINS(log, round == 0 ? "baked" : "unchanged");
-		CHECK(a->solve(s, 1, &f) == 0);
+		CHECK(a->solve(s, 1, NULL, NULL, 0, &f) == 0);
 		double y[3] = {0.6, 0.5, 0}, x[3];
 		CHECK(a->map_point(s, 0, y, NULL, x) == 1);
 		CHECK_NEAR(x[0], 0.5, 0.02);
@@ -823,7 +893,8 @@ TEST(render_threads_query_one_scene_at_once)
 	                      "  drag <0.5, 0.5, 0>, <0.6, 0.55, 0>\n"
 	                      "  region { <0.5, 0.5, 0>, 0.35 }\n"),
 	                "", &f, NULL) == 0);
-	int solved = a->solve(s, 2, &f) == 0 && a->bind(s, 1, 1, 1, &f) == 0;
+	int solved = a->solve(s, 2, NULL, NULL, 0, &f) == 0 &&
+	             a->bind(s, 1, 1, 1, &f) == 0;
 	CHECK(solved);
 	if (!solved) {
 		printf("# %s\n", f.message);
@@ -866,6 +937,7 @@ int main(void)
 	RUN(abi_is_versioned);
 	RUN(a_followed_block_is_carried_before_its_solve);
 	RUN(a_solved_block_maps_the_target_to_the_source);
+	RUN(a_solution_is_kept_and_read_again_bit_for_bit);
 	RUN(blocks_on_one_bake_share_it);
 	RUN(blocks_on_two_bakes_each_map_on_their_own);
 	RUN(a_block_without_a_bake_uses_the_scenes_cached_one);

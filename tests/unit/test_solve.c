@@ -6,6 +6,7 @@
 
 #include "drape.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #ifndef M_PI
@@ -285,6 +286,67 @@ TEST(same_solution_for_one_and_two_threads)
 	drape_bake_free(b);
 }
 
+/* A solution written and read again is the solve's, bit for bit (a kept
+ * solution must map as the solve did): positions, rest positions,
+ * rotations, levels, and the map it builds.  A drag of length 0 too, whose
+ * points stand exactly where they rest: a position off by a rounding there
+ * would be a point that moved. */
+TEST(a_solution_file_gives_the_solve_back_bit_for_bit)
+{
+	drape_bake *b = bake_of("corner", 4, 64, 3000);
+	CHECK(b != NULL);
+	if (!b)
+		return;
+	const char *texts[2] = {
+	    "drape { shadow drag <0.4, 0.5, 0>, <0, 0.5, 0.2> }",
+	    "drape { shadow drag <0.4, 0.5, 0>, <0.4, 0.5, 0> }"};
+	for (int k = 0; k < 2; k++) {
+		drape_solve_report r;
+		drape_error e;
+		drape_solution *s = solve(b, texts[k], &r, 1, &e);
+		char path[400];
+		snprintf(path, sizeof path, "%s/kept%d.vdb", fixture_dir, k);
+		drape_solution **back = NULL;
+		size_t count = 0;
+		CHECK(s &&
+		      drape_solutions_write((const drape_solution *const *)&s,
+		                            1, path, &e) == DRAPE_OK);
+		CHECK(drape_solutions_read(path, &back, &count, &e) ==
+		      DRAPE_OK);
+		CHECK(count == 1);
+		if (!s || count != 1) {
+			drape_solution_free(s);
+			continue;
+		}
+		drape_solution_points a, c;
+		drape_solution_get_points(s, &a);
+		drape_solution_get_points(back[0], &c);
+		CHECK(solutions_equal(s, back[0]));
+		CHECK(memcmp(a.rest_x, c.rest_x, 4 * a.count) == 0 &&
+		      memcmp(a.rest_y, c.rest_y, 4 * a.count) == 0 &&
+		      memcmp(a.rest_z, c.rest_z, 4 * a.count) == 0 &&
+		      memcmp(a.level, c.level, 4 * a.count) == 0);
+		CHECK(a.components == c.components && a.r_M == c.r_M);
+		drape_map *m1 = NULL, *m2 = NULL;
+		drape_map_options mo;
+		drape_map_options_init(&mo);
+		CHECK(drape_map_new(b, s, &mo, &m1, &e) == DRAPE_OK);
+		CHECK(drape_map_new(b, back[0], &mo, &m2, &e) == DRAPE_OK);
+		CHECK(m1 && m2 &&
+		      drape_map_moved_points(m1) == drape_map_moved_points(m2));
+		if (m1 && m2)
+			printf("# drag %d: %zu moved points, read back: %zu\n",
+			       k, drape_map_moved_points(m1),
+			       drape_map_moved_points(m2));
+		drape_map_free(m1);
+		drape_map_free(m2);
+		drape_solution_free(back[0]);
+		free(back);
+		drape_solution_free(s);
+	}
+	drape_bake_free(b);
+}
+
 int main(void)
 {
 	RUN(plane_drag_is_a_rigid_translation);
@@ -297,6 +359,7 @@ int main(void)
 	RUN(opposite_drags_make_a_rotation_field);
 	RUN(sketch_carries_the_source_curve_onto_the_target);
 	RUN(same_solution_for_one_and_two_threads);
+	RUN(a_solution_file_gives_the_solve_back_bit_for_bit);
 	fixture_cleanup();
 	return harness_done();
 }

@@ -508,9 +508,13 @@ void Parser::Drape_Solve()
 	}
 	if(!sceneData->drape->Follow(sceneData->objects, drapeObjects.list, motions, message, where))
 		DrapeReader::ErrorAt(*this, where, message);
+	// solutions are kept beside the scene's bake: a shot solves a block once
 	if(!sceneData->drape->Solve((int)sceneData->lightSources.size(), sceneData->photonSettings.photonsEnabled,
-	                            sceneData->radiositySettings.radiosityEnabled, message, where))
+	                            sceneData->radiositySettings.radiosityEnabled, CachePrefix(sceneData->inputFile), log,
+	                            message, where))
 		DrapeReader::ErrorAt(*this, where, message);
+	if(!log.empty())
+		fprintf(stderr, "%s\n", log.c_str());
 	if(!sceneData->drape->BindObjects(sceneData->objects, drapeObjects.list, message, where))
 		DrapeReader::ErrorAt(*this, where, message);
 	sceneData->drape->SetMotions(motions);

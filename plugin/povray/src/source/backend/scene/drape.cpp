@@ -206,10 +206,15 @@ bool DrapeEdits::Follow(const std::vector<ObjectBase *>& objects, const std::vec
 	return true;
 }
 
-bool DrapeEdits::Solve(int light_count, bool photons, bool radiosity, std::string& message, DrapeSourcePos& where)
+bool DrapeEdits::Solve(int light_count, bool photons, bool radiosity, const std::string& cachePrefix,
+                       std::string& log, std::string& message, DrapeSourcePos& where)
 {
 	drape_povray_failure failure;
-	if((api->solve(scene, 0, &failure) < 0) ||
+	char said[8192];
+	said[0] = '\0';
+	int solved = api->solve(scene, 0, cachePrefix.c_str(), said, sizeof(said), &failure);
+	log = said;
+	if((solved < 0) ||
 	   (api->bind(scene, light_count, photons ? 1 : 0, radiosity ? 1 : 0, &failure) < 0))
 	{
 		message = failure.message;

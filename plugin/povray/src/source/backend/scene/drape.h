@@ -226,7 +226,10 @@ class DrapeEdits
 		/// Solves every block, then binds each component (and each of
 		/// light_count lights' shadow) to the one block that moves it.
 		/// photons, radiosity: whether the scene computes them.
-		bool Solve(int light_count, bool photons, bool radiosity, std::string& message, DrapeSourcePos& where);
+		/// cachePrefix: where solutions are kept and read again (as for
+		/// BakeScene); log: a line per block on whether it was solved.
+		bool Solve(int light_count, bool photons, bool radiosity, const std::string& cachePrefix, std::string& log,
+		           std::string& message, DrapeSourcePos& where);
 
 		/// After Solve: the objects each per-object edit names, looked up
 		/// among the scene's top-level objects (notes; objects: the
