@@ -242,6 +242,170 @@ unknown_object() {
 }
 check "follow with a name no object has is an error at its line" unknown_object
 
+# ---- every component rides: the whole world moves ---------------------------
+# Camera, light and objects all turn and slide with the clock, so every
+# frame shows the same picture, edited or not, if an edit of a reflection,
+# a refraction, a caustic or indirect light rides on its moving receiver.
+# The same edit with a bake of its own (not carried: it stays in the world
+# as the world moves on) shows that the check can tell.
+wm=$tmp/world
+mkdir -p "$wm"
+cat >"$wm/scene.pov" <<'EOF'
+#version 3.7;
+#ifndef (Drape) #declare Drape = 1; #end
+#ifndef (Edit) #declare Edit = 1; #end // 1 reflection, 2 refraction, 3 caustic, 4 indirect
+#ifndef (Own) #declare Own = 0; #end   // 1: a bake of its own, ref.vdb, which is not carried
+#declare World = transform { rotate y * 25 * clock translate <0.6, 0, 0.4> * clock }
+global_settings {
+  assumed_gamma 1.0
+  #if (Edit = 3) photons { spacing 0.02 autostop 0 } #end
+  #if (Edit = 4) radiosity { count 60 error_bound 0.5 recursion_limit 1 pretrace_start 0.08 pretrace_end 0.04 } #end
+}
+camera { location <0, 2.4, -2.6> look_at <0, 0.3, 0.4> angle 50 transform World }
+light_source { <-2, 5, -1> color rgb 1.2 transform World }
+box { <-2, -1, -1>, <2, 0, 2.5>
+  pigment { checker color rgb 0.8 color rgb 0.3 scale 0.4 translate 0.01 }
+  finish { diffuse 0.7 #if (Edit = 1) reflection 0.35 #end }
+  transform World }
+sphere { <-0.5, 0.35, 0.6>, 0.35 pigment { color rgb <0.9, 0.15, 0.1> }
+  #if (Edit = 4) finish { emission 3 diffuse 0 } #end
+  transform World }
+#if (Edit = 2)
+box { <0.1, 0, -0.2>, <0.9, 0.5, -0.15> pigment { color rgbf <1, 1, 1, 0.9> } interior { ior 1.3 } transform World }
+#end
+#if (Edit = 3)
+sphere { <0.6, 0.3, 0.7>, 0.3 pigment { color rgbf <1, 1, 1, 0.95> } finish { diffuse 0 }
+  interior { ior 1.5 } photons { target refraction on reflection off } transform World }
+#end
+#if (Drape)
+drape {
+  #if (Own) bake "ref.vdb" #end
+  #switch (Edit)
+  #case (1) reflection drag <-0.5, 0, 0.1>, <0.1, 0, 0.0> region { <-0.3, 0, 0.2>, 1.2 } #break
+  #case (2) refraction drag <0.4, 0.25, -0.2>, <0.6, 0.3, -0.2> region { <0.5, 0.25, -0.2>, 0.5 } #break
+  #case (3) caustic drag <0.75, 0, 1.0>, <0.95, 0, 0.5> region { <0.8, 0, 0.8>, 1.0 } #break
+  #case (4) indirect drag <-0.5, 0, 0.2>, <0.2, 0, 0.1> region { <-0.3, 0, 0.2>, 1.2 } #break
+  #end
+}
+#end
+EOF
+# world IMAGE EDIT OPTIONS...: frames 0 and 1 (clock 0 and 1), 120x90
+world() {
+	img=$1 e=$2
+	shift 2
+	(cd "$wm" && DRAPE_CACHE=$wm/cache DRAPE_BAKE_OPTIONS=resolution=64 "$POVRAY_DRAPE" +Iscene.pov +W120 +H90 \
+		-D -P +FN +KFI0 +KFF1 +KI0 +KF1 +WT1 "+O$wm/$img.png" Declare=Edit="$e" "$@") >"$wm/$img.log" 2>&1 ||
+		{ tail -n 5 "$wm/$img.log"; return 1; }
+}
+# mean_diff A B: the mean difference of two frames, in levels per channel
+mean_diff() {
+	"$IMGTOOL" diff "$wm/$1.png" "$wm/$2.png" | sed 's/.* mean \([0-9.]*\) .*/\1/'
+}
+# rides EDIT: frame 1 is frame 0 again, within what the unedited frames
+# differ by (photons and radiosity differ a little as the world turns),
+# and three times nearer it than the same edit that stays in the world
+rides() {
+	e=$1
+	world "c$e" "$e" Declare=Drape=1 && world "p$e" "$e" Declare=Drape=0 || return 1
+	bake=$(sed -n "s/^drape: the scene's bake, unchanged: //p; s/^drape: baked the scene.* into //p" "$wm/c$e.log" | head -n 1)
+	cp "$bake" "$wm/ref.vdb" && world "w$e" "$e" Declare=Drape=1 Declare=Own=1 || return 1
+	edit=$(mean_diff "c${e}0" "p${e}0") carried=$(mean_diff "c${e}0" "c${e}1")
+	plain=$(mean_diff "p${e}0" "p${e}1") stays=$(mean_diff "w${e}0" "w${e}1")
+	echo "mean differences: the edit at frame 0 $edit; frame 1 against frame 0: carried $carried, unedited $plain, the edit left in the world $stays"
+	awk -v e="$edit" -v c="$carried" -v p="$plain" -v s="$stays" 'BEGIN {
+		exit !(e >= 0.09 && c <= 1.5 * p + 0.01 && s >= 3 * c && s >= 0.1) }'
+}
+check "a reflection edited on a moving floor rides on it" rides 1
+check "a refraction edited on a moving glass rides on it" rides 2
+check "a caustic edited on a moving floor rides on it" rides 3
+check "indirect light edited on a moving floor rides on it" rides 4
+
+# ---- a deforming mesh: each triangle carries its part of the edit -----------
+# A sheet (a mesh2 whose vertices move, its triangles the same, as
+# exporters write animated meshes) bends up towards +x.  The shadow of a
+# ball above it, dragged across it at the first frame, stays on the same
+# part of the sheet: where the sheet's bend carries the target.  The light
+# is parallel and straight down, so the ball's own shadow stays put.
+dm=$tmp/deform
+mkdir -p "$dm"
+cat >"$dm/scene.pov" <<'EOF'
+#version 3.7;
+#ifndef (Drape) #declare Drape = 1; #end
+#ifndef (Own) #declare Own = 0; #end // 1: a bake of its own, ref.vdb, which is not carried
+global_settings { assumed_gamma 1.0 }
+background { color rgb <0.6, 0.7, 0.9> }
+camera { location <0, 2.6, -2.6> look_at <0.2, 0, 0.1> angle 50 }
+light_source { <0, 10, 0> color rgb 1.1 parallel point_at <0, 0, 0> }
+light_source { <-3, 6, -4> color rgb 0.4 shadowless }
+#declare N = 16;
+#macro Lift(X) (0.3 * clock * (X + 1) * (X + 1) / 4) #end
+mesh2 {
+  vertex_vectors { (N + 1) * (N + 1)
+    #for (J, 0, N) #for (I, 0, N)
+      #declare X = -1 + 2 * I / N;
+      , <X, Lift(X), -1 + 2 * J / N>
+    #end #end
+  }
+  face_indices { 2 * N * N
+    #for (J, 0, N - 1) #for (I, 0, N - 1)
+      #declare A = J * (N + 1) + I;
+      , <A, A + 1, A + N + 2>, <A, A + N + 2, A + N + 1>
+    #end #end
+  }
+  pigment { color rgb 0.85 }
+}
+sphere { <-0.2, 0.8, 0>, 0.12 pigment { color rgb <0.8, 0.3, 0.2> } }
+#if (Drape)
+drape {
+  #if (Own) bake "ref.vdb" #end
+  shadow light 1
+  drag <-0.2, 0, 0>, <0.5, 0, 0.1>
+  region { <0.15, 0, 0.05>, 0.6 }
+}
+#end
+EOF
+render_deform() {
+	img=$1
+	shift
+	render_in "$dm" "$img" resolution=96 160x120 "$@"
+}
+check "a bending sheet with a shadow dragged across it renders" render_deform edited Declare=Drape=1
+check "... and unedited" render_deform before Declare=Drape=0
+no_deform_warning() {
+	n=$(grep -c "Parse Warning: drape" "$dm/edited.log" || true)
+	echo "$n drape warnings"
+	[ "$n" -eq 0 ]
+}
+check "the sheet deforms without a warning: its triangles are the reference frame's" no_deform_warning
+dcam="0 2.6 -2.6 0.2 0 0.1 50 160 120"
+# bent X Y Z FRAME: where the bend carries a point of the flat sheet
+bent() {
+	echo "$1 $2 $3 $4" | awk '{ c = $4 / 2; printf "%.9g %.9g %.9g\n", $1, 0.3 * c * ($1 + 1) ^ 2 / 4, $3 }'
+}
+# sheet_rides FRAME IMAGE: the darkened part of IMAGE (against the unedited
+# frame: the dragged shadow) centres where the bend carries frame 0's
+# (within a pixel and a half)
+sheet_rides() {
+	# shellcheck disable=SC2046
+	set -- "$1" $("$IMGTOOL" shadow "$dm/$2$1.png" "$dm/before$1.png") $("$IMGTOOL" shadow "$dm/edited0.png" "$dm/before0.png")
+	# shellcheck disable=SC2046,SC2086
+	w=$("$IMGTOOL" unproject $dcam "$6" "$7" y 0) && p=$("$IMGTOOL" project $dcam $(bent $w "$1")) || return 1
+	echo "frame $1: the darkened $2 pixels centre on $3 $4; frame 0's ($6 $7: the sheet at $w) carried by the bend lands at $p"
+	echo "$2 $3 $4 $p" | awk '{ d = sqrt(($2 - $4 - 0.5) ^ 2 + ($3 - $5 - 0.5) ^ 2)
+		print "distance: " d " px"; exit !($1 >= 10 && d <= 1.5) }'
+}
+for f in 0 1 2; do
+	check "frame $f: the shadow dragged across the bending sheet rides on it" sheet_rides "$f" edited
+done
+# the same edit with a bake of its own is not carried: it stays in the
+# world, which the bent sheet has left at frame 2 (so the check can tell)
+not_carried() {
+	bake=$(sed -n "s/^drape: the scene's bake, unchanged: //p; s/^drape: baked the scene.* into //p" "$dm/edited.log" | head -n 1)
+	cp "$bake" "$dm/ref.vdb" && render_deform own Declare=Drape=1 Declare=Own=1 || return 1
+	if sheet_rides 2 own; then return 1; fi
+}
+check "frame 2: the same edit not carried (a bake of its own) does not ride" not_carried
+
 # ---- what cannot ride: warnings at the block, and the signal kept ----------
 w=$tmp/warn
 mkdir -p "$w"
@@ -301,6 +465,64 @@ check "frame 0: the edit moves the sphere's texture (the checks below can tell)"
 check "frame 2: the grown sphere keeps its own texture" same_at edited2 plain2 0.05 0.55 -0.49
 check "frame 2: the new box keeps its own texture" same_at edited2 plain2 0.35 0.1 -0.55
 check "frame 2: the floor's edit still shows" "$IMGTOOL" differs "$w/edited2.png" "$w/plain2.png" 10
+
+# A union slides; its sphere also grows, so that part cannot ride, but
+# the box it sits on still carries the edit on its top.
+u=$tmp/union
+mkdir -p "$u"
+cat >"$u/scene.pov" <<'EOF'
+#version 3.7;
+global_settings { assumed_gamma 1.0 }
+camera { location <0, 2.2, -2> look_at <0, 0.3, 0> angle 40 }
+light_source { <-3, 6, -4> color rgb 1 }
+plane { y, 0 pigment { color rgb 0.7 } }
+union {
+  box { <-0.4, 0, -0.3>, <0.4, 0.3, 0.3> }
+  sphere { <-0.12, 0.42, 0>, 0.12 + 0.01 * clock }
+  pigment { gradient x color_map { [0 color rgb <0, 0.5, 0>] [1 color rgb 1] } scale 0.3 }
+  translate <0.3 * clock, 0, 0>
+}
+#ifndef (Drape) #declare Drape = 1; #end
+#if (Drape)
+drape {
+  texture
+  drag <0.12, 0.3, -0.1>, <0.22, 0.3, -0.1>
+  region { <0.05, 0.32, -0.05>, 0.3 }
+}
+#end
+EOF
+render_union() {
+	render_in "$u" "$1" "resolution=96 box=-1,-0.1,-1,1.4,1,1" 120x90 "$2"
+}
+check "a sliding union whose sphere grows, its box's top edited, renders" render_union edited Declare=Drape=1
+check "... and without its block" render_union plain Declare=Drape=0
+part_warned() {
+	n=$(grep -c "line 14: Parse Warning: drape: union (scene.pov:6): part 2 of" "$u/edited.log" || true)
+	echo "$n warnings naming the union's part 2 at the block's line (14)"
+	[ "$n" -eq 2 ] && [ "$(grep -c "Parse Warning: drape" "$u/edited.log")" -eq 2 ] && grep -q "^ its 2 changed since the reference frame" "$u/edited.log"
+}
+check "the union's grown sphere is named as its changed part, in frames 1 and 2, and nothing else" part_warned
+# on_union IMAGE-A IMAGE-B X Y Z FRAME: whether the pixel of the union's
+# point (where it is at frame 0) carried to FRAME is the same in both
+on_union() {
+	x=$(awk -v x="$3" -v f="$6" 'BEGIN { print x + 0.3 * f / 2 }')
+	# shellcheck disable=SC2046
+	set -- "$1" "$2" $("$IMGTOOL" project 0 2.2 -2 0 0.3 0 40 120 90 "$x" "$4" "$5")
+	a=$("$IMGTOOL" probe "$u/$1.png" "$3" "$4" 1 --rgb) b=$("$IMGTOOL" probe "$u/$2.png" "$3" "$4" 1 --rgb)
+	echo "pixel $3,$4: $1 $a, $2 $b"
+	[ "$a" = "$b" ]
+}
+off_union() {
+	if on_union "$@"; then return 1; fi
+}
+# the sphere's side facing the drag, and the target on the box's top
+check "frame 0: the edit moves the sphere's texture too (the check below can tell)" \
+	off_union edited0 plain0 -0.02 0.44 -0.06 0
+check "frame 2: the grown sphere keeps its own texture" on_union edited2 plain2 -0.02 0.44 -0.06 2
+for f in 0 1 2; do
+	check "frame $f: the box's top, a part that rides, keeps its edit where the union carries it" \
+		off_union "edited$f" "plain$f" 0.22 0.3 -0.1 "$f"
+done
 
 # the reference frame must parse: its errors stop the frame that needs it
 sed 's/^#version 3.7;/#version 3.7;\n#if (clock = 0) #error "no reference" #end/' "$w/scene.pov" >"$w/bad.pov"

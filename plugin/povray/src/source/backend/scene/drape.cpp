@@ -366,7 +366,9 @@ enum { kPoint = 0, kDirection = 1, kNormal = 2 };
 }
 
 // On a moving object, y (and its normal) go back to the reference frame,
-// are mapped there, and x comes forward again: the edit rides on it.
+// are mapped there, and x comes forward again: the edit rides on it.  (On
+// a deforming mesh y goes back by its triangle's motion and x comes
+// forward by the motion of the triangle nearest x.)
 bool DrapeEdits::MapPoint(int block, const Vector3d& p, const Vector3d *n, Vector3d& x, const DrapeMotion *m) const
 {
 	m = Carried(block, m);
@@ -388,7 +390,7 @@ bool DrapeEdits::MapPoint(int block, const Vector3d& p, const Vector3d *n, Vecto
 	if(!api->map_point(scene, block, y, (n != NULL) ? normal : NULL, out))
 		return false;
 	if(m != NULL)
-		Carry(*m, false, out, kPoint);
+		Carry(*motions.Forward(m, out), false, out, kPoint);
 	x = Vector3d(out[X], out[Y], out[Z]);
 	return true;
 }
@@ -411,9 +413,10 @@ bool DrapeEdits::GatherPoint(int block, bool lift, const Vector3d& p, Vector3d& 
 		return false;
 	if(m != NULL)
 	{
-		Carry(*m, false, out, kPoint);
-		Carry(*m, false, a, kNormal);
-		Carry(*m, false, b, kNormal);
+		const DrapeMotion *f = motions.Forward(m, out);
+		Carry(*f, false, out, kPoint);
+		Carry(*f, false, a, kNormal);
+		Carry(*f, false, b, kNormal);
 	}
 	x = Vector3d(out[X], out[Y], out[Z]);
 	n1 = Vector3d(a[X], a[Y], a[Z]);
@@ -444,8 +447,9 @@ bool DrapeEdits::TurnRay(int block, double ior, const Vector3d& from, const Vect
 		return false;
 	if(m != NULL)
 	{
-		Carry(*m, false, o, kPoint);
-		Carry(*m, false, d, kDirection);
+		const DrapeMotion *f = motions.Forward(m, o);
+		Carry(*f, false, o, kPoint);
+		Carry(*f, false, d, kDirection);
 		double len = sqrt(d[X] * d[X] + d[Y] * d[Y] + d[Z] * d[Z]);
 		if(len > 0.0)
 			for(int a = 0; a < 3; a++)

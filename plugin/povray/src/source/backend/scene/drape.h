@@ -62,6 +62,29 @@ struct DrapeMotion
 {
 	TRANSFORM toFrame; ///< the reference frame's world -> this frame's
 	bool edited;       ///< false: changed or new, its signal stays
+	/// A deforming mesh (its vertices moved, its triangles the same): each
+	/// triangle's own motion, DrapeMotions::triangles[first + i] for the
+	/// triangle at triangles + i; count 0 for every other primitive.
+	const void *triangles;
+	size_t first, count;
+	/// a triangle's: its mesh, DrapeMotions::meshes[mesh - 1] (0: none)
+	size_t mesh;
+	DrapeMotion() : edited(false), triangles(NULL), first(0), count(0), mesh(0) {}
+};
+
+/// A deforming mesh's triangles as they were at the reference frame, to
+/// find the one nearest a point there: a point a map sends elsewhere on
+/// the mesh comes forward on its own triangle, not on the hit's.
+struct DrapeDeformedMesh
+{
+	size_t first;                  ///< its triangles' first motion
+	std::vector<double> corners;   ///< 9 a triangle, the reference's world
+	double cell, lo[3];            ///< a grid of triangles by centroid
+	int dims[3];
+	std::vector<size_t> cellStart; ///< triangles of cell c: order[cellStart[c] ..]
+	std::vector<size_t> order;
+	/// The triangle (index in the mesh) nearest p, or -1 when none.
+	long Nearest(const double p[3]) const;
 };
 
 /// This frame's moving and changed parts: each primitive (what an
@@ -72,6 +95,9 @@ struct DrapeMotions
 	std::vector< std::pair<const ObjectBase *, size_t> > primitives;
 	/// what the user should know: an object changed or new
 	std::vector<std::string> warnings;
+	/// the triangles' motions of the deforming meshes, and the meshes
+	std::vector<DrapeMotion> triangles;
+	std::vector<DrapeDeformedMesh> meshes;
 	/// The motion of one primitive, or NULL where it stands as it did.
 	const DrapeMotion *Of(const ObjectBase *object) const
 	{
@@ -79,6 +105,13 @@ struct DrapeMotions
 			std::lower_bound(primitives.begin(), primitives.end(), std::make_pair(object, (size_t)0));
 		return ((i == primitives.end()) || (i->first != object)) ? NULL : &motions[i->second];
 	}
+	/// The motion at a hit: hit is what the intersection holds besides the
+	/// object (a mesh's triangle), for a deforming mesh's triangles.
+	const DrapeMotion *Of(const ObjectBase *object, const void *hit) const;
+	/// The motion that carries x (in the reference frame) forward, for a
+	/// hit shaded with m: m itself, but on a deforming mesh the motion of
+	/// the triangle nearest x.
+	const DrapeMotion *Forward(const DrapeMotion *m, const double x[3]) const;
 };
 
 /// The motion a Trace shades one hit with, restored when its shading ends
@@ -277,9 +310,9 @@ class DrapeEdits
 		void SetMotions(const DrapeMotions& m) { motions = m; }
 		/// The motion of the object an intersection names (a primitive),
 		/// or NULL where it stands as it did in the bake's frame.
-		const DrapeMotion *MotionOf(const ObjectBase *object) const
+		const DrapeMotion *MotionOf(const ObjectBase *object, const void *hit) const
 		{
-			return motions.primitives.empty() ? NULL : motions.Of(object);
+			return motions.primitives.empty() ? NULL : motions.Of(object, hit);
 		}
 		/// Where block i's 'drape' word is.
 		DrapeSourcePos BlockAt(int block) const { return Where(block, 0, 0); }
