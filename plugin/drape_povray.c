@@ -180,7 +180,8 @@ static int read_block(drape_povray_scene *s, const drape_reader *reader,
 	return index;
 }
 
-/* The bake of a block, read (and its solver built) on first use. */
+/* The bake of a block, read on first use (its solver is built when a
+ * block on it must be solved: solve_block). */
 static int load_bake(drape_povray_scene *s, block *b, int index,
                      drape_povray_failure *f)
 {
@@ -266,14 +267,17 @@ static int solve_block(drape_povray_scene *s, size_t i, int threads,
 		        err.message);
 		return -1;
 	}
-	if (!cached || !log)
+	if (!cached)
 		return 0;
+	/* kept whether or not the caller reads the log */
 	drape_error werr;
 	int kept = solve_cache_write(path, b->solution, &werr) == 0;
-	snprintf(log + used, log_size - used,
-	         "%sdrape: solved block %zu in %.3f s%s%s", used ? "\n" : "",
-	         i + 1, report.seconds,
-	         kept ? " into " : "; not kept: ", kept ? path : werr.message);
+	if (log)
+		snprintf(log + used, log_size - used,
+		         "%sdrape: solved block %zu in %.3f s%s%s",
+		         used ? "\n" : "", i + 1, report.seconds,
+		         kept ? " into " : "; not kept: ",
+		         kept ? path : werr.message);
 	return 0;
 }
 

@@ -263,15 +263,15 @@ static double seconds(void)
 	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* The folder of prefix, made when missing (one level). */
-static void make_folder_of(const char *prefix)
+void cache_folder_make(const char *path)
 {
 	char dir[4096];
-	snprintf(dir, sizeof dir, "%s", prefix);
+	snprintf(dir, sizeof dir, "%s", path);
 	char *slash = strrchr(dir, '/');
 	if (!slash || slash == dir)
 		return;
 	*slash = '\0';
+	/* mostly there already; a failure shows at the write */
 	mkdir(dir, 0777);
 }
 
@@ -341,7 +341,7 @@ int scene_bake_run(const drape_surfaces *surfaces, const char *const *idents,
 		say(log, "drape: the scene's bake, unchanged: %s", path);
 	} else {
 		if (!output)
-			make_folder_of(cache_prefix);
+			cache_folder_make(cache_prefix);
 		drape_error werr;
 		int written = drape_bake_write(bake, target, &werr) == DRAPE_OK;
 		if (!written && output) {

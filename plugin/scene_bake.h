@@ -29,4 +29,8 @@ int scene_bake_run(const drape_surfaces *surfaces, const char *const *idents,
                    scene_bake_text *label, scene_bake_text *log,
                    scene_bake_text *why);
 
+/* Makes the folder that a cache file, or a cache prefix "DIR/stem", is in
+ * (one level: DIR), when it is missing. */
+void cache_folder_make(const char *path);
+
 #endif

@@ -2,13 +2,13 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include "solve_cache.h"
+#include "scene_bake.h"
 
 #include <inttypes.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 /* FNV-1a 64, as libdrape keys its scans */
 static uint64_t mix(uint64_t h, const void *data, size_t size)
@@ -66,13 +66,6 @@ drape_solution *solve_cache_read(const char *path)
 int solve_cache_write(const char *path, const drape_solution *solution,
                       drape_error *err)
 {
-	char dir[4096];
-	snprintf(dir, sizeof dir, "%s", path);
-	char *slash = strrchr(dir, '/');
-	if (slash && slash != dir) {
-		*slash = '\0';
-		mkdir(dir,
-		      0777); /* exists already, mostly: the bake is there */
-	}
+	cache_folder_make(path);
 	return drape_solutions_write(&solution, 1, path, err) ? -1 : 0;
 }

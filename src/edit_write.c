@@ -164,6 +164,18 @@ static void put_block(out *o, const drape_edit *e)
 	put(o, "}\n");
 }
 
+/* Hands the text written to o over, or fails when a write ran out of
+ * memory. */
+static drape_status take_text(out *o, char **text, drape_error *err)
+{
+	if (o->failed) {
+		free(o->buf);
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
+	}
+	*text = o->buf;
+	return DRAPE_OK;
+}
+
 drape_status drape_edits_format(const drape_edit_list *l, char **text,
                                 drape_error *err)
 {
@@ -178,12 +190,7 @@ drape_status drape_edits_format(const drape_edit_list *l, char **text,
 			put(&o, "\n");
 		put_block(&o, l->edits[i]);
 	}
-	if (o.failed) {
-		free(o.buf);
-		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
-	}
-	*text = o.buf;
-	return DRAPE_OK;
+	return take_text(&o, text, err);
 }
 
 drape_status drape_edit_format(const drape_edit *e, char **text,
@@ -194,12 +201,7 @@ drape_status drape_edit_format(const drape_edit *e, char **text,
 		return err_fail(err, DRAPE_E_INVALID, "no edit");
 	out o = {0};
 	put_block(&o, e);
-	if (o.failed) {
-		free(o.buf);
-		return err_fail(err, DRAPE_E_NOMEM, "out of memory");
-	}
-	*text = o.buf;
-	return DRAPE_OK;
+	return take_text(&o, text, err);
 }
 
 drape_status drape_edits_write(const drape_edit_list *l, const char *path,
