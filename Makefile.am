@@ -183,7 +183,7 @@ TSAN_TESTS = tests/tsan/test_tsan.sh
 # the sanitizer run too: Mesa's own allocations are not ours to check
 PREVIEW_TESTS = tests/preview/test_preview.sh
 POVRAY_TESTS = tests/povray/test_errors.sh tests/povray/test_scene_bake.sh tests/povray/test_examples.sh \
-	tests/povray/test_components.sh tests/povray/test_objects.sh tests/povray/test_regression.sh tests/povray/test_motion.sh \
+	tests/povray/test_components.sh tests/povray/test_objects.sh tests/povray/test_regression.sh tests/povray/test_motion.sh tests/povray/test_shot.sh \
 	tests/farm/test_farm.sh
 
 EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 \
@@ -191,7 +191,7 @@ EXTRA_DIST = LICENSE README.md tests/tap.sh tests/lsan.supp doc/drape-preview.1 
 	tests/cli/test_map.sh tests/cli/test_mesh2pov.sh \
 	tests/povray/lib.sh tests/povray/test_errors.sh tests/povray/test_scene_bake.sh \
 	tests/povray/test_examples.sh tests/povray/test_components.sh \
-	tests/povray/test_objects.sh tests/povray/test_regression.sh tests/povray/test_motion.sh tests/povray/golden \
+	tests/povray/test_objects.sh tests/povray/test_regression.sh tests/povray/test_motion.sh tests/povray/test_shot.sh tests/povray/golden \
 	tests/preview/test_preview.sh tests/farm/test_farm.sh tests/farm/cluster.sh tests/cli/test_farm.sh \
 	doc/ARCHITECTURE.md doc/bake.md doc/edits.md doc/solve.md doc/map.md doc/povray.md doc/preview.md doc/images .clang-format \
 	scripts/setup scripts/build scripts/test scripts/demo scripts/povray \

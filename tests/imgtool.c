@@ -14,7 +14,9 @@
  *                [--out DIFF.png]
  *   imgtool differs A.png B.png [MIN-PIXELS]
  *   imgtool probe IMG.png COL ROW [RADIUS [--rgb]]
- *   imgtool project LX LY LZ  AX AY AZ  ANGLE  W H  X Y Z
+ *   imgtool project LX LY LZ  AX AY AZ  ANGLE  W H  X Y Z [--centroid]
+ *       (the pixel the point falls in; --centroid: where it falls in the
+ *       units of a centroid, pixel i's centre at i, to a thousandth)
  *   imgtool unproject LX LY LZ  AX AY AZ  ANGLE  W H  COL ROW  x|y|z V
  *       (the point of the plane x, y or z = V that image position shows;
  *       COL ROW as a centroid gives them, pixel i spanning [i, i + 1))
@@ -345,7 +347,10 @@ static int cmd_project(int argc, char **argv)
 	double sy = (d[0] * c.up[0] + d[1] * c.up[1] + d[2] * c.up[2]) / depth;
 	double col = (sx / c.half * 0.5 + 0.5) * c.w;
 	double row = (0.5 - sy / c.half * 0.5 * c.w / c.h) * c.h;
-	printf("%d %d\n", (int)floor(col), (int)floor(row));
+	if (argc > 14 && !strcmp(argv[14], "--centroid"))
+		printf("%.3f %.3f\n", col - 0.5, row - 0.5);
+	else
+		printf("%d %d\n", (int)floor(col), (int)floor(row));
 	return 0;
 }
 
