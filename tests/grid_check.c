@@ -1,12 +1,13 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 /*
- * grid_check BAKE sphere CX CY CZ R
+ * grid_check BAKE sphere CX CY CZ R [CX CY CZ R]...
  * grid_check BAKE box X0 Y0 Z0 X1 Y1 Z1
  *
  * A bake's offset grid against the exact closest points of one analytic
- * surface: prints "ACTIVE FRACTION WORST", the active voxels, the fraction
- * within 0.1 voxel of the exact closest point and the worst error in
- * voxels.  For the scene-bake tests, where POV-Ray's own shapes were baked.
+ * surface (or of several disjoint spheres: the nearest one's): prints "ACTIVE
+ * FRACTION WORST", the active voxels, the fraction within 0.1 voxel of the
+ * exact closest point and the worst error in voxels.  For the scene-bake tests,
+ * where POV-Ray's own shapes were baked.
  */
 #include "../src/drape.h"
 
@@ -20,12 +21,21 @@ static double dot(const double a[3], const double b[3])
 	return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
+#define MAX_SPHERES 16
+static int spheres = 1;
+
 static void sphere_closest(const double *s, const double q[3], double out[3])
 {
-	double d[3] = {q[0] - s[0], q[1] - s[1], q[2] - s[2]};
-	double l = sqrt(dot(d, d));
-	for (int k = 0; k < 3; k++)
-		out[k] = s[k] + s[3] * d[k] / l;
+	double best = INFINITY;
+	for (int i = 0; i < spheres; i++, s += 4) {
+		double d[3] = {q[0] - s[0], q[1] - s[1], q[2] - s[2]};
+		double l = sqrt(dot(d, d));
+		if (fabs(l - s[3]) >= best)
+			continue;
+		best = fabs(l - s[3]);
+		for (int k = 0; k < 3; k++)
+			out[k] = s[k] + s[3] * d[k] / l;
+	}
 }
 
 static void box_closest(const double *b, const double q[3], double out[3])
@@ -48,18 +58,23 @@ static void box_closest(const double *b, const double q[3], double out[3])
 int main(int argc, char **argv)
 {
 	if (argc < 3) {
-		fprintf(stderr,
-		        "usage: grid_check BAKE sphere CX CY CZ R | box "
-		        "X0 Y0 Z0 X1 Y1 Z1\n");
+		fprintf(
+		    stderr,
+		    "usage: grid_check BAKE sphere CX CY CZ R [CX CY CZ R]... "
+		    "| box X0 Y0 Z0 X1 Y1 Z1\n");
 		return 1;
 	}
 	int sphere = strcmp(argv[2], "sphere") == 0;
-	int n = sphere ? 4 : 6;
-	if ((!sphere && strcmp(argv[2], "box")) || argc != 3 + n) {
-		fprintf(stderr, "grid_check: sphere wants 4 numbers, box 6\n");
+	if (sphere)
+		spheres = (argc - 3) / 4;
+	int n = sphere ? 4 * spheres : 6;
+	if ((!sphere && strcmp(argv[2], "box")) || argc != 3 + n ||
+	    spheres < 1 || spheres > MAX_SPHERES) {
+		fprintf(stderr, "grid_check: sphere wants 4 numbers a sphere "
+		                "(1 to 16 of them), box 6\n");
 		return 1;
 	}
-	double p[6];
+	double p[4 * MAX_SPHERES];
 	for (int i = 0; i < n; i++)
 		p[i] = atof(argv[3 + i]);
 	drape_bake *bake = NULL;

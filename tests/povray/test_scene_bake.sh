@@ -39,6 +39,27 @@ run "$DRAPE" bake -q -r 64 "$tmp/box.pov" -o "$tmp/box.vdb"
 check "a POV-Ray box bakes to its exact closest points, edges and corners too" \
 	accurate "$tmp/box.vdb" box -1 -0.5 -0.25 1 0.5 0.25
 
+# a union of eight balls: POV-Ray splits it into eight parts, which the
+# bake's rays meet through POV-Ray's bounding box tree of them
+balls="-1.8 0.3 0 0.4  -1.3 -0.4 0.5 0.3  -0.6 0.2 -0.3 0.35  0 -0.3 0.4 0.3
+	0.6 0.4 0 0.4  1.2 -0.2 -0.4 0.3  1.8 0.3 0.4 0.35  0.3 0.9 0.5 0.25"
+echo "$balls" | awk '{ for (i = 1; i <= NF; i += 4) printf "sphere { <%s, %s, %s>, %s }\n", $i, $(i+1), $(i+2), $(i+3) }' |
+	{ echo 'union {'; cat; echo 'pigment { rgb 1 } }'; } | head balls
+sed 's/^union {/merge {/' "$tmp/balls.pov" >"$tmp/merged.pov"
+run "$DRAPE" bake -q -r 96 "$tmp/balls.pov" -o "$tmp/balls.vdb"
+run "$DRAPE" bake -q -r 96 "$tmp/merged.pov" -o "$tmp/merged.vdb"
+# shellcheck disable=SC2086
+check "a union of eight balls (eight parts, met through a bounding tree) bakes to their exact closest points" \
+	accurate "$tmp/balls.vdb" sphere $balls
+# ... every ball of it: as many active voxels as the same balls merged
+# (one part, no tree)
+every_ball() {
+	# shellcheck disable=SC2086
+	set -- $("$GRID_CHECK" "$tmp/balls.vdb" sphere $balls) $("$GRID_CHECK" "$tmp/merged.vdb" sphere $balls)
+	echo "the union: $1 active voxels; merged: $4"
+	[ "$1" -eq "$4" ]
+}
+check "... every one of them: as many active voxels as the balls merged into one part" every_ball
 run "$DRAPE" bake -q -r 48 -j 1 "$tmp/box.pov" -o "$tmp/box1.vdb"
 run "$DRAPE" bake -q -r 48 -j 2 "$tmp/box.pov" -o "$tmp/box2.vdb"
 check "one and two threads bake the same bytes" cmp "$tmp/box1.vdb" "$tmp/box2.vdb"

@@ -167,12 +167,18 @@ class DrapeSceneSurfaces
 		static int Intersect(void *user, int thread, size_t object, const double origin[3],
 		                     const double direction[3], double t_max, drape_surface_hit *hits, int capacity);
 		static int Hidden(void *user, int thread, size_t object, const double point[3]);
+		struct RayHits;
 		shared_ptr<SceneData> sceneData;
 		/// what can hide a surface: the opaque solids the camera is
 		/// outside, and the baked object each is part of (or none)
 		std::vector<ObjectPtr> hiders;
-		std::vector<size_t> hiderOwner;
+		std::vector< std::pair<ObjectPtr, size_t> > hiderOwner; ///< sorted
+		BBOX_TREE *hiderTree; ///< NULL: a few, tried in turn
+		bool Hides(ObjectPtr hider, size_t object, const VECTOR p, TraceThreadData *td) const;
+		bool HiddenUnder(const BBOX_TREE *node, size_t object, const VECTOR p, TraceThreadData *td) const;
 		std::vector< std::vector<ObjectPtr> > pieces;
+		/// each piece's bounding box tree (NULL: a few parts, tried in turn)
+		std::vector<BBOX_TREE *> trees;
 		std::vector<std::string> names, idents;
 		std::vector<const char *> identPtrs;
 		std::vector<void *> threadData;

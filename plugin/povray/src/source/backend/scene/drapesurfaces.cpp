@@ -30,12 +30,14 @@
 #include <cxxabi.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <typeinfo>
 
 // frame.h must always be the first POV file included (pulls in platform config)
 #include "backend/frame.h"
+#include "backend/bounding/bbox.h"
 #include "backend/scene/drape.h"
 #include "backend/scene/objects.h"
 #include "backend/scene/scene.h"
@@ -141,10 +143,32 @@ bool Camera_Sees(ObjectPtr object)
 	return ((object->Type & LIGHT_SOURCE_OBJECT) == 0) && !Test_Flag(object, NO_IMAGE_FLAG);
 }
 
+/// Whether the ray from origin (1 / direction: invdir) meets the box
+/// before t_max; an infinite node always may.
+bool Segment_Meets(const BBOX_TREE *node, const BBOX_VECT& origin, const BBOX_VECT& invdir, double t_max)
+{
+	if(node->Infinite)
+		return true;
+	double lo = 0.0, hi = t_max;
+	for(int a = 0; a < 3; a++)
+	{
+		double t0 = (node->BBox.Lower_Left[a] - origin[a]) * invdir[a];
+		double t1 = (node->BBox.Lower_Left[a] + node->BBox.Lengths[a] - origin[a]) * invdir[a];
+		if(t0 > t1)
+			std::swap(t0, t1);
+		// NaN (a ray along the slab's face) keeps the box
+		if(t0 > lo)
+			lo = t0;
+		if(t1 < hi)
+			hi = t1;
+	}
+	return !(lo > hi);
+}
+
 }
 
 DrapeSceneSurfaces::DrapeSceneSurfaces(shared_ptr<SceneData> sd, const std::vector<DrapeObjectNote>& notes) :
-	sceneData(sd), objects(NULL), surfaces(NULL)
+	sceneData(sd), hiderTree(NULL), objects(NULL), surfaces(NULL)
 {
 	std::vector<drape_surface_object> list;
 	std::vector<size_t> owner(sd->objects.size(), (size_t)-1);
@@ -191,6 +215,16 @@ DrapeSceneSurfaces::DrapeSceneSurfaces(shared_ptr<SceneData> sd, const std::vect
 		std::string name = type + " (" + file + where + ")";
 		if(!note.identifier.empty())
 			name = note.identifier + " (" + type + ", " + file + where + ")";
+		// a union split into many parts (Link_To_Frame splits them all
+		// the way down): POV-Ray's own bounding box tree of them, so a
+		// short ray of the bake meets only the few it passes
+		BBOX_TREE *tree = NULL;
+		if(parts.size() > 4)
+		{
+			unsigned int finite = 0, infinite = 0, lights = 0;
+			Build_Bounding_Slabs(&tree, parts, finite, infinite, lights);
+		}
+		trees.push_back(tree);
 		pieces.push_back(parts);
 		names.push_back(name);
 		idents.push_back(note.identifier);
@@ -219,8 +253,14 @@ DrapeSceneSurfaces::DrapeSceneSurfaces(shared_ptr<SceneData> sd, const std::vect
 		   !Inside_Object(sd->parsedCamera.Location, object, td))
 		{
 			hiders.push_back(object);
-			hiderOwner.push_back(owner[k]);
+			hiderOwner.push_back(std::make_pair(object, owner[k]));
 		}
+	}
+	std::sort(hiderOwner.begin(), hiderOwner.end());
+	if(hiders.size() > 4)
+	{
+		unsigned int finite = 0, infinite = 0, lights = 0;
+		Build_Bounding_Slabs(&hiderTree, hiders, finite, infinite, lights);
 	}
 
 	surfaces = new drape_surfaces;
@@ -235,6 +275,34 @@ DrapeSceneSurfaces::DrapeSceneSurfaces(shared_ptr<SceneData> sd, const std::vect
 // Whether a hit of one baked object lies inside another that hides it
 // (the object's own parts do not hide each other: a union is as POV-Ray
 // builds it).
+bool DrapeSceneSurfaces::Hides(ObjectPtr hider, size_t object, const VECTOR p, TraceThreadData *td) const
+{
+	const BBOX& box = hider->BBox;
+	for(int a = 0; a < 3; a++)
+		if((p[a] < box.Lower_Left[a]) || (p[a] > box.Lower_Left[a] + box.Lengths[a]))
+			return false;
+	std::vector< std::pair<ObjectPtr, size_t> >::const_iterator it =
+		std::lower_bound(hiderOwner.begin(), hiderOwner.end(), std::make_pair(hider, (size_t)0));
+	if((it != hiderOwner.end()) && (it->first == hider) && (it->second == object))
+		return false;
+	return Inside_Object(p, hider, td);
+}
+
+/// Whether a hider under a node of the hiders' tree hides the point.
+bool DrapeSceneSurfaces::HiddenUnder(const BBOX_TREE *node, size_t object, const VECTOR p, TraceThreadData *td) const
+{
+	if(!node->Infinite)
+		for(int a = 0; a < 3; a++)
+			if((p[a] < node->BBox.Lower_Left[a]) || (p[a] > node->BBox.Lower_Left[a] + node->BBox.Lengths[a]))
+				return false;
+	if(node->Entries == 0)
+		return Hides(reinterpret_cast<ObjectPtr>(node->Node), object, p, td);
+	for(short c = 0; c < node->Entries; c++)
+		if(HiddenUnder(node->Node[c], object, p, td))
+			return true;
+	return false;
+}
+
 int DrapeSceneSurfaces::Hidden(void *user, int thread, size_t object, const double point[3])
 {
 	DrapeSceneSurfaces& s = *(DrapeSceneSurfaces *)user;
@@ -245,17 +313,11 @@ int DrapeSceneSurfaces::Hidden(void *user, int thread, size_t object, const doub
 		TraceThreadData *td = (TraceThreadData *)s.threadData[thread];
 		VECTOR p;
 		Make_Vector(p, point[X], point[Y], point[Z]);
+		if(s.hiderTree != NULL)
+			return s.HiddenUnder(s.hiderTree, object, p, td) ? 1 : 0;
 		for(size_t h = 0; h < s.hiders.size(); h++)
-		{
-			if(s.hiderOwner[h] == object)
-				continue;
-			const BBOX& box = s.hiders[h]->BBox;
-			bool out = false;
-			for(int a = 0; a < 3; a++)
-				out = out || (p[a] < box.Lower_Left[a]) || (p[a] > box.Lower_Left[a] + box.Lengths[a]);
-			if(!out && Inside_Object(p, s.hiders[h], td))
+			if(s.Hides(s.hiders[h], object, p, td))
 				return 1;
-		}
 	}
 	catch(...)
 	{
@@ -267,9 +329,81 @@ DrapeSceneSurfaces::~DrapeSceneSurfaces()
 {
 	for(size_t t = 0; t < threadData.size(); t++)
 		delete (SceneThreadData *)threadData[t];
+	for(size_t i = 0; i < trees.size(); i++)
+		Destroy_BBox_Tree(trees[i]);
+	Destroy_BBox_Tree(hiderTree);
 	delete[] (drape_surface_object *)objects;
 	delete surfaces;
 }
+
+/// A ray of the bake, and the hits its parts give.
+struct DrapeSceneSurfaces::RayHits
+{
+	Ray ray;
+	BBOX_VECT origin, invdir;
+	ObjectBase::BBoxDirection variant;
+	double t_max;
+	TraceThreadData *td;
+	drape_surface_hit *hits;
+	int capacity, n;
+
+	RayHits(const double o[3], const double d[3], double tm, TraceThreadData *t, drape_surface_hit *h, int cap) :
+		ray(o, d), t_max(tm), td(t), hits(h), capacity(cap), n(0)
+	{
+		for(int a = 0; a < 3; a++)
+		{
+			origin[a] = o[a];
+			invdir[a] = 1.0 / d[a];
+		}
+		variant = (ObjectBase::BBoxDirection)((int(invdir[X] < 0.0) << 2) | (int(invdir[Y] < 0.0) << 1) | int(invdir[Z] < 0.0));
+	}
+
+	/// Every hit of one part before t_max, its normal turned outward.
+	void Part(ObjectPtr part)
+	{
+		// the part's box first, as Find_Intersection does
+		DBL closest = t_max;
+		if(!part->Intersect_BBox(variant, origin, invdir, closest))
+			return;
+		if(!part->Bound.empty() && !Ray_In_Bound(ray, part->Bound, td))
+			return;
+		IStack stack(td->stackPool);
+		if(!part->All_Intersections(ray, stack, td))
+			return;
+		for(; stack->size() > 0; stack->pop())
+		{
+			Intersection& hit = stack->top();
+			if(!(hit.Depth > 0.0) || !(hit.Depth < t_max))
+				continue;
+			if(n < capacity)
+			{
+				VECTOR normal;
+				hit.Object->Normal(normal, &hit, td);
+				Outward(part, hit.IPoint, normal, td);
+				hits[n].t = hit.Depth;
+				hits[n].normal[X] = normal[X];
+				hits[n].normal[Y] = normal[Y];
+				hits[n].normal[Z] = normal[Z];
+			}
+			n++;
+		}
+	}
+
+	/// The parts under a node of a bounding box tree whose boxes the ray
+	/// passes before t_max, in the tree's order.
+	void Tree(const BBOX_TREE *node)
+	{
+		if(!Segment_Meets(node, origin, invdir, t_max))
+			return;
+		if(node->Entries == 0)
+		{
+			Part(reinterpret_cast<ObjectPtr>(node->Node));
+			return;
+		}
+		for(short c = 0; c < node->Entries; c++)
+			Tree(node->Node[c]);
+	}
+};
 
 // Every hit of one top-level object's parts along the ray, as the render
 // finds them (a bounded_by that misses the ray hides them, as it does for
@@ -282,53 +416,16 @@ int DrapeSceneSurfaces::Intersect(void *user, int thread, size_t object, const d
 		return -1;
 	try
 	{
-		TraceThreadData *td = (TraceThreadData *)s.threadData[thread];
 		VECTOR o, d;
 		Make_Vector(o, origin[X], origin[Y], origin[Z]);
 		Make_Vector(d, direction[X], direction[Y], direction[Z]);
-		Ray ray(o, d);
-		// each part's box first, as Find_Intersection does: a union split
-		// into many parts is one object here, and most rays miss most
-		BBOX_VECT origin, invdir;
-		for(int a = 0; a < 3; a++)
-		{
-			origin[a] = o[a];
-			invdir[a] = 1.0 / d[a];
-		}
-		ObjectBase::BBoxDirection variant =
-			(ObjectBase::BBoxDirection)((int(invdir[X] < 0.0) << 2) | (int(invdir[Y] < 0.0) << 1) | int(invdir[Z] < 0.0));
-		int n = 0;
-		const std::vector<ObjectPtr>& parts = s.pieces[object];
-		for(size_t k = 0; k < parts.size(); k++)
-		{
-			ObjectPtr part = parts[k];
-			DBL closest = t_max;
-			if(!part->Intersect_BBox(variant, origin, invdir, closest))
-				continue;
-			if(!part->Bound.empty() && !Ray_In_Bound(ray, part->Bound, td))
-				continue;
-			IStack stack(td->stackPool);
-			if(!part->All_Intersections(ray, stack, td))
-				continue;
-			for(; stack->size() > 0; stack->pop())
-			{
-				Intersection& hit = stack->top();
-				if(!(hit.Depth > 0.0) || !(hit.Depth < t_max))
-					continue;
-				if(n < capacity)
-				{
-					VECTOR normal;
-					hit.Object->Normal(normal, &hit, td);
-					Outward(part, hit.IPoint, normal, td);
-					hits[n].t = hit.Depth;
-					hits[n].normal[X] = normal[X];
-					hits[n].normal[Y] = normal[Y];
-					hits[n].normal[Z] = normal[Z];
-				}
-				n++;
-			}
-		}
-		return n;
+		RayHits r(o, d, t_max, (TraceThreadData *)s.threadData[thread], hits, capacity);
+		if(s.trees[object] != NULL)
+			r.Tree(s.trees[object]);
+		else
+			for(size_t k = 0; k < s.pieces[object].size(); k++)
+				r.Part(s.pieces[object][k]);
+		return r.n;
 	}
 	catch(...)
 	{
