@@ -12,6 +12,10 @@
 #include <sys/stat.h>
 #include <time.h>
 
+/* the share of an object on walls thinner than two voxels that is worth
+ * a warning: a floor or a table top, not a few coincident faces of a CSG */
+#define THIN_WARNING 0.1
+
 typedef struct request {
 	drape_bake_options opt;
 	int has_box;
@@ -370,6 +374,38 @@ int scene_bake_run(const drape_surfaces *surfaces, const char *const *idents,
 		         c.objects[i].name ? c.objects[i].name : "an object",
 		         clipped == 2 ? " (a backdrop, cut by the box)" : "");
 	}
+	/* a wall thinner than two voxels (or a gap that narrow): its sides
+	 * mix in the grid */
+	for (size_t i = 0; i < c.surfaces.object_count; i++) {
+		double thickness = 0;
+		double share = drape_scan_object_thin(scan, i, &thickness);
+		if (!(share >= THIN_WARNING))
+			continue;
+		double box[6], side = 0;
+		drape_scan_box(scan, box);
+		for (int a = 0; a < 3; a++)
+			side = fmax(side, box[a + 3] - box[a]);
+		double voxel = side / r.opt.resolution;
+		/* two voxels and a tenth within the typical thickness */
+		double enough =
+		    ceil(2.2 * voxel / thickness * r.opt.resolution);
+		char advice[96] = "make it thicker";
+		if (enough <= 8192)
+			snprintf(
+			    advice, sizeof advice,
+			    "bake it at resolution %.0f or more, or make it "
+			    "thicker",
+			    enough);
+		size_t used = strlen(log->text);
+		snprintf(log->text + used, sizeof log->text - used,
+		         "\ndrape: warning: %s has sides closer than two "
+		         "voxels (%.3g apart, typically; the voxel %.3g) over "
+		         "%.0f %% of its surface: a thin wall or a narrow gap, "
+		         "whose two sides an edit there mixes; %s",
+		         c.objects[i].name ? c.objects[i].name : "an object",
+		         thickness, voxel, 100 * share, advice);
+	}
+
 	if (output) {
 		drape_bake_free(bake);
 		bake = NULL;

@@ -268,6 +268,13 @@ DRAPE_API drape_status drape_surfaces_box(const drape_surfaces *s,
 DRAPE_API void drape_scan_box(const drape_scan *scan, double box[6]);
 DRAPE_API uint64_t drape_scan_object_samples(const drape_scan *scan,
                                              size_t object, int *clipped);
+/* The share of an object's sampled area, 0 to 1, whose other side lies
+ * within two voxels, turned the other way: a wall that thin (a floor box:
+ * both sides fall within one voxel's reach, and an edit there mixes them)
+ * or a gap that narrow; and how far apart those sides typically are (by
+ * area; 0 when there are none). */
+DRAPE_API double drape_scan_object_thin(const drape_scan *scan, size_t object,
+                                        double *thickness);
 
 /* A key for everything the bake of this scan depends on: the samples'
  * positions and normals, the options, the format and libdrape's version.

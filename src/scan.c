@@ -190,6 +190,7 @@ typedef struct row_samples {
 	double *xyz;
 	float *normal;
 	float *area;
+	thin_walls walls; /* what the row's rays crossed */
 } row_samples;
 
 static int row_push(row_samples *r, const double p[3], const double n[3],
@@ -229,7 +230,8 @@ static int dominant_axis(const double n[3])
 
 typedef struct scan_worker {
 	drape_surface_hit *hits;
-	int capacity;
+	thin_hit *along; /* the same hits, as thin_walls_of_ray reads them */
+	int capacity, along_capacity;
 } scan_worker;
 
 /* All hits of one object along one ray, growing the worker's room. */
@@ -299,6 +301,14 @@ static int scan_row(const struct drape_scan *sc, const row *r, scan_worker *w,
 		    ray_hits(sc->surfaces, w, thread, r->object, o, d, t_max);
 		if (n < 0)
 			return n == -1 ? -1 : -2;
+		if (n > w->along_capacity) {
+			thin_hit *grown =
+			    realloc(w->along, (size_t)n * sizeof *grown);
+			if (!grown)
+				return -2;
+			w->along = grown;
+			w->along_capacity = n;
+		}
 		for (int k = 0; k < n; k++) {
 			const drape_surface_hit *hit = &w->hits[k];
 			double len = sqrt(hit->normal[0] * hit->normal[0] +
@@ -306,19 +316,28 @@ static int scan_row(const struct drape_scan *sc, const row *r, scan_worker *w,
 			                  hit->normal[2] * hit->normal[2]);
 			double p[3] = {o[0], o[1], o[2]};
 			p[a] += hit->t;
+			thin_hit *along = &w->along[k];
+			along->t = hit->t;
+			along->axial = 0;
+			along->area = 0;
 			if (!(len > 0) || !isfinite(len) || !isfinite(p[a]) ||
 			    p[a] < box[a] || p[a] > box[a + 3])
 				continue;
 			double nn[3] = {hit->normal[0] / len,
 			                hit->normal[1] / len,
 			                hit->normal[2] / len};
+			along->axial = (float)nn[a];
 			if (dominant_axis(nn) != a)
 				continue;
 			if (hidden_at(sc, thread, r->object, p, nn))
 				continue;
-			if (row_push(out, p, nn, (float)(h * h / fabs(nn[a]))))
+			float area = (float)(h * h / fabs(nn[a]));
+			if (row_push(out, p, nn, area))
 				return -2;
+			along->area = area;
 		}
+		thin_walls_of_ray(w->along, (size_t)n, 2 * sc->voxel,
+		                  &out->walls);
 	}
 	return 0;
 }
@@ -384,11 +403,11 @@ static void samples_free(scan_samples *s)
 }
 
 /* Gathers the rows' samples in row order: the same for any thread count.
- * per_object (may be NULL): each object's count. */
+ * per_object, walls (may be NULL): each object's count and walls. */
 static drape_status gather_rows(const row *rows, row_samples *out,
                                 size_t n_rows, scan_samples *s,
-                                uint64_t *per_object, double *area,
-                                drape_error *err)
+                                uint64_t *per_object, thin_walls *walls,
+                                double *area, drape_error *err)
 {
 	size_t total = 0;
 	for (size_t r = 0; r < n_rows; r++)
@@ -428,6 +447,12 @@ static drape_status gather_rows(const row *rows, row_samples *out,
 		}
 		if (per_object)
 			per_object[rows[r].object] += rs->count;
+		if (walls) {
+			thin_walls *w = &walls[rows[r].object];
+			w->area += rs->walls.area;
+			w->thin_area += rs->walls.thin_area;
+			w->gap_area += rs->walls.gap_area;
+		}
 	}
 	s->count = total;
 	if (area)
@@ -480,11 +505,15 @@ static drape_status cast_rays(struct drape_scan *sc, scan_samples *s,
 		progress_report(progress, "scan", n_rows, n_rows);
 		samples_free(s);
 		int counting = s == &sc->grid;
-		if (counting)
+		if (counting) {
 			memset(sc->object_samples, 0,
 			       sc->object_count * sizeof *sc->object_samples);
+			memset(sc->walls, 0,
+			       sc->object_count * sizeof *sc->walls);
+		}
 		st = gather_rows(rows, out, n_rows, s,
 		                 counting ? sc->object_samples : NULL,
+		                 counting ? sc->walls : NULL,
 		                 counting ? &sc->area : NULL, err);
 	}
 done:
@@ -493,8 +522,10 @@ done:
 		free(out[r].normal);
 		free(out[r].area);
 	}
-	for (int t = 0; workers && t < threads; t++)
+	for (int t = 0; workers && t < threads; t++) {
 		free(workers[t].hits);
+		free(workers[t].along);
+	}
 	free(workers);
 	free(out);
 	free(rows);
@@ -601,7 +632,8 @@ drape_status drape_scan_surfaces(const drape_surfaces *s, const double *box,
 	sc->object_samples =
 	    calloc(s->object_count, sizeof *sc->object_samples);
 	sc->clipped = calloc(s->object_count, 1);
-	if (!sc->object_samples || !sc->clipped)
+	sc->walls = calloc(s->object_count, sizeof *sc->walls);
+	if (!sc->object_samples || !sc->clipped || !sc->walls)
 		st = err_fail(err, DRAPE_E_NOMEM, "out of memory");
 	if (!st)
 		st = bake_check_options(&sc->opt, err);
@@ -675,6 +707,21 @@ uint64_t drape_scan_object_samples(const drape_scan *scan, size_t object,
 	if (clipped)
 		*clipped = scan->clipped[object];
 	return scan->object_samples[object];
+}
+
+double drape_scan_object_thin(const drape_scan *scan, size_t object,
+                              double *thickness)
+{
+	if (thickness)
+		*thickness = 0;
+	if (!scan || object >= scan->object_count)
+		return 0;
+	const thin_walls *w = &scan->walls[object];
+	if (!(w->thin_area > 0) || !(w->area > 0))
+		return 0;
+	if (thickness)
+		*thickness = w->gap_area / w->thin_area;
+	return w->thin_area / w->area;
 }
 
 static uint64_t hash_samples(uint64_t h, const scan_samples *s)
@@ -754,5 +801,6 @@ void drape_scan_free(drape_scan *sc)
 	samples_free(&sc->fine);
 	free(sc->object_samples);
 	free(sc->clipped);
+	free(sc->walls);
 	free(sc);
 }

@@ -12,6 +12,7 @@
 #include "drape.h"
 #include "grid.h"
 #include "sample.h"
+#include "scan_thin.h"
 
 typedef struct scan_samples {
 	size_t count;
@@ -38,7 +39,8 @@ struct drape_scan {
 
 	size_t object_count;
 	uint64_t *object_samples;
-	uint8_t *clipped; /* infinite, or a backdrop: cut by the box */
+	uint8_t *clipped;  /* infinite, or a backdrop: cut by the box */
+	thin_walls *walls; /* per object, from the grid's rays */
 };
 
 /* The closest-point grid of a scan's surfaces: nearest samples, refined

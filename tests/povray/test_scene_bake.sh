@@ -89,6 +89,29 @@ under_the_floor_hidden() {
 }
 check "a ball sunk into a floor bakes only above it: the part under the floor is hidden" \
 	under_the_floor_hidden
+
+# ---- a floor thinner than two voxels: a warning that says what to do ----
+head thin <<'EOF'
+#declare Floor = box { <-2, -0.03, -2>, <2, 0, 2> pigment { rgb 1 } }
+#declare Ball = sphere { <0, 0.5, 0>, 0.5 pigment { rgb 1 } }
+object { Floor }
+object { Ball }
+EOF
+sed 's/-0.03, -2/-0.3, -2/' "$tmp/thin.pov" >"$tmp/thick.pov"
+# the box of the bake is 4.8 across: at resolution 128 a voxel of 0.0375,
+# two of them 0.075, more than the floor's 0.03
+run "$DRAPE" bake -r 128 "$tmp/thin.pov" -o "$tmp/thin.vdb"
+thin_warns() {
+	[ "$rc" = 0 ] && [ -f "$tmp/thin.vdb" ] || { cat "$tmp/err"; return 1; }
+	grep "warning" "$tmp/out" "$tmp/err" || return 1
+	grep -q "drape: warning: Floor (box, thin.pov:7) has sides closer than two voxels (0.03 apart, typically; the voxel 0.0375) over 99 % of its surface: a thin wall or a narrow gap, whose two sides an edit there mixes; bake it at resolution 352 or more" "$tmp/out" "$tmp/err" &&
+		! grep -q "Ball.*closer than two voxels" "$tmp/out" "$tmp/err"
+}
+check "a floor box thinner than two voxels bakes with a warning naming it, its thickness and the resolution it needs" thin_warns
+run "$DRAPE" bake -r 352 "$tmp/thin.pov" -o "$tmp/thin352.vdb"
+check "... at that resolution, no warning" sh -c "[ $rc = 0 ] && ! grep -q 'closer than two voxels' '$tmp/out' '$tmp/err'"
+run "$DRAPE" bake -r 128 "$tmp/thick.pov" -o "$tmp/thick.vdb"
+check "a floor ten times thicker, no warning" sh -c "[ $rc = 0 ] && ! grep -q 'closer than two voxels' '$tmp/out' '$tmp/err'"
 head room <<'EOF'
 box { <-8, -1, -8>, <8, 8, 8> pigment { rgb 1 } }
 sphere { <0, 0.6, 2>, 1.2 pigment { rgbf <1, 1, 1, 0.9> } interior { ior 1.5 } }

@@ -143,8 +143,10 @@ static int box_hits(const shape *s, const double o[3], const double d[3],
 	int ax[2], n = 0;
 	if (box_roots(s->lo, s->hi, o, d, t, ax))
 		for (int k = 0; k < 2; k++) {
+			/* outward, as povray-drape gives them: against the
+			 * ray where it enters, along it where it leaves */
 			double nrm[3] = {0, 0, 0};
-			nrm[ax[k]] = 1;
+			nrm[ax[k]] = (k ? 1 : -1) * (d[ax[k]] > 0 ? 1 : -1);
 			n = push(out, n, cap, t[k], t_max, nrm);
 		}
 	return n;
@@ -732,9 +734,45 @@ TEST(box_choice)
 	drape_scan_free(scan);
 }
 
+/* A slab thinner than two voxels: its faces' share, and its thickness,
+ * measured by the scan's rays; a thick box and a sphere are no walls. */
+TEST(thin_walls)
+{
+	shape slab = box;
+	slab.name = "slab";
+	slab.lo[1] = -0.02;
+	slab.hi[1] = 0.02;
+	const shape *shapes[3] = {&slab, &box, &sphere};
+	for (int k = 0; k < 3; k++) {
+		scene sc;
+		scene_of(&sc, shapes[k], NULL);
+		drape_bake_options opt;
+		drape_bake_options_init(&opt);
+		opt.resolution = 64; /* a voxel of 0.0375 (box 2.4 across) */
+		drape_scan *scan = NULL;
+		drape_error err;
+		CHECK(drape_scan_surfaces(&sc.surf, NULL, &opt, NULL, &scan,
+		                          &err) == DRAPE_OK);
+		double thickness = -1;
+		double share = drape_scan_object_thin(scan, 0, &thickness);
+		printf("# %s: %.3f of it on thin walls, %.4f thick\n",
+		       shapes[k]->name, share, thickness);
+		if (k == 0) {
+			/* top and bottom (4 of 4.2 square units) */
+			CHECK(share > 0.9 && share < 0.99);
+			CHECK_NEAR(thickness, 0.04, 1e-9);
+		} else {
+			CHECK(share == 0);
+			CHECK(thickness == 0);
+		}
+		drape_scan_free(scan);
+	}
+}
+
 int main(void)
 {
 	RUN(sphere_exact);
+	RUN(thin_walls);
 	RUN(plane_clipped_to_the_box);
 	RUN(box_edges_and_corners);
 	RUN(cylinder_rims);
