@@ -376,16 +376,16 @@ int scene_bake_run(const drape_surfaces *surfaces, const char *const *idents,
 	}
 	/* a wall thinner than two voxels (or a gap that narrow): its sides
 	 * mix in the grid */
+	double box[6], side = 0;
+	drape_scan_box(scan, box);
+	for (int a = 0; a < 3; a++)
+		side = fmax(side, box[a + 3] - box[a]);
+	const double voxel = side / r.opt.resolution;
 	for (size_t i = 0; i < c.surfaces.object_count; i++) {
 		double thickness = 0;
 		double share = drape_scan_object_thin(scan, i, &thickness);
 		if (!(share >= THIN_WARNING))
 			continue;
-		double box[6], side = 0;
-		drape_scan_box(scan, box);
-		for (int a = 0; a < 3; a++)
-			side = fmax(side, box[a + 3] - box[a]);
-		double voxel = side / r.opt.resolution;
 		/* two voxels and a tenth within the typical thickness */
 		double enough =
 		    ceil(2.2 * voxel / thickness * r.opt.resolution);
