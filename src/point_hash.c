@@ -8,35 +8,44 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Starts small: a greedy selection keeps a fraction of its candidates,
+ * and a table sized for them all would be mostly empty and far from the
+ * cache. */
+#define FIRST_SLOTS 1024
+
+static int table_alloc(point_hash *h, size_t size)
+{
+	h->slot = malloc(size * sizeof *h->slot);
+	if (!h->slot)
+		return -1;
+	for (size_t s = 0; s < size; s++)
+		h->slot[s].head = UINT32_MAX;
+	h->size = size;
+	h->used = 0;
+	return 0;
+}
+
 drape_status point_hash_init(point_hash *h, double cell, size_t max_points,
                              const float *x, const float *y, const float *z,
                              drape_error *err)
 {
 	memset(h, 0, sizeof *h);
-	size_t size = 16;
-	while (size < 2 * max_points)
-		size *= 2;
 	h->inv_cell = 1.0 / cell;
-	h->size = size;
-	h->cell_i = malloc(3 * size * sizeof *h->cell_i);
-	h->head = malloc(size * sizeof *h->head);
 	h->next = malloc((max_points ? max_points : 1) * sizeof *h->next);
 	h->x = x;
 	h->y = y;
 	h->z = z;
-	if (!h->cell_i || !h->head || !h->next) {
+	if (!h->next || table_alloc(h, FIRST_SLOTS)) {
 		point_hash_free(h);
 		return err_fail(err, DRAPE_E_NOMEM,
 		                "out of memory for a point hash");
 	}
-	memset(h->head, 0xff, size * sizeof *h->head);
 	return DRAPE_OK;
 }
 
 void point_hash_free(point_hash *h)
 {
-	free(h->cell_i);
-	free(h->head);
+	free(h->slot);
 	free(h->next);
 	memset(h, 0, sizeof *h);
 }
@@ -47,9 +56,9 @@ static size_t find_slot(const point_hash *h, int64_t i, int64_t j, int64_t k)
 	               (uint64_t)j * 0xc2b2ae3d27d4eb4full ^
 	               (uint64_t)k * 0x165667b19e3779f9ull;
 	size_t s = (size_t)hash_mix64(key) & (h->size - 1);
-	while (h->head[s] != UINT32_MAX) {
-		const int64_t *c = h->cell_i + 3 * s;
-		if (c[0] == i && c[1] == j && c[2] == k)
+	while (h->slot[s].head != UINT32_MAX) {
+		const point_hash_slot *c = &h->slot[s];
+		if (c->i == i && c->j == j && c->k == k)
 			break;
 		s = (s + 1) & (h->size - 1);
 	}
@@ -61,37 +70,56 @@ static int64_t cell_of(double v, double inv)
 	return (int64_t)floor(v * inv);
 }
 
-void point_hash_insert(point_hash *h, uint32_t id)
+/* Twice the slots, the cells moved over (their point lists stay). */
+static int grow(point_hash *h)
 {
+	point_hash old = *h;
+	if (table_alloc(h, 2 * old.size)) {
+		*h = old;
+		return -1;
+	}
+	for (size_t s = 0; s < old.size; s++)
+		if (old.slot[s].head != UINT32_MAX) {
+			const point_hash_slot *c = &old.slot[s];
+			h->slot[find_slot(h, c->i, c->j, c->k)] = *c;
+			h->used++;
+		}
+	free(old.slot);
+	return 0;
+}
+
+int point_hash_insert(point_hash *h, uint32_t id)
+{
+	if (2 * (h->used + 1) > h->size && grow(h))
+		return -1;
 	int64_t i = cell_of(h->x[id], h->inv_cell),
 	        j = cell_of(h->y[id], h->inv_cell),
 	        k = cell_of(h->z[id], h->inv_cell);
-	size_t s = find_slot(h, i, j, k);
-	if (h->head[s] == UINT32_MAX) {
-		h->cell_i[3 * s] = i;
-		h->cell_i[3 * s + 1] = j;
-		h->cell_i[3 * s + 2] = k;
+	point_hash_slot *c = &h->slot[find_slot(h, i, j, k)];
+	if (c->head == UINT32_MAX) {
+		c->i = i;
+		c->j = j;
+		c->k = k;
+		h->used++;
 	}
-	h->next[id] = h->head[s];
-	h->head[s] = id;
+	h->next[id] = c->head;
+	c->head = id;
+	return 0;
 }
 
 /* The smallest squared distance from p to an inserted point other than
- * `self` in the 27 cells around p; stops at the first one below `enough`. */
+ * `self` in the cells from lo to hi; stops at the first one below
+ * `enough`. */
 static double nearest2(const point_hash *h, const double p[3], uint32_t self,
-                       double enough)
+                       double enough, const int64_t lo[3], const int64_t hi[3])
 {
-	int64_t ci = cell_of(p[0], h->inv_cell),
-	        cj = cell_of(p[1], h->inv_cell),
-	        ck = cell_of(p[2], h->inv_cell);
 	double best = INFINITY;
-	for (int64_t di = -1; di <= 1; di++)
-		for (int64_t dj = -1; dj <= 1; dj++)
-			for (int64_t dk = -1; dk <= 1; dk++) {
-				size_t s =
-				    find_slot(h, ci + di, cj + dj, ck + dk);
-				for (uint32_t q = h->head[s]; q != UINT32_MAX;
-				     q = h->next[q]) {
+	for (int64_t ci = lo[0]; ci <= hi[0]; ci++)
+		for (int64_t cj = lo[1]; cj <= hi[1]; cj++)
+			for (int64_t ck = lo[2]; ck <= hi[2]; ck++) {
+				size_t s = find_slot(h, ci, cj, ck);
+				for (uint32_t q = h->slot[s].head;
+				     q != UINT32_MAX; q = h->next[q]) {
 					if (q == self)
 						continue;
 					double dx = h->x[q] - p[0],
@@ -110,13 +138,25 @@ static double nearest2(const point_hash *h, const double p[3], uint32_t self,
 int point_hash_any_within(const point_hash *h, const double p[3], double r,
                           uint32_t self)
 {
-	return nearest2(h, p, self, r * r) < r * r;
+	/* a point within r lies in a cell the box p +- r meets: as r is at
+	 * most a cell, two of them along each axis (three at a boundary) */
+	int64_t lo[3], hi[3];
+	for (int a = 0; a < 3; a++) {
+		lo[a] = cell_of(p[a] - r, h->inv_cell);
+		hi[a] = cell_of(p[a] + r, h->inv_cell);
+	}
+	return nearest2(h, p, self, r * r, lo, hi) < r * r;
 }
 
 double point_hash_nearest2(const point_hash *h, uint32_t id)
 {
 	double p[3] = {h->x[id], h->y[id], h->z[id]};
 	double cell2 = 1.0 / (h->inv_cell * h->inv_cell);
-	double best = nearest2(h, p, id, 0);
+	int64_t lo[3], hi[3];
+	for (int a = 0; a < 3; a++) {
+		lo[a] = cell_of(p[a], h->inv_cell) - 1;
+		hi[a] = lo[a] + 2;
+	}
+	double best = nearest2(h, p, id, 0, lo, hi);
 	return best <= cell2 ? best : INFINITY;
 }

@@ -9,12 +9,16 @@
 #include <stddef.h>
 #include <stdint.h>
 
+typedef struct point_hash_slot {
+	int64_t i, j, k; /* the cell */
+	uint32_t head;   /* its first point, UINT32_MAX: an empty slot */
+} point_hash_slot;
+
 typedef struct point_hash {
 	double inv_cell;
-	size_t size;     /* slots, a power of two */
-	int64_t *cell_i; /* 3 per slot; cell coordinates */
-	uint32_t *head;  /* first point of the slot's cell, UINT32_MAX: none */
-	uint32_t *next;  /* per point: next point in the same cell */
+	size_t size, used; /* slots (a power of two), and cells in them */
+	point_hash_slot *slot;
+	uint32_t *next;         /* per point: next point in the same cell */
 	const float *x, *y, *z; /* positions, indexed by point id */
 } point_hash;
 
@@ -23,7 +27,8 @@ drape_status point_hash_init(point_hash *h, double cell, size_t max_points,
                              const float *x, const float *y, const float *z,
                              drape_error *err);
 void point_hash_free(point_hash *h);
-void point_hash_insert(point_hash *h, uint32_t id);
+/* -1: out of memory (the table could not grow), the point not added. */
+int point_hash_insert(point_hash *h, uint32_t id);
 /* Is a point other than `self` strictly closer than r (r <= cell) to p? */
 int point_hash_any_within(const point_hash *h, const double p[3], double r,
                           uint32_t self);

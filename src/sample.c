@@ -200,19 +200,22 @@ static drape_status greedy(const float *x, const float *y, const float *z,
 	if (st)
 		return st;
 	size_t k = 0;
+	int failed = 0;
 	for (size_t i = 0; i < n_keep; i++) {
-		point_hash_insert(&h, keep[i]);
+		failed |= point_hash_insert(&h, keep[i]);
 		out[k++] = keep[i];
 	}
-	for (size_t i = 0; i < n_order; i++) {
+	for (size_t i = 0; i < n_order && !failed; i++) {
 		uint32_t id = order[i];
 		double p[3] = {x[id], y[id], z[id]};
 		if (point_hash_any_within(&h, p, r, UINT32_MAX))
 			continue;
-		point_hash_insert(&h, id);
+		failed |= point_hash_insert(&h, id);
 		out[k++] = id;
 	}
 	point_hash_free(&h);
+	if (failed)
+		return err_fail(err, DRAPE_E_NOMEM, "out of memory sampling");
 	*n_out = k;
 	return DRAPE_OK;
 }
@@ -418,7 +421,12 @@ double sample_min_distance(const struct drape_bake *b, int level,
 	if (point_hash_init(&h, 2 * r, n, b->px, b->py, b->pz, err))
 		return NAN;
 	for (size_t i = 0; i < n; i++)
-		point_hash_insert(&h, (uint32_t)i);
+		if (point_hash_insert(&h, (uint32_t)i)) {
+			point_hash_free(&h);
+			err_fail(err, DRAPE_E_NOMEM,
+			         "out of memory for a point hash");
+			return NAN;
+		}
 	double best = INFINITY;
 	for (size_t i = 0; i < n; i++) {
 		double d2 = point_hash_nearest2(&h, (uint32_t)i);

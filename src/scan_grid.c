@@ -63,6 +63,8 @@ typedef struct bricks {
 	uint64_t *key;   /* sorted */
 	size_t *first;   /* count + 1: their samples in `sample` */
 	uint32_t *sample;
+	/* 3 per entry of `sample`: its voxel, less 8 base (within 2^24) */
+	int32_t *voxel;
 } bricks;
 
 #define KEY_BITS 21
@@ -100,6 +102,7 @@ static void bricks_free(bricks *bk)
 	free(bk->key);
 	free(bk->first);
 	free(bk->sample);
+	free(bk->voxel);
 	memset(bk, 0, sizeof *bk);
 }
 
@@ -163,6 +166,18 @@ static drape_status sort_into_bricks(const struct drape_scan *sc, int reach,
 	bk->first[r] = n;
 	bk->count = runs;
 	free(keys);
+	/* worked out once here, not again by each brick that gathers it */
+	bk->voxel = malloc((n ? 3 * n : 1) * sizeof *bk->voxel);
+	if (!bk->voxel)
+		return err_fail(err, DRAPE_E_NOMEM,
+		                "out of memory for the grid");
+	for (size_t i = 0; i < n; i++) {
+		uint32_t id = order[i];
+		voxel_of(v, sc->grid.x[id], sc->grid.y[id], sc->grid.z[id], c);
+		for (int a = 0; a < 3; a++)
+			bk->voxel[3 * i + a] =
+			    (int32_t)(c[a] - 8 * bk->base[a]);
+	}
 	return DRAPE_OK;
 }
 
@@ -222,17 +237,29 @@ static drape_status band_bricks(const bricks *bk, int reach, uint64_t **out,
 
 /* ---- one voxel ----------------------------------------------------------- */
 
+/* The samples near one brick, copied in the order of its cells: a voxel's
+ * searches read them contiguously there, not scattered over the scan. */
+typedef struct near_samples {
+	size_t cap, count;
+	uint32_t *id, *object;
+	double *x, *y, *z;
+	float *nx, *ny, *nz;
+	uint32_t *cell; /* while sorting: the cell of each, in gathered order */
+	uint32_t *seen; /* one voxel's samples within its reach, seen order */
+	double *seen_d; /* and their distances */
+} near_samples;
+
 typedef struct worker {
-	/* the samples near the brick, in cells of one voxel */
-	size_t cap_near;
-	uint32_t *near;
+	near_samples near;
 	size_t cells;
-	uint32_t *cell_first; /* cells + 1 */
+	uint32_t *cell_first; /* cells + 1: each cell's samples in `near` */
 	uint32_t *cell_next;  /* cells + 1: filling */
-	uint32_t *cell_item;
+	int32_t *edt;         /* dim * dim * 8 + dim * 64: near_cells' passes */
+	/* per voxel of the brick: the squared distance in cells to the
+	 * nearest cell with samples, or -1: none within reach */
+	int32_t nearest_cell[GRID_BRICK_VOXELS];
 	size_t cap_found;
-	long *found;             /* the bricks with samples within reach */
-	uint8_t *in_band, *pass; /* cells + 1: a sample within reach */
+	long *found; /* the bricks with samples within reach */
 	drape_surface_hit *hits;
 	int hit_cap;
 } worker;
@@ -249,6 +276,8 @@ typedef struct grid_job {
 	int *offset;
 	long *offset_cell; /* the same, as a step in the local cells */
 	double *offset_reach;
+	size_t *first_at; /* [L]: the first offset of squared length >= L */
+	size_t lengths;   /* entries of first_at */
 } grid_job;
 
 typedef struct sheet {
@@ -262,18 +291,18 @@ static double dot3(const double a[3], const double b[3])
 	return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static void sample_pos(const struct drape_scan *sc, uint32_t i, double p[3])
+static void sample_pos(const near_samples *ns, uint32_t i, double p[3])
 {
-	p[0] = sc->grid.x[i];
-	p[1] = sc->grid.y[i];
-	p[2] = sc->grid.z[i];
+	p[0] = ns->x[i];
+	p[1] = ns->y[i];
+	p[2] = ns->z[i];
 }
 
-static void sample_normal(const struct drape_scan *sc, uint32_t i, double n[3])
+static void sample_normal(const near_samples *ns, uint32_t i, double n[3])
 {
-	n[0] = sc->grid.nx[i];
-	n[1] = sc->grid.ny[i];
-	n[2] = sc->grid.nz[i];
+	n[0] = ns->nx[i];
+	n[1] = ns->ny[i];
+	n[2] = ns->nz[i];
 }
 
 /* q projected on the plane through s with unit normal n. */
@@ -339,8 +368,14 @@ static int probe(const grid_job *job, worker *w, int thread, uint32_t object,
 	return 1;
 }
 
+/* A hit is the foot when q lies on its normal line, to within this many
+ * voxels off it; then the foot is that near the hit (closer still where
+ * the surface curves towards q). */
+#define FOOT_TOL 1e-3
+
 /* The foot of q on the sheet through its sample: Newton steps from the
- * tangent plane, each a ray to the plane's foot.  1 with the point. */
+ * tangent plane, each a ray to the plane's foot, until a hit's normal
+ * passes through q or two hits agree.  1 with the point. */
 static int foot_on_sheet(const grid_job *job, worker *w, int thread,
                          uint32_t object, const double q[3], const double s[3],
                          const double n[3], double p[3])
@@ -366,7 +401,10 @@ static int foot_on_sheet(const grid_job *job, worker *w, int thread,
 		if (!probe(job, w, thread, object, q, target, 2 * job->h, hp,
 		           hn))
 			break;
-		int converged = found && dist3(hp, p) < 1e-5 * job->v;
+		double r[3] = {q[0] - hp[0], q[1] - hp[1], q[2] - hp[2]};
+		double along = dot3(r, hn), off2 = dot3(r, r) - along * along;
+		int converged = off2 < FOOT_TOL * FOOT_TOL * job->v * job->v ||
+		                (found && dist3(hp, p) < 1e-5 * job->v);
 		memcpy(p, hp, sizeof hp);
 		memcpy(at, hp, sizeof hp);
 		memcpy(plane_n, hn, sizeof hn);
@@ -474,43 +512,40 @@ static int on_corner(const double *s[3], const double *n[3], double out[3])
 
 typedef struct voxel_query {
 	double q[3];
-	long cell; /* q's cell in the worker's local cells: every offset
-	              within the margin stays inside them */
+	long cell;    /* q's cell in the worker's local cells: every offset
+	                 within the margin stays inside them */
+	size_t start; /* the offsets before it reach empty cells only */
 } voxel_query;
 
-/* Sample id, if within reach of q: flat stays 1 while every sample lies
- * in the plane of (p0, n0) on its object; sheets gather by normal. */
-static void see_sheet(const struct drape_scan *sc, uint32_t id,
-                      const double q[3], const double p0[3], const double n0[3],
-                      double reach, double v, sheet *sheets, int *n_sheets,
-                      int *flat)
+/* Near sample i, at distance d from the voxel: flat stays 1 while every
+ * sample lies in the plane of (p0, n0) on its object; sheets gather by
+ * normal, each keeping its nearest sample (the least id among equals). */
+static void see_sheet(const near_samples *ns, uint32_t i, double d,
+                      const double p0[3], const double n0[3], double v,
+                      sheet *sheets, int *n_sheets, int *flat)
 {
 	double p[3], n[3];
-	sample_pos(sc, id, p);
-	double d = dist3(p, q);
-	if (d > reach)
-		return;
-	sample_normal(sc, id, n);
+	sample_pos(ns, i, p);
+	sample_normal(ns, i, n);
 	double off[3] = {p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]};
-	uint32_t s0_object = sc->grid.object[sheets[0].rep];
-	if (sc->grid.object[id] != s0_object || fabs(dot3(n, n0)) < 1 - 1e-9 ||
-	    fabs(dot3(off, n0)) > 1e-6 * v)
+	uint32_t object = ns->object[i];
+	if (object != ns->object[sheets[0].rep] ||
+	    fabs(dot3(n, n0)) < 1 - 1e-9 || fabs(dot3(off, n0)) > 1e-6 * v)
 		*flat = 0;
 	int k = 0;
-	while (k < *n_sheets &&
-	       !(sc->grid.object[sheets[k].rep] == sc->grid.object[id] &&
-	         fabs(dot3(sheets[k].n, n)) > SHEET_COS))
+	while (k < *n_sheets && !(ns->object[sheets[k].rep] == object &&
+	                          fabs(dot3(sheets[k].n, n)) > SHEET_COS))
 		k++;
 	if (k == *n_sheets) {
 		if (*n_sheets == MAX_SHEETS)
 			return;
-		sheets[k].rep = id;
+		sheets[k].rep = i;
 		sheets[k].dist = d;
 		memcpy(sheets[k].n, n, sizeof n);
 		(*n_sheets)++;
 	} else if (d < sheets[k].dist ||
-	           (d == sheets[k].dist && id < sheets[k].rep)) {
-		sheets[k].rep = id;
+	           (d == sheets[k].dist && ns->id[i] < ns->id[sheets[k].rep])) {
+		sheets[k].rep = i;
 		sheets[k].dist = d;
 	}
 }
@@ -520,48 +555,53 @@ static void see_sheet(const struct drape_scan *sc, uint32_t id,
 static double closest_for_voxel(const grid_job *job, worker *w, int thread,
                                 const voxel_query *vq, double out[3])
 {
-	const struct drape_scan *sc = job->sc;
-	const double *q = vq->q;
-	uint32_t s0 = UINT32_MAX;
+	const near_samples *ns = &w->near;
+	const double *q = vq->q, h = job->h;
+	const double limit = job->band + h;
+	/* One walk out from q, nearest cells first, finds the nearest sample
+	 * s0 and keeps every sample within d0 + h of q as it goes (d0 only
+	 * falls, so none is missed); it ends past d0 + h, or past the limit
+	 * with no sample within it. */
+	uint32_t s0 = UINT32_MAX, s0_id = UINT32_MAX, seen = 0;
 	double d0 = INFINITY;
-	const double limit = job->band + job->h;
-	for (size_t k = 0; k < job->offsets; k++) {
-		if (job->offset_reach[k] > d0 || job->offset_reach[k] > limit)
+	for (size_t k = vq->start; k < job->offsets; k++) {
+		const double r = job->offset_reach[k];
+		if (r > d0 + h || (r > limit && !(d0 <= limit)))
 			break;
 		long c = vq->cell + job->offset_cell[k];
 		for (uint32_t i = w->cell_first[c]; i < w->cell_first[c + 1];
 		     i++) {
-			uint32_t id = w->cell_item[i];
 			double p[3];
-			sample_pos(sc, id, p);
+			sample_pos(ns, i, p);
 			double d = dist3(p, q);
-			if (d < d0 || (d == d0 && id < s0)) {
+			if (d < d0 || (d == d0 && ns->id[i] < s0_id)) {
 				d0 = d;
-				s0 = id;
+				s0 = i;
+				s0_id = ns->id[i];
+			}
+			if (d <= d0 + h) {
+				ns->seen[seen] = i;
+				ns->seen_d[seen++] = d;
 			}
 		}
 	}
 	if (s0 == UINT32_MAX || d0 > limit)
 		return INFINITY;
 
-	/* the sheets seen within d0 + 2h, each by its nearest sample */
+	/* the sheets seen within d0 + h, each by its nearest sample */
 	sheet sheets[MAX_SHEETS];
 	int n_sheets = 1, flat = 1;
 	double p0[3], n0[3];
-	sample_pos(sc, s0, p0);
-	sample_normal(sc, s0, n0);
+	sample_pos(ns, s0, p0);
+	sample_normal(ns, s0, n0);
 	sheets[0].rep = s0;
 	sheets[0].dist = d0;
 	memcpy(sheets[0].n, n0, sizeof n0);
-	const double reach = d0 + job->h;
-	for (size_t k = 0; k < job->offsets && job->offset_reach[k] <= reach;
-	     k++) {
-		long c = vq->cell + job->offset_cell[k];
-		for (uint32_t i = w->cell_first[c]; i < w->cell_first[c + 1];
-		     i++)
-			see_sheet(sc, w->cell_item[i], q, p0, n0, reach, job->v,
-			          sheets, &n_sheets, &flat);
-	}
+	const double reach = d0 + h;
+	for (uint32_t k = 0; k < seen; k++)
+		if (!(ns->seen_d[k] > reach))
+			see_sheet(ns, ns->seen[k], ns->seen_d[k], p0, n0,
+			          job->v, sheets, &n_sheets, &flat);
 	if (flat) {
 		on_plane(q, p0, n0, out);
 		return dist3(q, out);
@@ -572,11 +612,10 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 	const double edge_tol = 0.05 * job->v + 1e-6 * job->v;
 	for (int k = 0; k < n_sheets; k++) {
 		double s[3], n[3];
-		sample_pos(sc, sheets[k].rep, s);
-		sample_normal(sc, sheets[k].rep, n);
-		if (foot_on_sheet(job, w, thread,
-		                  sc->grid.object[sheets[k].rep], q, s, n,
-		                  cand) &&
+		sample_pos(ns, sheets[k].rep, s);
+		sample_normal(ns, sheets[k].rep, n);
+		if (foot_on_sheet(job, w, thread, ns->object[sheets[k].rep], q,
+		                  s, n, cand) &&
 		    dist3(q, cand) < best) {
 			best = dist3(q, cand);
 			memcpy(out, cand, sizeof cand);
@@ -584,14 +623,14 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 	}
 	for (int i = 0; i < n_sheets; i++)
 		for (int j = i + 1; j < n_sheets; j++) {
-			uint32_t oi = sc->grid.object[sheets[i].rep];
-			if (oi != sc->grid.object[sheets[j].rep])
+			uint32_t oi = ns->object[sheets[i].rep];
+			if (oi != ns->object[sheets[j].rep])
 				continue;
 			double si[3], ni[3], sj[3], nj[3], e[3];
-			sample_pos(sc, sheets[i].rep, si);
-			sample_normal(sc, sheets[i].rep, ni);
-			sample_pos(sc, sheets[j].rep, sj);
-			sample_normal(sc, sheets[j].rep, nj);
+			sample_pos(ns, sheets[i].rep, si);
+			sample_normal(ns, sheets[i].rep, ni);
+			sample_pos(ns, sheets[j].rep, sj);
+			sample_normal(ns, sheets[j].rep, nj);
 			if (!on_edge(q, si, ni, sj, nj, e) ||
 			    dist3(q, e) > d0 + edge_tol)
 				continue;
@@ -605,11 +644,11 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 				memcpy(out, cand, sizeof cand);
 			}
 			for (int k = j + 1; k < n_sheets; k++) {
-				if (sc->grid.object[sheets[k].rep] != oi)
+				if (ns->object[sheets[k].rep] != oi)
 					continue;
 				double sk[3], nk[3], c[3];
-				sample_pos(sc, sheets[k].rep, sk);
-				sample_normal(sc, sheets[k].rep, nk);
+				sample_pos(ns, sheets[k].rep, sk);
+				sample_normal(ns, sheets[k].rep, nk);
 				const double *ps[3] = {si, sj, sk},
 				             *ns[3] = {ni, nj, nk};
 				if (!on_corner(ps, ns, c) ||
@@ -636,19 +675,45 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 
 /* ---- one brick ----------------------------------------------------------- */
 
-static int worker_reserve(worker *w, size_t near, size_t cells)
+static int near_reserve(near_samples *ns, size_t n)
 {
-	if (near > w->cap_near) {
-		uint32_t *a = realloc(w->near, near * sizeof *a);
-		uint32_t *b = realloc(w->cell_item, near * sizeof *b);
-		if (a)
-			w->near = a;
-		if (b)
-			w->cell_item = b;
-		if (!a || !b)
+	if (n <= ns->cap)
+		return 0;
+	void **arrays[] = {
+	    (void **)&ns->id,   (void **)&ns->object, (void **)&ns->x,
+	    (void **)&ns->y,    (void **)&ns->z,      (void **)&ns->nx,
+	    (void **)&ns->ny,   (void **)&ns->nz,     (void **)&ns->cell,
+	    (void **)&ns->seen, (void **)&ns->seen_d};
+	const size_t size[] = {4, 4, 8, 8, 8, 4, 4, 4, 4, 4, 8};
+	for (size_t k = 0; k < sizeof size / sizeof *size; k++) {
+		void *grown = realloc(*arrays[k], n * size[k]);
+		if (!grown)
 			return -1;
-		w->cap_near = near;
+		*arrays[k] = grown;
 	}
+	ns->cap = n;
+	return 0;
+}
+
+static void near_free(near_samples *ns)
+{
+	free(ns->id);
+	free(ns->object);
+	free(ns->x);
+	free(ns->y);
+	free(ns->z);
+	free(ns->nx);
+	free(ns->ny);
+	free(ns->nz);
+	free(ns->cell);
+	free(ns->seen);
+	free(ns->seen_d);
+}
+
+static int worker_reserve(worker *w, size_t near, size_t cells, long dim)
+{
+	if (near_reserve(&w->near, near))
+		return -1;
 	if (cells > w->cells) {
 		uint32_t *c = realloc(w->cell_first, (cells + 1) * sizeof *c);
 		if (c)
@@ -656,20 +721,19 @@ static int worker_reserve(worker *w, size_t near, size_t cells)
 		uint32_t *d = realloc(w->cell_next, (cells + 1) * sizeof *d);
 		if (d)
 			w->cell_next = d;
-		uint8_t *e = realloc(w->in_band, cells + 1);
+		int32_t *e = realloc(
+		    w->edt, (size_t)(dim * dim * 8 + dim * 64) * sizeof *e);
 		if (e)
-			w->in_band = e;
-		uint8_t *f = realloc(w->pass, cells + 1);
-		if (f)
-			w->pass = f;
-		if (!c || !d || !e || !f)
+			w->edt = e;
+		if (!c || !d || !e)
 			return -1;
 		w->cells = cells;
 	}
 	return 0;
 }
 
-/* The samples within reach of the brick at voxel origin o, in cells. */
+/* The samples within reach of the brick at voxel origin o, in its local
+ * cells (the brick and margin voxels round it), copied cell by cell. */
 static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
                        const int64_t o[3])
 {
@@ -697,88 +761,208 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
 					n += bk->first[i + 1] - bk->first[i];
 				}
 			}
-	size_t dim = (size_t)job->dim, cells = dim * dim * dim;
-	if (worker_reserve(w, n + 1, cells))
+	const long dim = job->dim;
+	size_t cells = (size_t)(dim * dim * dim);
+	if (worker_reserve(w, n + 1, cells, dim))
 		return -1;
+	near_samples *ns = &w->near;
 	memset(w->cell_first, 0, (cells + 1) * sizeof *w->cell_first);
+	/* the brick's corner in the voxels bk->voxel counts from */
+	int64_t corner[3];
+	for (int a = 0; a < 3; a++)
+		corner[a] = o[a] - 8 * bk->base[a] - job->margin;
 	size_t kept = 0;
 	for (size_t f = 0; f < nf; f++)
 		for (size_t k = bk->first[found[f]];
 		     k < bk->first[found[f] + 1]; k++) {
-			uint32_t id = bk->sample[k];
-			int64_t c[3];
-			voxel_of(job->v, sc->grid.x[id], sc->grid.y[id],
-			         sc->grid.z[id], c);
 			int64_t l[3];
 			int inside = 1;
 			for (int a = 0; a < 3; a++) {
-				l[a] = c[a] - o[a] + job->margin;
-				inside &= l[a] >= 0 && l[a] < job->dim;
+				l[a] = bk->voxel[3 * k + a] - corner[a];
+				inside &= l[a] >= 0 && l[a] < dim;
 			}
 			if (!inside)
 				continue;
-			size_t cell =
-			    ((size_t)l[0] * dim + (size_t)l[1]) * dim +
-			    (size_t)l[2];
-			w->near[kept++] = id;
+			uint32_t cell =
+			    (uint32_t)((l[0] * dim + l[1]) * dim + l[2]);
+			ns->id[kept] = bk->sample[k];
+			ns->cell[kept++] = cell;
 			w->cell_first[cell + 1]++;
 		}
 	for (size_t c = 0; c < cells; c++)
 		w->cell_first[c + 1] += w->cell_first[c];
-	/* counting sort, keeping sample order within a cell */
-	uint32_t *fill = w->cell_item, *next = w->cell_next;
+	/* counting sort, keeping gathered order within a cell; the ids go
+	 * to `seen` for the while, then every sample's data to its place */
+	uint32_t *next = w->cell_next, *order = ns->seen;
 	memcpy(next, w->cell_first, (cells + 1) * sizeof *next);
+	for (size_t k = 0; k < kept; k++)
+		order[next[ns->cell[k]]++] = ns->id[k];
+	ns->count = kept;
 	for (size_t k = 0; k < kept; k++) {
-		uint32_t id = w->near[k];
-		int64_t c[3];
-		voxel_of(job->v, sc->grid.x[id], sc->grid.y[id], sc->grid.z[id],
-		         c);
-		size_t cell = ((size_t)(c[0] - o[0] + job->margin) * dim +
-		               (size_t)(c[1] - o[1] + job->margin)) *
-		                  dim +
-		              (size_t)(c[2] - o[2] + job->margin);
-		fill[next[cell]++] = id;
+		uint32_t id = order[k];
+		ns->id[k] = id;
+		ns->object[k] = sc->grid.object[id];
+		ns->x[k] = sc->grid.x[id];
+		ns->y[k] = sc->grid.y[id];
+		ns->z[k] = sc->grid.z[id];
+		ns->nx[k] = sc->grid.nx[id];
+		ns->ny[k] = sc->grid.ny[id];
+		ns->nz[k] = sc->grid.nz[id];
 	}
 	return 0;
 }
 
-/* in_band[c]: a sample within the band (and a ray spacing) of cell c may
- * exist: an occupied cell within that many cells on every axis (a max
- * filter, axis by axis).  Voxels without one are outside the band. */
+/* nearest_cell[voxel of the brick]: where a sample within the band (and
+ * a ray spacing) of the voxel may exist, the squared distance to the
+ * nearest occupied cell: near enough that the walk from the voxel would
+ * reach it (its offset_reach within the limit).  Voxels without one are
+ * outside the band: their walk would find nothing; the others' walk
+ * starts at that distance, the cells nearer being empty.
+ * The squared distance to the nearest occupied cell is a distance
+ * transform, axis by axis, exact up to the reach that matters (w cells
+ * along an axis) and only where the next axis needs it. */
 static void near_cells(const grid_job *job, worker *w)
 {
-	const long dim = job->dim, cells = dim * dim * dim;
-	const long r = (long)ceil((job->band + job->h) / job->v + 0.87);
-	uint8_t *a = w->in_band, *b = w->pass;
-	for (long c = 0; c < cells; c++)
-		a[c] = w->cell_first[c + 1] > w->cell_first[c];
-	const long stride[3] = {dim * dim, dim, 1};
-	for (int axis = 0; axis < 3; axis++) {
-		/* every line along the axis: a window of 2r + 1 cells */
-		const long st = stride[axis], s1 = stride[(axis + 1) % 3],
-		           s2 = stride[(axis + 2) % 3];
-		for (long i = 0; i < dim; i++)
-			for (long j = 0; j < dim; j++) {
-				const long base = i * s1 + j * s2;
-				long count = 0;
-				for (long k = 0; k < r && k < dim; k++)
-					count += a[base + k * st];
-				for (long k = 0; k < dim; k++) {
-					if (k + r < dim)
-						count += a[base + (k + r) * st];
-					if (k - r - 1 >= 0)
-						count -=
-						    a[base + (k - r - 1) * st];
-					b[base + k * st] = count > 0;
+	const long dim = job->dim, m = job->margin;
+	const double limit = job->band + job->h;
+	const long wide = (long)floor(limit / job->v + 0.8660254037844387);
+	const int32_t far = INT32_MAX / 2;
+	int32_t *along_z = w->edt, *along_y = w->edt + dim * dim * 8;
+	for (long x = 0; x < dim; x++)
+		for (long y = 0; y < dim; y++) {
+			/* the nearest occupied cell along the line, before and
+			 * after each of the brick's cells, in two sweeps */
+			const uint32_t *first =
+			    w->cell_first + (x * dim + y) * dim;
+			int32_t *out = along_z + (x * dim + y) * 8;
+			long last = -2 * dim;
+			for (long z = 0; z < m + 8; z++) {
+				if (first[z + 1] > first[z])
+					last = z;
+				if (z >= m)
+					out[z - m] = (int32_t)(z - last);
+			}
+			last = 3 * dim;
+			for (long z = dim - 1; z >= m; z--) {
+				if (first[z + 1] > first[z])
+					last = z;
+				if (z < m + 8) {
+					long gap = last - z < out[z - m]
+					               ? last - z
+					               : out[z - m];
+					out[z - m] = gap <= wide
+					                 ? (int32_t)(gap * gap)
+					                 : far;
 				}
 			}
-		uint8_t *t = a;
-		a = b;
-		b = t;
+		}
+	for (long x = 0; x < dim; x++)
+		for (long y = m; y < m + 8; y++)
+			for (long z = 0; z < 8; z++) {
+				int32_t best = far;
+				for (long j = -wide; j <= wide; j++)
+					if (y + j >= 0 && y + j < dim) {
+						int32_t d =
+						    along_z[(x * dim + y + j) *
+						                8 +
+						            z] +
+						    (int32_t)(j * j);
+						if (d < best)
+							best = d;
+					}
+				along_y[(x * 8 + y - m) * 8 + z] = best;
+			}
+	for (long x = 0; x < 8; x++)
+		for (long yz = 0; yz < 64; yz++) {
+			int32_t best = far;
+			for (long j = -wide; j <= wide; j++)
+				if (x + m + j >= 0 && x + m + j < dim) {
+					int32_t d =
+					    along_y[(x + m + j) * 64 + yz] +
+					    (int32_t)(j * j);
+					if (d < best)
+						best = d;
+				}
+			w->nearest_cell[x * 64 + yz] =
+			    best < far &&
+			            (sqrt((double)best) - 0.8660254037844387) *
+			                    job->v <=
+			                limit
+			        ? best
+			        : -1;
+		}
+}
+
+/* The voxels of a brick, in eight blocks of 4 x 4 x 4, each tested for
+ * flatness on its own: near a face's edge, some of them still are. */
+#define FLAT_BLOCK 4
+
+/* 1 when every sample a voxel of the block at voxel b can see (within the
+ * walk's limit and a ray spacing of it) lies in the plane of the first
+ * such, with its normal, on its object (a floor, a wall's face away from
+ * its edges): then each voxel's closest point is its foot on that plane,
+ * through that sample (*plane, its index). */
+static int block_is_flat(const grid_job *job, const near_samples *ns,
+                         const int64_t b[3], uint32_t *plane)
+{
+	const double v = job->v, seen = job->band + 2 * job->h;
+	double lo[3], hi[3];
+	for (int a = 0; a < 3; a++) {
+		lo[a] = (double)b[a] * v - seen;
+		hi[a] = (double)(b[a] + FLAT_BLOCK - 1) * v + seen;
 	}
-	/* three passes: the result is in the second buffer */
-	if (a != w->in_band)
-		memcpy(w->in_band, a, (size_t)cells);
+	uint32_t first = UINT32_MAX;
+	double n[3] = {0, 0, 0};
+	for (uint32_t i = 0; i < ns->count; i++) {
+		const double p[3] = {ns->x[i], ns->y[i], ns->z[i]};
+		if (p[0] < lo[0] || p[0] > hi[0] || p[1] < lo[1] ||
+		    p[1] > hi[1] || p[2] < lo[2] || p[2] > hi[2])
+			continue;
+		if (first == UINT32_MAX) {
+			first = i;
+			sample_normal(ns, i, n);
+			continue;
+		}
+		double off[3] = {p[0] - ns->x[first], p[1] - ns->y[first],
+		                 p[2] - ns->z[first]};
+		if (ns->object[i] != ns->object[first] ||
+		    ns->nx[i] != ns->nx[first] || ns->ny[i] != ns->ny[first] ||
+		    ns->nz[i] != ns->nz[first] || fabs(dot3(off, n)) > 1e-6 * v)
+			return 0;
+	}
+	*plane = first;
+	return first != UINT32_MAX;
+}
+
+/* A voxel's foot on a flat brick's plane (through near sample `plane`),
+ * and its distance: beyond the band, or within it when a sample is known
+ * to lie within the walk's limit of the voxel: one in the cell of the
+ * foot (no farther than a cell's diagonal from it).  Else INFINITY, for
+ * the walk to decide. */
+static double foot_on_flat(const grid_job *job, const worker *w, uint32_t plane,
+                           const voxel_query *vq, const int64_t o[3],
+                           double out[3])
+{
+	const near_samples *ns = &w->near;
+	double p0[3], n0[3];
+	sample_pos(ns, plane, p0);
+	sample_normal(ns, plane, n0);
+	on_plane(vq->q, p0, n0, out);
+	double d = dist3(vq->q, out);
+	const double limit = job->band + job->h;
+	if (!(d < job->band))
+		return d;
+	if (d * d + 3 * job->v * job->v > limit * limit)
+		return INFINITY;
+	const long dim = job->dim;
+	long l[3];
+	for (int a = 0; a < 3; a++) {
+		l[a] = (long)(llround(out[a] / job->v) - o[a] + job->margin);
+		if (l[a] < 0 || l[a] >= dim)
+			return INFINITY;
+	}
+	long c = (l[0] * dim + l[1]) * dim + l[2];
+	return w->cell_first[c + 1] > w->cell_first[c] ? d : INFINITY;
 }
 
 static int fill_brick(const grid_job *job, worker *w, int thread, uint64_t key,
@@ -794,6 +978,14 @@ static int fill_brick(const grid_job *job, worker *w, int thread, uint64_t key,
 	for (int a = 0; a < 3; a++)
 		g->origin[3 * index + a] = (int32_t)o[a];
 	near_cells(job, w);
+	uint32_t plane[8];
+	int flat[8];
+	for (int k = 0; k < 8; k++) {
+		const int64_t b[3] = {o[0] + (k >> 2) * FLAT_BLOCK,
+		                      o[1] + (k >> 1 & 1) * FLAT_BLOCK,
+		                      o[2] + (k & 1) * FLAT_BLOCK};
+		flat[k] = block_is_flat(job, &w->near, b, &plane[k]);
+	}
 	uint64_t *mask = g->mask + 8 * index;
 	float value[3 * GRID_BRICK_VOXELS]; /* the active voxels' */
 	memset(mask, 0, 8 * sizeof *mask);
@@ -807,11 +999,24 @@ static int fill_brick(const grid_job *job, worker *w, int thread, uint64_t key,
 					vq.q[a] = (double)c[a] * job->v;
 				vq.cell =
 				    ((x + m) * dim + (y + m)) * dim + z + m;
-				if (!w->in_band[vq.cell])
+				int32_t near =
+				    w->nearest_cell[x * 64 + y * 8 + z];
+				if (near < 0)
 					continue;
+				vq.start = (size_t)near < job->lengths
+				               ? job->first_at[near]
+				               : job->offsets;
 				double p[3];
-				double d =
-				    closest_for_voxel(job, w, thread, &vq, p);
+				const int k = (x / FLAT_BLOCK) << 2 |
+				              (y / FLAT_BLOCK) << 1 |
+				              z / FLAT_BLOCK;
+				double d = flat[k]
+				               ? foot_on_flat(job, w, plane[k],
+				                              &vq, o, p)
+				               : INFINITY;
+				if (d == INFINITY)
+					d = closest_for_voxel(job, w, thread,
+					                      &vq, p);
 				if (!(d < job->band))
 					continue;
 				unsigned off = (unsigned)(x * 64 + y * 8 + z);
@@ -865,6 +1070,18 @@ static int make_offsets(grid_job *job)
 		    (sqrt((double)all[k].len2) - 0.8660254037844387) * job->v;
 	}
 	job->offsets = n;
+	job->lengths = (size_t)(3 * m * m + 1);
+	job->first_at = malloc(job->lengths * sizeof *job->first_at);
+	if (!job->first_at) {
+		free(all);
+		return -1;
+	}
+	k = n;
+	for (size_t len = job->lengths; len-- > 0;) {
+		while (k > 0 && (size_t)all[k - 1].len2 >= len)
+			k--;
+		job->first_at[len] = k;
+	}
 	free(all);
 	return 0;
 }
@@ -886,9 +1103,14 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	bricks bk;
 	memset(&bk, 0, sizeof bk);
 	job.bk = &bk;
-	if (make_offsets(&job))
+	if (make_offsets(&job)) {
+		free(job.offset);
+		free(job.offset_reach);
+		free(job.offset_cell);
+		free(job.first_at);
 		return err_fail(err, DRAPE_E_NOMEM,
 		                "out of memory for the grid");
+	}
 	uint64_t *keys = NULL;
 	size_t n_keys = 0;
 	drape_status st = sort_into_bricks(sc, job.reach, &bk, err);
@@ -915,13 +1137,11 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 			              "out of memory for the grid");
 	}
 	for (int t = 0; workers && t < threads; t++) {
-		free(workers[t].near);
+		near_free(&workers[t].near);
 		free(workers[t].cell_first);
 		free(workers[t].cell_next);
+		free(workers[t].edt);
 		free(workers[t].found);
-		free(workers[t].in_band);
-		free(workers[t].pass);
-		free(workers[t].cell_item);
 		free(workers[t].hits);
 	}
 	free(workers);
@@ -929,6 +1149,7 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	bricks_free(&bk);
 	free(job.offset);
 	free(job.offset_reach);
+	free(job.first_at);
 	free(job.offset_cell);
 	if (!st) {
 		grid_drop_empty_bricks(g);
