@@ -31,11 +31,11 @@ drape_status point_hash_init(point_hash *h, double cell, size_t max_points,
 {
 	memset(h, 0, sizeof *h);
 	h->inv_cell = 1.0 / cell;
-	h->next = malloc((max_points ? max_points : 1) * sizeof *h->next);
+	h->max_points = max_points;
 	h->x = x;
 	h->y = y;
 	h->z = z;
-	if (!h->next || table_alloc(h, FIRST_SLOTS)) {
+	if (table_alloc(h, FIRST_SLOTS)) {
 		point_hash_free(h);
 		return err_fail(err, DRAPE_E_NOMEM,
 		                "out of memory for a point hash");
@@ -46,16 +46,24 @@ drape_status point_hash_init(point_hash *h, double cell, size_t max_points,
 void point_hash_free(point_hash *h)
 {
 	free(h->slot);
-	free(h->next);
+	free(h->entry);
 	memset(h, 0, sizeof *h);
 }
 
-static size_t find_slot(const point_hash *h, int64_t i, int64_t j, int64_t k)
+/* Where a cell's slot search starts. */
+static size_t home_slot(const point_hash *h, int64_t i, int64_t j, int64_t k)
 {
 	uint64_t key = (uint64_t)i * 0x9e3779b97f4a7c15ull ^
 	               (uint64_t)j * 0xc2b2ae3d27d4eb4full ^
 	               (uint64_t)k * 0x165667b19e3779f9ull;
-	size_t s = (size_t)hash_mix64(key) & (h->size - 1);
+	return (size_t)hash_mix64(key) & (h->size - 1);
+}
+
+/* The cell's slot, from its home s: its own, or the empty one it would
+ * take. */
+static size_t slot_from(const point_hash *h, size_t s, int64_t i, int64_t j,
+                        int64_t k)
+{
 	while (h->slot[s].head != UINT32_MAX) {
 		const point_hash_slot *c = &h->slot[s];
 		if (c->i == i && c->j == j && c->k == k)
@@ -63,6 +71,11 @@ static size_t find_slot(const point_hash *h, int64_t i, int64_t j, int64_t k)
 		s = (s + 1) & (h->size - 1);
 	}
 	return s;
+}
+
+static size_t find_slot(const point_hash *h, int64_t i, int64_t j, int64_t k)
+{
+	return slot_from(h, home_slot(h, i, j, k), i, j, k);
 }
 
 static int64_t cell_of(double v, double inv)
@@ -92,6 +105,17 @@ int point_hash_insert(point_hash *h, uint32_t id)
 {
 	if (2 * (h->used + 1) > h->size && grow(h))
 		return -1;
+	if (h->count == h->cap) {
+		size_t cap = h->cap ? 2 * h->cap : FIRST_SLOTS;
+		if (cap > h->max_points)
+			cap = h->max_points > h->count ? h->max_points
+			                                : h->count + 1;
+		point_hash_entry *e = realloc(h->entry, cap * sizeof *e);
+		if (!e)
+			return -1;
+		h->entry = e;
+		h->cap = cap;
+	}
 	int64_t i = cell_of(h->x[id], h->inv_cell),
 	        j = cell_of(h->y[id], h->inv_cell),
 	        k = cell_of(h->z[id], h->inv_cell);
@@ -102,8 +126,9 @@ int point_hash_insert(point_hash *h, uint32_t id)
 		c->k = k;
 		h->used++;
 	}
-	h->next[id] = c->head;
-	c->head = id;
+	h->entry[h->count] = (point_hash_entry){
+	    h->x[id], h->y[id], h->z[id], c->head, id};
+	c->head = (uint32_t)h->count++;
 	return 0;
 }
 
@@ -113,18 +138,35 @@ int point_hash_insert(point_hash *h, uint32_t id)
 static double nearest2(const point_hash *h, const double p[3], uint32_t self,
                        double enough, const int64_t lo[3], const int64_t hi[3])
 {
+	/* the cells' slots asked for all at once, their cache misses
+	 * overlapping, before the first is read (27: three cells along each
+	 * axis, as the queries ask) */
+	size_t home[27];
+	int n = 0;
+	for (int64_t ci = lo[0]; ci <= hi[0]; ci++)
+		for (int64_t cj = lo[1]; cj <= hi[1]; cj++)
+			for (int64_t ck = lo[2]; ck <= hi[2] && n < 27; ck++) {
+				home[n] = home_slot(h, ci, cj, ck);
+				__builtin_prefetch(&h->slot[home[n++]]);
+			}
 	double best = INFINITY;
+	n = 0;
 	for (int64_t ci = lo[0]; ci <= hi[0]; ci++)
 		for (int64_t cj = lo[1]; cj <= hi[1]; cj++)
 			for (int64_t ck = lo[2]; ck <= hi[2]; ck++) {
-				size_t s = find_slot(h, ci, cj, ck);
+				size_t s = n < 27 ? home[n]
+				                  : home_slot(h, ci, cj, ck);
+				s = slot_from(h, s, ci, cj, ck);
+				n++;
 				for (uint32_t q = h->slot[s].head;
-				     q != UINT32_MAX; q = h->next[q]) {
-					if (q == self)
+				     q != UINT32_MAX; q = h->entry[q].next) {
+					const point_hash_entry *e =
+					    &h->entry[q];
+					if (e->id == self)
 						continue;
-					double dx = h->x[q] - p[0],
-					       dy = h->y[q] - p[1],
-					       dz = h->z[q] - p[2];
+					double dx = e->x - p[0],
+					       dy = e->y - p[1],
+					       dz = e->z - p[2];
 					double d2 = dx * dx + dy * dy + dz * dz;
 					if (d2 < best)
 						best = d2;

@@ -14,12 +14,21 @@ typedef struct point_hash_slot {
 	uint32_t head;   /* its first point, UINT32_MAX: an empty slot */
 } point_hash_slot;
 
+/* An inserted point, with its position: a query reads the points of a
+ * cell from here, one cache line each, not from the caller's arrays. */
+typedef struct point_hash_entry {
+	float x, y, z;
+	uint32_t next; /* the next entry of its cell, UINT32_MAX: none */
+	uint32_t id;
+} point_hash_entry;
+
 typedef struct point_hash {
 	double inv_cell;
 	size_t size, used; /* slots (a power of two), and cells in them */
 	point_hash_slot *slot;
-	uint32_t *next;         /* per point: next point in the same cell */
-	const float *x, *y, *z; /* positions, indexed by point id */
+	size_t count, cap, max_points;
+	point_hash_entry *entry; /* in insertion order */
+	const float *x, *y, *z;  /* positions, indexed by point id */
 } point_hash;
 
 /* Room for max_points points of ids < max_points; cells of size `cell`. */
