@@ -39,6 +39,7 @@
 #include "backend/frame.h"
 #include "backend/bounding/bbox.h"
 #include "backend/scene/drape.h"
+#include "backend/shape/isosurf.h"
 #include "backend/scene/objects.h"
 #include "backend/scene/scene.h"
 #include "backend/scene/threaddata.h"
@@ -419,16 +420,21 @@ int DrapeSceneSurfaces::Intersect(void *user, int thread, size_t object, const d
 		VECTOR o, d;
 		Make_Vector(o, origin[X], origin[Y], origin[Z]);
 		Make_Vector(d, direction[X], direction[Y], direction[Z]);
-		RayHits r(o, d, t_max, (TraceThreadData *)s.threadData[thread], hits, capacity);
+		TraceThreadData *td = (TraceThreadData *)s.threadData[thread];
+		RayHits r(o, d, t_max, td, hits, capacity);
+		// an isosurface need not search past the ray's end
+		td->isosurfaceData->Depth_Limit = t_max;
 		if(s.trees[object] != NULL)
 			r.Tree(s.trees[object]);
 		else
 			for(size_t k = 0; k < s.pieces[object].size(); k++)
 				r.Part(s.pieces[object][k]);
+		td->isosurfaceData->Depth_Limit = BOUND_HUGE;
 		return r.n;
 	}
 	catch(...)
 	{
+		((TraceThreadData *)s.threadData[thread])->isosurfaceData->Depth_Limit = BOUND_HUGE;
 		return -1;
 	}
 }
