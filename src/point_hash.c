@@ -109,7 +109,7 @@ int point_hash_insert(point_hash *h, uint32_t id)
 		size_t cap = h->cap ? 2 * h->cap : FIRST_SLOTS;
 		if (cap > h->max_points)
 			cap = h->max_points > h->count ? h->max_points
-			                                : h->count + 1;
+			                               : h->count + 1;
 		point_hash_entry *e = realloc(h->entry, cap * sizeof *e);
 		if (!e)
 			return -1;
@@ -126,8 +126,8 @@ int point_hash_insert(point_hash *h, uint32_t id)
 		c->k = k;
 		h->used++;
 	}
-	h->entry[h->count] = (point_hash_entry){
-	    h->x[id], h->y[id], h->z[id], c->head, id};
+	h->entry[h->count] =
+	    (point_hash_entry){h->x[id], h->y[id], h->z[id], c->head, id};
 	c->head = (uint32_t)h->count++;
 	return 0;
 }
@@ -154,8 +154,8 @@ static double nearest2(const point_hash *h, const double p[3], uint32_t self,
 	for (int64_t ci = lo[0]; ci <= hi[0]; ci++)
 		for (int64_t cj = lo[1]; cj <= hi[1]; cj++)
 			for (int64_t ck = lo[2]; ck <= hi[2]; ck++) {
-				size_t s = n < 27 ? home[n]
-				                  : home_slot(h, ci, cj, ck);
+				size_t s =
+				    n < 27 ? home[n] : home_slot(h, ci, cj, ck);
 				s = slot_from(h, s, ci, cj, ck);
 				n++;
 				for (uint32_t q = h->slot[s].head;
