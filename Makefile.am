@@ -27,7 +27,7 @@ libdrapecore_la_SOURCES = \
 	src/point_hash.h src/point_hash.c \
 	src/sample.h src/sample.c \
 	src/bake_internal.h src/bake_data.c src/bake.c \
-	src/scan.h src/scan.c src/scan_grid.c src/scan_thin.h src/scan_thin.c src/bake_scan.c src/bake_tessellate.c \
+	src/scan.h src/scan.c src/scan_grid.c src/scan_bricks.h src/scan_bricks.c src/scan_thin.h src/scan_thin.c src/bake_scan.c src/bake_tessellate.c \
 	src/edit_internal.h src/edit.c src/edit_objects.c src/edit_carry.c src/edit_parse.c src/edit_grammar.c src/edit_write.c \
 	src/knn.h src/knn.c src/rotation.h src/vec3.h \
 	src/solver_internal.h src/solver_build.c \

@@ -10,6 +10,7 @@
  * plane, as past a mesh's open edge.
  */
 #include "scan.h"
+#include "scan_bricks.h"
 
 #include "error_internal.h"
 
@@ -24,216 +25,6 @@
 /* Planes closer to parallel than this do not meet usefully (sin 10). */
 #define MEET_SIN 0.17
 #define NEWTON_RAYS 3
-
-static int64_t floor_div8(int64_t v)
-{
-	return v >= 0 ? v / 8 : -((-v + 7) / 8);
-}
-
-/* ---- 64-bit keys in order ------------------------------------------------ */
-
-static int radix_order64(const uint64_t *key, size_t n, uint32_t *order)
-{
-	uint32_t *tmp = malloc((n ? n : 1) * sizeof *tmp);
-	if (!tmp)
-		return -1;
-	for (size_t i = 0; i < n; i++)
-		order[i] = (uint32_t)i;
-	for (int shift = 0; shift < 64; shift += 8) {
-		size_t count[257] = {0};
-		for (size_t i = 0; i < n; i++)
-			count[(key[order[i]] >> shift & 0xff) + 1]++;
-		if (count[1] == n)
-			continue; /* this byte is 0 everywhere */
-		for (int b = 0; b < 256; b++)
-			count[b + 1] += count[b];
-		for (size_t i = 0; i < n; i++)
-			tmp[count[key[order[i]] >> shift & 0xff]++] = order[i];
-		memcpy(order, tmp, n * sizeof *order);
-	}
-	free(tmp);
-	return 0;
-}
-
-/* ---- samples by brick ---------------------------------------------------- */
-
-typedef struct bricks {
-	int64_t base[3]; /* brick coordinates of key 0 */
-	size_t count;    /* bricks holding samples */
-	uint64_t *key;   /* sorted */
-	size_t *first;   /* count + 1: their samples in `sample` */
-	uint32_t *sample;
-	/* 3 per entry of `sample`: its voxel, less 8 base (within 2^24) */
-	int32_t *voxel;
-} bricks;
-
-#define KEY_BITS 21
-#define KEY_MASK ((1u << KEY_BITS) - 1)
-
-static uint64_t brick_key(const bricks *bk, int64_t bx, int64_t by, int64_t bz)
-{
-	return (uint64_t)(bx - bk->base[0]) << (2 * KEY_BITS) |
-	       (uint64_t)(by - bk->base[1]) << KEY_BITS |
-	       (uint64_t)(bz - bk->base[2]);
-}
-
-static void voxel_of(double v, double x, double y, double z, int64_t c[3])
-{
-	c[0] = (int64_t)llround(x / v);
-	c[1] = (int64_t)llround(y / v);
-	c[2] = (int64_t)llround(z / v);
-}
-
-static long brick_find(const bricks *bk, uint64_t key)
-{
-	size_t lo = 0, hi = bk->count;
-	while (lo < hi) {
-		size_t mid = lo + (hi - lo) / 2;
-		if (bk->key[mid] < key)
-			lo = mid + 1;
-		else
-			hi = mid;
-	}
-	return lo < bk->count && bk->key[lo] == key ? (long)lo : -1;
-}
-
-static void bricks_free(bricks *bk)
-{
-	free(bk->key);
-	free(bk->first);
-	free(bk->sample);
-	free(bk->voxel);
-	memset(bk, 0, sizeof *bk);
-}
-
-static drape_status sort_into_bricks(const struct drape_scan *sc, int reach,
-                                     bricks *bk, drape_error *err)
-{
-	const double v = sc->voxel;
-	int64_t c[3];
-	for (int a = 0; a < 3; a++)
-		bk->base[a] = INT64_MAX;
-	for (size_t i = 0; i < sc->grid.count; i++) {
-		voxel_of(v, sc->grid.x[i], sc->grid.y[i], sc->grid.z[i], c);
-		for (int a = 0; a < 3; a++)
-			if (floor_div8(c[a]) - reach < bk->base[a])
-				bk->base[a] = floor_div8(c[a]) - reach;
-	}
-	size_t n = sc->grid.count;
-	uint64_t *keys = calloc(n ? n : 1, sizeof *keys);
-	uint32_t *order = malloc((n ? n : 1) * sizeof *order);
-	bk->sample = order;
-	if (!keys || !order) {
-		free(keys);
-		return err_fail(err, DRAPE_E_NOMEM,
-		                "out of memory for the grid");
-	}
-	for (size_t i = 0; i < n; i++) {
-		voxel_of(v, sc->grid.x[i], sc->grid.y[i], sc->grid.z[i], c);
-		int64_t b[3] = {floor_div8(c[0]), floor_div8(c[1]),
-		                floor_div8(c[2])};
-		for (int a = 0; a < 3; a++)
-			if (b[a] - bk->base[a] + reach >= (int64_t)KEY_MASK) {
-				free(keys);
-				return err_fail(
-				    err, DRAPE_E_INPUT,
-				    "the scene is too large for its "
-				    "voxel: lower --resolution");
-			}
-		keys[i] = brick_key(bk, b[0], b[1], b[2]);
-	}
-	if (radix_order64(keys, n, order)) {
-		free(keys);
-		return err_fail(err, DRAPE_E_NOMEM,
-		                "out of memory for the grid");
-	}
-	size_t runs = 0;
-	for (size_t i = 0; i < n; i++)
-		runs += i == 0 || keys[order[i]] != keys[order[i - 1]];
-	bk->key = malloc((runs ? runs : 1) * sizeof *bk->key);
-	bk->first = malloc((runs + 1) * sizeof *bk->first);
-	if (!bk->key || !bk->first) {
-		free(keys);
-		return err_fail(err, DRAPE_E_NOMEM,
-		                "out of memory for the grid");
-	}
-	size_t r = 0;
-	for (size_t i = 0; i < n; i++)
-		if (i == 0 || keys[order[i]] != keys[order[i - 1]]) {
-			bk->key[r] = keys[order[i]];
-			bk->first[r++] = i;
-		}
-	bk->first[r] = n;
-	bk->count = runs;
-	free(keys);
-	/* worked out once here, not again by each brick that gathers it */
-	bk->voxel = malloc((n ? 3 * n : 1) * sizeof *bk->voxel);
-	if (!bk->voxel)
-		return err_fail(err, DRAPE_E_NOMEM,
-		                "out of memory for the grid");
-	for (size_t i = 0; i < n; i++) {
-		uint32_t id = order[i];
-		voxel_of(v, sc->grid.x[id], sc->grid.y[id], sc->grid.z[id], c);
-		for (int a = 0; a < 3; a++)
-			bk->voxel[3 * i + a] =
-			    (int32_t)(c[a] - 8 * bk->base[a]);
-	}
-	return DRAPE_OK;
-}
-
-/* The bricks within reach of a brick with samples, in key order. */
-static drape_status band_bricks(const bricks *bk, int reach, uint64_t **out,
-                                size_t *count, drape_error *err)
-{
-	size_t side = (size_t)(2 * reach + 1);
-	size_t n = bk->count * side * side * side;
-	uint64_t *keys = malloc((n ? n : 1) * sizeof *keys);
-	uint32_t *order = malloc((n ? n : 1) * sizeof *order);
-	if (!keys || !order || n >= UINT32_MAX) {
-		free(keys);
-		free(order);
-		return err_fail(err, DRAPE_E_NOMEM,
-		                "out of memory for the grid");
-	}
-	size_t k = 0;
-	for (size_t i = 0; i < bk->count; i++) {
-		int64_t bx = (int64_t)(bk->key[i] >> (2 * KEY_BITS)),
-		        by = (int64_t)(bk->key[i] >> KEY_BITS & KEY_MASK),
-		        bz = (int64_t)(bk->key[i] & KEY_MASK);
-		for (int dx = -reach; dx <= reach; dx++)
-			for (int dy = -reach; dy <= reach; dy++)
-				for (int dz = -reach; dz <= reach; dz++)
-					keys[k++] = (uint64_t)(bx + dx)
-					                << (2 * KEY_BITS) |
-					            (uint64_t)(by + dy)
-					                << KEY_BITS |
-					            (uint64_t)(bz + dz);
-	}
-	if (radix_order64(keys, n, order)) {
-		free(keys);
-		free(order);
-		return err_fail(err, DRAPE_E_NOMEM,
-		                "out of memory for the grid");
-	}
-	size_t u = 0;
-	for (size_t i = 0; i < n; i++)
-		if (i == 0 || keys[order[i]] != keys[order[i - 1]])
-			order[u++] = order[i];
-	uint64_t *unique = malloc((u ? u : 1) * sizeof *unique);
-	if (!unique) {
-		free(keys);
-		free(order);
-		return err_fail(err, DRAPE_E_NOMEM,
-		                "out of memory for the grid");
-	}
-	for (size_t i = 0; i < u; i++)
-		unique[i] = keys[order[i]];
-	free(keys);
-	free(order);
-	*out = unique;
-	*count = u;
-	return DRAPE_OK;
-}
 
 /* ---- one voxel ----------------------------------------------------------- */
 
@@ -266,7 +57,7 @@ typedef struct worker {
 
 typedef struct grid_job {
 	const struct drape_scan *sc;
-	const bricks *bk;
+	const scan_bricks *bk;
 	double v, band, h;
 	int margin, dim; /* local cells: the brick and margin voxels round */
 	int reach;
@@ -738,7 +529,7 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
                        const int64_t o[3])
 {
 	const struct drape_scan *sc = job->sc;
-	const bricks *bk = job->bk;
+	const scan_bricks *bk = job->bk;
 	size_t n = 0, side = (size_t)(2 * job->reach + 1);
 	if (side * side * side > w->cap_found) {
 		long *grown =
@@ -753,9 +544,9 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
 	for (int dx = -job->reach; dx <= job->reach; dx++)
 		for (int dy = -job->reach; dy <= job->reach; dy++)
 			for (int dz = -job->reach; dz <= job->reach; dz++) {
-				long i = brick_find(bk, brick_key(bk, b[0] + dx,
-				                                  b[1] + dy,
-				                                  b[2] + dz));
+				long i = scan_bricks_find(
+				    bk, scan_bricks_key(bk, b[0] + dx,
+				                        b[1] + dy, b[2] + dz));
 				if (i >= 0) {
 					found[nf++] = i;
 					n += bk->first[i + 1] - bk->first[i];
@@ -968,10 +759,12 @@ static double foot_on_flat(const grid_job *job, const worker *w, uint32_t plane,
 static int fill_brick(const grid_job *job, worker *w, int thread, uint64_t key,
                       offset_grid *g, size_t index)
 {
-	const bricks *bk = job->bk;
-	int64_t b[3] = {(int64_t)(key >> (2 * KEY_BITS)) + bk->base[0],
-	                (int64_t)(key >> KEY_BITS & KEY_MASK) + bk->base[1],
-	                (int64_t)(key & KEY_MASK) + bk->base[2]};
+	const scan_bricks *bk = job->bk;
+	int64_t b[3] = {
+	    (int64_t)(key >> (2 * SCAN_BRICK_KEY_BITS)) + bk->base[0],
+	    (int64_t)(key >> SCAN_BRICK_KEY_BITS & SCAN_BRICK_KEY_MASK) +
+	        bk->base[1],
+	    (int64_t)(key & SCAN_BRICK_KEY_MASK) + bk->base[2]};
 	int64_t o[3] = {8 * b[0], 8 * b[1], 8 * b[2]};
 	if (gather_near(job, w, b, o))
 		return -1;
@@ -1100,7 +893,7 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	job.margin = (int)ceil(sc->opt.band + 2 * sc->spacing / sc->voxel) + 1;
 	job.dim = 8 + 2 * job.margin;
 	job.reach = (job.margin + 7) / 8;
-	bricks bk;
+	scan_bricks bk;
 	memset(&bk, 0, sizeof bk);
 	job.bk = &bk;
 	if (make_offsets(&job)) {
@@ -1113,9 +906,9 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	}
 	uint64_t *keys = NULL;
 	size_t n_keys = 0;
-	drape_status st = sort_into_bricks(sc, job.reach, &bk, err);
+	drape_status st = scan_bricks_sort(sc, job.reach, &bk, err);
 	if (!st)
-		st = band_bricks(&bk, job.reach, &keys, &n_keys, err);
+		st = scan_bricks_in_band(&bk, job.reach, &keys, &n_keys, err);
 	if (!st)
 		st = grid_alloc(g, n_keys, 1, err);
 	worker *workers = st ? NULL : calloc((size_t)threads, sizeof *workers);
@@ -1146,7 +939,7 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	}
 	free(workers);
 	free(keys);
-	bricks_free(&bk);
+	scan_bricks_free(&bk);
 	free(job.offset);
 	free(job.offset_reach);
 	free(job.first_at);
