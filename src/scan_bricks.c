@@ -38,12 +38,23 @@ static int radix_order64(const uint64_t *key, size_t n, uint32_t *order)
 	return 0;
 }
 
+/* 21 bits of each coordinate, less base */
+#define KEY_BITS 21
+#define KEY_MASK ((1u << KEY_BITS) - 1)
+
 uint64_t scan_bricks_key(const scan_bricks *bk, int64_t bx, int64_t by,
                          int64_t bz)
 {
-	return (uint64_t)(bx - bk->base[0]) << (2 * SCAN_BRICK_KEY_BITS) |
-	       (uint64_t)(by - bk->base[1]) << SCAN_BRICK_KEY_BITS |
+	return (uint64_t)(bx - bk->base[0]) << (2 * KEY_BITS) |
+	       (uint64_t)(by - bk->base[1]) << KEY_BITS |
 	       (uint64_t)(bz - bk->base[2]);
+}
+
+void scan_bricks_coords(const scan_bricks *bk, uint64_t key, int64_t b[3])
+{
+	b[0] = (int64_t)(key >> (2 * KEY_BITS)) + bk->base[0];
+	b[1] = (int64_t)(key >> KEY_BITS & KEY_MASK) + bk->base[1];
+	b[2] = (int64_t)(key & KEY_MASK) + bk->base[2];
 }
 
 static void voxel_of(double v, double x, double y, double z, int64_t c[3])
@@ -102,8 +113,7 @@ drape_status scan_bricks_sort(const struct drape_scan *sc, int reach,
 		int64_t b[3] = {floor_div8(c[0]), floor_div8(c[1]),
 		                floor_div8(c[2])};
 		for (int a = 0; a < 3; a++)
-			if (b[a] - bk->base[a] + reach >=
-			    (int64_t)SCAN_BRICK_KEY_MASK) {
+			if (b[a] - bk->base[a] + reach >= (int64_t)KEY_MASK) {
 				free(keys);
 				return err_fail(
 				    err, DRAPE_E_INPUT,
@@ -167,19 +177,17 @@ drape_status scan_bricks_in_band(const scan_bricks *bk, int reach,
 	}
 	size_t k = 0;
 	for (size_t i = 0; i < bk->count; i++) {
-		int64_t bx = (int64_t)(bk->key[i] >> (2 * SCAN_BRICK_KEY_BITS)),
-		        by = (int64_t)(bk->key[i] >> SCAN_BRICK_KEY_BITS &
-		                       SCAN_BRICK_KEY_MASK),
-		        bz = (int64_t)(bk->key[i] & SCAN_BRICK_KEY_MASK);
+		int64_t bx = (int64_t)(bk->key[i] >> (2 * KEY_BITS)),
+		        by = (int64_t)(bk->key[i] >> KEY_BITS & KEY_MASK),
+		        bz = (int64_t)(bk->key[i] & KEY_MASK);
 		for (int dx = -reach; dx <= reach; dx++)
 			for (int dy = -reach; dy <= reach; dy++)
 				for (int dz = -reach; dz <= reach; dz++)
-					keys[k++] =
-					    (uint64_t)(bx + dx)
-					        << (2 * SCAN_BRICK_KEY_BITS) |
-					    (uint64_t)(by + dy)
-					        << SCAN_BRICK_KEY_BITS |
-					    (uint64_t)(bz + dz);
+					keys[k++] = (uint64_t)(bx + dx)
+					                << (2 * KEY_BITS) |
+					            (uint64_t)(by + dy)
+					                << KEY_BITS |
+					            (uint64_t)(bz + dz);
 	}
 	if (radix_order64(keys, n, order)) {
 		free(keys);

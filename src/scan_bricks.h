@@ -22,10 +22,6 @@ typedef struct scan_bricks {
 	int32_t *voxel;
 } scan_bricks;
 
-/* A brick's key: its coordinates less base, 21 bits each. */
-#define SCAN_BRICK_KEY_BITS 21
-#define SCAN_BRICK_KEY_MASK ((1u << SCAN_BRICK_KEY_BITS) - 1)
-
 /* The samples by brick, with room for `reach` bricks round each. */
 drape_status scan_bricks_sort(const struct drape_scan *sc, int reach,
                               scan_bricks *bk, drape_error *err);
@@ -33,8 +29,10 @@ drape_status scan_bricks_sort(const struct drape_scan *sc, int reach,
 drape_status scan_bricks_in_band(const scan_bricks *bk, int reach,
                                  uint64_t **out, size_t *count,
                                  drape_error *err);
+/* A brick's key (its coordinates less base), and back. */
 uint64_t scan_bricks_key(const scan_bricks *bk, int64_t bx, int64_t by,
                          int64_t bz);
+void scan_bricks_coords(const scan_bricks *bk, uint64_t key, int64_t b[3]);
 /* The index of the brick with that key among those with samples, or -1. */
 long scan_bricks_find(const scan_bricks *bk, uint64_t key);
 void scan_bricks_free(scan_bricks *bk);

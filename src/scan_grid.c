@@ -64,8 +64,7 @@ typedef struct grid_job {
 	/* the cell offsets within margin, nearest first, and the least
 	 * distance a sample in that cell can have from the query */
 	size_t offsets;
-	int *offset;
-	long *offset_cell; /* the same, as a step in the local cells */
+	long *offset_cell; /* as a step in the local cells */
 	double *offset_reach;
 	size_t *first_at; /* [L]: the first offset of squared length >= L */
 	size_t lengths;   /* entries of first_at */
@@ -466,21 +465,37 @@ static double closest_for_voxel(const grid_job *job, worker *w, int thread,
 
 /* ---- one brick ----------------------------------------------------------- */
 
-static int near_reserve(near_samples *ns, size_t n)
+/* Every array of the near samples, and its element's size. */
+#define NEAR_ARRAYS 11
+static void near_arrays(near_samples *ns, void **array[NEAR_ARRAYS],
+                        size_t size[NEAR_ARRAYS])
 {
-	if (n <= ns->cap)
-		return 0;
-	void **arrays[] = {
+	void **a[NEAR_ARRAYS] = {
 	    (void **)&ns->id,   (void **)&ns->object, (void **)&ns->x,
 	    (void **)&ns->y,    (void **)&ns->z,      (void **)&ns->nx,
 	    (void **)&ns->ny,   (void **)&ns->nz,     (void **)&ns->cell,
 	    (void **)&ns->seen, (void **)&ns->seen_d};
-	const size_t size[] = {4, 4, 8, 8, 8, 4, 4, 4, 4, 4, 8};
-	for (size_t k = 0; k < sizeof size / sizeof *size; k++) {
-		void *grown = realloc(*arrays[k], n * size[k]);
+	const size_t s[NEAR_ARRAYS] = {
+	    sizeof *ns->id,   sizeof *ns->object, sizeof *ns->x,
+	    sizeof *ns->y,    sizeof *ns->z,      sizeof *ns->nx,
+	    sizeof *ns->ny,   sizeof *ns->nz,     sizeof *ns->cell,
+	    sizeof *ns->seen, sizeof *ns->seen_d};
+	memcpy(array, a, sizeof a);
+	memcpy(size, s, sizeof s);
+}
+
+static int near_reserve(near_samples *ns, size_t n)
+{
+	if (n <= ns->cap)
+		return 0;
+	void **array[NEAR_ARRAYS];
+	size_t size[NEAR_ARRAYS];
+	near_arrays(ns, array, size);
+	for (int k = 0; k < NEAR_ARRAYS; k++) {
+		void *grown = realloc(*array[k], n * size[k]);
 		if (!grown)
 			return -1;
-		*arrays[k] = grown;
+		*array[k] = grown;
 	}
 	ns->cap = n;
 	return 0;
@@ -488,17 +503,11 @@ static int near_reserve(near_samples *ns, size_t n)
 
 static void near_free(near_samples *ns)
 {
-	free(ns->id);
-	free(ns->object);
-	free(ns->x);
-	free(ns->y);
-	free(ns->z);
-	free(ns->nx);
-	free(ns->ny);
-	free(ns->nz);
-	free(ns->cell);
-	free(ns->seen);
-	free(ns->seen_d);
+	void **array[NEAR_ARRAYS];
+	size_t size[NEAR_ARRAYS];
+	near_arrays(ns, array, size);
+	for (int k = 0; k < NEAR_ARRAYS; k++)
+		free(*array[k]);
 }
 
 static int worker_reserve(worker *w, size_t near, size_t cells, long dim)
@@ -610,8 +619,8 @@ static int gather_near(const grid_job *job, worker *w, const int64_t b[3],
  * outside the band: their walk would find nothing; the others' walk
  * starts at that distance, the cells nearer being empty.
  * The squared distance to the nearest occupied cell is a distance
- * transform, axis by axis, exact up to the reach that matters (w cells
- * along an axis) and only where the next axis needs it. */
+ * transform, axis by axis, exact up to the reach that matters (`wide`
+ * cells along an axis) and only where the next axis needs it. */
 static void near_cells(const grid_job *job, worker *w)
 {
 	const long dim = job->dim, m = job->margin;
@@ -725,7 +734,7 @@ static int block_is_flat(const grid_job *job, const near_samples *ns,
 	return first != UINT32_MAX;
 }
 
-/* A voxel's foot on a flat brick's plane (through near sample `plane`),
+/* A voxel's foot on a flat block's plane (through near sample `plane`),
  * and its distance: beyond the band, or within it when a sample is known
  * to lie within the walk's limit of the voxel: one in the cell of the
  * foot (no farther than a cell's diagonal from it).  Else INFINITY, for
@@ -760,11 +769,8 @@ static int fill_brick(const grid_job *job, worker *w, int thread, uint64_t key,
                       offset_grid *g, size_t index)
 {
 	const scan_bricks *bk = job->bk;
-	int64_t b[3] = {
-	    (int64_t)(key >> (2 * SCAN_BRICK_KEY_BITS)) + bk->base[0],
-	    (int64_t)(key >> SCAN_BRICK_KEY_BITS & SCAN_BRICK_KEY_MASK) +
-	        bk->base[1],
-	    (int64_t)(key & SCAN_BRICK_KEY_MASK) + bk->base[2]};
+	int64_t b[3];
+	scan_bricks_coords(bk, key, b);
 	int64_t o[3] = {8 * b[0], 8 * b[1], 8 * b[2]};
 	if (gather_near(job, w, b, o))
 		return -1;
@@ -838,10 +844,9 @@ static int make_offsets(grid_job *job)
 	int m = job->margin, side = 2 * m + 1;
 	size_t n = (size_t)side * (size_t)side * (size_t)side;
 	offset_len *all = malloc(n * sizeof *all);
-	job->offset = malloc(3 * n * sizeof *job->offset);
 	job->offset_cell = malloc(n * sizeof *job->offset_cell);
 	job->offset_reach = malloc(n * sizeof *job->offset_reach);
-	if (!all || !job->offset || !job->offset_cell || !job->offset_reach) {
+	if (!all || !job->offset_cell || !job->offset_reach) {
 		free(all);
 		return -1;
 	}
@@ -853,7 +858,6 @@ static int make_offsets(grid_job *job)
 				    {dx, dy, dz}, dx * dx + dy * dy + dz * dz};
 	qsort(all, n, sizeof *all, by_length);
 	for (k = 0; k < n; k++) {
-		memcpy(job->offset + 3 * k, all[k].d, sizeof all[k].d);
 		job->offset_cell[k] =
 		    ((long)all[k].d[0] * job->dim + all[k].d[1]) * job->dim +
 		    all[k].d[2];
@@ -897,7 +901,6 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	memset(&bk, 0, sizeof bk);
 	job.bk = &bk;
 	if (make_offsets(&job)) {
-		free(job.offset);
 		free(job.offset_reach);
 		free(job.offset_cell);
 		free(job.first_at);
@@ -940,7 +943,6 @@ drape_status scan_build_grid(const struct drape_scan *sc, int threads,
 	free(workers);
 	free(keys);
 	scan_bricks_free(&bk);
-	free(job.offset);
 	free(job.offset_reach);
 	free(job.first_at);
 	free(job.offset_cell);
